@@ -1,0 +1,222 @@
+"""Relativistic perspective projection (PAPER.md §3, eq 3–8) and tessellation factors (eq 9–11).
+
+This module is the float64 CPU reference of the GPU shaders in ``terrell/render/shaders``;
+the tests hold the GPU to it.
+
+Conventions. The camera's orthonormal basis in its own frame is right = F × U, up = U and
+back = −F. View coordinates are (Q·right, Q·up, Q·back). The projection is perspective with an
+infinitely distant far plane and *reversed* depth in [0, 1]: clip = (x·f/aspect, y·f, near, −z)
+with f = 1/tan(fov_y/2), so depth D = near / distance-along-F is 1 at the near plane and → 0 at
+infinity (eq 8 with reversed-Z; more precise than the usual mapping). Pixel coordinates put
+(0, 0) at the top-left corner of the image, x to the right, y down; pixel centres are at
+half-integers.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .light import camera_frame_directions
+
+__all__ = [
+    "FrameCamera",
+    "project_points",
+    "clip_to_pixels",
+    "edge_tessellation_factor",
+    "triangle_tessellation_factors",
+    "TESSELLATION_MODES",
+]
+
+TESSELLATION_MODES = ("adaptive", "outline", "off")
+
+
+@dataclass(frozen=True)
+class FrameCamera:
+    """The camera at the world time t̂ of one frame.
+
+    Attributes
+    ----------
+    position : (3,) float
+        f(t̂), world frame.
+    velocity : (3,) float
+        df/dt(t̂), units of c.
+    forward, up : (3,) float
+        Unit view direction F(t̂) and up U(t̂) (orthogonal), camera frame.
+    fov_y : float
+        Vertical field of view, degrees.
+    width, height : int
+        Image size in pixels.
+    near : float
+        Near-plane distance in the camera frame.
+    time : float
+        t̂.
+    """
+
+    position: np.ndarray
+    velocity: np.ndarray
+    forward: np.ndarray
+    up: np.ndarray
+    fov_y: float
+    width: int
+    height: int
+    near: float = 0.01
+    time: float = 0.0
+
+    @property
+    def aspect(self) -> float:
+        return self.width / self.height
+
+    @property
+    def focal(self) -> float:
+        """f = 1 / tan(fov_y / 2)."""
+        return 1.0 / np.tan(np.radians(self.fov_y) / 2.0)
+
+    def view_rotation(self) -> np.ndarray:
+        """(3, 3) float: rows right, up, back — camera frame → view coordinates (M_view)."""
+        f = np.asarray(self.forward, dtype=np.float64)
+        u = np.asarray(self.up, dtype=np.float64)
+        return np.stack([np.cross(f, u), u, -f])
+
+    def projection_matrix(self) -> np.ndarray:
+        """(4, 4) float M_proj: infinite far plane, reversed depth, depth range [0, 1]."""
+        f = self.focal
+        m = np.zeros((4, 4))
+        m[0, 0] = f / self.aspect
+        m[1, 1] = f
+        m[2, 3] = self.near
+        m[3, 2] = -1.0
+        return m
+
+
+def project_points(points_world: np.ndarray, cam: FrameCamera) -> tuple[np.ndarray, np.ndarray]:
+    """Eq 3–6: world positions → clip coordinates R and Doppler factors η.
+
+    Parameters
+    ----------
+    points_world : (n, 3) float
+        p + P_i, world frame (objects at rest).
+    cam : FrameCamera
+
+    Returns
+    -------
+    clip : (n, 4) float
+        R = M_proj · M_view · (Q, 1).
+    eta : (n,) float
+    """
+    q = np.asarray(points_world, dtype=np.float64) - np.asarray(cam.position)  # eq 3
+    Q, eta = camera_frame_directions(q, cam.velocity)  # eq 4, 5
+    view = Q @ cam.view_rotation().T
+    clip = np.concatenate([view, np.ones((len(view), 1))], axis=1) @ cam.projection_matrix().T
+    return clip, eta  # eq 6
+
+
+def clip_to_pixels(clip: np.ndarray, width: int, height: int) -> np.ndarray:
+    """Eq 7 in pixels: (R_X/R_W, R_Y/R_W) → (x right, y down) with (0, 0) the top-left corner.
+
+    Parameters
+    ----------
+    clip : (n, 4) float
+    width, height : int
+
+    Returns
+    -------
+    (n, 2) float
+    """
+    clip = np.asarray(clip, dtype=np.float64)
+    ndc = clip[:, :2] / clip[:, 3:4]
+    return np.stack([(ndc[:, 0] + 1.0) * 0.5 * width, (1.0 - ndc[:, 1]) * 0.5 * height], axis=1)
+
+
+def edge_tessellation_factor(
+    s_minus: np.ndarray,
+    s_mid: np.ndarray,
+    s_plus: np.ndarray,
+    mode: str = "adaptive",
+    max_factor: int = 64,
+) -> np.ndarray:
+    """Tessellation factor of edges from their projected ends and midpoint (eq 9–11).
+
+    Parameters
+    ----------
+    s_minus, s_mid, s_plus : (n, 2) float
+        Pixel positions of P−, P and P+ (the edge's ends and its object-frame midpoint).
+    mode : {"adaptive", "outline", "off"}
+        "adaptive": E = |S − S'| with S' = (S+ + S−)/2 (eq 9, 10). "outline": only the distance
+        from S to the straight line S− S+ (eq 11, "ignoring the lateral slide"). "off": 1.
+    max_factor : int
+        Clamp (the hardware's GL_MAX_TESS_GEN_LEVEL or a user cap).
+
+    Returns
+    -------
+    (n,) float
+        T = ⌈2 √E⌉ (eq 10), clamped to [1, max_factor].
+    """
+    s_minus, s_mid, s_plus = (np.asarray(a, dtype=np.float64) for a in (s_minus, s_mid, s_plus))
+    if mode == "off":
+        return np.ones(len(s_mid))
+    dev = s_mid - 0.5 * (s_plus + s_minus)  # S − S'
+    if mode == "adaptive":
+        err = np.linalg.norm(dev, axis=-1)  # eq 9
+    elif mode == "outline":
+        d = s_plus - s_minus
+        length = np.linalg.norm(d, axis=-1)
+        cross = np.abs(d[:, 0] * dev[:, 1] - d[:, 1] * dev[:, 0])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            err = np.where(length > 0, cross / np.where(length > 0, length, 1.0), 0.0)
+        # A degenerate (zero-length on screen) edge falls back to the full deviation.
+        err = np.where(length > 0, err, np.linalg.norm(dev, axis=-1))
+    else:
+        raise ValueError(f"unknown tessellation mode {mode!r}")
+    return np.clip(np.ceil(2.0 * np.sqrt(err)), 1.0, float(max_factor))  # eq 10 / 11
+
+
+def triangle_tessellation_factors(
+    corners_world: np.ndarray,
+    cam: FrameCamera,
+    mode: str = "adaptive",
+    max_factor: int = 64,
+) -> np.ndarray:
+    """Outer and inner factors of triangles from their 6 points (paper fig. 2).
+
+    Parameters
+    ----------
+    corners_world : (m, 3, 3) float
+        Triangle corners (world frame).
+    cam : FrameCamera
+    mode, max_factor : see :func:`edge_tessellation_factor`.
+
+    Returns
+    -------
+    (m, 4) float
+        Outer factors for the edges opposite corners 0, 1, 2 (the GL convention: outer[i] is
+        the edge between corners i+1 and i+2) and the inner factor (their mean). An edge with
+        a point behind the near plane gets ``max_factor``; a triangle whose 6 points are all
+        behind it gets 0 (culled).
+    """
+    c = np.asarray(corners_world, dtype=np.float64)
+    m = len(c)
+    a_idx = np.array([1, 2, 0])
+    b_idx = np.array([2, 0, 1])
+    ends_a = c[:, a_idx]
+    ends_b = c[:, b_idx]
+    mids = 0.5 * (ends_a + ends_b)
+    pts = np.concatenate([ends_a, mids, ends_b], axis=1).reshape(-1, 3)
+    clip, _ = project_points(pts, cam)
+    w = clip[:, 3].reshape(m, 9)
+    front = w > cam.near * (1.0 + 1e-6)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        px = clip_to_pixels(np.where(front.reshape(-1, 1), clip, 1.0), cam.width, cam.height)
+    px = px.reshape(m, 3, 3, 2)  # (tri, {a, mid, b}, edge, xy)
+    out = np.empty((m, 4))
+    for e in range(3):
+        t = edge_tessellation_factor(px[:, 0, e], px[:, 1, e], px[:, 2, e], mode, max_factor)
+        edge_front = front[:, [e, 3 + e, 6 + e]].all(axis=1)
+        if mode != "off":
+            t = np.where(edge_front, t, float(max_factor))
+        out[:, e] = t
+    out[:, 3] = out[:, :3].mean(axis=1)
+    if mode != "off":
+        out[~front.any(axis=1)] = 0.0
+    return out
