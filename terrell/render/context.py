@@ -1,0 +1,136 @@
+"""OpenGL context creation, shader loading and the few GL calls moderngl does not wrap.
+
+This package (``terrell.render``) is the only place that imports moderngl.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import os
+import sys
+from functools import cache
+from importlib import resources
+
+import moderngl
+
+from ..errors import RenderError
+
+__all__ = ["create_context", "GLExtras", "load_shader", "register_includes", "gl_info"]
+
+GL_LOWER_LEFT = 0x8CA1
+GL_ZERO_TO_ONE = 0x935F
+GL_MAX_TESS_GEN_LEVEL = 0x8E7E
+GL_DEPTH_COMPONENT32F = 0x8CAC
+GL_DEPTH_ATTACHMENT = 0x8D00
+GL_RENDERBUFFER = 0x8D41
+GL_FRAMEBUFFER = 0x8D40
+GL_FRAMEBUFFER_COMPLETE = 0x8CD5
+
+SHADER_INCLUDES = ("relativity.glsl", "object.glsl", "spectral.glsl")
+
+
+def create_context() -> moderngl.Context:
+    """A standalone (headless) OpenGL 4.5 core context.
+
+    On Linux this uses EGL (Mesa llvmpipe where there is no GPU). Set ``TERRELL_GL_BACKEND``
+    to force another glcontext backend (e.g. ``x11``).
+
+    Raises
+    ------
+    RenderError
+        If no OpenGL 4.5 context can be created.
+    """
+    backend = os.environ.get("TERRELL_GL_BACKEND")
+    if backend is None and sys.platform.startswith("linux"):
+        backend = "egl"
+    kwargs = {"backend": backend} if backend else {}
+    try:
+        return moderngl.create_standalone_context(require=450, **kwargs)
+    except Exception as exc:  # moderngl/glcontext raise plain Exceptions
+        raise RenderError(
+            f"cannot create an OpenGL 4.5 context ({backend or 'default'} backend): "
+            f"{str(exc).splitlines()[0] if str(exc) else type(exc).__name__}; "
+            "on Linux install Mesa's EGL driver (Debian: libegl1 libegl-mesa0 libgl1-mesa-dri)"
+        ) from None
+
+
+class GLExtras:
+    """GL entry points used through ctypes: clip control, a float depth buffer, limits."""
+
+    def __init__(self, ctx: moderngl.Context):
+        self.ctx = ctx
+        loader = ctx.mglo._context
+
+        def fn(name: str, restype, *argtypes):
+            ptr = loader.load(name)
+            if not ptr:
+                raise RenderError(f"the OpenGL driver lacks {name} (OpenGL 4.5 is required)")
+            return ctypes.CFUNCTYPE(restype, *argtypes)(ptr)
+
+        u, i, p = ctypes.c_uint, ctypes.c_int, ctypes.POINTER(ctypes.c_uint)
+        self._clip_control = fn("glClipControl", None, u, u)
+        self._get_integerv = fn("glGetIntegerv", None, u, ctypes.POINTER(ctypes.c_int))
+        self._create_renderbuffers = fn("glCreateRenderbuffers", None, i, p)
+        self._delete_renderbuffers = fn("glDeleteRenderbuffers", None, i, p)
+        self._rb_storage_ms = fn("glNamedRenderbufferStorageMultisample", None, u, i, u, i, i)
+        self._fb_renderbuffer = fn("glNamedFramebufferRenderbuffer", None, u, u, u, u)
+        self._fb_status = fn("glCheckNamedFramebufferStatus", u, u, u)
+
+    def use_reversed_depth(self) -> None:
+        """Clip-space depth in [0, 1] (glClipControl), for reversed-Z with a float depth buffer."""
+        self._clip_control(GL_LOWER_LEFT, GL_ZERO_TO_ONE)
+
+    def get_integer(self, pname: int) -> int:
+        v = ctypes.c_int(0)
+        self._get_integerv(pname, ctypes.byref(v))
+        return int(v.value)
+
+    @property
+    def max_tessellation_level(self) -> int:
+        return self.get_integer(GL_MAX_TESS_GEN_LEVEL)
+
+    def attach_float_depth(self, fbo: moderngl.Framebuffer, size: tuple[int, int], samples: int):
+        """Replace ``fbo``'s depth attachment by a 32-bit float one; return its GL name."""
+        rb = ctypes.c_uint(0)
+        self._create_renderbuffers(1, ctypes.byref(rb))
+        self._rb_storage_ms(rb.value, samples, GL_DEPTH_COMPONENT32F, size[0], size[1])
+        self._fb_renderbuffer(fbo.glo, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, rb.value)
+        status = self._fb_status(fbo.glo, GL_FRAMEBUFFER)
+        if status != GL_FRAMEBUFFER_COMPLETE:
+            raise RenderError(f"float depth framebuffer incomplete (status 0x{status:x})")
+        return rb.value
+
+    def delete_renderbuffer(self, name: int) -> None:
+        rb = ctypes.c_uint(name)
+        self._delete_renderbuffers(1, ctypes.byref(rb))
+
+
+@cache
+def load_shader(name: str) -> str:
+    """Source text of a packaged shader file in ``terrell/render/shaders``."""
+    return resources.files(__package__).joinpath("shaders", name).read_text(encoding="utf-8")
+
+
+def register_includes(ctx: moderngl.Context) -> None:
+    """Make the shared GLSL files available to ``#include "name"``."""
+    for name in SHADER_INCLUDES:
+        ctx.includes[name] = load_shader(name)
+
+
+def gl_info(ctx: moderngl.Context) -> dict[str, object]:
+    """The GL renderer, version and the limits terrell relies on."""
+    extras = GLExtras(ctx)
+    info = ctx.info
+    return {
+        "GL_VENDOR": info.get("GL_VENDOR"),
+        "GL_RENDERER": info.get("GL_RENDERER"),
+        "GL_VERSION": info.get("GL_VERSION"),
+        "GL_SHADING_LANGUAGE_VERSION": info.get("GL_SHADING_LANGUAGE_VERSION"),
+        "GL_MAX_TESS_GEN_LEVEL": extras.max_tessellation_level,
+        "GL_MAX_TEXTURE_SIZE": info.get("GL_MAX_TEXTURE_SIZE"),
+        "GL_MAX_SAMPLES": ctx.max_samples,
+        "GL_MAX_COMPUTE_WORK_GROUP_INVOCATIONS": info.get(
+            "GL_MAX_COMPUTE_WORK_GROUP_INVOCATIONS"
+        ),
+        "GL_MAX_SHADER_STORAGE_BLOCK_SIZE": info.get("GL_MAX_SHADER_STORAGE_BLOCK_SIZE"),
+    }

@@ -1,0 +1,436 @@
+"""The relativistic rasterizer: GPU resources owned here, synced from the scene each frame.
+
+Per object and frame (PAPER.md §3.4, fig. 6):
+
+1. compute shader (1) projects every vertex once (eq 3–7) into an SSBO;
+2. compute shader (2) computes each triangle's edge factors from its 6 points (eq 10 / 11);
+3. the patches are drawn: the control stage reads the factors, the hardware tessellator
+   splits, the evaluation stage interpolates in the object frame and projects (eq 3–8);
+4. the fragment stage shades with Phong in the world frame and shifts the spectrum exactly.
+
+The image is rendered into a float framebuffer (linear scene-referred RGB) with a 32-bit
+float reversed-Z depth buffer and optional MSAA, then read back.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import moderngl
+import numpy as np
+
+from ..errors import RenderError
+from ..physics import spectra
+from ..physics.lorentz import one_minus_beta_squared
+from ..physics.projection import TESSELLATION_MODES, FrameCamera
+from ..scene.framing import frame_camera
+from ..scene.meshes import Mesh
+from ..scene.model import Scene
+from ..tolerances import BEHIND_CAMERA_W, SPEED_EPS
+from .context import GLExtras, create_context, gl_info, load_shader, register_includes
+from .lut import SpectralLUT
+
+__all__ = ["Renderer", "RenderResult", "ObjectStats", "MAX_LIGHTS"]
+
+MAX_LIGHTS = 8
+_MODE_CODE = {"off": 0, "adaptive": 1, "outline": 2}
+_WORKGROUP = 64
+_WIREFRAME_DEPTH_SCALE = 1.0005
+
+
+@dataclass
+class ObjectStats:
+    """What the GPU did for one object in one frame."""
+
+    name: str
+    triangles: int
+    primitives: int  # triangles rasterized after tessellation (GL_PRIMITIVES_GENERATED)
+
+
+@dataclass
+class RenderResult:
+    """A rendered frame.
+
+    Attributes
+    ----------
+    image : (height, width, 3) float32
+        Linear scene-referred RGB (radiance unit: the 6500 K blackbody's luminance).
+    camera : FrameCamera
+    tessellation : str
+    objects : list of ObjectStats
+    """
+
+    image: np.ndarray
+    camera: FrameCamera
+    tessellation: str
+    objects: list[ObjectStats] = field(default_factory=list)
+
+    @property
+    def primitives(self) -> int:
+        return sum(o.primitives for o in self.objects)
+
+    @property
+    def triangles(self) -> int:
+        return sum(o.triangles for o in self.objects)
+
+
+class _GPUMesh:
+    """Vertex, index and work buffers of one mesh."""
+
+    def __init__(self, ctx: moderngl.Context, program: moderngl.Program, mesh: Mesh):
+        self.mesh = mesh  # keeps id(mesh) valid as the cache key
+        n, m = mesh.n_vertices, mesh.n_triangles
+        pos = np.ascontiguousarray(mesh.positions, dtype="f4")
+        nrm = np.ascontiguousarray(mesh.normals, dtype="f4")
+        self.n_vertices, self.n_triangles = n, m
+        self.vbo = ctx.buffer(np.hstack([pos, nrm]).tobytes())
+        self.ibo = ctx.buffer(np.ascontiguousarray(mesh.triangles, dtype="u4").tobytes())
+        self.positions = ctx.buffer(np.hstack([pos, np.ones((n, 1), "f4")]).tobytes())
+        self.projected = ctx.buffer(reserve=max(1, n) * 32)
+        self.factors = ctx.buffer(reserve=max(1, m) * 16)
+        self.vao = ctx.vertex_array(
+            program, [(self.vbo, "3f 3f", "in_position", "in_normal")], index_buffer=self.ibo
+        )
+
+    def release(self) -> None:
+        for obj in (self.vao, self.vbo, self.ibo, self.positions, self.projected, self.factors):
+            obj.release()
+
+
+class _Target:
+    """Multisampled float colour + float depth framebuffer and its resolve target."""
+
+    def __init__(self, ctx: moderngl.Context, gl: GLExtras, size: tuple[int, int], samples: int):
+        self.key = (size, samples)
+        self.ctx, self.gl = ctx, gl
+        self.color = ctx.renderbuffer(size, 4, samples=samples, dtype="f4")
+        self.depth_placeholder = ctx.depth_renderbuffer(size, samples=samples)
+        self.fbo = ctx.framebuffer([self.color], self.depth_placeholder)
+        self.depth = gl.attach_float_depth(self.fbo, size, samples)
+        if samples > 0:
+            self.resolved_color = ctx.renderbuffer(size, 4, dtype="f4")
+            self.resolved = ctx.framebuffer([self.resolved_color])
+        else:
+            self.resolved_color = self.resolved = None
+
+    def read(self) -> np.ndarray:
+        w, h = self.key[0]
+        src = self.fbo
+        if self.resolved is not None:
+            self.ctx.copy_framebuffer(self.resolved, self.fbo)
+            src = self.resolved
+        data = np.frombuffer(src.read(components=4, dtype="f4"), dtype="f4")
+        return data.reshape(h, w, 4)[::-1, :, :3].copy()  # GL rows start at the bottom
+
+    def release(self) -> None:
+        self.fbo.release()
+        self.gl.delete_renderbuffer(self.depth)
+        for obj in (self.color, self.depth_placeholder, self.resolved, self.resolved_color):
+            if obj is not None:
+                obj.release()
+
+
+def _mat3(m: np.ndarray) -> bytes:
+    """A row-major (3, 3) matrix as the column-major bytes GLSL expects."""
+    return np.ascontiguousarray(np.asarray(m, dtype=np.float64).T, dtype="f4").tobytes()
+
+
+def _set(program: moderngl.Program, name: str, value) -> None:
+    """Set a uniform if the linker kept it (unused uniforms are optimised away)."""
+    uniform = program.get(name, None)
+    if uniform is None:
+        return
+    if isinstance(value, bytes):
+        uniform.write(value)
+    else:
+        uniform.value = value
+
+
+class Renderer:
+    """Owns an OpenGL context and the GPU resources; renders scenes frame by frame.
+
+    Parameters
+    ----------
+    ctx : moderngl.Context, optional
+        An existing OpenGL 4.5 context (e.g. a window's). By default a standalone headless
+        context is created (EGL on Linux).
+
+    Examples
+    --------
+    >>> renderer = Renderer()                          # doctest: +SKIP
+    >>> result = renderer.render(scene, time=2.0)      # doctest: +SKIP
+    >>> result.image.shape                             # doctest: +SKIP
+    (480, 640, 3)
+    """
+
+    def __init__(self, ctx: moderngl.Context | None = None):
+        self.ctx = ctx if ctx is not None else create_context()
+        self._owns_ctx = ctx is None
+        self.gl = GLExtras(self.ctx)
+        self.gl.use_reversed_depth()
+        self.max_tessellation_level = self.gl.max_tessellation_level
+        register_includes(self.ctx)
+        try:
+            self._project = self.ctx.compute_shader(load_shader("project_vertices.comp.glsl"))
+            self._factors = self.ctx.compute_shader(
+                load_shader("tessellation_factors.comp.glsl")
+            )
+            self._surface = self.ctx.program(
+                vertex_shader=load_shader("surface.vert.glsl"),
+                tess_control_shader=load_shader("surface.tesc.glsl"),
+                tess_evaluation_shader=load_shader("surface.tese.glsl"),
+                fragment_shader=load_shader("surface.frag.glsl"),
+            )
+        except moderngl.Error as exc:
+            raise RenderError(f"shader compilation failed: {exc}") from None
+        self.lut = SpectralLUT(self.ctx)
+        self._meshes: dict[int, _GPUMesh] = {}
+        self._target: _Target | None = None
+
+    # -- resources -------------------------------------------------------------------------
+
+    def _gpu_mesh(self, mesh: Mesh) -> _GPUMesh:
+        gm = self._meshes.get(id(mesh))
+        if gm is None or gm.mesh is not mesh:
+            gm = _GPUMesh(self.ctx, self._surface, mesh)
+            self._meshes[id(mesh)] = gm
+        return gm
+
+    def _render_target(self, size: tuple[int, int], samples: int) -> _Target:
+        samples = min(samples, self.ctx.max_samples) if samples > 1 else 0
+        if self._target is None or self._target.key != (size, samples):
+            if self._target is not None:
+                self._target.release()
+            self._target = _Target(self.ctx, self.gl, size, samples)
+        return self._target
+
+    def forget_meshes(self) -> None:
+        """Release the GPU buffers of every mesh seen so far."""
+        for gm in self._meshes.values():
+            gm.release()
+        self._meshes.clear()
+
+    def release(self) -> None:
+        """Release all GPU resources (and the context, if this renderer created it)."""
+        self.forget_meshes()
+        if self._target is not None:
+            self._target.release()
+            self._target = None
+        self.lut.release()
+        for prog in (self._project, self._factors, self._surface):
+            prog.release()
+        if self._owns_ctx:
+            self.ctx.release()
+
+    def info(self) -> dict[str, object]:
+        """GL renderer, version and limits."""
+        return gl_info(self.ctx)
+
+    # -- uniforms --------------------------------------------------------------------------
+
+    def _camera_uniforms(self, cam: FrameCamera, max_factor: int) -> dict[str, object]:
+        beta = np.asarray(cam.velocity, dtype=np.float64)
+        b = float(np.linalg.norm(beta))
+        if b < SPEED_EPS:
+            n, b, g, inv_g2 = (0.0, 0.0, 0.0), 0.0, 1.0, 1.0
+        else:
+            inv_g2 = one_minus_beta_squared(beta)
+            n, g = tuple(beta / b), 1.0 / math.sqrt(inv_g2)
+        return {
+            "u_beta_dir": n,
+            "u_beta": b,
+            "u_gamma": g,
+            "u_inv_gamma2": inv_g2,
+            "u_view": _mat3(cam.view_rotation()),
+            "u_proj": (cam.focal / cam.aspect, cam.focal, cam.near),
+            "u_viewport": (float(cam.width), float(cam.height)),
+            "u_max_factor": float(max_factor),
+            "u_front_w": cam.near * (1.0 + BEHIND_CAMERA_W),
+        }
+
+    # -- rendering -------------------------------------------------------------------------
+
+    def _run_compute(
+        self, gm: _GPUMesh, uniforms: dict[str, object], mode: str
+    ) -> None:
+        for name, value in uniforms.items():
+            _set(self._project, name, value)
+            _set(self._factors, name, value)
+        gm.positions.bind_to_storage_buffer(0)
+        gm.projected.bind_to_storage_buffer(1)
+        gm.ibo.bind_to_storage_buffer(2)
+        gm.factors.bind_to_storage_buffer(3)
+        _set(self._project, "u_count", gm.n_vertices)
+        self._project.run(group_x=max(1, -(-gm.n_vertices // _WORKGROUP)))
+        self.ctx.memory_barrier(moderngl.SHADER_STORAGE_BARRIER_BIT)
+        _set(self._factors, "u_count", gm.n_triangles)
+        _set(self._factors, "u_mode", _MODE_CODE[mode])
+        self._factors.run(group_x=max(1, -(-gm.n_triangles // _WORKGROUP)))
+        self.ctx.memory_barrier(moderngl.SHADER_STORAGE_BARRIER_BIT)
+
+    @staticmethod
+    def _object_uniforms(obj, cam: FrameCamera) -> dict[str, object]:
+        offset = np.asarray(obj.position, dtype=np.float64) - np.asarray(cam.position)
+        return {"u_offset": tuple(offset), "u_rotation": _mat3(obj.rotation)}
+
+    def _max_factor(self, scene: Scene) -> int:
+        cap = scene.image.max_tessellation
+        return int(min(self.max_tessellation_level, cap if cap else self.max_tessellation_level))
+
+    def _shading_uniforms(self, scene: Scene) -> dict[str, object]:
+        lights = scene.lights
+        if len(lights) > MAX_LIGHTS:
+            raise RenderError(f"at most {MAX_LIGHTS} lights are supported, got {len(lights)}")
+        to_light = np.zeros((MAX_LIGHTS, 3), "f4")
+        intensity = np.zeros(MAX_LIGHTS, "f4")
+        light_rows = np.zeros(MAX_LIGHTS, "i4")
+        for i, light in enumerate(lights):
+            d = np.asarray(light.direction, dtype=np.float64)
+            to_light[i] = -d / np.linalg.norm(d)
+            intensity[i] = light.intensity
+            light_rows[i] = self.lut.row(("light", float(light.temperature)))
+        return {
+            "u_n_lights": len(lights),
+            "u_light_to": to_light.tobytes(),
+            "u_light_intensity": intensity.tobytes(),
+            "u_row_light": light_rows.tobytes(),
+            "u_xyz_to_rgb": _mat3(spectra.XYZ_TO_LINEAR_SRGB),
+        }
+
+    def _material_uniforms(self, scene: Scene, material) -> dict[str, object]:
+        rows = np.zeros(MAX_LIGHTS, "i4")
+        for i, light in enumerate(scene.lights):
+            rows[i] = self.lut.row(
+                ("reflected", float(material.temperature), float(light.temperature))
+            )
+        emission_row = self.lut.row(("emission", float(material.temperature)))
+        return {
+            "u_row_reflected": rows.tobytes(),
+            "u_row_emission": emission_row,
+            "u_phong": (
+                float(material.ambient),
+                float(material.diffuse),
+                float(material.specular),
+                float(material.shininess),
+            ),
+            "u_emission": float(material.emission),
+        }
+
+    def render(
+        self,
+        scene: Scene,
+        time: float | None = None,
+        size: tuple[int, int] | None = None,
+        tessellation: str | None = None,
+        wireframe: bool | None = None,
+        samples: int | None = None,
+    ) -> RenderResult:
+        """Render one frame.
+
+        Parameters
+        ----------
+        scene : Scene
+        time : float, optional
+            World time t̂ of the frame (default ``scene.camera.time``).
+        size : (int, int), optional
+            (width, height) overriding the scene's image size.
+        tessellation : {"adaptive", "outline", "off"}, optional
+            Overrides ``scene.image.tessellation``.
+        wireframe : bool, optional
+            Overlay the tessellated triangles (default ``scene.image.wireframe``).
+        samples : int, optional
+            MSAA samples (default ``scene.image.samples``).
+
+        Returns
+        -------
+        RenderResult
+            ``.image`` is ``(height, width, 3) float32`` linear RGB, finite.
+        """
+        mode = tessellation or scene.image.tessellation
+        if mode not in TESSELLATION_MODES:
+            raise RenderError(
+                f"unknown tessellation mode {mode!r} (expected one of: "
+                f"{', '.join(TESSELLATION_MODES)})"
+            )
+        wire = scene.image.wireframe if wireframe is None else wireframe
+        cam = frame_camera(scene, time, size)
+        target = self._render_target(
+            (cam.width, cam.height), scene.image.samples if samples is None else samples
+        )
+        max_factor = self._max_factor(scene)
+        cam_uniforms = self._camera_uniforms(cam, max_factor)
+        shading = self._shading_uniforms(scene)
+        materials = [self._material_uniforms(scene, obj.material) for obj in scene.objects]
+        self.lut.sync()
+
+        ctx = self.ctx
+        target.fbo.use()
+        bg = tuple(float(c) for c in scene.image.background)
+        target.fbo.clear(*bg, 1.0, depth=0.0)
+        ctx.enable(moderngl.DEPTH_TEST)
+        ctx.disable(moderngl.CULL_FACE | moderngl.BLEND)
+        ctx.depth_func = ">"
+        ctx.patch_vertices = 3
+        self.lut.texture.use(0)
+        prog = self._surface
+        for name, value in {**cam_uniforms, **shading}.items():
+            _set(prog, name, value)
+        _set(prog, "u_lut", 0)
+        for name, value in self.lut.uniforms().items():
+            _set(prog, name, value)
+        _set(prog, "u_first_triangle", 0)
+        _set(prog, "u_wireframe_color", tuple(float(c) for c in scene.image.wireframe_color))
+
+        stats = []
+        for obj, mat in zip(scene.objects, materials, strict=True):
+            gm = self._gpu_mesh(obj.mesh)
+            obj_uniforms = self._object_uniforms(obj, cam)
+            self._run_compute(gm, {**cam_uniforms, **obj_uniforms}, mode)
+            for name, value in {**obj_uniforms, **mat}.items():
+                _set(prog, name, value)
+            gm.factors.bind_to_storage_buffer(3)
+            _set(prog, "u_wireframe", 0)
+            _set(prog, "u_depth_scale", 1.0)
+            query = ctx.query(primitives=True)
+            with query:
+                gm.vao.render(moderngl.PATCHES)
+            stats.append(ObjectStats(obj.name, gm.n_triangles, int(query.primitives)))
+            if wire:
+                ctx.wireframe = True
+                ctx.depth_func = ">="
+                _set(prog, "u_wireframe", 1)
+                _set(prog, "u_depth_scale", _WIREFRAME_DEPTH_SCALE)
+                gm.vao.render(moderngl.PATCHES)
+                ctx.wireframe = False
+                ctx.depth_func = ">"
+        image = target.read()
+        if not np.all(np.isfinite(image)):  # the shaders guard against this; never hide it
+            raise RenderError("the GPU produced non-finite pixel values")
+        return RenderResult(image=image, camera=cam, tessellation=mode, objects=stats)
+
+    def project(
+        self,
+        scene: Scene,
+        time: float | None = None,
+        size: tuple[int, int] | None = None,
+        tessellation: str | None = None,
+    ) -> list[dict[str, np.ndarray]]:
+        """Run only the compute stages and read their results back (for tests and tools).
+
+        Returns
+        -------
+        list of dict, one per object, with ``clip`` (n, 4), ``eta`` (n,) and ``factors`` (m, 4)
+        (outer factors of the edges opposite corners 0, 1, 2, and the inner factor).
+        """
+        mode = tessellation or scene.image.tessellation
+        cam = frame_camera(scene, time, size)
+        cam_uniforms = self._camera_uniforms(cam, self._max_factor(scene))
+        out = []
+        for obj in scene.objects:
+            gm = self._gpu_mesh(obj.mesh)
+            self._run_compute(gm, {**cam_uniforms, **self._object_uniforms(obj, cam)}, mode)
+            proj = np.frombuffer(gm.projected.read(), "f4").reshape(-1, 8)[: gm.n_vertices]
+            fac = np.frombuffer(gm.factors.read(), "f4").reshape(-1, 4)[: gm.n_triangles]
+            out.append({"clip": proj[:, :4].copy(), "eta": proj[:, 4].copy(), "factors": fac})
+        return out

@@ -1,0 +1,47 @@
+// Relativistic projection shared by every stage (PAPER.md §3, eq 3-8).
+// CPU reference: terrell/physics/light.py (camera_frame_directions) and
+// terrell/physics/projection.py (project_points, clip_to_pixels).
+
+uniform vec3 u_beta_dir;     // n = beta / |beta| (camera velocity direction, world frame)
+uniform float u_beta;        // |beta|
+uniform float u_gamma;       // gamma
+uniform float u_inv_gamma2;  // 1 - |beta|^2, formed in float64 on the CPU as (1-b)(1+b)
+uniform mat3 u_view;         // camera frame -> view coordinates: rows right, up, back (M_view)
+uniform vec3 u_proj;         // (f / aspect, f, near): infinite far plane, reversed depth (M_proj)
+uniform vec2 u_viewport;     // image size in pixels
+
+// Eq 4-5: spatial part Q of L(beta)(-|q|, q) and the Doppler factor eta = |Q| / |q|.
+// The components along the motion are rewritten as quotients where their sums would cancel.
+vec4 camera_frame(vec3 q) {
+    float r = length(q);
+    if (u_beta == 0.0) {
+        return vec4(q, 1.0);
+    }
+    float q_par = dot(q, u_beta_dir);
+    vec3 q_perp = q - q_par * u_beta_dir;
+    float perp2 = dot(q_perp, q_perp);
+    float Q_par;
+    float Q_len;
+    if (q_par >= 0.0) {
+        Q_par = u_gamma * (q_par + u_beta * r);
+        Q_len = u_gamma * (r + u_beta * q_par);
+    } else {
+        Q_par = u_gamma * (u_beta * u_beta * perp2 - q_par * q_par * u_inv_gamma2)
+                / (u_beta * r - q_par);
+        Q_len = u_gamma * (perp2 + q_par * q_par * u_inv_gamma2) / (r - u_beta * q_par);
+    }
+    float eta = r > 0.0 ? Q_len / r : 1.0;
+    return vec4(q_perp + Q_par * u_beta_dir, eta);
+}
+
+// Eq 6: R = M_proj * M_view * (Q, 1).
+vec4 clip_from_camera_frame(vec3 Q) {
+    vec3 v = u_view * Q;
+    return vec4(v.x * u_proj.x, v.y * u_proj.y, u_proj.z, -v.z);
+}
+
+// Eq 7 in pixels, (0, 0) at the top-left corner, y down.
+vec2 pixel_from_clip(vec4 clip) {
+    vec2 ndc = clip.xy / clip.w;
+    return vec2((ndc.x + 1.0) * 0.5 * u_viewport.x, (1.0 - ndc.y) * 0.5 * u_viewport.y);
+}
