@@ -1,0 +1,193 @@
+"""Tests of terrell.image: tone mapping, sRGB encoding and image files."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from terrell import image as im
+from terrell.physics import spectra as sp
+
+
+@pytest.fixture(autouse=True)
+def _raise_on_fp_errors():
+    old = np.seterr(all="raise")
+    yield
+    np.seterr(**old)
+
+
+def _lum(rgb):
+    return rgb @ im.LUMINANCE_WEIGHTS
+
+
+def _wide_random_image(seed=0, shape=(16, 24)):
+    rng = np.random.default_rng(seed)
+    magnitude = 10.0 ** rng.uniform(-6, 6, size=(*shape, 1))
+    colour = rng.uniform(-0.3, 1.0, size=(*shape, 3))
+    return magnitude * colour
+
+
+# --- tone map -----------------------------------------------------------------------------
+def test_luminance_weights_are_srgb_y_row():
+    np.testing.assert_allclose(im.LUMINANCE_WEIGHTS, [0.2126, 0.7152, 0.0722], atol=1e-4)
+    assert im.LUMINANCE_WEIGHTS.sum() == pytest.approx(1.0, abs=1e-12)
+
+
+def test_tone_map_range_and_finite():
+    rgb = _wide_random_image()
+    out = im.tone_map(rgb)
+    assert out.shape == rgb.shape
+    assert np.all(np.isfinite(out))
+    assert out.min() >= 0.0 and out.max() <= 1.0
+    assert np.all(im.tone_map(np.zeros((2, 3, 3))) == 0.0)
+
+
+def test_tone_map_grey_is_reinhard():
+    # Grey of luminance Y maps to Y / (1 + Y) on every channel.
+    for y in (1e-4, 0.18, 1.0, 9.0, 1e4):
+        out = im.tone_map(np.full((1, 1, 3), y))
+        np.testing.assert_allclose(out, y / (1.0 + y), rtol=1e-12)
+
+
+def test_tone_map_preserves_hue_in_gamut():
+    rng = np.random.default_rng(3)
+    rgb = rng.uniform(0.0, 1.0, size=(8, 8, 3)) * 10.0 ** rng.uniform(-4, 4, size=(8, 8, 1))
+    out = im.tone_map(rgb)
+    # Output is a positive multiple of the input: channel ratios are unchanged.
+    k = out.max(axis=-1, keepdims=True) / rgb.max(axis=-1, keepdims=True)
+    np.testing.assert_allclose(out, k * rgb, rtol=1e-12, atol=1e-15)
+
+
+@pytest.mark.parametrize(
+    "colour",
+    [(1.0, 1.0, 1.0), (0.3, 0.45, 1.0), (1.0, 0.35, 0.04), (1.0, -0.1, -0.01), (0.1, 1.0, 0.0)],
+)
+def test_tone_map_monotone_in_luminance(colour):
+    scales = np.logspace(-6, 6, 400)
+    rgb = scales[:, None, None] * np.array(colour)[None, None, :]
+    out_y = _lum(im.tone_map(rgb))[:, 0]
+    assert np.all(np.diff(out_y) >= -1e-15)
+    # Strictly increasing while no channel has reached 1.
+    below = im.tone_map(rgb)[:, 0].max(axis=-1) < 0.999
+    assert np.all(np.diff(out_y[below]) > 0.0)
+
+
+def test_bright_blue_stays_blue():
+    # An approaching object 1e4 times brighter than white, with a blue-shifted (~40000 K)
+    # colour, keeps its channel ratios: it is blue, not white.
+    blue = sp.xyz_to_linear_srgb(sp.blackbody_xyz(6500.0, 6.0))
+    blue = blue / sp.luminance(sp.blackbody_xyz(6500.0, 6.0)) * 1e4
+    out = im.tone_map(blue[None, None, :])[0, 0]
+    np.testing.assert_allclose(out / out.max(), blue / blue.max(), rtol=1e-12)
+    assert out[2] == pytest.approx(1.0)
+    assert out[0] < 0.5 * out[2]
+
+
+def test_dark_red_stays_dark_red():
+    # A receding object at eta = 0.5 (6500 K -> 3250 K), luminance 1 % of white: linear-ish,
+    # red, and visibly non-black after encoding.
+    red = sp.xyz_to_linear_srgb(sp.blackbody_xyz(6500.0, 0.5))
+    red = red / (red @ im.LUMINANCE_WEIGHTS) * 0.01
+    out = im.tone_map(red[None, None, :])[0, 0]
+    np.testing.assert_allclose(out, red / 1.01, rtol=1e-12)
+    pixel = im.to_uint8(im.srgb_encode(out))
+    assert pixel[0] >= 30 and pixel[0] > pixel[1] > pixel[2]
+
+
+def test_tone_map_desaturates_negative_channels():
+    rgb = np.array([[[0.5, -0.05, 0.02], [0.0, 0.3, -0.2]]])
+    out = im.tone_map(rgb)
+    y_in = _lum(rgb)
+    # Luminance kept (then compressed), the most negative channel lands exactly on 0.
+    np.testing.assert_allclose(_lum(out), y_in / (1.0 + y_in), rtol=1e-12)
+    np.testing.assert_allclose(out.min(axis=-1), 0.0, atol=1e-15)
+    # Desaturation moves towards grey: the chromaticity lies between input and grey.
+    assert out[0, 0, 0] / _lum(out)[0, 0] < rgb[0, 0, 0] / y_in[0, 0]
+    # A pixel with non-positive luminance is black.
+    assert np.all(im.tone_map(np.array([[[-1.0, 0.1, 0.1]]])) == 0.0)
+
+
+def test_tone_map_exposure():
+    rgb = _wide_random_image(seed=5, shape=(4, 4))
+    np.testing.assert_allclose(im.tone_map(rgb, exposure_ev=2.0), im.tone_map(4.0 * rgb))
+    np.testing.assert_allclose(im.tone_map(rgb, exposure_ev=-1.5), im.tone_map(rgb * 2**-1.5))
+
+
+def test_tone_map_rejects_bad_shape():
+    with pytest.raises(ValueError):
+        im.tone_map(np.zeros((4, 3)))
+
+
+# --- sRGB encoding ------------------------------------------------------------------------
+def test_srgb_encode_known_values():
+    lin = np.array([0.0, 0.0031308, 0.18, 0.5, 1.0])
+    enc = im.srgb_encode(lin)
+    np.testing.assert_allclose(enc, [0.0, 0.040449936, 0.461356, 0.735357, 1.0], atol=2e-6)
+    # Inverse per IEC 61966-2-1 decoding.
+    v = np.linspace(0.0, 1.0, 1001)
+    decoded = np.where(v <= 0.04045, v / 12.92, ((v + 0.055) / 1.055) ** 2.4)
+    np.testing.assert_allclose(im.srgb_encode(decoded), v, atol=1e-7)
+    assert np.all(np.diff(im.srgb_encode(v)) > 0)
+
+
+def test_to_uint8():
+    got = im.to_uint8(np.array([-0.5, 0.0, 0.5, 1.0, 2.0, 1.0 / 255.0]))
+    assert got.dtype == np.uint8
+    np.testing.assert_array_equal(got, [0, 0, 128, 255, 255, 1])
+
+
+# --- files --------------------------------------------------------------------------------
+def test_write_npy_round_trip(tmp_path):
+    rgb = _wide_random_image(seed=7, shape=(5, 7))
+    path = tmp_path / "frame.npy"
+    im.write_image(path, rgb, exposure_ev=3.0)
+    back = np.load(path)
+    assert back.dtype == np.float32 and back.shape == (5, 7, 3)
+    np.testing.assert_array_equal(back, rgb.astype(np.float32))
+
+
+@pytest.mark.parametrize("name", ["frame.png", "FRAME.PNG"])
+def test_write_png(tmp_path, name):
+    rgb = _wide_random_image(seed=8, shape=(6, 9))
+    path = tmp_path / name
+    im.write_image(str(path), rgb, exposure_ev=-1.0)
+    with Image.open(path) as img:
+        assert img.mode == "RGB" and img.size == (9, 6)
+        pixels = np.asarray(img)
+    assert pixels.dtype == np.uint8 and pixels.shape == (6, 9, 3)
+    np.testing.assert_array_equal(pixels, im.to_uint8(im.srgb_encode(im.tone_map(rgb, -1.0))))
+
+
+def test_write_jpg(tmp_path):
+    rgb = np.full((8, 8, 3), 1.0)
+    path = tmp_path / "frame.jpg"
+    im.write_image(path, rgb)
+    with Image.open(path) as img:
+        assert img.format == "JPEG" and img.size == (8, 8)
+        pixels = np.asarray(img).astype(int)
+    # Grey Y = 1 -> 0.5 linear -> 188 in sRGB (JPEG may be off by a few levels).
+    assert np.all(np.abs(pixels - 188) <= 3)
+
+
+def test_write_bad_extension(tmp_path):
+    path = tmp_path / "frame.xyz"
+    with pytest.raises(ValueError) as err:
+        im.write_image(path, np.zeros((2, 2, 3)))
+    assert str(err.value) == f"{path}: unsupported image format '.xyz' (use .png, .jpg or .npy)"
+    assert not path.exists()
+
+
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+def test_write_rejects_non_finite(tmp_path, bad):
+    rgb = np.zeros((2, 2, 3))
+    rgb[1, 0, 2] = bad
+    for name in ("a.png", "a.npy"):
+        with pytest.raises(ValueError, match="non-finite"):
+            im.write_image(tmp_path / name, rgb)
+        assert not (tmp_path / name).exists()
+
+
+def test_write_rejects_bad_shape(tmp_path):
+    with pytest.raises(ValueError):
+        im.write_image(tmp_path / "a.png", np.zeros((2, 2)))
