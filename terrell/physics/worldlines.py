@@ -83,7 +83,8 @@ class UniformMotion:
         return self.constant_velocity.copy()
 
     def __repr__(self) -> str:
-        return f"UniformMotion(position={self.origin.tolist()}, velocity={self.constant_velocity.tolist()})"
+        p, v = self.origin.tolist(), self.constant_velocity.tolist()
+        return f"UniformMotion(position={p}, velocity={v})"
 
 
 class KeyframedMotion:
@@ -254,9 +255,7 @@ class Orientation:
     """
 
     def __init__(self, forward: Sequence[float], up: Sequence[float]):
-        self._f, self._u = _orthonormal_view(
-            as_vector3(forward, "forward"), as_vector3(up, "up")
-        )
+        self._f, self._u = _orthonormal_view(as_vector3(forward, "forward"), as_vector3(up, "up"))
 
     def forward(self, t: float) -> np.ndarray:
         """Unit view direction ``(3,)`` at world time ``t``."""

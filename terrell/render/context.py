@@ -129,8 +129,6 @@ def gl_info(ctx: moderngl.Context) -> dict[str, object]:
         "GL_MAX_TESS_GEN_LEVEL": extras.max_tessellation_level,
         "GL_MAX_TEXTURE_SIZE": info.get("GL_MAX_TEXTURE_SIZE"),
         "GL_MAX_SAMPLES": ctx.max_samples,
-        "GL_MAX_COMPUTE_WORK_GROUP_INVOCATIONS": info.get(
-            "GL_MAX_COMPUTE_WORK_GROUP_INVOCATIONS"
-        ),
+        "GL_MAX_COMPUTE_WORK_GROUP_INVOCATIONS": info.get("GL_MAX_COMPUTE_WORK_GROUP_INVOCATIONS"),
         "GL_MAX_SHADER_STORAGE_BLOCK_SIZE": info.get("GL_MAX_SHADER_STORAGE_BLOCK_SIZE"),
     }

@@ -173,9 +173,7 @@ class Renderer:
         register_includes(self.ctx)
         try:
             self._project = self.ctx.compute_shader(load_shader("project_vertices.comp.glsl"))
-            self._factors = self.ctx.compute_shader(
-                load_shader("tessellation_factors.comp.glsl")
-            )
+            self._factors = self.ctx.compute_shader(load_shader("tessellation_factors.comp.glsl"))
             self._surface = self.ctx.program(
                 vertex_shader=load_shader("surface.vert.glsl"),
                 tess_control_shader=load_shader("surface.tesc.glsl"),
@@ -251,9 +249,7 @@ class Renderer:
 
     # -- rendering -------------------------------------------------------------------------
 
-    def _run_compute(
-        self, gm: _GPUMesh, uniforms: dict[str, object], mode: str
-    ) -> None:
+    def _run_compute(self, gm: _GPUMesh, uniforms: dict[str, object], mode: str) -> None:
         for name, value in uniforms.items():
             _set(self._project, name, value)
             _set(self._factors, name, value)

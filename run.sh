@@ -1,0 +1,64 @@
+#!/usr/bin/env bash
+# terrell's one-step set-up and runner for a fresh Debian/Ubuntu machine with python3.
+#   ./run.sh demo [terrell demo options]   render the paper's figures into demo-output/
+#   ./run.sh test [pytest options]         lint and run the test suite
+# It installs what is missing: Mesa's EGL/OpenGL drivers (apt-get, as root or via sudo), a
+# virtual environment in .venv and terrell with its dependencies (pip, editable).
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")"
+
+die() { echo "run.sh: $*" >&2; exit 1; }
+
+as_root() {
+    if [ "$(id -u)" -eq 0 ]; then "$@"; elif command -v sudo >/dev/null; then sudo "$@"; else
+        die "need root (or sudo) to run: $*"; fi
+}
+
+apt_install() {
+    command -v apt-get >/dev/null || die "missing system packages ($*) and no apt-get; install them by hand"
+    echo "run.sh: installing Debian packages: $*" >&2
+    as_root env DEBIAN_FRONTEND=noninteractive apt-get update -qq
+    as_root env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "$@" >/dev/null
+}
+
+have_lib() { /sbin/ldconfig -p 2>/dev/null | grep -q "$1" || ldconfig -p 2>/dev/null | grep -q "$1"; }
+
+# 1. Mesa: EGL for headless contexts, llvmpipe (in libgl1-mesa-dri) where there is no GPU.
+missing=()
+have_lib 'libEGL.so.1' || missing+=(libegl1)
+have_lib 'libEGL_mesa.so.0' || missing+=(libegl-mesa0)
+have_lib 'libGL.so.1' || missing+=(libgl1)
+ls /usr/lib/*/dri/swrast_dri.so /usr/lib/dri/swrast_dri.so >/dev/null 2>&1 || missing+=(libgl1-mesa-dri)
+[ ${#missing[@]} -eq 0 ] || apt_install "${missing[@]}"
+
+# 2. A virtual environment (Debian splits venv support into python3-venv).
+PY=${PYTHON:-python3}
+command -v "$PY" >/dev/null || die "python3 not found"
+if [ ! -x .venv/bin/python ]; then
+    if ! "$PY" -m venv .venv >/dev/null 2>&1; then
+        rm -rf .venv
+        apt_install python3-venv
+        "$PY" -m venv .venv
+    fi
+fi
+
+# 3. terrell and its dependencies, reinstalled when pyproject.toml changes.
+stamp=.venv/.terrell-installed
+if [ ! -f "$stamp" ] || [ pyproject.toml -nt "$stamp" ]; then
+    .venv/bin/python -m pip install -q --disable-pip-version-check --upgrade pip >/dev/null
+    .venv/bin/python -m pip install -q --disable-pip-version-check -e '.[test,video]'
+    touch "$stamp"
+fi
+
+cmd=${1:-}
+[ $# -gt 0 ] && shift
+case "$cmd" in
+    demo)
+        exec .venv/bin/terrell demo "$@" ;;
+    test)
+        .venv/bin/ruff check .
+        .venv/bin/ruff format --check .
+        exec .venv/bin/python -m pytest -q "$@" ;;
+    *)
+        die "usage: ./run.sh demo|test [options]" ;;
+esac

@@ -1,0 +1,171 @@
+"""The ``terrell`` command line: render, demo, info."""
+
+from __future__ import annotations
+
+import argparse
+import platform
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+from . import __version__
+from .errors import TerrellError
+from .physics.projection import TESSELLATION_MODES
+from .progress import Progress
+
+EXIT_USAGE = 2
+
+
+def _size(text: str) -> tuple[int, int]:
+    try:
+        w, h = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT, got {text!r}") from None
+    if not (1 <= w <= 16384 and 1 <= h <= 16384):
+        raise argparse.ArgumentTypeError(f"width and height must be 1..16384, got {text!r}")
+    return w, h
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="terrell",
+        description="Render what the world looks like near the speed of light.",
+    )
+    p.add_argument("--version", action="version", version=f"terrell {__version__}")
+    sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    r = sub.add_parser("render", help="render a scene file to an image")
+    r.add_argument("scene", type=Path, help="scene file (TOML, see docs/scene-format.md)")
+    r.add_argument("-o", "--output", type=Path, required=True, help="OUT.png, OUT.jpg or OUT.npy")
+    r.add_argument("--time", type=float, help="world time t̂ of the frame (default camera.time)")
+    r.add_argument("--size", type=_size, help="image size WIDTHxHEIGHT")
+    r.add_argument("--tessellation", choices=TESSELLATION_MODES)
+    r.add_argument("--wireframe", action="store_true", help="overlay the tessellated triangles")
+    r.add_argument(
+        "--exposure", type=float, help="PNG exposure in EV stops (default image.exposure)"
+    )
+    r.add_argument("--samples", type=int, choices=(1, 2, 4, 8), help="MSAA samples")
+
+    d = sub.add_parser("demo", help="render the paper's figures from the example scenes")
+    d.add_argument("-o", "--output", type=Path, default=Path("demo-output"), help="folder")
+    d.add_argument("--size", type=_size, help="override every image size WIDTHxHEIGHT")
+
+    sub.add_parser("info", help="print the OpenGL renderer, version and limits")
+    return p
+
+
+def _error(msg: str) -> int:
+    print(f"terrell: error: {msg}", file=sys.stderr)
+    return EXIT_USAGE
+
+
+def _check_output(path: Path) -> None:
+    if path.suffix.lower() not in (".png", ".jpg", ".jpeg", ".npy"):
+        raise TerrellError(
+            f"{path}: unsupported image format '{path.suffix}' (use .png, .jpg or .npy)"
+        )
+    if not path.parent.exists():
+        raise TerrellError(f"{path}: output folder {path.parent} does not exist")
+
+
+def _write(path: Path, image, exposure: float) -> None:
+    from .image import write_image
+
+    try:
+        write_image(path, image, exposure_ev=exposure)
+    except OSError as exc:
+        raise TerrellError(f"{path}: cannot write image: {exc.strerror or exc}") from None
+
+
+def _cmd_render(args) -> int:
+    from .render import Renderer
+    from .scene import load_scene
+
+    _check_output(args.output)
+    with Progress(4, "render") as progress:
+        progress.step("loading scene")
+        scene = load_scene(args.scene)
+        progress.advance()
+        progress.step("starting OpenGL")
+        renderer = Renderer()
+        progress.advance()
+        progress.step("rendering")
+        result = renderer.render(
+            scene,
+            time=args.time,
+            size=args.size,
+            tessellation=args.tessellation,
+            wireframe=True if args.wireframe else None,
+            samples=args.samples,
+        )
+        progress.advance()
+        progress.step("writing")
+        exposure = scene.image.exposure if args.exposure is None else args.exposure
+        _write(args.output, result.image, exposure)
+        progress.advance()
+    renderer.release()
+    print(
+        f"{args.output}: {result.camera.width}x{result.camera.height}, t = {result.camera.time:g}, "
+        f"tessellation {result.tessellation}: {result.triangles} triangles -> "
+        f"{result.primitives} drawn"
+    )
+    return 0
+
+
+def _cmd_demo(args) -> int:
+    from .demo import DEMO_FRAMES, examples_dir
+    from .render import Renderer
+    from .scene import load_scene
+
+    out = args.output
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise TerrellError(f"{out}: cannot create output folder: {exc.strerror or exc}") from None
+    renderer = Renderer()
+    written = []
+    with Progress(len(DEMO_FRAMES), "demo") as progress:
+        for frame in DEMO_FRAMES:
+            progress.step(frame.output)
+            scene = load_scene(examples_dir() / frame.scene)
+            result = renderer.render(
+                scene, size=args.size, tessellation=frame.tessellation, wireframe=frame.wireframe
+            )
+            path = out / frame.output
+            _write(path, result.image, scene.image.exposure)
+            written.append((path, frame, result))
+            progress.advance()
+    renderer.release()
+    for path, frame, result in written:
+        print(f"{path}  {frame.title}  ({result.triangles} triangles -> {result.primitives} drawn)")
+    print(f"wrote {len(written)} images to {out.resolve()}")
+    return 0
+
+
+def _cmd_info(args) -> int:
+    import numpy as np
+
+    from .render import Renderer
+
+    renderer = Renderer()
+    info = renderer.info()
+    renderer.release()
+    print(f"terrell {__version__} (Python {platform.python_version()}, NumPy {np.__version__})")
+    for key, value in info.items():
+        print(f"{key}: {value}")
+    return 0
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; returns the exit status (0 ok, 2 bad input or environment)."""
+    args = _parser().parse_args(argv)
+    try:
+        return {"render": _cmd_render, "demo": _cmd_demo, "info": _cmd_info}[args.command](args)
+    except TerrellError as exc:
+        return _error(str(exc))
+    except KeyboardInterrupt:
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

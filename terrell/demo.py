@@ -1,0 +1,64 @@
+"""The built-in demo: the paper's figures rendered from the scene files in ``examples/``."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+__all__ = ["DemoFrame", "DEMO_FRAMES", "examples_dir"]
+
+
+@dataclass(frozen=True)
+class DemoFrame:
+    """One picture of the demo: a scene file and the settings it is rendered with."""
+
+    output: str
+    scene: str
+    title: str
+    tessellation: str | None = None
+    wireframe: bool | None = None
+
+
+def examples_dir() -> Path:
+    """The folder holding the example scene files."""
+    return Path(__file__).resolve().parent / "examples"
+
+
+_TRIANGLE = [("000", "0"), ("033", "0.33"), ("066", "0.66"), ("099", "0.99")]
+
+DEMO_FRAMES: tuple[DemoFrame, ...] = (
+    *(
+        DemoFrame(
+            f"fig03_triangle_beta{b}.png",
+            f"fig03_triangle_beta{b}.toml",
+            f"Fig. 3: triangle crossing the view at beta = {v}, eq 10 tessellation",
+            tessellation="adaptive",
+            wireframe=True,
+        )
+        for b, v in _TRIANGLE
+    ),
+    *(
+        DemoFrame(
+            f"fig05_triangle_beta{b}.png",
+            f"fig03_triangle_beta{b}.toml",
+            "Fig. 5: the same, eq 11 tessellation (ignoring the lateral slide)",
+            tessellation="outline",
+            wireframe=True,
+        )
+        for b, v in _TRIANGLE
+    ),
+    DemoFrame("fig07_huge_cube.png", "fig07_huge_cube.toml", "Fig. 7: a huge cube passed at 0.99c"),
+    DemoFrame(
+        "fig08_huge_cube_wireframe.png",
+        "fig07_huge_cube.toml",
+        "Fig. 8: the tessellation of fig. 7",
+        wireframe=True,
+    ),
+    DemoFrame(
+        "fig09_sphere_grid.png",
+        "fig09_sphere_grid.toml",
+        "Fig. 9: a big sphere beside a grid pattern, passed at 0.99c",
+    ),
+    DemoFrame("fig10_train.png", "fig10_train.toml", "Fig. 10: the 10-car train, passed at 0.9c"),
+    DemoFrame("fig10_train_at_rest.png", "fig10_train_at_rest.toml", "The same train seen at rest"),
+)

@@ -1,0 +1,230 @@
+"""Physics core against the exact facts of PAPER.md §5."""
+
+import numpy as np
+import pytest
+
+from terrell.physics.light import (
+    aberration_cos,
+    camera_frame_directions,
+    doppler_factor,
+    doppler_factor_from_angle,
+    past_null_vector,
+)
+from terrell.physics.lorentz import boost, boost_matrix, lorentz_factor, one_minus_beta_squared
+from terrell.physics.projection import FrameCamera, triangle_tessellation_factors
+from terrell.physics.worldlines import (
+    CallableMotion,
+    KeyframedMotion,
+    KeyframedOrientation,
+    Orientation,
+    UniformMotion,
+)
+
+METRIC = np.diag([1.0, -1.0, -1.0, -1.0])
+
+
+@pytest.fixture(autouse=True)
+def _raise_on_fp_errors():
+    old = np.seterr(all="raise")
+    yield
+    np.seterr(**old)
+
+
+def _apparent_angle_deg(theta_deg, beta):
+    """Angle from the motion at which a source at theta (world frame) appears, via eq 4-5."""
+    th = np.radians(theta_deg)
+    q = np.array([[np.cos(th), np.sin(th), 0.0]]) * 7.0
+    Q, _ = camera_frame_directions(q, np.array([beta, 0.0, 0.0]))
+    return np.degrees(np.arccos(Q[0, 0] / np.linalg.norm(Q[0])))
+
+
+@pytest.mark.parametrize("beta, expected", [(0.9, 25.84), (0.99, 8.11)])
+def test_source_at_90_degrees_appears_where_aberration_puts_it(beta, expected):
+    # PAPER.md §5: beta = 0.9 -> 25.84 deg, beta = 0.99 -> 8.11 deg (2 decimals given).
+    assert _apparent_angle_deg(90.0, beta) == pytest.approx(expected, abs=0.005)
+    assert np.degrees(np.arccos(aberration_cos(0.0, beta))) == pytest.approx(expected, abs=0.005)
+
+
+@pytest.mark.parametrize("theta", [0.0, 10.0, 45.0, 90.0, 135.0, 170.0, 179.0])
+@pytest.mark.parametrize("beta", [0.1, 0.5, 0.9, 0.99, 0.9999])
+def test_boosted_null_ray_obeys_aberration_formula(theta, beta):
+    got = np.cos(np.radians(_apparent_angle_deg(theta, beta)))
+    want = aberration_cos(np.cos(np.radians(theta)), beta)
+    assert got == pytest.approx(want, abs=1e-12)
+
+
+def test_doppler_factor_ahead_and_behind_at_099():
+    beta = np.array([0.0, 0.0, -0.99])
+    ahead = np.array([[0.0, 0.0, -5.0]])
+    behind = np.array([[0.0, 0.0, 5.0]])
+    # PAPER.md §5: 14.107 ahead, 0.0709 behind.
+    assert doppler_factor(ahead, beta)[0] == pytest.approx(14.107, abs=5e-4)
+    assert doppler_factor(behind, beta)[0] == pytest.approx(0.0709, abs=5e-5)
+    assert doppler_factor(ahead, beta)[0] * doppler_factor(behind, beta)[0] == pytest.approx(1.0)
+
+
+@pytest.mark.parametrize("beta", [0.3, 0.9, 0.99, 0.9999])
+def test_doppler_forms_agree(beta):
+    th = np.linspace(0.0, np.pi, 50)
+    q = np.stack([np.cos(th), np.sin(th), np.zeros_like(th)], axis=1) * 3.0
+    Q, eta = camera_frame_directions(q, np.array([beta, 0.0, 0.0]))
+    np.testing.assert_allclose(eta, doppler_factor_from_angle(np.cos(th), beta), rtol=1e-12)
+    cos_p = Q[:, 0] / np.linalg.norm(Q, axis=1)
+    g = lorentz_factor(np.array([beta, 0, 0]))
+    # eta = 1 / (gamma (1 - beta cos theta')) — checked away from the forward cancellation.
+    mask = cos_p < 0.9
+    np.testing.assert_allclose(eta[mask], 1.0 / (g * (1.0 - beta * cos_p[mask])), rtol=1e-9)
+
+
+@pytest.mark.parametrize("beta", [[0.5, 0.0, 0.0], [0.3, -0.4, 0.5], [0.0, 0.0, -0.9999]])
+def test_boost_inverse_and_metric(beta):
+    beta = np.array(beta)
+    m = boost_matrix(beta)
+    np.testing.assert_allclose(m @ boost_matrix(-beta), np.eye(4), atol=1e-9)
+    np.testing.assert_allclose(m.T @ METRIC @ m, METRIC, atol=1e-7 * lorentz_factor(beta) ** 2)
+    rng = np.random.default_rng(1)
+    a = rng.normal(size=(20, 4))
+    np.testing.assert_allclose(boost(a, beta), a @ m.T, rtol=1e-12, atol=1e-9)
+
+
+def test_boost_sign_is_physical():
+    # A clock at rest at the world origin runs at x' = -beta*gamma*t in the moving frame.
+    beta = np.array([0.6, 0.0, 0.0])
+    e = boost(np.array([1.0, 0.0, 0.0, 0.0]), beta)
+    assert e[0] == pytest.approx(1.25)
+    assert e[1] == pytest.approx(-0.75)
+
+
+def test_stable_camera_frame_matches_matrix_boost_and_is_null():
+    rng = np.random.default_rng(7)
+    q = rng.normal(size=(200, 3)) * 10
+    for beta in ([0.2, 0.1, 0.0], [0.0, -0.7, 0.6], [0.99, 0, 0]):
+        beta = np.array(beta)
+        Q, eta = camera_frame_directions(q, beta)
+        Q4 = boost(past_null_vector(q), beta)
+        np.testing.assert_allclose(Q, Q4[:, 1:], rtol=1e-10, atol=1e-9)
+        np.testing.assert_allclose(eta, Q4[:, 0] / past_null_vector(q)[:, 0], rtol=1e-10)
+        np.testing.assert_allclose(np.linalg.norm(Q, axis=1), eta * np.linalg.norm(q, axis=1))
+
+
+def test_beta_09999_stays_finite_and_accurate_behind():
+    # Nearly directly behind the camera: the naive sums cancel; compare with 80-bit floats.
+    beta = 0.9999
+    eps = np.array([1e-1, 1e-3, 1e-6, 1e-9])
+    q = np.stack([-np.ones_like(eps), eps, np.zeros_like(eps)], axis=1)
+    Q, eta = camera_frame_directions(q, np.array([beta, 0.0, 0.0]))
+    assert np.all(np.isfinite(Q)) and np.all(np.isfinite(eta))
+    ld = np.longdouble
+    b = ld(beta)
+    g = 1 / np.sqrt((1 - b) * (1 + b))
+    r = np.sqrt(ld(1) + eps.astype(ld) ** 2)
+    q_par_ref = g * (ld(-1) + b * r)
+    eta_ref = g * (r - b) / r
+    np.testing.assert_allclose(Q[:, 0], q_par_ref.astype(float), rtol=1e-9)
+    np.testing.assert_allclose(eta, eta_ref.astype(float), rtol=1e-12)
+    assert one_minus_beta_squared(np.array([beta, 0, 0])) == pytest.approx(1.9999e-4, rel=1e-13)
+
+
+def _unit(v):
+    return v / np.linalg.norm(v, axis=-1, keepdims=True)
+
+
+def _plane_fit(d):
+    """Fit k·d = c to unit vectors d (n, 3); return (k, c, worst residual)."""
+    a = np.hstack([d, -np.ones((len(d), 1))])
+    _, _, vt = np.linalg.svd(a)
+    k, c = vt[-1, :3], vt[-1, 3]
+    s = np.linalg.norm(k)
+    k, c = k / s, c / s
+    return k, c, np.abs(d @ k - c).max()
+
+
+@pytest.mark.parametrize("beta", [0.5, 0.9, 0.99, 0.9999])
+def test_penrose_terrell_sphere_outline_is_a_circle(beta):
+    centre = np.array([3.0, 4.0, -6.0])
+    radius = 2.0
+    dist = np.linalg.norm(centre)
+    alpha = np.arcsin(radius / dist)
+    c_hat = centre / dist
+    e1 = _unit(np.cross(c_hat, [0.0, 1.0, 0.0]))
+    e2 = np.cross(c_hat, e1)
+    phi = np.linspace(0, 2 * np.pi, 90, endpoint=False)[:, None]
+    silhouette = np.cos(alpha) * c_hat + np.sin(alpha) * (np.cos(phi) * e1 + np.sin(phi) * e2)
+    Q, _ = camera_frame_directions(silhouette * dist, np.array([0.0, 0.0, -beta]) * 1.0)
+    _, c, resid = _plane_fit(_unit(Q))
+    assert resid < 1e-10
+    assert 0 < abs(c) < 1  # a small circle, not a great circle
+
+
+@pytest.mark.parametrize("beta", [0.3, 0.9, 0.99])
+def test_penrose_terrell_on_axis_angular_radius(beta):
+    alpha = np.radians(20.0)
+    q = np.array([[np.sin(alpha), 0.0, -np.cos(alpha)]]) * 10.0  # silhouette of a sphere ahead
+    Q, _ = camera_frame_directions(q, np.array([0.0, 0.0, -beta]))
+    alpha_p = np.arccos(-Q[0, 2] / np.linalg.norm(Q[0]))
+    want = 2 * np.arctan(np.sqrt((1 - beta) / (1 + beta)) * np.tan(alpha / 2))
+    assert alpha_p == pytest.approx(want, rel=1e-12)
+
+
+@pytest.mark.parametrize("beta", [0.5, 0.99, 0.9999])
+def test_straight_segment_is_seen_on_a_circle(beta):
+    a, b = np.array([-3.0, 1.0, -2.0]), np.array([4.0, -0.5, -5.0])
+    s = np.linspace(0, 1, 60)[:, None]
+    Q, _ = camera_frame_directions(a + s * (b - a), np.array([0.6, 0.0, -0.6]) * beta / 0.8485)
+    _, c, resid = _plane_fit(_unit(Q))
+    assert resid < 1e-9
+    assert abs(c) > 1e-3  # aberration turned the great circle into a small circle
+
+
+def _fig3_camera(beta):
+    return FrameCamera(
+        position=np.zeros(3),
+        velocity=np.array([beta, 0.0, 0.0]),
+        forward=np.array([0.0, 0.0, -1.0]),
+        up=np.array([0.0, 1.0, 0.0]),
+        fov_y=60.0,
+        width=400,
+        height=300,
+    )
+
+
+def test_tessellation_factors_grow_with_beta_and_outline_needs_fewer():
+    tri = np.array([[[-1.0, -0.8, -3.0], [1.0, -0.8, -3.0], [0.0, 0.93, -3.0]]])
+    adaptive = [triangle_tessellation_factors(tri, _fig3_camera(b))[0] for b in (0, 0.33, 0.66)]
+    outline = [
+        triangle_tessellation_factors(tri, _fig3_camera(b), "outline")[0] for b in (0, 0.33, 0.66)
+    ]
+    assert np.all(adaptive[0] == 1)
+    totals = [f[:3].sum() for f in adaptive]
+    assert totals[0] < totals[1] < totals[2]
+    assert all(o[:3].sum() <= a[:3].sum() for o, a in zip(outline, adaptive, strict=True))
+    assert outline[2][:3].sum() < adaptive[2][:3].sum()
+
+
+def test_uniform_and_keyframed_motion():
+    u = UniformMotion([1.0, 2.0, 3.0], [0.5, 0.0, 0.0])
+    np.testing.assert_allclose(u.position(2.0), [2.0, 2.0, 3.0])
+    k = KeyframedMotion([0.0, 1.0, 3.0], [[0, 0, 0], [0.5, 0, 0], [0.5, 0.5, 0]])
+    # C1: velocity continuous across keyframes, position hits keyframes.
+    np.testing.assert_allclose(k.position(1.0), [0.5, 0, 0])
+    np.testing.assert_allclose(k.velocity(1.0 - 1e-9), k.velocity(1.0 + 1e-9), atol=1e-7)
+    h = 1e-6
+    np.testing.assert_allclose(
+        (k.position(2.0 + h) - k.position(2.0 - h)) / (2 * h), k.velocity(2.0), atol=1e-6
+    )
+    with pytest.raises(ValueError, match="speed"):
+        KeyframedMotion([0.0, 1.0], [[0, 0, 0], [2.0, 0, 0]])
+    c = CallableMotion(lambda t: [np.sin(t) * 0.5, 0.0, 0.0])
+    assert c.velocity(0.0)[0] == pytest.approx(0.5, rel=1e-8)
+
+
+def test_orientation_validation_and_keyframes():
+    with pytest.raises(ValueError, match="zero"):
+        Orientation([0, 0, 0], [0, 1, 0])
+    with pytest.raises(ValueError, match="parallel"):
+        Orientation([0, 1, 0], [0, 2, 0])
+    o = KeyframedOrientation([0.0, 1.0], [[0, 0, -1], [1, 0, 0]], [[0, 1, 0], [0, 1, 0]])
+    np.testing.assert_allclose(o.forward(0.0), [0, 0, -1], atol=1e-12)
+    np.testing.assert_allclose(o.forward(1.0), [1, 0, 0], atol=1e-12)
+    half = o.forward(0.5)
+    np.testing.assert_allclose(half, _unit(np.array([1.0, 0.0, -1.0])), atol=1e-12)
