@@ -1,0 +1,40 @@
+"""Scenes: the data model, and the TOML scene-file loader (docs/scene-format.md).
+
+This package knows nothing of the GPU; the renderer consumes the :class:`Scene` it produces.
+"""
+
+from ..errors import SceneError
+from .loader import load_scene, loads_scene, scene_from_dict
+from .model import (
+    MAX_IMAGE_SIZE,
+    MAX_TEMPERATURE,
+    MSAA_SAMPLES,
+    TESSELLATION_MODES,
+    Camera,
+    ImageSettings,
+    Light,
+    Material,
+    Scene,
+    SceneObject,
+    euler_rotation,
+    validate_scene,
+)
+
+__all__ = [
+    "SceneError",
+    "load_scene",
+    "loads_scene",
+    "scene_from_dict",
+    "validate_scene",
+    "Scene",
+    "ImageSettings",
+    "Camera",
+    "Light",
+    "Material",
+    "SceneObject",
+    "euler_rotation",
+    "TESSELLATION_MODES",
+    "MSAA_SAMPLES",
+    "MAX_IMAGE_SIZE",
+    "MAX_TEMPERATURE",
+]

@@ -1,0 +1,922 @@
+"""The scene model: plain data classes for the image, camera, lights and objects (c = 1).
+
+These classes are both what :func:`terrell.scene.load_scene` returns and the Python API for
+building scenes in code. They do little checking when constructed; call :func:`validate_scene`
+(the loader does) to check a whole scene, which raises one :class:`~terrell.errors.SceneError`
+naming the offending field, e.g. ``objects[1].material.diffuse``.
+
+Frames (PAPER.md §1): positions, velocities and light directions are in the world frame, the
+rest frame of the lights. The camera's ``forward`` and ``up`` are in the camera's own frame.
+Object meshes are in the object frame, already scaled by the object's ``size``; the object's
+``rotation`` and ``position`` place that frame in the world.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import numbers
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..errors import SceneError
+from ..physics.worldlines import (
+    KeyframedMotion,
+    KeyframedOrientation,
+    Orientation,
+    UniformMotion,
+    Worldline,
+)
+from ..tolerances import MAX_SPEED_EXCLUSIVE
+from .meshes import BUILTIN_SHAPES, Mesh, builtin_mesh, load_mesh
+
+__all__ = [
+    "ImageSettings",
+    "Camera",
+    "Light",
+    "Material",
+    "SceneObject",
+    "Scene",
+    "validate_scene",
+    "euler_rotation",
+    "TESSELLATION_MODES",
+    "MSAA_SAMPLES",
+    "MAX_IMAGE_SIZE",
+    "MAX_TEMPERATURE",
+]
+
+#: Values of ``image.tessellation``: paper eq 10, eq 11, or no tessellation.
+TESSELLATION_MODES = ("adaptive", "outline", "off")
+#: Allowed MSAA sample counts (``image.samples``).
+MSAA_SAMPLES = (1, 2, 4, 8)
+#: Largest image width or height, in pixels.
+MAX_IMAGE_SIZE = 16384
+#: Largest colour temperature (kelvin) of a light or a material.
+MAX_TEMPERATURE = 1.0e6
+#: Tolerance on unit length (light directions) and orthonormality (object rotations).
+UNIT_TOLERANCE = 1e-6
+
+
+# --------------------------------------------------------------------------------------------
+# Data classes
+# --------------------------------------------------------------------------------------------
+
+
+@dataclass
+class ImageSettings:
+    """Output image and rasterization settings.
+
+    Attributes
+    ----------
+    width, height : int
+        Image size in pixels, 1 to 16384. Pixel row 0 is the top row.
+    background : tuple of 3 float
+        Linear RGB of pixels no object covers; finite, >= 0.
+    tessellation : str
+        ``"adaptive"`` (paper eq 10), ``"outline"`` (eq 11, ignores the lateral slide) or
+        ``"off"``.
+    samples : int
+        MSAA samples per pixel: 1, 2, 4 or 8.
+    exposure : float
+        Tone-mapping exposure in EV stops for PNG output (radiance is scaled by 2**exposure).
+    wireframe : bool
+        Overlay the tessellated triangles as lines.
+    wireframe_color : tuple of 3 float
+        Linear RGB of the overlay, in output units; finite, >= 0.
+    max_tessellation : int or None
+        Optional cap (>= 1) on tessellation factors; the renderer also clamps to the hardware
+        maximum. ``None``: no user cap.
+    """
+
+    width: int = 640
+    height: int = 480
+    background: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    tessellation: str = "adaptive"
+    samples: int = 4
+    exposure: float = 0.0
+    wireframe: bool = False
+    wireframe_color: tuple[float, float, float] = (0.0, 1.0, 0.3)
+    max_tessellation: int | None = None
+
+
+def _default_worldline() -> Worldline:
+    return UniformMotion((0.0, 0.0, 0.0), (0.0, 0.0, 0.0))
+
+
+def _default_orientation() -> Orientation:
+    return Orientation((0.0, 0.0, -1.0), (0.0, 1.0, 0.0))
+
+
+@dataclass(eq=False)
+class Camera:
+    """The camera: its worldline in the world frame and its view in its own frame.
+
+    Attributes
+    ----------
+    time : float
+        World time t̂ of the frame to render.
+    worldline : Worldline
+        Camera position f(t) and velocity df/dt (units of c, |v| < 1), world frame. Default:
+        at rest at the origin.
+    orientation : Orientation or KeyframedOrientation
+        View direction F(t) and up vector U(t) in the camera's frame. Default: forward -z,
+        up +y.
+    fov_y : float
+        Vertical field of view in degrees, 0 < fov_y < 180.
+    near : float
+        Near clipping distance in the camera frame, > 0.
+    """
+
+    time: float = 0.0
+    worldline: Worldline = field(default_factory=_default_worldline)
+    orientation: Orientation | KeyframedOrientation = field(default_factory=_default_orientation)
+    fov_y: float = 60.0
+    near: float = 0.01
+
+    @classmethod
+    def uniform(
+        cls,
+        position: Sequence[float] = (0.0, 0.0, 0.0),
+        velocity: Sequence[float] = (0.0, 0.0, 0.0),
+        forward: Sequence[float] = (0.0, 0.0, -1.0),
+        up: Sequence[float] = (0.0, 1.0, 0.0),
+        time: float = 0.0,
+        fov_y: float = 60.0,
+        near: float = 0.01,
+    ) -> Camera:
+        """A camera in uniform motion ``f(t) = position + velocity * t``.
+
+        Parameters
+        ----------
+        position : (3,) float
+            Position at world time t = 0.
+        velocity : (3,) float
+            Constant velocity, units of c, |v| < 1.
+        forward, up : (3,) float
+            View direction and up vector in the camera's frame (non-zero, not parallel).
+        time, fov_y, near : float
+            See the class attributes.
+
+        Raises
+        ------
+        SceneError
+            If a vector is malformed, |v| >= 1, or forward/up are zero or parallel.
+        """
+        worldline = _wrap(lambda: UniformMotion(position, velocity), "camera")
+        orientation = _wrap(lambda: Orientation(forward, up), "camera")
+        return cls(time=time, worldline=worldline, orientation=orientation, fov_y=fov_y, near=near)
+
+    def position_at(self, t: float | None = None) -> np.ndarray:
+        """Camera position ``(3,)`` in the world frame at world time ``t`` (default: ``time``)."""
+        return np.asarray(self.worldline.position(self.time if t is None else t), np.float64)
+
+    def velocity_at(self, t: float | None = None) -> np.ndarray:
+        """Camera velocity ``(3,)`` (units of c) at world time ``t`` (default: ``time``)."""
+        return np.asarray(self.worldline.velocity(self.time if t is None else t), np.float64)
+
+    def forward_at(self, t: float | None = None) -> np.ndarray:
+        """Unit view direction ``(3,)`` in the camera's frame at ``t`` (default: ``time``)."""
+        return np.asarray(self.orientation.forward(self.time if t is None else t), np.float64)
+
+    def up_at(self, t: float | None = None) -> np.ndarray:
+        """Unit up vector ``(3,)`` in the camera's frame at ``t`` (default: ``time``)."""
+        return np.asarray(self.orientation.up(self.time if t is None else t), np.float64)
+
+
+@dataclass(eq=False)
+class Light:
+    """A parallel (directional) light at rest in the world frame.
+
+    Attributes
+    ----------
+    direction : (3,) float64
+        Unit direction in which the light travels (world frame). A finite non-zero vector
+        given at construction is normalised.
+    temperature : float
+        Blackbody colour temperature in kelvin, 0 < T <= 1e6.
+    intensity : float
+        Brightness multiplier, >= 0.
+    """
+
+    direction: np.ndarray = field(default_factory=lambda: np.array([0.0, -1.0, 0.0]))
+    temperature: float = 5800.0
+    intensity: float = 1.0
+
+    def __post_init__(self) -> None:
+        d = _try_array(self.direction, (3,))
+        if d is not None:
+            n = float(np.linalg.norm(d))
+            if math.isfinite(n) and n > 0.0:
+                d = d / n
+            self.direction = d
+
+
+@dataclass
+class Material:
+    """Surface properties of an object (Phong model with blackbody colours).
+
+    Attributes
+    ----------
+    temperature : float
+        Colour temperature of the surface in kelvin (its rest frame), 0 < T <= 1e6.
+    ambient, diffuse, specular : float
+        Phong reflection coefficients, >= 0.
+    shininess : float
+        Phong specular exponent, >= 0.
+    emission : float
+        Emission strength E >= 0: the surface emits ``E * B(lambda, temperature)``.
+    """
+
+    temperature: float = 6500.0
+    ambient: float = 0.1
+    diffuse: float = 0.8
+    specular: float = 0.2
+    shininess: float = 32.0
+    emission: float = 0.0
+
+
+@dataclass(eq=False)
+class SceneObject:
+    """A mesh placed in the world; at rest in the world frame in this version.
+
+    Attributes
+    ----------
+    mesh : Mesh
+        Geometry in the object frame, already scaled by ``size``.
+    position : (3,) float64
+        Object origin in the world frame (at every time: the object is at rest).
+    rotation : (3, 3) float64
+        Proper rotation matrix taking object-frame vectors to the world frame:
+        ``world = rotation @ local + position``.
+    material : Material
+        Surface properties.
+    name : str
+        Non-empty label (used in messages and statistics).
+    shape : str or None
+        The built-in shape the mesh came from, if any.
+    mesh_path : str or None
+        The resolved path of the mesh file the mesh came from, if any.
+    size : float
+        The scale (> 0) the mesh was built with: sphere radius, cube edge, or scale factor.
+    """
+
+    mesh: Mesh
+    position: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    rotation: np.ndarray = field(default_factory=lambda: np.eye(3))
+    material: Material = field(default_factory=Material)
+    name: str = ""
+    shape: str | None = None
+    mesh_path: str | None = None
+    size: float = 1.0
+
+    def __post_init__(self) -> None:
+        p = _try_array(self.position, (3,))
+        if p is not None:
+            self.position = p
+        r = _try_array(self.rotation, (3, 3))
+        if r is not None:
+            self.rotation = r
+        if not self.name:
+            self.name = str(getattr(self.mesh, "name", "") or self.shape or "object")
+
+    @classmethod
+    def builtin(
+        cls,
+        shape: str,
+        size: float = 1.0,
+        position: Sequence[float] = (0.0, 0.0, 0.0),
+        euler_deg: Sequence[float] = (0.0, 0.0, 0.0),
+        material: Material | None = None,
+        name: str | None = None,
+    ) -> SceneObject:
+        """An object made from a built-in shape.
+
+        Parameters
+        ----------
+        shape : str
+            One of ``"cube"``, ``"sphere"``, ``"grid"``, ``"train"``.
+        size : float
+            Sphere radius, cube edge, or scale factor for grid and train; > 0.
+        position : (3,) float
+            Object origin in the world frame.
+        euler_deg : (3,) float
+            Rotation angles in degrees about x, then y, then z (see :func:`euler_rotation`).
+        material : Material, optional
+            Default ``Material()``.
+        name : str, optional
+            Default: the shape name.
+
+        Raises
+        ------
+        SceneError
+            If the shape is unknown or a value is out of range.
+        """
+        if shape not in BUILTIN_SHAPES:
+            raise SceneError(_unknown("shape", shape, BUILTIN_SHAPES), "shape")
+        size = check_real(size, "size", low=0.0, low_open=True)
+        mesh = sized_mesh(lambda: builtin_mesh(shape, size), size, "size")
+        return cls(
+            mesh=mesh,
+            position=check_vector(position, "position"),
+            rotation=euler_rotation(check_vector(euler_deg, "euler_deg")),
+            material=Material() if material is None else material,
+            name=name or shape,
+            shape=shape,
+            size=size,
+        )
+
+    @classmethod
+    def from_file(
+        cls,
+        path: str | Path,
+        size: float = 1.0,
+        position: Sequence[float] = (0.0, 0.0, 0.0),
+        euler_deg: Sequence[float] = (0.0, 0.0, 0.0),
+        material: Material | None = None,
+        name: str | None = None,
+    ) -> SceneObject:
+        """An object made from a mesh file (any format ``load_mesh`` reads).
+
+        Parameters
+        ----------
+        path : str or Path
+            Mesh file; relative paths are relative to the current directory.
+        size : float
+            Scale factor, > 0.
+        position, euler_deg, material, name
+            As for :meth:`builtin`; the default name is the file stem.
+
+        Raises
+        ------
+        SceneError
+            If the file cannot be read, has no triangles, or a value is out of range.
+        """
+        path = Path(path).expanduser()
+        size = check_real(size, "size", low=0.0, low_open=True)
+        unscaled = read_mesh_file(path, str(path), "mesh")
+        mesh = sized_mesh(lambda: unscaled.scaled(size), size, "size")
+        return cls(
+            mesh=mesh,
+            position=check_vector(position, "position"),
+            rotation=euler_rotation(check_vector(euler_deg, "euler_deg")),
+            material=Material() if material is None else material,
+            name=name or path.stem,
+            mesh_path=str(path.resolve()),
+            size=size,
+        )
+
+    def model_matrix(self) -> np.ndarray:
+        """Object-to-world affine matrix ``(4, 4)`` float64: ``[[rotation, position], [0, 1]]``."""
+        m = np.eye(4)
+        m[:3, :3] = self.rotation
+        m[:3, 3] = self.position
+        return m
+
+
+@dataclass(eq=False)
+class Scene:
+    """A complete scene: image settings, camera, lights and at least one object.
+
+    Attributes
+    ----------
+    image : ImageSettings
+    camera : Camera
+    lights : list of Light
+        Zero or more parallel lights at rest in the world frame.
+    objects : list of SceneObject
+        One or more objects.
+    path : Path or None
+        The scene file the scene was loaded from, if any (used to name it in messages).
+    """
+
+    image: ImageSettings = field(default_factory=ImageSettings)
+    camera: Camera = field(default_factory=Camera)
+    lights: list[Light] = field(default_factory=list)
+    objects: list[SceneObject] = field(default_factory=list)
+    path: Path | None = None
+
+    def replace(self, **changes: Any) -> Scene:
+        """Return a shallow copy with the given fields replaced (``dataclasses.replace``)."""
+        return dataclasses.replace(self, **changes)
+
+    def validate(self) -> Scene:
+        """Check the scene with :func:`validate_scene`; return it for chaining."""
+        validate_scene(self)
+        return self
+
+
+# --------------------------------------------------------------------------------------------
+# Geometry helpers
+# --------------------------------------------------------------------------------------------
+
+
+def euler_rotation(degrees: Sequence[float] | np.ndarray) -> np.ndarray:
+    """Rotation matrix ``(3, 3)`` for Euler angles in degrees about x, then y, then z.
+
+    The rotations are extrinsic (about the fixed world axes): ``R = Rz @ Ry @ Rx``.
+
+    Parameters
+    ----------
+    degrees : (3,) float
+        Angles (a_x, a_y, a_z) in degrees.
+
+    Returns
+    -------
+    (3, 3) float64
+    """
+    ax, ay, az = np.radians(np.asarray(degrees, dtype=np.float64))
+    cx, sx = math.cos(ax), math.sin(ax)
+    cy, sy = math.cos(ay), math.sin(ay)
+    cz, sz = math.cos(az), math.sin(az)
+    rx = np.array([[1.0, 0.0, 0.0], [0.0, cx, -sx], [0.0, sx, cx]])
+    ry = np.array([[cy, 0.0, sy], [0.0, 1.0, 0.0], [-sy, 0.0, cy]])
+    rz = np.array([[cz, -sz, 0.0], [sz, cz, 0.0], [0.0, 0.0, 1.0]])
+    return rz @ ry @ rx
+
+
+def read_mesh_file(path: Path, shown: str, field_name: str) -> Mesh:
+    """Load a mesh file, turning every failure into a one-line :class:`SceneError`.
+
+    Parameters
+    ----------
+    path : Path
+        The resolved file path.
+    shown : str
+        The path as the user wrote it, quoted in messages.
+    field_name : str
+        The field to name in errors, e.g. ``"objects[2].mesh"``.
+    """
+    if not path.exists():
+        raise SceneError(f"cannot read mesh {shown!r}: file not found", field_name)
+    if path.is_dir():
+        raise SceneError(f"cannot read mesh {shown!r}: is a directory", field_name)
+    try:
+        mesh = load_mesh(path)
+    except Exception as exc:  # MeshError, OSError, or anything a mesh reader raises
+        reason = _exc_reason(exc)
+        if reason.startswith("cannot read mesh: "):
+            reason = reason[len("cannot read mesh: ") :]
+        elif reason.startswith("mesh "):  # "mesh has no triangles" -> "mesh 'x.obj' has ..."
+            raise SceneError(f"mesh {shown!r} {reason[5:]}", field_name) from None
+        raise SceneError(f"cannot read mesh {shown!r}: {reason}", field_name) from None
+    n = _triangle_count(mesh)
+    if n == 0:
+        raise SceneError(f"mesh {shown!r} has no triangles", field_name)
+    return mesh
+
+
+def sized_mesh(make: Callable[[], Mesh], size: float, field_name: str) -> Mesh:
+    """Build a mesh at ``size`` with ``make()``, reporting failures against ``field_name``."""
+    try:
+        with np.errstate(over="ignore", invalid="ignore"):
+            return make()
+    except ValueError as exc:
+        reason = _exc_reason(exc)
+        raise SceneError(f"cannot build the mesh at size {size:g}: {reason}", field_name) from None
+
+
+def _triangle_count(mesh: Any) -> int:
+    tri = getattr(mesh, "triangles", None)
+    shape = getattr(tri, "shape", ())
+    return int(shape[0]) if len(shape) == 2 else 0
+
+
+# --------------------------------------------------------------------------------------------
+# Value checks shared by the loader and validate_scene
+# --------------------------------------------------------------------------------------------
+
+
+def describe(value: Any) -> str:
+    """Short, one-line description of a value for messages (TOML type names)."""
+    if isinstance(value, (bool, np.bool_)):
+        return f"boolean {'true' if value else 'false'}"
+    if isinstance(value, numbers.Integral):
+        try:
+            return str(int(value))
+        except ValueError:  # more digits than int->str allows
+            return "a huge integer"
+    if isinstance(value, numbers.Real):
+        return repr(float(value))
+    if isinstance(value, str):
+        text = value if len(value) <= 40 else value[:37] + "..."
+        return f"string {text!r}"
+    if isinstance(value, Mapping):
+        return "a table"
+    if isinstance(value, np.ndarray):
+        return f"an array of shape {value.shape}"
+    if isinstance(value, (list, tuple)):
+        n = len(value)
+        return f"an array of {n} element{'' if n == 1 else 's'}"
+    if value is None:
+        return "None"
+    name = type(value).__name__
+    if name in ("datetime", "date", "time"):
+        return f"a date-time ({value})"
+    return f"a {name}"
+
+
+def _is_real(value: Any) -> bool:
+    return isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
+
+
+def _is_int(value: Any) -> bool:
+    return isinstance(value, numbers.Integral) and not isinstance(value, (bool, np.bool_))
+
+
+def _as_float(value: Any) -> float:
+    try:
+        return float(value)
+    except OverflowError:
+        return math.inf if value > 0 else -math.inf
+
+
+def _range_phrase(
+    low: float | None, low_open: bool, high: float | None, high_open: bool
+) -> str | None:
+    parts = []
+    if low is not None:
+        parts.append(f"{'>' if low_open else '>='} {low:.15g}")
+    if high is not None:
+        parts.append(f"{'<' if high_open else '<='} {high:.15g}")
+    return " and ".join(parts) if parts else None
+
+
+def check_real(
+    value: Any,
+    field_name: str,
+    *,
+    low: float | None = None,
+    low_open: bool = False,
+    high: float | None = None,
+    high_open: bool = False,
+    unit: str = "",
+) -> float:
+    """Check a finite real number (not a boolean) within optional bounds; return it as float.
+
+    Raises
+    ------
+    SceneError
+        Naming ``field_name``: wrong type, not finite, or out of range.
+    """
+    if not _is_real(value):
+        raise SceneError(f"must be a number, got {describe(value)}", field_name)
+    x = _as_float(value)
+    if not math.isfinite(x):
+        raise SceneError(f"must be finite, got {describe(x)}", field_name)
+    ok = True
+    if low is not None:
+        ok = ok and (x > low if low_open else x >= low)
+    if high is not None:
+        ok = ok and (x < high if high_open else x <= high)
+    if not ok:
+        phrase = _range_phrase(low, low_open, high, high_open)
+        suffix = f" ({unit})" if unit else ""
+        raise SceneError(f"must be {phrase}{suffix}, got {describe(value)}", field_name)
+    return x
+
+
+def check_int(value: Any, field_name: str, *, low: int = 1, high: int | None = None) -> int:
+    """Check an integer (not a boolean, not a float) from ``low`` to ``high`` inclusive."""
+    if high is None:
+        expected = f"an integer >= {low}"
+    else:
+        expected = f"an integer from {low} to {high}"
+    if not _is_int(value):
+        raise SceneError(f"must be {expected}, got {describe(value)}", field_name)
+    n = int(value)
+    if n < low or (high is not None and n > high):
+        raise SceneError(f"must be {expected}, got {describe(value)}", field_name)
+    return n
+
+
+def check_bool(value: Any, field_name: str) -> bool:
+    """Check a boolean (``true`` or ``false``)."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise SceneError(f"must be a boolean (true or false), got {describe(value)}", field_name)
+    return bool(value)
+
+
+def check_choice(value: Any, field_name: str, choices: Sequence[str], what: str = "value") -> str:
+    """Check a string that is one of ``choices``."""
+    if not isinstance(value, str):
+        raise SceneError(
+            f"must be a string, one of: {', '.join(choices)}; got {describe(value)}", field_name
+        )
+    if value not in choices:
+        raise SceneError(_unknown(what, value, choices), field_name)
+    return value
+
+
+def _unknown(what: str, value: str, choices: Sequence[str]) -> str:
+    return f"unknown {what} {value!r} (expected one of: {', '.join(choices)})"
+
+
+def check_vector(
+    value: Any,
+    field_name: str,
+    *,
+    nonnegative: bool = False,
+    nonzero: bool = False,
+) -> np.ndarray:
+    """Check an array of exactly 3 finite numbers; return it as float64 ``(3,)``.
+
+    Parameters
+    ----------
+    value : sequence or ndarray
+        The candidate vector (a TOML array, tuple or NumPy array).
+    field_name : str
+        Field to name in errors.
+    nonnegative : bool
+        Require every component >= 0 (colours).
+    nonzero : bool
+        Refuse the zero vector (directions).
+    """
+    expected = "must be an array of 3 numbers"
+    if isinstance(value, np.ndarray):
+        if value.shape != (3,) or value.dtype.kind not in "iuf":
+            raise SceneError(f"{expected}, got {describe(value)} ({value.dtype})", field_name)
+        items = [v.item() for v in value]
+    elif isinstance(value, (list, tuple)):
+        if len(value) != 3:
+            raise SceneError(f"{expected}, got {describe(value)}", field_name)
+        items = list(value)
+    else:
+        raise SceneError(f"{expected}, got {describe(value)}", field_name)
+    for i, item in enumerate(items):
+        if not _is_real(item):
+            raise SceneError(f"{expected}, element {i} is {describe(item)}", field_name)
+    arr = np.array([_as_float(v) for v in items], dtype=np.float64)
+    if not np.all(np.isfinite(arr)):
+        raise SceneError(f"must be finite, got {_fmt_vec(arr)}", field_name)
+    if nonnegative and np.any(arr < 0):
+        raise SceneError(f"components must be >= 0, got {_fmt_vec(arr)}", field_name)
+    if nonzero and not np.any(arr != 0):
+        raise SceneError("must not be the zero vector", field_name)
+    return arr
+
+
+def _fmt_vec(arr: np.ndarray) -> str:
+    return "[" + ", ".join(describe(float(x)) for x in arr) + "]"
+
+
+def check_speed(velocity: np.ndarray, field_name: str) -> None:
+    """Refuse a velocity with |v| >= 1 (units of c)."""
+    speed = float(np.linalg.norm(velocity))
+    if not speed < MAX_SPEED_EXCLUSIVE:
+        raise SceneError(f"speed |v| = {speed:.6g} must be < 1 (units of c)", field_name)
+
+
+def check_view(forward: np.ndarray, up: np.ndarray, up_field: str) -> None:
+    """Refuse an ``up`` parallel to ``forward`` (both already checked non-zero)."""
+    f = forward / np.linalg.norm(forward)
+    u = up / np.linalg.norm(up)
+    if np.linalg.norm(u - np.dot(u, f) * f) < 1e-9:
+        raise SceneError("must not be parallel to forward", up_field)
+
+
+def check_temperature(value: Any, field_name: str) -> float:
+    """Check a colour temperature: 0 < T <= 1e6 kelvin."""
+    return check_real(value, field_name, low=0.0, low_open=True, high=MAX_TEMPERATURE, unit="K")
+
+
+def check_name(value: Any, field_name: str) -> str:
+    """Check an object name: a non-empty string of printable characters."""
+    if not isinstance(value, str):
+        raise SceneError(f"must be a string, got {describe(value)}", field_name)
+    if not value:
+        raise SceneError("must not be empty", field_name)
+    if not value.isprintable():
+        raise SceneError(f"must contain printable characters only, got {value!r}", field_name)
+    return value
+
+
+def _exc_reason(exc: BaseException) -> str:
+    """One-line reason from an exception (its first non-empty line, or its type)."""
+    if isinstance(exc, FileNotFoundError):
+        return "file not found"
+    if isinstance(exc, PermissionError):
+        return "permission denied"
+    if isinstance(exc, OSError) and exc.strerror:
+        return exc.strerror
+    text = " ".join(str(exc).split())
+    return text or type(exc).__name__
+
+
+def _wrap(make: Any, field_name: str, strip: str = "") -> Any:
+    """Call ``make()``; turn a ValueError (from worldlines, meshes) into a SceneError.
+
+    A leading ``strip`` (e.g. ``"keyframes: "``) is removed from the reason, since the field
+    name already says it.
+    """
+    try:
+        return make()
+    except SceneError:
+        raise
+    except ValueError as exc:
+        reason = _exc_reason(exc)
+        if strip and reason.startswith(strip):
+            reason = reason[len(strip) :]
+        raise SceneError(reason, field_name) from None
+
+
+def _try_array(value: Any, shape: tuple[int, ...]) -> np.ndarray | None:
+    """``value`` as a float64 array of ``shape`` when it is cleanly numeric, else None."""
+    if isinstance(value, (str, bytes, Mapping)):
+        return None
+    try:
+        arr = np.asarray(value)
+    except (ValueError, TypeError):
+        return None
+    if arr.shape != shape or arr.dtype.kind not in "iuf":
+        return None
+    return arr.astype(np.float64)
+
+
+# --------------------------------------------------------------------------------------------
+# validate_scene
+# --------------------------------------------------------------------------------------------
+
+
+def validate_scene(scene: Scene) -> None:
+    """Check a scene (built in Python or loaded) and raise one error for the first problem.
+
+    Parameters
+    ----------
+    scene : Scene
+        The scene to check. It is not modified.
+
+    Raises
+    ------
+    SceneError
+        With the field path (e.g. ``"objects[1].material.diffuse"``) and the reason; its file
+        is ``scene.path`` when set.
+    """
+    try:
+        _validate(scene)
+    except SceneError as err:
+        path = getattr(scene, "path", None)
+        raise (err.with_file(path) if path is not None else err) from None
+
+
+def _validate(scene: Scene) -> None:
+    if not isinstance(scene, Scene):
+        raise SceneError(f"must be a Scene, got {describe(scene)}", "scene")
+    if not isinstance(scene.image, ImageSettings):
+        raise SceneError(f"must be an ImageSettings, got {describe(scene.image)}", "image")
+    _validate_image(scene.image)
+    if not isinstance(scene.camera, Camera):
+        raise SceneError(f"must be a Camera, got {describe(scene.camera)}", "camera")
+    _validate_camera(scene.camera)
+    if not isinstance(scene.lights, (list, tuple)):
+        raise SceneError(f"must be a list of Light, got {describe(scene.lights)}", "lights")
+    for i, light in enumerate(scene.lights):
+        _validate_light(light, f"lights[{i}]")
+    if not isinstance(scene.objects, (list, tuple)):
+        raise SceneError(f"must be a list of SceneObject, got {describe(scene.objects)}", "objects")
+    if not scene.objects:
+        raise SceneError("at least one object is required", "objects")
+    for i, obj in enumerate(scene.objects):
+        _validate_object(obj, f"objects[{i}]")
+
+
+def _validate_image(im: ImageSettings) -> None:
+    check_int(im.width, "image.width", low=1, high=MAX_IMAGE_SIZE)
+    check_int(im.height, "image.height", low=1, high=MAX_IMAGE_SIZE)
+    check_vector(im.background, "image.background", nonnegative=True)
+    check_choice(im.tessellation, "image.tessellation", TESSELLATION_MODES)
+    if not _is_int(im.samples) or int(im.samples) not in MSAA_SAMPLES:
+        raise SceneError(
+            f"must be one of {', '.join(map(str, MSAA_SAMPLES))}, got {describe(im.samples)}",
+            "image.samples",
+        )
+    check_real(im.exposure, "image.exposure")
+    check_bool(im.wireframe, "image.wireframe")
+    check_vector(im.wireframe_color, "image.wireframe_color", nonnegative=True)
+    if im.max_tessellation is not None:
+        check_int(im.max_tessellation, "image.max_tessellation", low=1)
+
+
+def _eval_vector(fn: Any, t: float, field_name: str, what: str) -> np.ndarray:
+    try:
+        value = fn(t)
+    except Exception as exc:  # user-supplied worldlines may raise anything
+        reason = _exc_reason(exc)
+        if not (isinstance(exc, ValueError) and "speed |v|" in reason):
+            reason = f"cannot evaluate {what} at t = {t:g}: {reason}"
+        raise SceneError(reason, field_name) from None
+    if isinstance(value, (list, tuple, np.ndarray)):
+        value = np.asarray(value)
+    return check_vector(value, field_name)
+
+
+def _validate_camera(cam: Camera) -> None:
+    t = check_real(cam.time, "camera.time")
+    wl = cam.worldline
+    if isinstance(wl, UniformMotion):
+        check_vector(wl.origin, "camera.position")
+        check_speed(check_vector(wl.constant_velocity, "camera.velocity"), "camera.velocity")
+    elif isinstance(wl, KeyframedMotion):
+        _eval_vector(wl.position, t, "camera.keyframes", "the position")
+        v = _eval_vector(wl.velocity, t, "camera.keyframes", "the velocity")
+        check_speed(v, "camera.keyframes")
+    else:
+        if not isinstance(wl, Worldline):
+            raise SceneError(
+                f"must have position(t) and velocity(t) methods, got {describe(wl)}",
+                "camera.worldline",
+            )
+        _eval_vector(wl.position, t, "camera.worldline", "the position")
+        v = _eval_vector(wl.velocity, t, "camera.worldline", "the velocity")
+        check_speed(v, "camera.worldline")
+    ori = cam.orientation
+    if not (callable(getattr(ori, "forward", None)) and callable(getattr(ori, "up", None))):
+        raise SceneError(
+            f"must have forward(t) and up(t) methods, got {describe(ori)}", "camera.orientation"
+        )
+    fwd = _eval_vector(ori.forward, t, "camera.forward", "forward")
+    up = _eval_vector(ori.up, t, "camera.up", "up")
+    if not np.any(fwd != 0):
+        raise SceneError("must not be the zero vector", "camera.forward")
+    if not np.any(up != 0):
+        raise SceneError("must not be the zero vector", "camera.up")
+    check_view(fwd, up, "camera.up")
+    check_real(cam.fov_y, "camera.fov_y", low=0.0, low_open=True, high=180.0, high_open=True)
+    check_real(cam.near, "camera.near", low=0.0, low_open=True)
+
+
+def _validate_light(light: Any, where: str) -> None:
+    if not isinstance(light, Light):
+        raise SceneError(f"must be a Light, got {describe(light)}", where)
+    d = check_vector(light.direction, f"{where}.direction", nonzero=True)
+    n = float(np.linalg.norm(d))
+    if abs(n - 1.0) > UNIT_TOLERANCE:
+        raise SceneError(
+            f"must be a unit vector, got length {n:.6g} (Light() normalises the direction it "
+            "is built with)",
+            f"{where}.direction",
+        )
+    check_temperature(light.temperature, f"{where}.temperature")
+    check_real(light.intensity, f"{where}.intensity", low=0.0)
+
+
+def _validate_material(mat: Any, where: str) -> None:
+    if not isinstance(mat, Material):
+        raise SceneError(f"must be a Material, got {describe(mat)}", where)
+    check_temperature(mat.temperature, f"{where}.temperature")
+    for name in ("ambient", "diffuse", "specular", "shininess", "emission"):
+        check_real(getattr(mat, name), f"{where}.{name}", low=0.0)
+
+
+def _validate_mesh(mesh: Any, where: str) -> None:
+    if not isinstance(mesh, Mesh):
+        raise SceneError(f"must be a Mesh, got {describe(mesh)}", where)
+    pos, nrm, tri = mesh.positions, mesh.normals, mesh.triangles
+    for name, arr in (("positions", pos), ("normals", nrm), ("triangles", tri)):
+        if not isinstance(arr, np.ndarray) or arr.ndim != 2 or arr.shape[1] != 3:
+            raise SceneError(f"{name} must be an (n, 3) array, got {describe(arr)}", where)
+    if pos.dtype.kind != "f" or nrm.dtype.kind != "f" or tri.dtype.kind not in "iu":
+        raise SceneError("positions and normals must be float arrays, triangles integer", where)
+    if nrm.shape != pos.shape:
+        raise SceneError(
+            f"normals {nrm.shape} must match positions {pos.shape} (one per vertex)", where
+        )
+    if tri.shape[0] == 0:
+        raise SceneError(f"mesh {mesh.name!r} has no triangles", where)
+    if not (np.all(np.isfinite(pos)) and np.all(np.isfinite(nrm))):
+        raise SceneError(f"mesh {mesh.name!r} has non-finite vertex data", where)
+    if tri.min() < 0 or tri.max() >= pos.shape[0]:
+        raise SceneError(
+            f"mesh {mesh.name!r} has triangle indices outside 0..{pos.shape[0] - 1}", where
+        )
+
+
+def _validate_object(obj: Any, where: str) -> None:
+    if not isinstance(obj, SceneObject):
+        raise SceneError(f"must be a SceneObject, got {describe(obj)}", where)
+    check_name(obj.name, f"{where}.name")
+    if obj.shape is not None:
+        check_choice(obj.shape, f"{where}.shape", BUILTIN_SHAPES, "shape")
+    if obj.mesh_path is not None and not isinstance(obj.mesh_path, str):
+        raise SceneError(
+            f"must be a string or None, got {describe(obj.mesh_path)}", f"{where}.mesh_path"
+        )
+    check_real(obj.size, f"{where}.size", low=0.0, low_open=True)
+    _validate_mesh(obj.mesh, f"{where}.mesh")
+    check_vector(obj.position, f"{where}.position")
+    r = obj.rotation
+    if not isinstance(r, np.ndarray) or r.shape != (3, 3) or r.dtype.kind not in "iuf":
+        raise SceneError(
+            f"must be a (3, 3) rotation matrix, got {describe(r)}", f"{where}.rotation"
+        )
+    if not np.all(np.isfinite(r)):
+        raise SceneError("must be finite", f"{where}.rotation")
+    r = r.astype(np.float64)
+    if np.abs(r.T @ r - np.eye(3)).max() > UNIT_TOLERANCE or np.linalg.det(r) < 0:
+        raise SceneError(
+            "must be a proper rotation matrix (orthonormal, det +1)", f"{where}.rotation"
+        )
+    _validate_material(obj.material, f"{where}.material")
