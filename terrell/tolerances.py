@@ -20,3 +20,10 @@ GPU_PROJECTION_RTOL = 1e-4
 #: Spectral Doppler look-up table: ln(eta) range and samples (error stated in docs/colour.md).
 DOPPLER_LUT_LOG_ETA_RANGE = (-12.0, 12.0)
 DOPPLER_LUT_SAMPLES = 4096
+
+#: A fragment whose interpolated surface point projects farther than this fraction of the
+#: image diagonal from the pixel it is drawn in belongs to a flat sub-triangle that wraps
+#: around the camera, and is discarded (never a visible surface: real tessellation error is
+#: a few pixels at most).
+MAX_FRAGMENT_ERROR_FRACTION = 0.02
+MAX_FRAGMENT_ERROR_PX = 8.0

@@ -18,10 +18,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..tolerances import BEHIND_CAMERA_W
 from .light import camera_frame_directions
+from .lorentz import boost
 
 __all__ = [
     "FrameCamera",
+    "behind_camera_cap",
+    "arc_reaches_cap",
+    "contains_direction",
     "project_points",
     "clip_to_pixels",
     "edge_tessellation_factor",
@@ -88,6 +93,73 @@ class FrameCamera:
         m[2, 3] = self.near
         m[3, 2] = -1.0
         return m
+
+
+def behind_camera_cap(cam: FrameCamera) -> tuple[np.ndarray, float]:
+    """The world-frame directions that the moving camera sees behind its image plane.
+
+    The camera-frame half space Q·F ≤ 0 is, seen from the camera's event in the world frame,
+    a spherical cap {d : k·d > c} (aberration maps circles on the direction sphere to
+    circles). Found by mapping three directions of its boundary circle back with L(−β).
+
+    Returns
+    -------
+    k : (3,) float
+        Unit axis of the cap.
+    c : float
+        Its boundary, ``k·d = c``.
+    """
+    f = np.asarray(cam.forward, dtype=np.float64)
+    u = np.asarray(cam.up, dtype=np.float64)
+    r = np.cross(f, u)
+    ang = np.array([0.0, 2.0 * np.pi / 3.0, 4.0 * np.pi / 3.0])
+    ring = np.cos(ang)[:, None] * r + np.sin(ang)[:, None] * u
+    null = np.concatenate([-np.ones((4, 1)), np.vstack([ring, -f])], axis=1)
+    world = boost(null, -np.asarray(cam.velocity, dtype=np.float64))[:, 1:]
+    world /= np.linalg.norm(world, axis=1, keepdims=True)
+    k = np.cross(world[1] - world[0], world[2] - world[0])
+    k /= np.linalg.norm(k)
+    c = float(k @ world[0])
+    if k @ world[3] < c:  # orient the cap to contain the direction straight behind the view
+        k, c = -k, -c
+    return k, c
+
+
+def arc_reaches_cap(k: np.ndarray, c: float, u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Whether great-circle arcs between unit directions reach the cap {d : k·d > c}.
+
+    Parameters
+    ----------
+    k : (3,) float
+    c : float
+    u, v : (m, 3) float
+        Unit directions of the arcs' ends (the shorter arc between them).
+
+    Returns
+    -------
+    (m,) bool
+    """
+    u = np.asarray(u, dtype=np.float64)
+    v = np.asarray(v, dtype=np.float64)
+    reach = (u @ k > c) | (v @ k > c)
+    m = np.cross(u, v)
+    mlen = np.linalg.norm(m, axis=1, keepdims=True)
+    m = m / np.where(mlen > 1e-12, mlen, 1.0)
+    p = k - (m @ k)[:, None] * m
+    plen = np.linalg.norm(p, axis=1, keepdims=True)
+    p = p / np.where(plen > 1e-12, plen, 1.0)
+    between = (np.einsum("ij,ij->i", np.cross(u, p), m) >= 0) & (
+        np.einsum("ij,ij->i", np.cross(p, v), m) >= 0
+    )
+    ok = between & (mlen[:, 0] > 1e-12) & (plen[:, 0] > 1e-12)
+    return reach | (ok & (p @ k > c))
+
+
+def contains_direction(k: np.ndarray, corners_dir: np.ndarray) -> np.ndarray:
+    """Whether flat triangles (unit corner directions ``(m, 3, 3)``) surround direction k."""
+    d = np.asarray(corners_dir, dtype=np.float64)
+    s = np.stack([np.cross(d[:, i], d[:, (i + 1) % 3]) @ k for i in range(3)], axis=1)
+    return ((s >= 0).all(axis=1) | (s <= 0).all(axis=1)) & (d.sum(axis=1) @ k > 0)
 
 
 def project_points(points_world: np.ndarray, cam: FrameCamera) -> tuple[np.ndarray, np.ndarray]:
@@ -191,9 +263,11 @@ def triangle_tessellation_factors(
     -------
     (m, 4) float
         Outer factors for the edges opposite corners 0, 1, 2 (the GL convention: outer[i] is
-        the edge between corners i+1 and i+2) and the inner factor (their mean). An edge with
-        a point behind the near plane gets ``max_factor``; a triangle whose 6 points are all
-        behind it gets 0 (culled).
+        the edge between corners i+1 and i+2) and the inner factor (their mean). An edge that
+        reaches both sides of the camera's image plane (one of its points behind the near
+        plane, or its arc reaching the cap of :func:`behind_camera_cap`) gets ``max_factor``;
+        an edge wholly behind gets 1 (it is clipped); a triangle reaching both sides gets the
+        inner factor ``max_factor``; one wholly behind gets 0 (culled).
     """
     c = np.asarray(corners_world, dtype=np.float64)
     m = len(c)
@@ -205,18 +279,33 @@ def triangle_tessellation_factors(
     pts = np.concatenate([ends_a, mids, ends_b], axis=1).reshape(-1, 3)
     clip, _ = project_points(pts, cam)
     w = clip[:, 3].reshape(m, 9)
-    front = w > cam.near * (1.0 + 1e-6)
+    front = w > cam.near * (1.0 + BEHIND_CAMERA_W)
     with np.errstate(divide="ignore", invalid="ignore"):
         px = clip_to_pixels(np.where(front.reshape(-1, 1), clip, 1.0), cam.width, cam.height)
     px = px.reshape(m, 3, 3, 2)  # (tri, {a, mid, b}, edge, xy)
     out = np.empty((m, 4))
     for e in range(3):
-        t = edge_tessellation_factor(px[:, 0, e], px[:, 1, e], px[:, 2, e], mode, max_factor)
-        edge_front = front[:, [e, 3 + e, 6 + e]].all(axis=1)
-        if mode != "off":
-            t = np.where(edge_front, t, float(max_factor))
-        out[:, e] = t
+        out[:, e] = edge_tessellation_factor(
+            px[:, 0, e], px[:, 1, e], px[:, 2, e], mode, max_factor
+        )
     out[:, 3] = out[:, :3].mean(axis=1)
-    if mode != "off":
-        out[~front.any(axis=1)] = 0.0
+    if mode == "off":
+        return out
+    rel = c - np.asarray(cam.position, dtype=np.float64)
+    dirs = rel / np.linalg.norm(rel, axis=2, keepdims=True)
+    k, cap = behind_camera_cap(cam)
+    reaches_behind = contains_direction(k, dirs)
+    reaches_front = contains_direction(-k, dirs)
+    for e in range(3):
+        # An edge's factor depends on the edge alone, so neighbours agree (no cracks).
+        ua, ub = dirs[:, a_idx[e]], dirs[:, b_idx[e]]
+        pts_front = front[:, [e, 3 + e, 6 + e]]
+        edge_behind = ~pts_front.all(axis=1) | arc_reaches_cap(k, cap, ua, ub)
+        edge_front = pts_front.any(axis=1) | arc_reaches_cap(-k, -cap, ua, ub)
+        out[:, e] = np.where(edge_behind, np.where(edge_front, float(max_factor), 1.0), out[:, e])
+        reaches_behind |= edge_behind
+        reaches_front |= edge_front
+    # A triangle reaching both sides of the image plane wraps around the camera.
+    out[:, 3] = np.where(reaches_behind & reaches_front, float(max_factor), out[:, :3].mean(1))
+    out[~reaches_front] = 0.0
     return out

@@ -23,11 +23,17 @@ import numpy as np
 from ..errors import RenderError
 from ..physics import spectra
 from ..physics.lorentz import one_minus_beta_squared
-from ..physics.projection import TESSELLATION_MODES, FrameCamera
+from ..physics.projection import TESSELLATION_MODES, FrameCamera, behind_camera_cap
 from ..scene.framing import frame_camera
 from ..scene.meshes import Mesh
 from ..scene.model import Scene
-from ..tolerances import BEHIND_CAMERA_W, SPEED_EPS
+from ..tolerances import (
+    BEHIND_CAMERA_W,
+    MAX_FRAGMENT_ERROR_FRACTION,
+    MAX_FRAGMENT_ERROR_PX,
+    SPEED_EPS,
+)
+from .baseline import PlainPipeline
 from .context import GLExtras, create_context, gl_info, load_shader, register_includes
 from .lut import SpectralLUT
 
@@ -185,6 +191,7 @@ class Renderer:
         self.lut = SpectralLUT(self.ctx)
         self._meshes: dict[int, _GPUMesh] = {}
         self._target: _Target | None = None
+        self._plain: PlainPipeline | None = None
 
     # -- resources -------------------------------------------------------------------------
 
@@ -198,14 +205,18 @@ class Renderer:
     def _render_target(self, size: tuple[int, int], samples: int) -> _Target:
         samples = min(samples, self.ctx.max_samples) if samples > 1 else 0
         if self._target is None or self._target.key != (size, samples):
-            if self._target is not None:
-                self._target.release()
-            self._target = _Target(self.ctx, self.gl, size, samples)
+            old, self._target = self._target, _Target(self.ctx, self.gl, size, samples)
+            if old is not None:
+                # moderngl rebinds the framebuffer bound before; never leave a deleted one bound
+                self._target.fbo.use()
+                old.release()
         return self._target
 
     def forget_meshes(self) -> None:
         """Release the GPU buffers of every mesh seen so far."""
         for gm in self._meshes.values():
+            if self._plain is not None:
+                self._plain.forget(gm)
             gm.release()
         self._meshes.clear()
 
@@ -216,6 +227,8 @@ class Renderer:
             self._target.release()
             self._target = None
         self.lut.release()
+        if self._plain is not None:
+            self._plain.release()
         for prog in (self._project, self._factors, self._surface):
             prog.release()
         if self._owns_ctx:
@@ -235,6 +248,7 @@ class Renderer:
         else:
             inv_g2 = one_minus_beta_squared(beta)
             n, g = tuple(beta / b), 1.0 / math.sqrt(inv_g2)
+        cap_axis, cap = behind_camera_cap(cam)
         return {
             "u_beta_dir": n,
             "u_beta": b,
@@ -245,6 +259,11 @@ class Renderer:
             "u_viewport": (float(cam.width), float(cam.height)),
             "u_max_factor": float(max_factor),
             "u_front_w": cam.near * (1.0 + BEHIND_CAMERA_W),
+            "u_behind_cap": (*cap_axis, cap),
+            "u_max_fragment_error": max(
+                MAX_FRAGMENT_ERROR_PX,
+                MAX_FRAGMENT_ERROR_FRACTION * math.hypot(cam.width, cam.height),
+            ),
         }
 
     # -- rendering -------------------------------------------------------------------------
@@ -361,12 +380,7 @@ class Renderer:
         self.lut.sync()
 
         ctx = self.ctx
-        target.fbo.use()
-        bg = tuple(float(c) for c in scene.image.background)
-        target.fbo.clear(*bg, 1.0, depth=0.0)
-        ctx.enable(moderngl.DEPTH_TEST)
-        ctx.disable(moderngl.CULL_FACE | moderngl.BLEND)
-        ctx.depth_func = ">"
+        self._begin_frame(scene, target)
         ctx.patch_vertices = 3
         self.lut.texture.use(0)
         prog = self._surface
@@ -400,10 +414,55 @@ class Renderer:
                 gm.vao.render(moderngl.PATCHES)
                 ctx.wireframe = False
                 ctx.depth_func = ">"
+        return RenderResult(image=self._read(target), camera=cam, tessellation=mode, objects=stats)
+
+    def _begin_frame(self, scene: Scene, target: _Target) -> None:
+        target.fbo.use()
+        bg = tuple(float(c) for c in scene.image.background)
+        target.fbo.clear(*bg, 1.0, depth=0.0)
+        self.ctx.enable(moderngl.DEPTH_TEST)
+        self.ctx.disable(moderngl.CULL_FACE | moderngl.BLEND)
+        self.ctx.depth_func = ">"  # reversed Z: larger depth is nearer
+
+    @staticmethod
+    def _read(target: _Target) -> np.ndarray:
         image = target.read()
         if not np.all(np.isfinite(image)):  # the shaders guard against this; never hide it
             raise RenderError("the GPU produced non-finite pixel values")
-        return RenderResult(image=image, camera=cam, tessellation=mode, objects=stats)
+        return image
+
+    def render_plain(
+        self,
+        scene: Scene,
+        time: float | None = None,
+        size: tuple[int, int] | None = None,
+        samples: int | None = None,
+    ) -> RenderResult:
+        """Render with the plain non-relativistic pipeline (:mod:`terrell.render.baseline`).
+
+        The camera's velocity is ignored: ordinary perspective from f(t̂), RGB Phong with the
+        rest-frame colours, no tessellation. At β = 0 it equals :meth:`render`.
+        """
+        cam = frame_camera(scene, time, size)
+        target = self._render_target(
+            (cam.width, cam.height), scene.image.samples if samples is None else samples
+        )
+        if self._plain is None:
+            self._plain = PlainPipeline(
+                self.ctx, load_shader("plain.vert.glsl"), load_shader("plain.frag.glsl")
+            )
+        plain = self._plain
+        self._begin_frame(scene, target)
+        plain.set_lights(scene)
+        stats = []
+        for obj in scene.objects:
+            gm = self._gpu_mesh(obj.mesh)
+            plain.set_object(scene, obj, cam)
+            query = self.ctx.query(primitives=True)
+            with query:
+                plain.vao(gm).render(moderngl.TRIANGLES)
+            stats.append(ObjectStats(obj.name, gm.n_triangles, int(query.primitives)))
+        return RenderResult(image=self._read(target), camera=cam, tessellation="off", objects=stats)
 
     def project(
         self,

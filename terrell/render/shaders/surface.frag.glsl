@@ -19,9 +19,21 @@ uniform int u_row_emission;                 // LUT row of B(lambda, T_s)
 uniform vec4 u_phong;                       // (ambient, diffuse, specular, shininess)
 uniform float u_emission;
 uniform int u_wireframe;
+uniform float u_max_fragment_error;  // px: fragments drawn farther from their true place are
+                                     // flat sub-triangles that wrap around the camera
 uniform vec3 u_wireframe_color;
 
 void main() {
+    vec4 Qe = camera_frame(v_q);
+    vec4 true_clip = clip_from_camera_frame(Qe.xyz);
+    if (true_clip.w <= 0.0) {
+        discard;  // the interpolated point is really behind the camera
+    }
+    vec2 true_px = pixel_from_clip(true_clip);
+    vec2 frag_px = vec2(gl_FragCoord.x, u_viewport.y - gl_FragCoord.y);
+    if (distance(true_px, frag_px) > u_max_fragment_error) {
+        discard;
+    }
     if (u_wireframe != 0) {
         frag_color = vec4(u_wireframe_color, 1.0);
         return;
@@ -31,7 +43,7 @@ void main() {
     if (dot(n, v) < 0.0) {
         n = -n;  // seen from behind: shade the side that faces the camera
     }
-    float log_eta = log(camera_frame(v_q).w);
+    float log_eta = log(Qe.w);
     vec3 xyz = vec3(0.0);
     for (int l = 0; l < u_n_lights; ++l) {
         vec3 L = u_light_to[l];

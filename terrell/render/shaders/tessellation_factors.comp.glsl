@@ -20,6 +20,8 @@ uniform uint u_count;          // number of triangles
 uniform int u_mode;            // 0 off, 1 adaptive (eq 10), 2 outline (eq 11)
 uniform float u_max_factor;    // hardware maximum or user cap
 uniform float u_front_w;       // w above which a point is in front of the near plane
+uniform vec4 u_behind_cap;     // (k, c): world directions d with k.d > c are seen behind the
+                               // camera's image plane (projection.py: behind_camera_cap)
 
 float edge_factor(vec2 s_minus, vec2 s_mid, vec2 s_plus) {
     vec2 dev = s_mid - 0.5 * (s_plus + s_minus);  // S - S'
@@ -34,6 +36,36 @@ float edge_factor(vec2 s_minus, vec2 s_mid, vec2 s_plus) {
     return clamp(ceil(2.0 * sqrt(err)), 1.0, u_max_factor);  // eq 10 / 11
 }
 
+// Whether the great-circle arc between unit directions u and v reaches the cap {k.x > c}.
+// CPU reference: terrell/physics/projection.py (arc_reaches_cap).
+bool arc_reaches_cap(vec3 k, float c, vec3 u, vec3 v) {
+    if (dot(k, u) > c || dot(k, v) > c) {
+        return true;
+    }
+    vec3 m = cross(u, v);
+    float mlen = length(m);
+    if (mlen <= 1e-12) {
+        return false;
+    }
+    m /= mlen;
+    vec3 p = k - dot(k, m) * m;
+    float plen = length(p);
+    if (plen <= 1e-12) {
+        return false;
+    }
+    p /= plen;
+    return dot(cross(u, p), m) >= 0.0 && dot(cross(p, v), m) >= 0.0 && dot(k, p) > c;
+}
+
+// Whether a flat triangle's interior (seen from the camera) contains the cap's axis k.
+bool contains_direction(vec3 k, vec3 a, vec3 b, vec3 d) {
+    float s0 = dot(k, cross(a, b));
+    float s1 = dot(k, cross(b, d));
+    float s2 = dot(k, cross(d, a));
+    bool same = (s0 >= 0.0 && s1 >= 0.0 && s2 >= 0.0) || (s0 <= 0.0 && s1 <= 0.0 && s2 <= 0.0);
+    return same && dot(k, a + b + d) > 0.0;
+}
+
 void main() {
     uint t = gl_GlobalInvocationID.x;
     if (t >= u_count) {
@@ -46,12 +78,19 @@ void main() {
     uint idx[3] = uint[3](triangles[3 * t], triangles[3 * t + 1], triangles[3 * t + 2]);
     vec4 c[3];
     bool c_front[3];
-    for (int k = 0; k < 3; ++k) {
-        c[k] = projected[idx[k]].clip;
-        c_front[k] = c[k].w > u_front_w;
+    for (int i = 0; i < 3; ++i) {
+        c[i] = projected[idx[i]].clip;
+        c_front[i] = c[i].w > u_front_w;
     }
+    vec3 dir[3];
+    for (int i = 0; i < 3; ++i) {
+        dir[i] = normalize(relative_position(positions[idx[i]].xyz));
+    }
+    vec3 k = u_behind_cap.xyz;
+    float cap = u_behind_cap.w;
     vec4 f = vec4(0.0);
-    bool any_front = c_front[0] || c_front[1] || c_front[2];
+    bool reaches_behind = false;
+    bool reaches_front = false;
     for (int e = 0; e < 3; ++e) {
         // outer[e] is the edge between corners e+1 and e+2 (GL convention).
         int a = (e + 1) % 3;
@@ -59,13 +98,22 @@ void main() {
         vec3 P_mid = 0.5 * (positions[idx[a]].xyz + positions[idx[b]].xyz);
         vec4 m = clip_from_camera_frame(camera_frame(relative_position(P_mid)).xyz);
         bool m_front = m.w > u_front_w;
-        any_front = any_front || m_front;
-        if (c_front[a] && c_front[b] && m_front) {
-            f[e] = edge_factor(pixel_from_clip(c[a]), pixel_from_clip(m), pixel_from_clip(c[b]));
+        // An edge's factor depends on the edge alone, so neighbours agree (no cracks).
+        bool edge_behind = !(c_front[a] && c_front[b] && m_front)
+                           || arc_reaches_cap(k, cap, dir[a], dir[b]);
+        bool edge_front = c_front[a] || c_front[b] || m_front
+                          || arc_reaches_cap(-k, -cap, dir[a], dir[b]);
+        reaches_behind = reaches_behind || edge_behind;
+        reaches_front = reaches_front || edge_front;
+        if (edge_behind) {
+            f[e] = edge_front ? u_max_factor : 1.0;
         } else {
-            f[e] = u_max_factor;  // the edge crosses the near plane: subdivide fully
+            f[e] = edge_factor(pixel_from_clip(c[a]), pixel_from_clip(m), pixel_from_clip(c[b]));
         }
     }
-    f.w = (f.x + f.y + f.z) / 3.0;
-    factors[t] = any_front ? f : vec4(0.0);  // all 6 points behind the camera: culled
+    reaches_behind = reaches_behind || contains_direction(k, dir[0], dir[1], dir[2]);
+    reaches_front = reaches_front || contains_direction(-k, dir[0], dir[1], dir[2]);
+    // A triangle reaching both sides of the image plane wraps around the camera.
+    f.w = (reaches_behind && reaches_front) ? u_max_factor : (f.x + f.y + f.z) / 3.0;
+    factors[t] = reaches_front ? f : vec4(0.0);  // wholly behind the camera: culled
 }
