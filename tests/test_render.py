@@ -1,0 +1,264 @@
+"""The GPU pipeline against the NumPy reference, the plain renderer and analytic ray casts."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from raycast import hit_distance_box, hit_distance_sphere, world_ray_directions
+
+from conftest import compare_images
+from terrell.physics import spectra
+from terrell.physics.light import aberration_cos
+from terrell.physics.projection import (
+    FrameCamera,
+    clip_to_pixels,
+    project_points,
+    triangle_tessellation_factors,
+)
+from terrell.scene import Camera, ImageSettings, Light, Material, Scene, SceneObject
+from terrell.scene.framing import frame_camera
+from terrell.scene.meshes import Mesh
+from terrell.tolerances import GPU_PROJECTION_RTOL
+
+
+def _scene(objects, camera, lights=(), **image):
+    image = {"width": 64, "height": 48, "samples": 1, **image}
+    return Scene(
+        image=ImageSettings(**image), camera=camera, lights=list(lights), objects=list(objects)
+    )
+
+
+def _emitter(temperature=6500.0, emission=1.0):
+    return Material(
+        temperature=temperature, ambient=0.0, diffuse=0.0, specular=0.0, emission=emission
+    )
+
+
+SUN = Light(direction=np.array([-0.3, -1.0, -0.5]) / np.linalg.norm([-0.3, -1.0, -0.5]))
+
+
+# -- the compute stages against the float64 reference ----------------------------------------
+
+
+@pytest.mark.parametrize(
+    "velocity", [(0.0, 0.0, 0.0), (0.5, 0.0, 0.0), (0.0, 0.3, -0.9), (0.99, 0.0, 0.0)]
+)
+def test_gpu_projection_and_doppler_match_numpy_reference(gl, velocity):
+    sphere = SceneObject.builtin("sphere", 2.0, position=(0.5, 0.2, -6.0), euler_deg=(10, 20, 30))
+    cube = SceneObject.builtin("cube", 3.0, position=(4.0, -1.0, 5.0))  # behind the camera
+    scene = _scene([sphere, cube], Camera.uniform((0.1, 0.0, 0.3), velocity, time=1.5))
+    cam = frame_camera(scene)
+    results = gl.project(scene)
+    for obj, got in zip(scene.objects, results, strict=True):
+        world = obj.mesh.positions.astype(np.float64) @ obj.rotation.T + obj.position
+        clip, eta = project_points(world, cam)
+        err = np.linalg.norm(got["clip"] - clip, axis=1) / np.linalg.norm(clip, axis=1)
+        assert err.max() < GPU_PROJECTION_RTOL
+        np.testing.assert_allclose(got["eta"], eta, rtol=GPU_PROJECTION_RTOL)
+
+
+@pytest.mark.parametrize("beta", [0.9, 0.9999])
+def test_gpu_projection_stays_accurate_behind_the_camera_near_c(gl, beta):
+    # Directions close to straight behind the motion, where the naive sums cancel.
+    rng = np.random.default_rng(3)
+    n = 200
+    back = np.column_stack([-np.ones(n), rng.normal(scale=0.05, size=(n, 2))]) * 5.0
+    mesh = Mesh(
+        positions=back.astype("f4"),
+        normals=np.tile([0.0, 0.0, 1.0], (n, 1)).astype("f4"),
+        triangles=np.arange(n - n % 3, dtype="u4").reshape(-1, 3),
+    )
+    obj = SceneObject(mesh=mesh)
+    scene = _scene([obj], Camera.uniform(velocity=(beta, 0, 0), forward=(-1, 0, 0)))
+    got = gl.project(scene)[0]
+    clip, eta = project_points(mesh.positions.astype(np.float64), frame_camera(scene))
+    assert np.all(np.isfinite(got["clip"])) and np.all(np.isfinite(got["eta"]))
+    np.testing.assert_allclose(got["eta"], eta, rtol=GPU_PROJECTION_RTOL)
+    err = np.linalg.norm(got["clip"] - clip, axis=1) / np.linalg.norm(clip, axis=1)
+    assert err.max() < GPU_PROJECTION_RTOL
+
+
+@pytest.mark.parametrize("mode", ["adaptive", "outline"])
+def test_gpu_tessellation_factors_match_reference(gl, mode):
+    sphere = SceneObject.builtin("sphere", 3.0, position=(0.0, 0.0, -5.0))
+    scene = _scene([sphere], Camera.uniform(velocity=(0.95, 0.0, 0.0)), width=320, height=240)
+    got = gl.project(scene, tessellation=mode)[0]["factors"]
+    corners = sphere.mesh.positions[sphere.mesh.triangles].astype(np.float64) + sphere.position
+    want = triangle_tessellation_factors(corners, frame_camera(scene), mode)
+    diff = np.abs(got - want)
+    # float32 vs float64 may land on either side of a ceil() boundary: differences of one step.
+    assert diff[:, :3].max() <= 1.0
+    assert np.mean(diff[:, :3] > 0) < 0.01
+    assert want[:, :3].max() > 2  # the case is not trivial
+
+
+# -- images ------------------------------------------------------------------------------------
+
+
+def _demo_like_scene(velocity=(0.0, 0.0, 0.0), **image):
+    return _scene(
+        [
+            SceneObject.builtin("sphere", 1.0, position=(-1.2, 0.0, -5.0)),
+            SceneObject.builtin(
+                "cube",
+                1.4,
+                position=(1.3, 0.2, -6.0),
+                euler_deg=(20, 30, 0),
+                material=Material(temperature=4000.0, specular=0.5, emission=0.05),
+            ),
+            SceneObject.builtin("grid", 0.1, position=(0.0, -1.2, -5.0)),
+        ],
+        Camera.uniform(velocity=velocity, time=0.0),
+        [SUN],
+        width=96,
+        height=72,
+        **image,
+    )
+
+
+@pytest.mark.parametrize("mode", ["adaptive", "outline", "off"])
+def test_at_rest_the_picture_equals_a_plain_render(gl, mode):
+    scene = _demo_like_scene(tessellation=mode)
+    rel = gl.render(scene)
+    plain = gl.render_plain(scene)
+    if mode != "adaptive":
+        # A straight edge stays straight at rest: eq 11 finds no deviation. (Eq 10 still
+        # splits edges receding in depth: perspective slides their midpoint along them.)
+        assert rel.primitives == plain.primitives
+    # Colours go through the ln-XYZ LUT (error < 2e-4, docs/colour.md) vs exact rest colours;
+    # positions through different float32 arithmetic: a few edge pixels may flip.
+    compare_images(f"plain-vs-relativistic-{mode}", rel.image, plain.image, 2e-3, 0.01)
+    assert rel.image.max() > 0.05
+
+
+def test_tessellation_grows_with_beta_and_outline_draws_fewer(gl):
+    tri = Mesh(
+        positions=np.array([[-1, -0.8, 0], [1, -0.8, 0], [0, 0.93, 0]], "f4") * 1.5,
+        normals=np.tile([0.0, 0.0, 1.0], (3, 1)).astype("f4"),
+        triangles=np.array([[0, 1, 2]], "u4"),
+    )
+    obj = SceneObject(mesh=tri, position=np.array([0.0, 0.0, -3.0]), material=_emitter())
+    counts = {}
+    for mode in ("adaptive", "outline"):
+        for beta in (0.0, 0.33, 0.66, 0.99):
+            scene = _scene([obj], Camera.uniform(velocity=(beta, 0, 0), fov_y=90.0))
+            counts[mode, beta] = gl.render(scene, tessellation=mode, size=(320, 240)).primitives
+    for mode in ("adaptive", "outline"):
+        seq = [counts[mode, b] for b in (0.0, 0.33, 0.66, 0.99)]
+        assert seq[0] == 1
+        assert seq == sorted(seq) and seq[1] < seq[3], (mode, seq)
+    for beta in (0.33, 0.66, 0.99):
+        assert counts["outline", beta] < counts["adaptive", beta]
+
+
+@pytest.mark.parametrize("beta", [0.5, 0.9, 0.99])
+def test_emissive_sphere_ahead_has_the_colour_of_a_blackbody_at_eta_t(gl, beta):
+    temperature = 3000.0
+    scene = _scene(
+        [SceneObject.builtin("sphere", 1.0, position=(0, 0, -20.0), material=_emitter(3000.0))],
+        Camera.uniform(velocity=(0.0, 0.0, -beta), fov_y=20.0),
+        width=33,
+        height=33,
+    )
+    image = gl.render(scene).image
+    rgb = image[16, 16].astype(np.float64)
+    eta = np.sqrt((1 + beta) / (1 - beta))
+    want = spectra.blackbody_xyz(eta * temperature)
+    got = spectra.linear_srgb_to_xyz(rgb)
+    assert got[1] == pytest.approx(want[1], rel=2e-3)  # luminance, brightness included
+    np.testing.assert_allclose(spectra.xyz_to_xy(got), spectra.xyz_to_xy(want), atol=5e-4)
+
+
+@pytest.mark.parametrize("beta", [0.9, 0.99])
+def test_small_sphere_at_90_degrees_appears_where_aberration_puts_it(gl, beta):
+    cos_p = aberration_cos(0.0, beta)
+    theta_p = np.arccos(cos_p)
+    # Look 10 degrees beyond the predicted direction so the image is off-centre.
+    look = theta_p + np.radians(10.0)
+    forward = (np.cos(look), 0.0, -np.sin(look))
+    scene = _scene(
+        [SceneObject.builtin("sphere", 0.1, position=(0, 0, -10.0), material=_emitter(20000))],
+        Camera.uniform(velocity=(beta, 0, 0), forward=forward, fov_y=40.0),
+        width=401,
+        height=301,
+    )
+    image = gl.render(scene, samples=4).image
+    lum = image @ np.array([0.2126, 0.7152, 0.0722])
+    assert lum.max() > 0
+    ys, xs = np.mgrid[0 : image.shape[0], 0 : image.shape[1]] + 0.5
+    centroid = np.array([(xs * lum).sum(), (ys * lum).sum()]) / lum.sum()
+    # Where an ordinary pinhole camera would draw the aberrated direction (cos theta', sin).
+    cam = frame_camera(scene)
+    d = np.array([[cos_p, 0.0, -np.sin(theta_p)]])
+    view = d @ cam.view_rotation().T
+    clip = np.column_stack([view, np.ones(1)]) @ cam.projection_matrix().T
+    want = clip_to_pixels(clip, cam.width, cam.height)[0]
+    assert np.linalg.norm(centroid - want) < 1.0
+    assert abs(want[0] - cam.width / 2) > 50  # the prediction differs from the view centre
+
+
+def _coverage(image):
+    return image.max(axis=-1) > 0
+
+
+def _time_seen_at(beta, theta_deg, distance):
+    """World time at which a camera moving along +x from the origin sees (0, 0, -distance)
+    at the angle theta' from its motion (aberration formula inverted)."""
+    cp = np.cos(np.radians(theta_deg))
+    c = (cp - beta) / (1 - beta * cp)
+    return -c * distance / np.sqrt(1 - c * c) / beta
+
+
+@pytest.mark.parametrize("beta", [0.0, 0.5, 0.9, 0.99, 0.999, 0.9999])
+def test_huge_cube_coverage_matches_analytic_ray_cast(gl, beta):
+    cube = SceneObject.builtin(
+        "cube", 20.0, position=(0.0, 0.0, -16.0), euler_deg=(0, 20, 0), material=_emitter(1e6)
+    )  # bright at every Doppler factor: coverage is "any light"
+    if beta == 0.0:
+        camera = Camera.uniform((20.0, 0.0, 0.0), forward=(-0.6, 0.0, -0.8), fov_y=75.0)
+    else:  # the cube's centre seen 40 degrees off the motion, as in fig. 7
+        forward = (np.cos(np.radians(40)), 0.0, -np.sin(np.radians(40)))
+        time = _time_seen_at(beta, 40.0, 16.0)
+        camera = Camera.uniform(velocity=(beta, 0, 0), forward=forward, time=time, fov_y=75.0)
+    scene = _scene([cube], camera, width=128, height=96)
+    got = _coverage(gl.render(scene).image)
+    cam = frame_camera(scene)
+    dist = hit_distance_box(
+        cam.position, world_ray_directions(cam), cube.position, cube.rotation, 10.0
+    )
+    want = np.isfinite(dist)
+    mismatch = np.mean(got != want)
+    assert 0.05 < want.mean() < 0.95  # the cube's outline is in the picture
+    assert mismatch < 0.01, f"{mismatch:.2%} of pixels differ from the ray cast"
+
+
+@pytest.mark.parametrize("beta", [0.9, 0.99])
+def test_camera_inside_a_cube_sees_it_everywhere_without_garbage(gl, beta):
+    # Everything behind the camera swings forward; faces wrap around it. (At 0.999 and above
+    # the hardware's 64 tessellation levels no longer resolve a face that surrounds the
+    # direction straight behind: holes open near the image edge; see docs/conventions.md.)
+    cube = SceneObject.builtin("cube", 10.0, position=(0.3, -0.2, 0.1), material=_emitter(1e5))
+    scene = _scene([cube], Camera.uniform(velocity=(0.0, 0.0, -beta), fov_y=120.0))
+    image = gl.render(scene).image
+    assert np.all(np.isfinite(image))
+    assert _coverage(image).all()
+    # Doppler: the centre (straight ahead) is blue-shifted relative to the corners.
+    lum = image @ np.array([0.2126, 0.7152, 0.0722])
+    assert lum[24, 32] > lum[0, 0] > 0
+
+
+def test_sphere_outline_matches_ray_cast_at_099(gl):
+    sphere = SceneObject.builtin("sphere", 2.0, position=(0, 0, -8.0), material=_emitter(1e5))
+    scene = _scene(
+        [sphere],
+        Camera.uniform(velocity=(0.99, 0.0, 0.0), forward=(0.99, 0.0, -0.141), fov_y=10.0),
+        width=96,
+        height=72,
+    )
+    got = _coverage(gl.render(scene).image)
+    cam = frame_camera(scene)
+    want = np.isfinite(
+        hit_distance_sphere(cam.position, world_ray_directions(cam), sphere.position, 2.0)
+    )
+    assert want.sum() > 200
+    assert np.sum(got != want) <= 0.05 * want.sum()
