@@ -27,6 +27,7 @@ __all__ = [
     "behind_camera_cap",
     "arc_reaches_cap",
     "contains_direction",
+    "crossing_edge_factor",
     "project_points",
     "clip_to_pixels",
     "edge_tessellation_factor",
@@ -244,6 +245,42 @@ def edge_tessellation_factor(
     return np.clip(np.ceil(2.0 * np.sqrt(err)), 1.0, float(max_factor))  # eq 10 / 11
 
 
+def crossing_edge_factor(
+    Q_minus: np.ndarray,
+    Q_mid: np.ndarray,
+    Q_plus: np.ndarray,
+    cam: FrameCamera,
+    max_factor: int = 64,
+) -> np.ndarray:
+    """Factor of edges that cross the image plane (they have no usable pixel positions).
+
+    A curved edge — the midpoint's apparent direction leaves the great circle through the
+    ends' directions by more than a quarter pixel at the image centre's pixels per radian —
+    is split fully (``max_factor``: the magnification towards the image plane is unbounded);
+    a straight one (e.g. any edge at β = 0) is left whole.
+
+    Parameters
+    ----------
+    Q_minus, Q_mid, Q_plus : (n, 3) float
+        Camera-frame apparent positions of the ends and the object-frame midpoint.
+    cam : FrameCamera
+    max_factor : int
+
+    Returns
+    -------
+    (n,) float
+    """
+    a = Q_minus / np.linalg.norm(Q_minus, axis=-1, keepdims=True)
+    b = Q_plus / np.linalg.norm(Q_plus, axis=-1, keepdims=True)
+    m = Q_mid / np.linalg.norm(Q_mid, axis=-1, keepdims=True)
+    n = np.cross(a, b)
+    nlen = np.linalg.norm(n, axis=-1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        err = np.arcsin(np.minimum(np.abs(np.einsum("ij,ij->i", m, n)) / nlen, 1.0))
+    curved = (nlen <= 1e-9) | (err * cam.focal * cam.height / 2.0 > 0.25)
+    return np.where(curved, float(max_factor), 1.0)
+
+
 def triangle_tessellation_factors(
     corners_world: np.ndarray,
     cam: FrameCamera,
@@ -265,9 +302,11 @@ def triangle_tessellation_factors(
         Outer factors for the edges opposite corners 0, 1, 2 (the GL convention: outer[i] is
         the edge between corners i+1 and i+2) and the inner factor (their mean). An edge that
         reaches both sides of the camera's image plane (one of its points behind the near
-        plane, or its arc reaching the cap of :func:`behind_camera_cap`) gets ``max_factor``;
-        an edge wholly behind gets 1 (it is clipped); a triangle reaching both sides gets the
-        inner factor ``max_factor``; one wholly behind gets 0 (culled).
+        plane, or its arc reaching the cap of :func:`behind_camera_cap`) gets the factor of
+        :func:`crossing_edge_factor`; an edge wholly behind gets 1 (it is clipped); a triangle
+        around the direction straight behind the view, or with a curved edge across the image
+        plane, gets the inner factor ``max_factor``;
+        one wholly behind gets 0 (culled).
     """
     c = np.asarray(corners_world, dtype=np.float64)
     m = len(c)
@@ -294,7 +333,8 @@ def triangle_tessellation_factors(
     rel = c - np.asarray(cam.position, dtype=np.float64)
     dirs = rel / np.linalg.norm(rel, axis=2, keepdims=True)
     k, cap = behind_camera_cap(cam)
-    reaches_behind = contains_direction(k, dirs)
+    surrounds_behind = contains_direction(k, dirs)
+    curved_crossing = np.zeros(m, dtype=bool)
     reaches_front = contains_direction(-k, dirs)
     for e in range(3):
         # An edge's factor depends on the edge alone, so neighbours agree (no cracks).
@@ -302,10 +342,16 @@ def triangle_tessellation_factors(
         pts_front = front[:, [e, 3 + e, 6 + e]]
         edge_behind = ~pts_front.all(axis=1) | arc_reaches_cap(k, cap, ua, ub)
         edge_front = pts_front.any(axis=1) | arc_reaches_cap(-k, -cap, ua, ub)
-        out[:, e] = np.where(edge_behind, np.where(edge_front, float(max_factor), 1.0), out[:, e])
-        reaches_behind |= edge_behind
+        q3 = pts.reshape(m, 9, 3)[:, [e, 3 + e, 6 + e]] - np.asarray(cam.position)
+        Q3 = camera_frame_directions(q3.reshape(-1, 3), cam.velocity)[0].reshape(m, 3, 3)
+        crossing = crossing_edge_factor(Q3[:, 0], Q3[:, 1], Q3[:, 2], cam, max_factor)
+        out[:, e] = np.where(edge_behind, np.where(edge_front, crossing, 1.0), out[:, e])
+        curved_crossing |= edge_behind & edge_front & (crossing > 1.0)
         reaches_front |= edge_front
-    # A triangle reaching both sides of the image plane wraps around the camera.
-    out[:, 3] = np.where(reaches_behind & reaches_front, float(max_factor), out[:, :3].mean(1))
+    # A triangle around the direction straight behind the view wraps around the camera: its
+    # interior needs all the subdivision there is, whatever its edges need.
+    # So does one with a curved edge across the image plane.
+    wraps = (surrounds_behind & reaches_front) | curved_crossing
+    out[:, 3] = np.where(wraps, float(max_factor), out[:, :3].mean(1))
     out[~reaches_front] = 0.0
     return out

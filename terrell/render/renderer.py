@@ -71,6 +71,8 @@ class RenderResult:
     camera: FrameCamera
     tessellation: str
     objects: list[ObjectStats] = field(default_factory=list)
+    object_ids: np.ndarray | None = None
+    triangle_ids: np.ndarray | None = None
 
     @property
     def primitives(self) -> int:
@@ -93,14 +95,30 @@ class _GPUMesh:
         self.vbo = ctx.buffer(np.hstack([pos, nrm]).tobytes())
         self.ibo = ctx.buffer(np.ascontiguousarray(mesh.triangles, dtype="u4").tobytes())
         self.positions = ctx.buffer(np.hstack([pos, np.ones((n, 1), "f4")]).tobytes())
+        self.normals = ctx.buffer(np.hstack([nrm, np.zeros((n, 1), "f4")]).tobytes())
         self.projected = ctx.buffer(reserve=max(1, n) * 32)
         self.factors = ctx.buffer(reserve=max(1, m) * 16)
-        self.vao = ctx.vertex_array(
-            program, [(self.vbo, "3f 3f", "in_position", "in_normal")], index_buffer=self.ibo
-        )
+        # Attribute-less: the vertex stage fetches corners from the storage buffers.
+        self.vao = ctx.vertex_array(program, [])
+
+    def draw_patches(self) -> None:
+        """Draw every triangle as a patch (the storage buffers bound to the surface program)."""
+        self.positions.bind_to_storage_buffer(0)
+        self.ibo.bind_to_storage_buffer(2)
+        self.factors.bind_to_storage_buffer(3)
+        self.normals.bind_to_storage_buffer(4)
+        self.vao.render(moderngl.PATCHES, vertices=3 * self.n_triangles)
 
     def release(self) -> None:
-        for obj in (self.vao, self.vbo, self.ibo, self.positions, self.projected, self.factors):
+        for obj in (
+            self.vao,
+            self.vbo,
+            self.ibo,
+            self.positions,
+            self.normals,
+            self.projected,
+            self.factors,
+        ):
             obj.release()
 
 
@@ -259,6 +277,7 @@ class Renderer:
             "u_viewport": (float(cam.width), float(cam.height)),
             "u_max_factor": float(max_factor),
             "u_front_w": cam.near * (1.0 + BEHIND_CAMERA_W),
+            "u_focal_px": cam.focal * cam.height / 2.0,
             "u_behind_cap": (*cap_axis, cap),
             "u_max_fragment_error": max(
                 MAX_FRAGMENT_ERROR_PX,
@@ -340,6 +359,7 @@ class Renderer:
         tessellation: str | None = None,
         wireframe: bool | None = None,
         samples: int | None = None,
+        ids: bool = False,
     ) -> RenderResult:
         """Render one frame.
 
@@ -356,6 +376,10 @@ class Renderer:
             Overlay the tessellated triangles (default ``scene.image.wireframe``).
         samples : int, optional
             MSAA samples (default ``scene.image.samples``).
+        ids : bool
+            Also render an identification pass (one sample per pixel, no wireframe):
+            ``.object_ids`` and ``.triangle_ids``, ``(height, width) int32``, -1 where no object
+            covers the pixel centre.
 
         Returns
         -------
@@ -389,9 +413,9 @@ class Renderer:
         _set(prog, "u_lut", 0)
         for name, value in self.lut.uniforms().items():
             _set(prog, name, value)
-        _set(prog, "u_first_triangle", 0)
         _set(prog, "u_wireframe_color", tuple(float(c) for c in scene.image.wireframe_color))
 
+        _set(prog, "u_output_ids", 0)
         stats = []
         for obj, mat in zip(scene.objects, materials, strict=True):
             gm = self._gpu_mesh(obj.mesh)
@@ -399,22 +423,52 @@ class Renderer:
             self._run_compute(gm, {**cam_uniforms, **obj_uniforms}, mode)
             for name, value in {**obj_uniforms, **mat}.items():
                 _set(prog, name, value)
-            gm.factors.bind_to_storage_buffer(3)
             _set(prog, "u_wireframe", 0)
             _set(prog, "u_depth_scale", 1.0)
             query = ctx.query(primitives=True)
             with query:
-                gm.vao.render(moderngl.PATCHES)
+                gm.draw_patches()
             stats.append(ObjectStats(obj.name, gm.n_triangles, int(query.primitives)))
             if wire:
                 ctx.wireframe = True
                 ctx.depth_func = ">="
                 _set(prog, "u_wireframe", 1)
                 _set(prog, "u_depth_scale", _WIREFRAME_DEPTH_SCALE)
-                gm.vao.render(moderngl.PATCHES)
+                gm.draw_patches()
                 ctx.wireframe = False
                 ctx.depth_func = ">"
-        return RenderResult(image=self._read(target), camera=cam, tessellation=mode, objects=stats)
+        result = RenderResult(
+            image=self._read(target), camera=cam, tessellation=mode, objects=stats
+        )
+        if ids:
+            result.object_ids, result.triangle_ids = self._render_ids(scene, cam, mode)
+        return result
+
+    def _render_ids(self, scene: Scene, cam: FrameCamera, mode: str):
+        """Identification pass; the compute buffers of every object are recomputed."""
+        target = self._render_target((cam.width, cam.height), 0)
+        target.fbo.use()
+        target.fbo.clear(-1.0, -1.0, 0.0, 0.0, depth=0.0)
+        self.ctx.enable(moderngl.DEPTH_TEST)
+        self.ctx.depth_func = ">"
+        prog = self._surface
+        cam_uniforms = self._camera_uniforms(cam, self._max_factor(scene))
+        for name, value in cam_uniforms.items():
+            _set(prog, name, value)
+        _set(prog, "u_output_ids", 1)
+        _set(prog, "u_wireframe", 0)
+        _set(prog, "u_depth_scale", 1.0)
+        for index, obj in enumerate(scene.objects):
+            gm = self._gpu_mesh(obj.mesh)
+            obj_uniforms = self._object_uniforms(obj, cam)
+            self._run_compute(gm, {**cam_uniforms, **obj_uniforms}, mode)
+            for name, value in obj_uniforms.items():
+                _set(prog, name, value)
+            _set(prog, "u_object_index", index)
+            gm.draw_patches()
+        _set(prog, "u_output_ids", 0)
+        data = target.read()
+        return data[..., 0].astype(np.int32), data[..., 1].astype(np.int32)
 
     def _begin_frame(self, scene: Scene, target: _Target) -> None:
         target.fbo.use()

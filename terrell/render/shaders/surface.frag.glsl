@@ -8,6 +8,7 @@
 
 in vec3 v_q;
 in vec3 v_normal;
+flat in int v_triangle;
 out vec4 frag_color;
 
 uniform int u_n_lights;
@@ -19,6 +20,8 @@ uniform int u_row_emission;                 // LUT row of B(lambda, T_s)
 uniform vec4 u_phong;                       // (ambient, diffuse, specular, shininess)
 uniform float u_emission;
 uniform int u_wireframe;
+uniform int u_output_ids;    // 1: write (object index, triangle index) instead of colour
+uniform int u_object_index;
 uniform float u_max_fragment_error;  // px: fragments drawn farther from their true place are
                                      // flat sub-triangles that wrap around the camera
 uniform vec3 u_wireframe_color;
@@ -33,6 +36,10 @@ void main() {
     vec2 frag_px = vec2(gl_FragCoord.x, u_viewport.y - gl_FragCoord.y);
     if (distance(true_px, frag_px) > u_max_fragment_error) {
         discard;
+    }
+    if (u_output_ids != 0) {
+        frag_color = vec4(float(u_object_index), float(v_triangle), 0.0, 1.0);
+        return;
     }
     if (u_wireframe != 0) {
         frag_color = vec4(u_wireframe_color, 1.0);

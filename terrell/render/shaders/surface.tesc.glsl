@@ -4,17 +4,19 @@ layout(vertices = 3) out;
 
 in vec3 vc_position[];
 in vec3 vc_normal[];
+in int vc_triangle[];
 out vec3 tc_position[];
 out vec3 tc_normal[];
+patch out int tc_triangle;
 
 layout(std430, binding = 3) readonly buffer Factors { vec4 factors[]; };
-uniform uint u_first_triangle;
 
 void main() {
     tc_position[gl_InvocationID] = vc_position[gl_InvocationID];
     tc_normal[gl_InvocationID] = vc_normal[gl_InvocationID];
     if (gl_InvocationID == 0) {
-        vec4 f = factors[u_first_triangle + uint(gl_PrimitiveID)];
+        tc_triangle = vc_triangle[0];
+        vec4 f = factors[vc_triangle[0]];
         gl_TessLevelOuter[0] = f.x;
         gl_TessLevelOuter[1] = f.y;
         gl_TessLevelOuter[2] = f.z;

@@ -20,6 +20,7 @@ uniform uint u_count;          // number of triangles
 uniform int u_mode;            // 0 off, 1 adaptive (eq 10), 2 outline (eq 11)
 uniform float u_max_factor;    // hardware maximum or user cap
 uniform float u_front_w;       // w above which a point is in front of the near plane
+uniform float u_focal_px;      // pixels per radian at the image centre
 uniform vec4 u_behind_cap;     // (k, c): world directions d with k.d > c are seen behind the
                                // camera's image plane (projection.py: behind_camera_cap)
 
@@ -66,6 +67,21 @@ bool contains_direction(vec3 k, vec3 a, vec3 b, vec3 d) {
     return same && dot(k, a + b + d) > 0.0;
 }
 
+// An edge that crosses the camera's image plane has no usable pixel positions. If it is
+// curved — the midpoint's apparent direction leaves the great circle through its ends by more
+// than a quarter pixel (at the image centre's pixels per radian) — it is split fully, since
+// the magnification towards the image plane is unbounded; a straight one is left whole.
+// CPU reference: terrell/physics/projection.py (crossing_edge_factor).
+float crossing_edge_factor(vec3 Qa, vec3 Qm, vec3 Qb) {
+    vec3 n = cross(normalize(Qa), normalize(Qb));
+    float nlen = length(n);
+    if (nlen <= 1e-9) {
+        return u_max_factor;
+    }
+    float err = asin(min(abs(dot(normalize(Qm), n / nlen)), 1.0));
+    return err * u_focal_px > 0.25 ? u_max_factor : 1.0;
+}
+
 void main() {
     uint t = gl_GlobalInvocationID.x;
     if (t >= u_count) {
@@ -89,8 +105,8 @@ void main() {
     vec3 k = u_behind_cap.xyz;
     float cap = u_behind_cap.w;
     vec4 f = vec4(0.0);
-    bool reaches_behind = false;
     bool reaches_front = false;
+    bool curved_crossing = false;
     for (int e = 0; e < 3; ++e) {
         // outer[e] is the edge between corners e+1 and e+2 (GL convention).
         int a = (e + 1) % 3;
@@ -103,17 +119,23 @@ void main() {
                            || arc_reaches_cap(k, cap, dir[a], dir[b]);
         bool edge_front = c_front[a] || c_front[b] || m_front
                           || arc_reaches_cap(-k, -cap, dir[a], dir[b]);
-        reaches_behind = reaches_behind || edge_behind;
         reaches_front = reaches_front || edge_front;
         if (edge_behind) {
-            f[e] = edge_front ? u_max_factor : 1.0;
+            vec3 Qa = camera_frame(relative_position(positions[idx[a]].xyz)).xyz;
+            vec3 Qb = camera_frame(relative_position(positions[idx[b]].xyz)).xyz;
+            vec3 Qm = camera_frame(relative_position(P_mid)).xyz;
+            f[e] = edge_front ? crossing_edge_factor(Qa, Qm, Qb) : 1.0;
+            curved_crossing = curved_crossing || f[e] > 1.0;
         } else {
             f[e] = edge_factor(pixel_from_clip(c[a]), pixel_from_clip(m), pixel_from_clip(c[b]));
         }
     }
-    reaches_behind = reaches_behind || contains_direction(k, dir[0], dir[1], dir[2]);
+    bool surrounds_behind = contains_direction(k, dir[0], dir[1], dir[2]);
     reaches_front = reaches_front || contains_direction(-k, dir[0], dir[1], dir[2]);
-    // A triangle reaching both sides of the image plane wraps around the camera.
-    f.w = (reaches_behind && reaches_front) ? u_max_factor : (f.x + f.y + f.z) / 3.0;
+    // A triangle around the direction straight behind the view wraps around the camera:
+    // its interior needs all the subdivision there is, whatever its edges need.
+    // So does one with a curved edge across the image plane.
+    bool wraps = (surrounds_behind && reaches_front) || curved_crossing;
+    f.w = wraps ? u_max_factor : (f.x + f.y + f.z) / 3.0;
     factors[t] = reaches_front ? f : vec4(0.0);  // wholly behind the camera: culled
 }
