@@ -14,6 +14,7 @@ float reversed-Z depth buffer and optional MSAA, then read back.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 
@@ -155,6 +156,17 @@ class _Target:
                 obj.release()
 
 
+def _current(method):
+    """Run a Renderer method with its context current (several renderers may coexist)."""
+
+    @functools.wraps(method)
+    def wrapper(self, *args, **kwargs):
+        with self.ctx:
+            return method(self, *args, **kwargs)
+
+    return wrapper
+
+
 def _mat3(m: np.ndarray) -> bytes:
     """A row-major (3, 3) matrix as the column-major bytes GLSL expects."""
     return np.ascontiguousarray(np.asarray(m, dtype=np.float64).T, dtype="f4").tobytes()
@@ -240,6 +252,12 @@ class Renderer:
 
     def release(self) -> None:
         """Release all GPU resources (and the context, if this renderer created it)."""
+        with self.ctx:
+            self._release_resources()
+        if self._owns_ctx:
+            self.ctx.release()
+
+    def _release_resources(self) -> None:
         self.forget_meshes()
         if self._target is not None:
             self._target.release()
@@ -249,9 +267,8 @@ class Renderer:
             self._plain.release()
         for prog in (self._project, self._factors, self._surface):
             prog.release()
-        if self._owns_ctx:
-            self.ctx.release()
 
+    @_current
     def info(self) -> dict[str, object]:
         """GL renderer, version and limits."""
         return gl_info(self.ctx)
@@ -351,6 +368,7 @@ class Renderer:
             "u_emission": float(material.emission),
         }
 
+    @_current
     def render(
         self,
         scene: Scene,
@@ -485,6 +503,7 @@ class Renderer:
             raise RenderError("the GPU produced non-finite pixel values")
         return image
 
+    @_current
     def render_plain(
         self,
         scene: Scene,
@@ -518,6 +537,7 @@ class Renderer:
             stats.append(ObjectStats(obj.name, gm.n_triangles, int(query.primitives)))
         return RenderResult(image=self._read(target), camera=cam, tessellation="off", objects=stats)
 
+    @_current
     def project(
         self,
         scene: Scene,
