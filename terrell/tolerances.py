@@ -27,3 +27,27 @@ DOPPLER_LUT_SAMPLES = 4096
 #: a few pixels at most).
 MAX_FRAGMENT_ERROR_FRACTION = 0.02
 MAX_FRAGMENT_ERROR_PX = 8.0
+
+#: 2-D Doppler table of the diffuse/ambient reflection shaded in the object frame
+#: (``terrell.physics.spectra.doppler_lut_2d``; error stated in docs/shading.md): samples
+#: (n_eta, n_eta_light) and the ranges of ln eta (object -> camera) and ln eta_light (world ->
+#: object, the light's Doppler factor). ln eta_light in +-5.5 covers an object at 0.99997c;
+#: ln eta up to 10 covers camera and object approaching each other at 0.9999c each (below
+#: e^-8 every reflection is black). Both axes have the same step, 1/50, which lets the table
+#: be built by one matrix product. 901 x 551 texels of float32 RGBA are 7.9 MB per (surface,
+#: light) temperature pair.
+DOPPLER_LUT_2D_SAMPLES = (901, 551)
+DOPPLER_LUT_2D_LOG_ETA_RANGE = (-8.0, 10.0)
+DOPPLER_LUT_2D_LOG_ETA_LIGHT_RANGE = (-5.5, 5.5)
+
+#: Moving objects (terrell/physics/motion.py, retarded.py; docs/retarded-time.md).
+#: Hyperbolic motion: |v0 x a_hat| must not exceed this times |v0| (velocity parallel to a).
+HYPERBOLIC_PARALLEL_RTOL = 1e-9
+#: Adaptive Gauss-Legendre proper-time quadrature: accepted error per unit of world time.
+PROPER_TIME_QUADRATURE_TOL = 1e-13
+#: A spin's matrices must satisfy |R^T R - I| <= this (entrywise) to count as rotations.
+ROTATION_MATRIX_ATOL = 1e-9
+#: Safeguarded Newton iteration for retarded times: iteration cap (same stopping rule, eq 15).
+RETARDED_TIME_NEWTON_MAX_ITERATIONS = 50
+#: Samples of the GPU motion table (g, beta, tau, R at equally spaced world times).
+MOTION_TABLE_SAMPLES = 1024
