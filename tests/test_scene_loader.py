@@ -196,7 +196,8 @@ ERROR_CASES = [
     (CAM + OBJ + "[extra]\n", "extra", "unknown field (expected one of: image, camera, lights"),
     (CAM + "speed = 0.5\n" + OBJ, "camera.speed", "unknown field"),
     (CAM + OBJ + "[[lights]]\ncolor = 1\n", "lights[0].color", "unknown field"),
-    (CAM + OBJ + "velocity = [0.5, 0, 0]\n", "objects[0].velocity", "unknown field"),
+    # (objects[0].velocity is a field now: uniform motion, tests/test_scene_motion.py)
+    (CAM + OBJ + "speed = 0.5\n", "objects[0].speed", "unknown field"),
     (CAM + OBJ + "[objects.material]\nroughness = 1\n", "objects[0].material.roughness", ""),
     (
         CAM + "keyframes = [{time = 0, position = [0, 0, 0], speed = 1}, {time = 1, position = "

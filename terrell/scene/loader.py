@@ -4,6 +4,7 @@ Every problem is reported as one :class:`~terrell.errors.SceneError` whose ``str
 single line ``"FILE: FIELD: REASON"``, for example::
 
     scene.toml: camera.velocity: speed |v| = 1.2 must be < 1 (units of c)
+    scene.toml: objects[0].motion.radius: must be > 0, got 0
     scene.toml: line 3, column 7: Invalid value
 """
 
@@ -11,25 +12,40 @@ from __future__ import annotations
 
 import re
 import sys
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any, TypeVar
 
 import numpy as np
 
 from ..errors import SceneError
+from ..physics.motion import (
+    CircularOrbit,
+    ConstantSpin,
+    HyperbolicMotion,
+    KeyframedObjectMotion,
+    KeyframedSpin,
+    UniformVelocity,
+)
 from ..physics.worldlines import KeyframedMotion, KeyframedOrientation, Orientation, UniformMotion
+from ..tolerances import HYPERBOLIC_PARALLEL_RTOL
 from .meshes import BUILTIN_SHAPES, builtin_mesh
 from .model import (
     MAX_IMAGE_SIZE,
     MSAA_SAMPLES,
+    RETARDED_TIME_GUESSES,
+    RETARDED_TIME_SOLVERS,
+    SHADING_MODES,
     TESSELLATION_MODES,
     Camera,
     ImageSettings,
     Light,
     Material,
+    ObjectMotion,
+    RetardedTimeSettings,
     Scene,
     SceneObject,
+    Spin,
     _wrap,
     check_bool,
     check_choice,
@@ -57,7 +73,7 @@ __all__ = ["load_scene", "loads_scene", "scene_from_dict"]
 T = TypeVar("T")
 
 #: The fields each table accepts, in the order docs/scene-format.md lists them.
-TOP_FIELDS = ("image", "camera", "lights", "objects")
+TOP_FIELDS = ("image", "camera", "lights", "objects", "retarded_time")
 IMAGE_FIELDS = (
     "width",
     "height",
@@ -68,12 +84,45 @@ IMAGE_FIELDS = (
     "wireframe",
     "wireframe_color",
     "max_tessellation",
+    "shading",
 )
+RETARDED_TIME_FIELDS = ("solver", "initial_guess", "tolerance", "max_iterations")
 CAMERA_FIELDS = ("time", "position", "velocity", "forward", "up", "fov_y", "near", "keyframes")
 KEYFRAME_FIELDS = ("time", "position", "velocity", "forward", "up")
 LIGHT_FIELDS = ("direction", "temperature", "intensity")
-OBJECT_FIELDS = ("name", "shape", "mesh", "size", "position", "rotation", "material")
-MATERIAL_FIELDS = ("temperature", "ambient", "diffuse", "specular", "shininess", "emission")
+OBJECT_FIELDS = (
+    "name",
+    "shape",
+    "mesh",
+    "size",
+    "cars",
+    "position",
+    "rotation",
+    "velocity",
+    "motion",
+    "spin",
+    "material",
+)
+MATERIAL_FIELDS = (
+    "temperature",
+    "ambient",
+    "diffuse",
+    "specular",
+    "shininess",
+    "emission",
+    "blink_period",
+    "blink_duty",
+)
+#: Values of ``objects.motion.type``, and the fields each type accepts.
+MOTION_TYPES = ("orbit", "hyperbolic", "keyframes")
+MOTION_FIELDS = {
+    "orbit": ("type", "centre", "radius", "speed", "axis", "phase"),
+    "hyperbolic": ("type", "velocity", "acceleration"),
+    "keyframes": ("type", "keyframes"),
+}
+OBJECT_KEYFRAME_FIELDS = ("time", "position", "velocity")
+SPIN_FIELDS = ("axis", "rate", "keyframes")
+SPIN_KEYFRAME_FIELDS = ("time", "rotation")
 
 _BARE_KEY = re.compile(r"[A-Za-z0-9_-]+")
 _TOML_AT = re.compile(r"^(?P<msg>.*) \(at line (?P<line>\d+), column (?P<col>\d+)\)$", re.S)
@@ -287,6 +336,7 @@ def _vec(**opts: Any) -> Callable[[Any, str], np.ndarray]:
 def _scene(data: Any, base: Path) -> Scene:
     top = _table(data, None, TOP_FIELDS)
     image = _image(top.get("image", {}))
+    retarded_time = _retarded_time(top.get("retarded_time", {}))
     if "camera" not in top:
         raise SceneError("missing required table", "camera")
     camera = _camera(top["camera"])
@@ -298,7 +348,9 @@ def _scene(data: Any, base: Path) -> Scene:
     if not items:
         raise SceneError("at least one object is required", "objects")
     objects = [_object(item, f"objects[{i}]", i, base) for i, item in enumerate(items)]
-    return Scene(image=image, camera=camera, lights=lights, objects=objects)
+    return Scene(
+        image=image, camera=camera, lights=lights, objects=objects, retarded_time=retarded_time
+    )
 
 
 def _samples(value: Any, where: str) -> int:
@@ -337,6 +389,28 @@ def _image(value: Any) -> ImageSettings:
         wireframe_color=_get(t, "wireframe_color", w, d.wireframe_color, _color),
         max_tessellation=_get(
             t, "max_tessellation", w, d.max_tessellation, lambda v, f: check_int(v, f, low=1)
+        ),
+        shading=_get(t, "shading", w, d.shading, lambda v, f: check_choice(v, f, SHADING_MODES)),
+    )
+
+
+def _retarded_time(value: Any) -> RetardedTimeSettings:
+    w = "retarded_time"
+    t = _table(value, w, RETARDED_TIME_FIELDS)
+    d = RetardedTimeSettings()
+
+    def solver(v: Any, f: str) -> str:
+        return check_choice(v, f, RETARDED_TIME_SOLVERS, "solver")
+
+    def guess(v: Any, f: str) -> str:
+        return check_choice(v, f, RETARDED_TIME_GUESSES, "initial guess")
+
+    return RetardedTimeSettings(
+        solver=_get(t, "solver", w, d.solver, solver),
+        initial_guess=_get(t, "initial_guess", w, d.initial_guess, guess),
+        tolerance=_get(t, "tolerance", w, d.tolerance, _real(low=0.0, low_open=True)),
+        max_iterations=_get(
+            t, "max_iterations", w, d.max_iterations, lambda v, f: check_int(v, f, low=1)
         ),
     )
 
@@ -379,34 +453,51 @@ def _camera(value: Any) -> Camera:
     return Camera(time=time, worldline=worldline, orientation=orientation, fov_y=fov_y, near=near)
 
 
-def _keyframes(value: Any, where: str) -> tuple[KeyframedMotion, KeyframedOrientation | None]:
+def _timed(
+    value: Any, where: str, fields: Sequence[str], required: Sequence[str]
+) -> Iterator[tuple[str, Mapping[str, Any], float]]:
+    """Check a keyframe list: >= 2 inline tables with ``fields``, strictly increasing times.
+
+    Yields ``(field path, table, time)`` one keyframe at a time, so that errors come in file
+    order.
+    """
     items = _array_of_tables(value, where, sections=False)
     if len(items) < 2:
         raise SceneError(f"at least 2 keyframes are needed, got {len(items)}", where)
+    last: float | None = None
+    for i, item in enumerate(items):
+        k = f"{where}[{i}]"
+        t = _table(item, k, fields)
+        for key in required:
+            if key not in t:
+                raise SceneError("missing required field", f"{k}.{key}")
+        time = check_real(t["time"], f"{k}.time")
+        if last is not None and not time > last:
+            raise SceneError(
+                f"keyframe times must be strictly increasing, got {time:g} after {last:g}",
+                f"{k}.time",
+            )
+        last = time
+        yield k, t, time
+
+
+def _optional_velocity(t: Mapping[str, Any], k: str) -> np.ndarray | None:
+    if "velocity" not in t:
+        return None
+    v = check_vector(t["velocity"], f"{k}.velocity")
+    check_speed(v, f"{k}.velocity")
+    return v
+
+
+def _keyframes(value: Any, where: str) -> tuple[KeyframedMotion, KeyframedOrientation | None]:
     times: list[float] = []
     positions: list[np.ndarray] = []
     velocities: list[np.ndarray | None] = []
     views: list[tuple[np.ndarray, np.ndarray] | None] = []
-    for i, item in enumerate(items):
-        k = f"{where}[{i}]"
-        t = _table(item, k, KEYFRAME_FIELDS)
-        for key in ("time", "position"):
-            if key not in t:
-                raise SceneError("missing required field", f"{k}.{key}")
-        time = check_real(t["time"], f"{k}.time")
-        if times and not time > times[-1]:
-            raise SceneError(
-                f"keyframe times must be strictly increasing, got {time:g} after {times[-1]:g}",
-                f"{k}.time",
-            )
+    for k, t, time in _timed(value, where, KEYFRAME_FIELDS, ("time", "position")):
         times.append(time)
         positions.append(check_vector(t["position"], f"{k}.position"))
-        if "velocity" in t:
-            v = check_vector(t["velocity"], f"{k}.velocity")
-            check_speed(v, f"{k}.velocity")
-            velocities.append(v)
-        else:
-            velocities.append(None)
+        velocities.append(_optional_velocity(t, k))
         if ("forward" in t) != ("up" in t):
             missing = "up" if "forward" in t else "forward"
             raise SceneError("missing (forward and up must be given together)", f"{k}.{missing}")
@@ -461,6 +552,10 @@ def _material(value: Any, where: str) -> Material:
         specular=_get(t, "specular", where, d.specular, nonneg),
         shininess=_get(t, "shininess", where, d.shininess, nonneg),
         emission=_get(t, "emission", where, d.emission, nonneg),
+        blink_period=_get(t, "blink_period", where, d.blink_period, nonneg),
+        blink_duty=_get(
+            t, "blink_duty", where, d.blink_duty, _real(low=0.0, low_open=True, high=1.0)
+        ),
     )
 
 
@@ -486,13 +581,19 @@ def _object(value: Any, where: str, index: int, base: Path) -> SceneObject:
         raw_mesh = _mesh_string(t["mesh"], f"{where}.mesh")
     name = _get(t, "name", where, None, check_name)
     size = _get(t, "size", where, 1.0, _real(low=0.0, low_open=True))
+    cars = _get(t, "cars", where, None, lambda v, f: check_int(v, f, low=1, high=50))
+    if cars is not None and shape != "train":
+        raise SceneError('only a train has cars (shape = "train")', f"{where}.cars")
     position = _get(t, "position", where, np.zeros(3), _vec())
     angles = _get(t, "rotation", where, np.zeros(3), _vec())
+    rotation = euler_rotation(angles)
+    motion = _object_motion(t, where, position)
+    spin = None if "spin" not in t else _spin(t["spin"], f"{where}.spin", rotation)
     material = _material(t.get("material", {}), f"{where}.material")
 
     mesh_path: str | None = None
     if shape is not None:
-        mesh = sized_mesh(lambda: builtin_mesh(shape, size), size, f"{where}.size")
+        mesh = sized_mesh(lambda: builtin_mesh(shape, size, cars=cars), size, f"{where}.size")
         stem = shape
     else:
         assert raw_mesh is not None
@@ -505,11 +606,128 @@ def _object(value: Any, where: str, index: int, base: Path) -> SceneObject:
         stem = file.stem or "mesh"
     return SceneObject(
         mesh=mesh,
-        position=position,
-        rotation=euler_rotation(angles),
+        position=position if motion is None else None,
+        rotation=rotation if spin is None else None,
         material=material,
         name=name if name is not None else f"{stem}_{index}",
         shape=shape,
         mesh_path=mesh_path,
         size=size,
+        motion=motion,
+        spin=spin,
     )
+
+
+def _object_motion(t: Mapping[str, Any], where: str, position: np.ndarray) -> ObjectMotion | None:
+    """The motion of an ``[[objects]]`` entry: from ``velocity`` or ``motion``; None: at rest."""
+    if "velocity" in t and "motion" in t:
+        raise SceneError(
+            f"cannot be combined with {where}.motion (give velocity or motion)", f"{where}.velocity"
+        )
+    if "velocity" in t:
+        velocity = check_vector(t["velocity"], f"{where}.velocity")
+        check_speed(velocity, f"{where}.velocity")
+        return _wrap(lambda: UniformVelocity(position, velocity), f"{where}.velocity")
+    if "motion" not in t:
+        return None
+    w = f"{where}.motion"
+    m = t["motion"]
+    if not isinstance(m, Mapping):
+        raise SceneError(f"must be a table, got {describe(m)}", w)
+    if "type" not in m:
+        raise SceneError(f"missing required field (one of: {', '.join(MOTION_TYPES)})", f"{w}.type")
+    kind = check_choice(m["type"], f"{w}.type", MOTION_TYPES, "motion type")
+    m = _table(m, w, MOTION_FIELDS[kind])
+    if kind in ("orbit", "keyframes") and "position" in t:
+        what = "an orbit" if kind == "orbit" else "keyframed motion"
+        raise SceneError(
+            f"cannot be combined with {what} ({w} gives the position)", f"{where}.position"
+        )
+    if kind == "orbit":
+        return _orbit(m, w)
+    if kind == "hyperbolic":
+        return _hyperbolic(m, w, position)
+    return _object_keyframes(m, w)
+
+
+def _required(t: Mapping[str, Any], key: str, where: str, check: Callable[[Any, str], T]) -> T:
+    if key not in t:
+        raise SceneError("missing required field", f"{where}.{key}")
+    return check(t[key], f"{where}.{key}")
+
+
+def _speed(value: Any, where: str) -> float:
+    speed = check_real(value, where, low=0.0, low_open=True)
+    if not speed < 1.0:
+        raise SceneError(f"speed {describe(value)} must be < 1 (units of c)", where)
+    return speed
+
+
+def _orbit(m: Mapping[str, Any], w: str) -> CircularOrbit:
+    centre = _required(m, "centre", w, _vec())
+    radius = _required(m, "radius", w, _real(low=0.0, low_open=True))
+    speed = _required(m, "speed", w, _speed)
+    axis = _get(m, "axis", w, np.array([0.0, 1.0, 0.0]), _vec(nonzero=True))
+    phase = _get(m, "phase", w, 0.0, _real())
+    return _wrap(lambda: CircularOrbit(centre, radius, speed, axis=axis, phase_deg=phase), w)
+
+
+def _hyperbolic(m: Mapping[str, Any], w: str, position: np.ndarray) -> HyperbolicMotion:
+    velocity = _get(m, "velocity", w, np.zeros(3), _vec())
+    check_speed(velocity, f"{w}.velocity")
+    acceleration = _required(m, "acceleration", w, _vec())
+    v, a = float(np.linalg.norm(velocity)), float(np.linalg.norm(acceleration))
+    if v > 0.0 and a > 0.0:
+        if np.linalg.norm(np.cross(velocity, acceleration)) > HYPERBOLIC_PARALLEL_RTOL * v * a:
+            raise SceneError(
+                "must be parallel to the acceleration, or zero (hyperbolic motion is along a "
+                "straight line)",
+                f"{w}.velocity",
+            )
+    return _wrap(lambda: HyperbolicMotion(position, velocity, acceleration), w)
+
+
+def _object_keyframes(m: Mapping[str, Any], w: str) -> KeyframedObjectMotion:
+    where = f"{w}.keyframes"
+    if "keyframes" not in m:
+        raise SceneError("missing required field", where)
+    times: list[float] = []
+    positions: list[np.ndarray] = []
+    velocities: list[np.ndarray | None] = []
+    for k, t, time in _timed(m["keyframes"], where, OBJECT_KEYFRAME_FIELDS, ("time", "position")):
+        times.append(time)
+        positions.append(check_vector(t["position"], f"{k}.position"))
+        velocities.append(_optional_velocity(t, k))
+    _all_or_none(velocities, where, "velocity")
+    given_v = [v for v in velocities if v is not None]
+    return _wrap(
+        lambda: KeyframedObjectMotion(times, positions, given_v or None), where, "keyframes: "
+    )
+
+
+def _spin(value: Any, w: str, rotation: np.ndarray) -> Spin:
+    """``[objects.spin]``: a ConstantSpin or KeyframedSpin starting from ``rotation``."""
+    t = _table(value, w, SPIN_FIELDS)
+    if "keyframes" in t:
+        for key in ("axis", "rate"):
+            if key in t:
+                raise SceneError(
+                    f"cannot be combined with {w}.keyframes (give axis and rate, or keyframes)",
+                    f"{w}.{key}",
+                )
+        where = f"{w}.keyframes"
+        times: list[float] = []
+        rotations: list[np.ndarray] = []
+        for k, kf, time in _timed(
+            t["keyframes"], where, SPIN_KEYFRAME_FIELDS, SPIN_KEYFRAME_FIELDS
+        ):
+            times.append(time)
+            rotations.append(
+                euler_rotation(check_vector(kf["rotation"], f"{k}.rotation")) @ rotation
+            )
+        return _wrap(lambda: KeyframedSpin(times, rotations), where, "keyframes: ")
+    if "rate" not in t:
+        raise SceneError("missing required field (give axis and rate, or keyframes)", f"{w}.rate")
+    axis = _get(t, "axis", w, np.array([0.0, 1.0, 0.0]), _vec(nonzero=True))
+    rate = check_real(t["rate"], f"{w}.rate")
+    return _wrap(lambda: ConstantSpin(axis, rate, initial=rotation), w)

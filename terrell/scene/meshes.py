@@ -1017,7 +1017,7 @@ def _train(scale: float, cars: int) -> Mesh:
 # ---------------------------------------------------------------------------------------------
 
 
-def builtin_mesh(shape: str, size: float) -> Mesh:
+def builtin_mesh(shape: str, size: float, cars: int | None = None) -> Mesh:
     """Return a built-in mesh by name.
 
     Parameters
@@ -1027,6 +1027,8 @@ def builtin_mesh(shape: str, size: float) -> Mesh:
     size : float
         Passed as the shape's first argument: the cube's edge length, the sphere's radius, the
         grid's or the train's scale factor.
+    cars : int, optional
+        Number of cars of a train (default 10).
 
     Returns
     -------
@@ -1041,6 +1043,8 @@ def builtin_mesh(shape: str, size: float) -> Mesh:
     makers = {"cube": cube, "sphere": uv_sphere, "grid": grid, "train": train}
     if shape not in makers:
         raise ValueError(f"unknown shape {shape!r} (expected one of: {', '.join(BUILTIN_SHAPES)})")
+    if shape == "train" and cars is not None:
+        return train(size, cars)
     return makers[shape](size)
 
 

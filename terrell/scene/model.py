@@ -8,7 +8,9 @@ naming the offending field, e.g. ``objects[1].material.diffuse``.
 Frames (PAPER.md §1): positions, velocities and light directions are in the world frame, the
 rest frame of the lights. The camera's ``forward`` and ``up`` are in the camera's own frame.
 Object meshes are in the object frame, already scaled by the object's ``size``; the object's
-``rotation`` and ``position`` place that frame in the world.
+``motion`` (origin trajectory g(t), PAPER.md §4) and ``spin`` (rotation R(τ) about the origin,
+τ the object's proper time) place that frame in the world; ``position`` and ``rotation`` are
+their values at t = 0 and τ = 0.
 """
 
 from __future__ import annotations
@@ -24,6 +26,15 @@ from typing import Any
 import numpy as np
 
 from ..errors import SceneError
+from ..physics.motion import (
+    AtRest,
+    CircularOrbit,
+    FixedOrientation,
+    ObjectMotion,
+    Spin,
+    UniformVelocity,
+)
+from ..physics.retarded import INITIAL_GUESSES, SOLVERS
 from ..physics.worldlines import (
     KeyframedMotion,
     KeyframedOrientation,
@@ -31,7 +42,11 @@ from ..physics.worldlines import (
     UniformMotion,
     Worldline,
 )
-from ..tolerances import MAX_SPEED_EXCLUSIVE
+from ..tolerances import (
+    MAX_SPEED_EXCLUSIVE,
+    RETARDED_TIME_DELTA,
+    RETARDED_TIME_MAX_ITERATIONS,
+)
 from .meshes import BUILTIN_SHAPES, Mesh, builtin_mesh, load_mesh
 
 __all__ = [
@@ -40,10 +55,16 @@ __all__ = [
     "Light",
     "Material",
     "SceneObject",
+    "RetardedTimeSettings",
     "Scene",
+    "ObjectMotion",
+    "Spin",
     "validate_scene",
     "euler_rotation",
     "TESSELLATION_MODES",
+    "SHADING_MODES",
+    "RETARDED_TIME_SOLVERS",
+    "RETARDED_TIME_GUESSES",
     "MSAA_SAMPLES",
     "MAX_IMAGE_SIZE",
     "MAX_TEMPERATURE",
@@ -51,6 +72,12 @@ __all__ = [
 
 #: Values of ``image.tessellation``: paper eq 10, eq 11, or no tessellation.
 TESSELLATION_MODES = ("adaptive", "outline", "off")
+#: Values of ``image.shading``: per-pixel Phong (paper §4.3) or relativistic Gouraud (per vertex).
+SHADING_MODES = ("phong", "gouraud")
+#: Values of ``retarded_time.solver``: ``"auto"`` and the solvers of terrell.physics.retarded.
+RETARDED_TIME_SOLVERS = ("auto", *SOLVERS)
+#: Values of ``retarded_time.initial_guess`` (paper §4: guesses 1, 2 and 3).
+RETARDED_TIME_GUESSES = tuple(INITIAL_GUESSES)
 #: Allowed MSAA sample counts (``image.samples``).
 MSAA_SAMPLES = (1, 2, 4, 8)
 #: Largest image width or height, in pixels.
@@ -59,6 +86,9 @@ MAX_IMAGE_SIZE = 16384
 MAX_TEMPERATURE = 1.0e6
 #: Tolerance on unit length (light directions) and orthonormality (object rotations).
 UNIT_TOLERANCE = 1e-6
+#: Tolerance (relative to the scale of the position) on ``SceneObject.position`` agreeing with
+#: ``motion.position(0)``, and (absolute) on ``rotation`` agreeing with ``spin.rotation(0)``.
+CONSISTENCY_TOLERANCE = 1e-9
 
 
 # --------------------------------------------------------------------------------------------
@@ -90,6 +120,10 @@ class ImageSettings:
     max_tessellation : int or None
         Optional cap (>= 1) on tessellation factors; the renderer also clamps to the hardware
         maximum. ``None``: no user cap.
+    shading : str
+        ``"phong"`` (light and view vectors transformed into the object frame per pixel, paper
+        §4.3) or ``"gouraud"`` (relativistic Gouraud: shaded per vertex, then interpolated;
+        cheaper).
     """
 
     width: int = 640
@@ -101,6 +135,43 @@ class ImageSettings:
     wireframe: bool = False
     wireframe_color: tuple[float, float, float] = (0.0, 1.0, 0.3)
     max_tessellation: int | None = None
+    shading: str = "phong"
+
+
+@dataclass
+class RetardedTimeSettings:
+    """How the emission (retarded) time of each vertex is found (paper eq 14, 15).
+
+    Attributes
+    ----------
+    solver : str
+        ``"auto"`` (the fastest exact method: closed form for uniform motion, Newton
+        otherwise), ``"closed-form"`` (uniform motion without spin only), ``"newton"`` or
+        ``"fixed-point"`` (paper eq 14).
+    initial_guess : str
+        Start of the iteration: ``"current"`` (t̂, the paper's guess 1), ``"previous"`` (the
+        previous frame's result, guess 2) or ``"extrapolate"`` (linear extrapolation from the
+        previous two frames, guess 3).
+    tolerance : float
+        δ of eq 15: stop when successive times differ by less than this; > 0.
+    max_iterations : int
+        Iteration cap per vertex, >= 1.
+    """
+
+    solver: str = "auto"
+    initial_guess: str = "extrapolate"
+    tolerance: float = RETARDED_TIME_DELTA
+    max_iterations: int = RETARDED_TIME_MAX_ITERATIONS
+
+    def solver_for(self, obj: SceneObject) -> str:
+        """The solver to use for ``obj``: ``solver``, with ``"auto"`` resolved.
+
+        ``"auto"`` is ``"closed-form"`` when every vertex worldline of ``obj`` is a straight
+        line (uniform motion, a spin that does not turn), else ``"newton"``.
+        """
+        if self.solver != "auto":
+            return self.solver
+        return "closed-form" if _has_linear_vertices(obj) else "newton"
 
 
 def _default_worldline() -> Worldline:
@@ -229,6 +300,12 @@ class Material:
         Phong specular exponent, >= 0.
     emission : float
         Emission strength E >= 0: the surface emits ``E * B(lambda, temperature)``.
+    blink_period : float
+        0 (default): steady emission. > 0: the emission blinks with this period of the
+        object's *proper* time: on for the first ``blink_duty`` fraction of each period,
+        off for the rest.
+    blink_duty : float
+        Fraction of each blink period the emission is on, 0 < duty <= 1.
     """
 
     temperature: float = 6500.0
@@ -237,21 +314,35 @@ class Material:
     specular: float = 0.2
     shininess: float = 32.0
     emission: float = 0.0
+    blink_period: float = 0.0
+    blink_duty: float = 0.5
+
+    def emission_at(self, proper_time: float) -> float:
+        """Emission strength at the object's proper time ``proper_time``.
+
+        ``emission`` when steady (``blink_period == 0``) or in the on part of a blink period,
+        else 0.
+        """
+        if not self.blink_period > 0.0:
+            return self.emission
+        phase = float(proper_time) / self.blink_period
+        return self.emission if phase - math.floor(phase) < self.blink_duty else 0.0
 
 
 @dataclass(eq=False)
 class SceneObject:
-    """A mesh placed in the world; at rest in the world frame in this version.
+    """A mesh placed in the world: at rest, or moving, accelerating and rotating (PAPER.md §4).
 
     Attributes
     ----------
     mesh : Mesh
         Geometry in the object frame, already scaled by ``size``.
     position : (3,) float64
-        Object origin in the world frame (at every time: the object is at rest).
+        Object origin in the world frame at world time t = 0, ``motion.position(0)``.
     rotation : (3, 3) float64
-        Proper rotation matrix taking object-frame vectors to the world frame:
-        ``world = rotation @ local + position``.
+        Proper rotation matrix taking object-frame vectors to the world frame at proper time
+        τ = 0, ``spin.rotation(0)``: for an object at rest ``world = rotation @ local +
+        position``.
     material : Material
         Surface properties.
     name : str
@@ -262,36 +353,118 @@ class SceneObject:
         The resolved path of the mesh file the mesh came from, if any.
     size : float
         The scale (> 0) the mesh was built with: sphere radius, cube edge, or scale factor.
+    motion : ObjectMotion
+        Origin trajectory g(t) in the world frame (terrell.physics.motion). Default
+        ``AtRest(position)``.
+    spin : Spin
+        Rotation R(τ) about the object origin as a function of the object's proper time τ.
+        Default ``FixedOrientation(rotation)``.
+
+    Notes
+    -----
+    ``position``/``motion`` and ``rotation``/``spin`` are kept consistent on construction
+    (also by ``dataclasses.replace``): when ``motion`` is omitted it is ``AtRest(position)``;
+    when it is given and is not ``AtRest``, ``position`` is recomputed as
+    ``motion.position(0)``; when it is an ``AtRest`` at a different place than a given
+    ``position``, ``position`` wins (so replacing ``position`` moves a static object). The
+    same rules hold for ``spin`` (``FixedOrientation``) and ``rotation``. Assigning the
+    attributes afterwards does not re-synchronise them; :func:`validate_scene` refuses a
+    mismatch.
     """
 
     mesh: Mesh
-    position: np.ndarray = field(default_factory=lambda: np.zeros(3))
-    rotation: np.ndarray = field(default_factory=lambda: np.eye(3))
+    position: np.ndarray = None  # type: ignore[assignment]  # None: from motion, else 0
+    rotation: np.ndarray = None  # type: ignore[assignment]  # None: from spin, else identity
     material: Material = field(default_factory=Material)
     name: str = ""
     shape: str | None = None
     mesh_path: str | None = None
     size: float = 1.0
+    motion: ObjectMotion = None  # type: ignore[assignment]  # None: AtRest(position)
+    spin: Spin = None  # type: ignore[assignment]  # None: FixedOrientation(rotation)
 
     def __post_init__(self) -> None:
-        p = _try_array(self.position, (3,))
-        if p is not None:
-            self.position = p
-        r = _try_array(self.rotation, (3, 3))
-        if r is not None:
-            self.rotation = r
+        self._sync_motion()
+        self._sync_spin()
         if not self.name:
             self.name = str(getattr(self.mesh, "name", "") or self.shape or "object")
+
+    def _sync_motion(self) -> None:
+        if self.position is None:
+            p0 = _quiet_eval(getattr(self.motion, "position", None), (3,))
+            self.position = np.zeros(3) if p0 is None else p0
+        else:
+            p = _try_array(self.position, (3,))
+            if p is not None:
+                self.position = p
+        p = _try_array(self.position, (3,))
+        if self.motion is None or isinstance(self.motion, AtRest):
+            here = None if self.motion is None else _quiet_eval(self.motion.position, (3,))
+            if p is not None and (here is None or not np.array_equal(here, p)):
+                try:
+                    self.motion = AtRest(p)
+                except ValueError:  # non-finite position: validate_scene names it
+                    pass
+        else:
+            p0 = _quiet_eval(getattr(self.motion, "position", None), (3,))
+            if p0 is not None:
+                self.position = p0
+
+    def _sync_spin(self) -> None:
+        if self.rotation is None:
+            r0 = _quiet_eval(getattr(self.spin, "rotation", None), (3, 3))
+            self.rotation = np.eye(3) if r0 is None else r0
+        else:
+            r = _try_array(self.rotation, (3, 3))
+            if r is not None:
+                self.rotation = r
+        r = _try_array(self.rotation, (3, 3))
+        if self.spin is None or isinstance(self.spin, FixedOrientation):
+            here = None if self.spin is None else _quiet_eval(self.spin.rotation, (3, 3))
+            if r is not None and (here is None or not np.array_equal(here, r)):
+                try:
+                    self.spin = FixedOrientation(r)
+                except ValueError:  # not a rotation: validate_scene names it
+                    pass
+        else:
+            r0 = _quiet_eval(getattr(self.spin, "rotation", None), (3, 3))
+            if r0 is not None:
+                self.rotation = r0
+
+    @property
+    def is_static(self) -> bool:
+        """True when the object neither moves (``AtRest``) nor rotates (``FixedOrientation``)."""
+        return isinstance(self.motion, AtRest) and isinstance(self.spin, FixedOrientation)
+
+    def position_at(self, t: float) -> np.ndarray:
+        """Origin position g(t) ``(3,)`` in the world frame at world time ``t``."""
+        return np.asarray(self.motion.position(t), np.float64)
+
+    def velocity_at(self, t: float) -> np.ndarray:
+        """Origin velocity dg/dt ``(3,)`` (units of c) at world time ``t``."""
+        return np.asarray(self.motion.velocity(t), np.float64)
+
+    def proper_time_at(self, t: float) -> float:
+        """The object's proper time τ at world time ``t`` (τ = 0 at t = 0)."""
+        return float(self.motion.proper_time(t))
+
+    def rotation_at(self, t: float) -> np.ndarray:
+        """Rotation R ``(3, 3)`` at world time ``t``: the spin at the proper time τ(t)."""
+        return np.asarray(self.spin.rotation(self.proper_time_at(t)), np.float64)
 
     @classmethod
     def builtin(
         cls,
         shape: str,
         size: float = 1.0,
-        position: Sequence[float] = (0.0, 0.0, 0.0),
-        euler_deg: Sequence[float] = (0.0, 0.0, 0.0),
+        position: Sequence[float] | None = None,
+        euler_deg: Sequence[float] | None = None,
         material: Material | None = None,
         name: str | None = None,
+        *,
+        velocity: Sequence[float] | None = None,
+        motion: ObjectMotion | None = None,
+        spin: Spin | None = None,
     ) -> SceneObject:
         """An object made from a built-in shape.
 
@@ -301,32 +474,42 @@ class SceneObject:
             One of ``"cube"``, ``"sphere"``, ``"grid"``, ``"train"``.
         size : float
             Sphere radius, cube edge, or scale factor for grid and train; > 0.
-        position : (3,) float
-            Object origin in the world frame.
-        euler_deg : (3,) float
-            Rotation angles in degrees about x, then y, then z (see :func:`euler_rotation`).
+        position : (3,) float, optional
+            Object origin in the world frame at t = 0 (default the world origin). Not with
+            ``motion``, which gives the position itself.
+        euler_deg : (3,) float, optional
+            Rotation angles in degrees about x, then y, then z (see :func:`euler_rotation`);
+            default none. Not with ``spin``, which gives the initial orientation itself.
         material : Material, optional
             Default ``Material()``.
         name : str, optional
             Default: the shape name.
+        velocity : (3,) float, optional
+            Uniform motion ``position + velocity * t`` (|v| < 1), i.e.
+            ``UniformVelocity(position, velocity)``.
+        motion : ObjectMotion, optional
+            Any motion from terrell.physics.motion (not with ``velocity``).
+        spin : Spin, optional
+            Any spin from terrell.physics.motion (``ConstantSpin``, ``KeyframedSpin``).
 
         Raises
         ------
         SceneError
-            If the shape is unknown or a value is out of range.
+            If the shape is unknown, a value is out of range, or conflicting arguments are
+            given.
         """
         if shape not in BUILTIN_SHAPES:
             raise SceneError(_unknown("shape", shape, BUILTIN_SHAPES), "shape")
         size = check_real(size, "size", low=0.0, low_open=True)
+        placement = _placement(position, euler_deg, velocity, motion, spin)
         mesh = sized_mesh(lambda: builtin_mesh(shape, size), size, "size")
         return cls(
             mesh=mesh,
-            position=check_vector(position, "position"),
-            rotation=euler_rotation(check_vector(euler_deg, "euler_deg")),
             material=Material() if material is None else material,
             name=name or shape,
             shape=shape,
             size=size,
+            **placement,
         )
 
     @classmethod
@@ -334,10 +517,14 @@ class SceneObject:
         cls,
         path: str | Path,
         size: float = 1.0,
-        position: Sequence[float] = (0.0, 0.0, 0.0),
-        euler_deg: Sequence[float] = (0.0, 0.0, 0.0),
+        position: Sequence[float] | None = None,
+        euler_deg: Sequence[float] | None = None,
         material: Material | None = None,
         name: str | None = None,
+        *,
+        velocity: Sequence[float] | None = None,
+        motion: ObjectMotion | None = None,
+        spin: Spin | None = None,
     ) -> SceneObject:
         """An object made from a mesh file (any format ``load_mesh`` reads).
 
@@ -347,30 +534,34 @@ class SceneObject:
             Mesh file; relative paths are relative to the current directory.
         size : float
             Scale factor, > 0.
-        position, euler_deg, material, name
+        position, euler_deg, material, name, velocity, motion, spin
             As for :meth:`builtin`; the default name is the file stem.
 
         Raises
         ------
         SceneError
-            If the file cannot be read, has no triangles, or a value is out of range.
+            If the file cannot be read, has no triangles, a value is out of range, or
+            conflicting arguments are given.
         """
         path = Path(path).expanduser()
         size = check_real(size, "size", low=0.0, low_open=True)
+        placement = _placement(position, euler_deg, velocity, motion, spin)
         unscaled = read_mesh_file(path, str(path), "mesh")
         mesh = sized_mesh(lambda: unscaled.scaled(size), size, "size")
         return cls(
             mesh=mesh,
-            position=check_vector(position, "position"),
-            rotation=euler_rotation(check_vector(euler_deg, "euler_deg")),
             material=Material() if material is None else material,
             name=name or path.stem,
             mesh_path=str(path.resolve()),
             size=size,
+            **placement,
         )
 
     def model_matrix(self) -> np.ndarray:
-        """Object-to-world affine matrix ``(4, 4)`` float64: ``[[rotation, position], [0, 1]]``."""
+        """Object-to-world affine matrix ``(4, 4)`` float64: ``[[rotation, position], [0, 1]]``.
+
+        The placement at t = 0 and τ = 0; exact at all times for a static object only.
+        """
         m = np.eye(4)
         m[:3, :3] = self.rotation
         m[:3, 3] = self.position
@@ -391,6 +582,8 @@ class Scene:
         One or more objects.
     path : Path or None
         The scene file the scene was loaded from, if any (used to name it in messages).
+    retarded_time : RetardedTimeSettings
+        How the vertices' emission times are found.
     """
 
     image: ImageSettings = field(default_factory=ImageSettings)
@@ -398,6 +591,7 @@ class Scene:
     lights: list[Light] = field(default_factory=list)
     objects: list[SceneObject] = field(default_factory=list)
     path: Path | None = None
+    retarded_time: RetardedTimeSettings = field(default_factory=RetardedTimeSettings)
 
     def replace(self, **changes: Any) -> Scene:
         """Return a shallow copy with the given fields replaced (``dataclasses.replace``)."""
@@ -736,6 +930,132 @@ def _try_array(value: Any, shape: tuple[int, ...]) -> np.ndarray | None:
     return arr.astype(np.float64)
 
 
+def _quiet_eval(fn: Any, shape: tuple[int, ...]) -> np.ndarray | None:
+    """``fn(0.0)`` as a float64 array of ``shape``, or None when that fails in any way."""
+    if not callable(fn):
+        return None
+    try:
+        value = fn(0.0)
+    except Exception:  # noqa: BLE001 - validate_scene reports it properly
+        return None
+    return _try_array(value, shape)
+
+
+def _placement(
+    position: Any, euler_deg: Any, velocity: Any, motion: Any, spin: Any
+) -> dict[str, Any]:
+    """Position, rotation, motion and spin for :meth:`SceneObject.builtin` / ``from_file``."""
+    pos: np.ndarray | None = None
+    if motion is not None:
+        if velocity is not None:
+            raise SceneError("cannot be combined with motion (give velocity or motion)", "velocity")
+        if position is not None:
+            raise SceneError(
+                "cannot be combined with motion (the motion gives the position at t = 0)",
+                "position",
+            )
+        check_motion(motion, "motion")
+    else:
+        pos = check_vector((0.0, 0.0, 0.0) if position is None else position, "position")
+        if velocity is not None:
+            v = check_vector(velocity, "velocity")
+            check_speed(v, "velocity")
+            motion = _wrap(lambda: UniformVelocity(pos, v), "velocity")
+    rot: np.ndarray | None = None
+    if spin is not None:
+        if euler_deg is not None:
+            raise SceneError(
+                "cannot be combined with spin (the spin gives the initial orientation)",
+                "euler_deg",
+            )
+        check_spin(spin, "spin")
+    else:
+        angles = (0.0, 0.0, 0.0) if euler_deg is None else euler_deg
+        rot = euler_rotation(check_vector(angles, "euler_deg"))
+    return {"position": pos, "rotation": rot, "motion": motion, "spin": spin}
+
+
+_MOTION_METHODS = ("position", "velocity", "acceleration", "proper_time")
+_MOTION_CLASSES = (
+    "AtRest, UniformVelocity, CircularOrbit, HyperbolicMotion, KeyframedObjectMotion, "
+    "CallableObjectMotion"
+)
+
+
+def check_motion(
+    motion: Any, field_name: str, times: Sequence[float] = (0.0,), speed_field: str | None = None
+) -> None:
+    """Check an object motion: its methods, and finite values with |v| < 1 at ``times``.
+
+    Parameters
+    ----------
+    motion : ObjectMotion
+        The motion to check (any object with the four methods is accepted).
+    field_name : str
+        Field to name in errors, e.g. ``"objects[1].motion"``.
+    times : sequence of float
+        World times to evaluate the motion at (a callable motion can only be sampled).
+    speed_field : str, optional
+        Field to name for a speed >= 1 (default ``field_name``).
+    """
+    if not all(callable(getattr(motion, name, None)) for name in _MOTION_METHODS):
+        raise SceneError(
+            "must be an object motion with position(t), velocity(t), acceleration(t) and "
+            f"proper_time(t) methods ({_MOTION_CLASSES}), got {describe(motion)}",
+            field_name,
+        )
+    speed_field = speed_field or field_name
+    for t in times:
+        _eval_vector(motion.position, t, field_name, "the position")
+        v = _eval_vector(motion.velocity, t, field_name, "the velocity")
+        check_speed(v, speed_field)
+        _eval_vector(motion.acceleration, t, field_name, "the acceleration")
+        try:
+            tau = motion.proper_time(t)
+        except Exception as exc:  # user-supplied motions may raise anything
+            reason = f"cannot evaluate the proper time at t = {t:g}: {_exc_reason(exc)}"
+            raise SceneError(reason, field_name) from None
+        if not _is_real(tau) or not math.isfinite(_as_float(tau)):
+            raise SceneError(
+                f"the proper time at t = {t:g} must be a finite number, got {describe(tau)}",
+                field_name,
+            )
+
+
+def check_spin(spin: Any, field_name: str, proper_times: Sequence[float] = (0.0,)) -> None:
+    """Check a spin: ``rotation(tau)`` gives proper rotation matrices at ``proper_times``."""
+    if not all(callable(getattr(spin, n, None)) for n in ("rotation", "angular_velocity")):
+        raise SceneError(
+            "must be a spin with rotation(tau) and angular_velocity(tau) methods "
+            f"(FixedOrientation, ConstantSpin, KeyframedSpin), got {describe(spin)}",
+            field_name,
+        )
+    for tau in proper_times:
+        try:
+            r = spin.rotation(tau)
+        except Exception as exc:  # user-supplied spins may raise anything
+            reason = f"cannot evaluate the rotation at tau = {tau:g}: {_exc_reason(exc)}"
+            raise SceneError(reason, field_name) from None
+        check_rotation_matrix(r, field_name, f"the rotation at tau = {tau:g} ")
+
+
+def check_rotation_matrix(r: Any, field_name: str, what: str = "") -> np.ndarray:
+    """Check a proper rotation matrix (finite, orthonormal, det +1); return it as float64."""
+    if isinstance(r, (list, tuple)):
+        arr = _try_array(r, (3, 3))
+        r = r if arr is None else arr
+    if not isinstance(r, np.ndarray) or r.shape != (3, 3) or r.dtype.kind not in "iuf":
+        raise SceneError(f"{what}must be a (3, 3) rotation matrix, got {describe(r)}", field_name)
+    if not np.all(np.isfinite(r)):
+        raise SceneError(f"{what}must be finite", field_name)
+    r = r.astype(np.float64)
+    if np.abs(r.T @ r - np.eye(3)).max() > UNIT_TOLERANCE or np.linalg.det(r) < 0:
+        raise SceneError(
+            f"{what}must be a proper rotation matrix (orthonormal, det +1)", field_name
+        )
+    return r
+
+
 # --------------------------------------------------------------------------------------------
 # validate_scene
 # --------------------------------------------------------------------------------------------
@@ -780,7 +1100,13 @@ def _validate(scene: Scene) -> None:
     if not scene.objects:
         raise SceneError("at least one object is required", "objects")
     for i, obj in enumerate(scene.objects):
-        _validate_object(obj, f"objects[{i}]")
+        _validate_object(obj, f"objects[{i}]", float(scene.camera.time))
+    if not isinstance(scene.retarded_time, RetardedTimeSettings):
+        raise SceneError(
+            f"must be a RetardedTimeSettings, got {describe(scene.retarded_time)}",
+            "retarded_time",
+        )
+    _validate_retarded_time(scene.retarded_time, scene.objects)
 
 
 def _validate_image(im: ImageSettings) -> None:
@@ -798,6 +1124,69 @@ def _validate_image(im: ImageSettings) -> None:
     check_vector(im.wireframe_color, "image.wireframe_color", nonnegative=True)
     if im.max_tessellation is not None:
         check_int(im.max_tessellation, "image.max_tessellation", low=1)
+    check_choice(im.shading, "image.shading", SHADING_MODES)
+
+
+def _validate_retarded_time(rt: RetardedTimeSettings, objects: Sequence[Any]) -> None:
+    solver = check_choice(rt.solver, "retarded_time.solver", RETARDED_TIME_SOLVERS, "solver")
+    check_choice(
+        rt.initial_guess, "retarded_time.initial_guess", RETARDED_TIME_GUESSES, "initial guess"
+    )
+    check_real(rt.tolerance, "retarded_time.tolerance", low=0.0, low_open=True)
+    check_int(rt.max_iterations, "retarded_time.max_iterations", low=1)
+    if solver == "closed-form":
+        for i, obj in enumerate(objects):
+            if not _has_linear_vertices(obj):
+                raise SceneError(
+                    f"'closed-form' needs every object in uniform motion without spin, but "
+                    f"objects[{i}] ({obj.name}) is not; use 'auto', 'newton' or 'fixed-point'",
+                    "retarded_time.solver",
+                )
+
+
+def _has_linear_vertices(obj: SceneObject) -> bool:
+    """True when every vertex worldline of ``obj`` is a straight line (closed-form solvable)."""
+    uniform = bool(getattr(obj.motion, "is_uniform", False))
+    return uniform and bool(getattr(obj.spin, "is_fixed", False))
+
+
+def _validate_motion(obj: Any, where: str, position: np.ndarray, camera_time: float) -> None:
+    motion = obj.motion
+    field_name = f"{where}.motion"
+    speed_field = field_name
+    if isinstance(motion, UniformVelocity):
+        speed_field = f"{where}.velocity"
+    elif isinstance(motion, CircularOrbit):
+        speed = getattr(motion, "speed", None)
+        if _is_real(speed) and not abs(float(speed)) < MAX_SPEED_EXCLUSIVE:
+            raise SceneError(
+                f"speed {describe(speed)} must be < 1 (units of c)", f"{where}.motion.speed"
+            )
+        speed_field = f"{where}.motion.speed"
+    times = (0.0,) if camera_time == 0.0 else (0.0, camera_time)
+    check_motion(motion, field_name, times, speed_field)
+    p0 = np.asarray(motion.position(0.0), np.float64)
+    scale = max(1.0, float(np.abs(p0).max()))
+    if np.abs(p0 - position).max() > CONSISTENCY_TOLERANCE * scale:
+        raise SceneError(
+            f"{_fmt_vec(position)} does not match {where}.motion at t = 0, {_fmt_vec(p0)} "
+            "(set both, or build a new SceneObject)",
+            f"{where}.position",
+        )
+
+
+def _validate_spin(obj: Any, where: str, rotation: np.ndarray, camera_time: float) -> None:
+    field_name = f"{where}.spin"
+    taus = [0.0]
+    if camera_time != 0.0:
+        taus.append(float(obj.motion.proper_time(camera_time)))
+    check_spin(obj.spin, field_name, taus)
+    r0 = np.asarray(obj.spin.rotation(0.0), np.float64)
+    if np.abs(r0 - rotation).max() > CONSISTENCY_TOLERANCE:
+        raise SceneError(
+            f"does not match {where}.spin at tau = 0 (set both, or build a new SceneObject)",
+            f"{where}.rotation",
+        )
 
 
 def _eval_vector(fn: Any, t: float, field_name: str, what: str) -> np.ndarray:
@@ -867,8 +1256,9 @@ def _validate_material(mat: Any, where: str) -> None:
     if not isinstance(mat, Material):
         raise SceneError(f"must be a Material, got {describe(mat)}", where)
     check_temperature(mat.temperature, f"{where}.temperature")
-    for name in ("ambient", "diffuse", "specular", "shininess", "emission"):
+    for name in ("ambient", "diffuse", "specular", "shininess", "emission", "blink_period"):
         check_real(getattr(mat, name), f"{where}.{name}", low=0.0)
+    check_real(mat.blink_duty, f"{where}.blink_duty", low=0.0, low_open=True, high=1.0)
 
 
 def _validate_mesh(mesh: Any, where: str) -> None:
@@ -894,7 +1284,7 @@ def _validate_mesh(mesh: Any, where: str) -> None:
         )
 
 
-def _validate_object(obj: Any, where: str) -> None:
+def _validate_object(obj: Any, where: str, camera_time: float) -> None:
     if not isinstance(obj, SceneObject):
         raise SceneError(f"must be a SceneObject, got {describe(obj)}", where)
     check_name(obj.name, f"{where}.name")
@@ -906,17 +1296,8 @@ def _validate_object(obj: Any, where: str) -> None:
         )
     check_real(obj.size, f"{where}.size", low=0.0, low_open=True)
     _validate_mesh(obj.mesh, f"{where}.mesh")
-    check_vector(obj.position, f"{where}.position")
-    r = obj.rotation
-    if not isinstance(r, np.ndarray) or r.shape != (3, 3) or r.dtype.kind not in "iuf":
-        raise SceneError(
-            f"must be a (3, 3) rotation matrix, got {describe(r)}", f"{where}.rotation"
-        )
-    if not np.all(np.isfinite(r)):
-        raise SceneError("must be finite", f"{where}.rotation")
-    r = r.astype(np.float64)
-    if np.abs(r.T @ r - np.eye(3)).max() > UNIT_TOLERANCE or np.linalg.det(r) < 0:
-        raise SceneError(
-            "must be a proper rotation matrix (orthonormal, det +1)", f"{where}.rotation"
-        )
+    position = check_vector(obj.position, f"{where}.position")
+    rotation = check_rotation_matrix(obj.rotation, f"{where}.rotation")
+    _validate_motion(obj, where, position, camera_time)
+    _validate_spin(obj, where, rotation, camera_time)
     _validate_material(obj.material, f"{where}.material")
