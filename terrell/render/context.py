@@ -26,7 +26,13 @@ GL_RENDERBUFFER = 0x8D41
 GL_FRAMEBUFFER = 0x8D40
 GL_FRAMEBUFFER_COMPLETE = 0x8CD5
 
-SHADER_INCLUDES = ("relativity.glsl", "object.glsl", "spectral.glsl")
+SHADER_INCLUDES = (
+    "relativity.glsl",
+    "object.glsl",
+    "motion.glsl",
+    "spectral.glsl",
+    "shading.glsl",
+)
 
 
 def create_context() -> moderngl.Context:

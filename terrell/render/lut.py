@@ -13,9 +13,15 @@ import moderngl
 import numpy as np
 
 from ..physics import spectra
-from ..tolerances import DOPPLER_LUT_LOG_ETA_RANGE, DOPPLER_LUT_SAMPLES
+from ..tolerances import (
+    DOPPLER_LUT_2D_LOG_ETA_LIGHT_RANGE,
+    DOPPLER_LUT_2D_LOG_ETA_RANGE,
+    DOPPLER_LUT_2D_SAMPLES,
+    DOPPLER_LUT_LOG_ETA_RANGE,
+    DOPPLER_LUT_SAMPLES,
+)
 
-__all__ = ["SpectralLUT", "lut_row"]
+__all__ = ["SpectralLUT", "SpectralLUT2D", "lut_row", "lut_layer_2d"]
 
 #: A row key: ("light", T_light) | ("reflected", T_surface, T_light) | ("emission", T_surface)
 RowKey = tuple
@@ -69,6 +75,67 @@ class SpectralLUT:
         return {
             "u_lut_range": tuple(float(v) for v in DOPPLER_LUT_LOG_ETA_RANGE),
             "u_lut_samples": DOPPLER_LUT_SAMPLES,
+        }
+
+    def release(self) -> None:
+        if self.texture is not None:
+            self.texture.release()
+            self.texture = None
+
+
+@lru_cache(maxsize=32)
+def lut_layer_2d(surface_temperature: float, light_temperature: float) -> np.ndarray:
+    """ln XYZ ``(n_eta_light, n_eta, 3)`` of a moving surface's reflection.
+
+    See :func:`terrell.physics.spectra.doppler_lut_2d`.
+    """
+    return spectra.doppler_lut_2d(surface_temperature, light_temperature)
+
+
+class SpectralLUT2D:
+    """A texture array of 2-D Doppler tables (ln η × ln η_L), one layer per (T_s, T_L) pair.
+
+    Only moving objects' reflections need them; without any, a 2×2 placeholder is bound.
+    """
+
+    def __init__(self, ctx: moderngl.Context):
+        self.ctx = ctx
+        self._layers: dict[tuple[float, float], int] = {}
+        self._uploaded = -1
+        self.texture: moderngl.TextureArray | None = None
+
+    def layer(self, surface_temperature: float, light_temperature: float) -> int:
+        key = (float(surface_temperature), float(light_temperature))
+        if key not in self._layers:
+            self._layers[key] = len(self._layers)
+        return self._layers[key]
+
+    def sync(self) -> None:
+        if self.texture is not None and self._uploaded == len(self._layers):
+            return
+        if self._layers:
+            n_eta, n_light = DOPPLER_LUT_2D_SAMPLES
+            data = np.zeros((len(self._layers), n_light, n_eta, 4), dtype="f4")
+            for key, i in self._layers.items():
+                data[i, :, :, :3] = lut_layer_2d(*key)
+            size = (n_eta, n_light, len(self._layers))
+        else:
+            data = np.zeros((1, 2, 2, 4), dtype="f4")
+            size = (2, 2, 1)
+        if self.texture is not None:
+            self.texture.release()
+        self.texture = self.ctx.texture_array(size, 4, data.tobytes(), dtype="f4")
+        self.texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
+        self._uploaded = len(self._layers)
+
+    def uniforms(self) -> dict[str, object]:
+        lo, hi = DOPPLER_LUT_2D_LOG_ETA_RANGE
+        lo_l, hi_l = DOPPLER_LUT_2D_LOG_ETA_LIGHT_RANGE
+        if not self._layers:
+            return {"u_lut2d_range": (lo, hi, lo_l, hi_l), "u_lut2d_samples": (2, 2)}
+        return {
+            "u_lut2d_range": (float(lo), float(hi), float(lo_l), float(hi_l)),
+            "u_lut2d_samples": tuple(int(v) for v in DOPPLER_LUT_2D_SAMPLES),
         }
 
     def release(self) -> None:

@@ -24,7 +24,12 @@ import numpy as np
 from ..errors import RenderError
 from ..physics import spectra
 from ..physics.lorentz import one_minus_beta_squared
-from ..physics.projection import TESSELLATION_MODES, FrameCamera, behind_camera_cap
+from ..physics.projection import (
+    TESSELLATION_MODES,
+    FrameCamera,
+    behind_camera_cap,
+    edge_magnification,
+)
 from ..scene.framing import frame_camera
 from ..scene.meshes import Mesh
 from ..scene.model import Scene
@@ -36,7 +41,9 @@ from ..tolerances import (
 )
 from .baseline import PlainPipeline
 from .context import GLExtras, create_context, gl_info, load_shader, register_includes
-from .lut import SpectralLUT
+from .lut import SpectralLUT, SpectralLUT2D
+from .motion_table import classify_motion
+from .moving import MovingObjects, RetardedStats
 
 __all__ = ["Renderer", "RenderResult", "ObjectStats", "MAX_LIGHTS"]
 
@@ -53,6 +60,7 @@ class ObjectStats:
     name: str
     triangles: int
     primitives: int  # triangles rasterized after tessellation (GL_PRIMITIVES_GENERATED)
+    retarded: RetardedStats | None = None  # moving objects: the retarded-time work
 
 
 @dataclass
@@ -97,7 +105,8 @@ class _GPUMesh:
         self.ibo = ctx.buffer(np.ascontiguousarray(mesh.triangles, dtype="u4").tobytes())
         self.positions = ctx.buffer(np.hstack([pos, np.ones((n, 1), "f4")]).tobytes())
         self.normals = ctx.buffer(np.hstack([nrm, np.zeros((n, 1), "f4")]).tobytes())
-        self.projected = ctx.buffer(reserve=max(1, n) * 32)
+        self.projected = ctx.buffer(reserve=max(1, n) * 48)
+        self.radius = float(np.linalg.norm(mesh.positions, axis=1).max()) if n else 0.0
         self.factors = ctx.buffer(reserve=max(1, m) * 16)
         # Attribute-less: the vertex stage fetches corners from the storage buffers.
         self.vao = ctx.vertex_array(program, [])
@@ -219,6 +228,9 @@ class Renderer:
         except moderngl.Error as exc:
             raise RenderError(f"shader compilation failed: {exc}") from None
         self.lut = SpectralLUT(self.ctx)
+        self.lut2d = SpectralLUT2D(self.ctx)
+        self.moving = MovingObjects(self.ctx)
+        self.lut2d.sync()
         self._meshes: dict[int, _GPUMesh] = {}
         self._target: _Target | None = None
         self._plain: PlainPipeline | None = None
@@ -242,6 +254,10 @@ class Renderer:
                 old.release()
         return self._target
 
+    def forget_history(self) -> None:
+        """Forget the retarded-time history of moving objects (initial guesses 2 and 3)."""
+        self.moving.forget_history()
+
     def forget_meshes(self) -> None:
         """Release the GPU buffers of every mesh seen so far."""
         for gm in self._meshes.values():
@@ -263,6 +279,8 @@ class Renderer:
             self._target.release()
             self._target = None
         self.lut.release()
+        self.lut2d.release()
+        self.moving.release()
         if self._plain is not None:
             self._plain.release()
         for prog in (self._project, self._factors, self._surface):
@@ -295,6 +313,7 @@ class Renderer:
             "u_max_factor": float(max_factor),
             "u_front_w": cam.near * (1.0 + BEHIND_CAMERA_W),
             "u_focal_px": cam.focal * cam.height / 2.0,
+            "u_edge_magnification": edge_magnification(cam),
             "u_behind_cap": (*cap_axis, cap),
             "u_max_fragment_error": max(
                 MAX_FRAGMENT_ERROR_PX,
@@ -320,10 +339,11 @@ class Renderer:
         self._factors.run(group_x=max(1, -(-gm.n_triangles // _WORKGROUP)))
         self.ctx.memory_barrier(moderngl.SHADER_STORAGE_BARRIER_BIT)
 
-    @staticmethod
-    def _object_uniforms(obj, cam: FrameCamera) -> dict[str, object]:
-        offset = np.asarray(obj.position, dtype=np.float64) - np.asarray(cam.position)
-        return {"u_offset": tuple(offset), "u_rotation": _mat3(obj.rotation)}
+    def _object_uniforms(
+        self, scene: Scene, obj, gm: _GPUMesh, cam: FrameCamera, advance: bool
+    ) -> dict[str, object]:
+        settings = getattr(scene, "retarded_time", None)
+        return self.moving.uniforms(obj, gm.n_vertices, gm.radius, cam, settings, advance)
 
     def _max_factor(self, scene: Scene) -> int:
         cap = scene.image.max_tessellation
@@ -349,14 +369,23 @@ class Renderer:
             "u_xyz_to_rgb": _mat3(spectra.XYZ_TO_LINEAR_SRGB),
         }
 
-    def _material_uniforms(self, scene: Scene, material) -> dict[str, object]:
+    def _material_uniforms(self, scene: Scene, material, moving: bool) -> dict[str, object]:
         rows = np.zeros(MAX_LIGHTS, "i4")
         for i, light in enumerate(scene.lights):
             rows[i] = self.lut.row(
                 ("reflected", float(material.temperature), float(light.temperature))
             )
         emission_row = self.lut.row(("emission", float(material.temperature)))
+        layers = np.zeros(MAX_LIGHTS, "i4")
+        if moving:
+            for i, light in enumerate(scene.lights):
+                layers[i] = self.lut2d.layer(material.temperature, light.temperature)
         return {
+            "u_layer_reflected": layers.tobytes(),
+            "u_blink": (
+                float(getattr(material, "blink_period", 0.0)),
+                float(getattr(material, "blink_duty", 0.5)),
+            ),
             "u_row_reflected": rows.tobytes(),
             "u_row_emission": emission_row,
             "u_phong": (
@@ -418,27 +447,38 @@ class Renderer:
         max_factor = self._max_factor(scene)
         cam_uniforms = self._camera_uniforms(cam, max_factor)
         shading = self._shading_uniforms(scene)
-        materials = [self._material_uniforms(scene, obj.material) for obj in scene.objects]
+        materials = [
+            self._material_uniforms(scene, obj.material, classify_motion(obj)[0] != "static")
+            for obj in scene.objects
+        ]
         self.lut.sync()
+        self.lut2d.sync()
 
         ctx = self.ctx
         self._begin_frame(scene, target)
         ctx.patch_vertices = 3
         self.lut.texture.use(0)
+        self.lut2d.texture.use(2)
         prog = self._surface
         for name, value in {**cam_uniforms, **shading}.items():
             _set(prog, name, value)
         _set(prog, "u_lut", 0)
-        for name, value in self.lut.uniforms().items():
+        _set(prog, "u_lut2d", 2)
+        for name, value in {**self.lut.uniforms(), **self.lut2d.uniforms()}.items():
             _set(prog, name, value)
+        _set(prog, "u_gouraud", int(getattr(scene.image, "shading", "phong") == "gouraud"))
         _set(prog, "u_wireframe_color", tuple(float(c) for c in scene.image.wireframe_color))
 
         _set(prog, "u_output_ids", 0)
         stats = []
         for obj, mat in zip(scene.objects, materials, strict=True):
             gm = self._gpu_mesh(obj.mesh)
-            obj_uniforms = self._object_uniforms(obj, cam)
+            obj_uniforms = self._object_uniforms(scene, obj, gm, cam, advance=True)
             self._run_compute(gm, {**cam_uniforms, **obj_uniforms}, mode)
+            retarded = None
+            if obj_uniforms["u_motion_kind"] != 0:
+                settings = getattr(scene, "retarded_time", None)
+                retarded = self.moving.read_counters(obj, gm.n_vertices, settings)
             for name, value in {**obj_uniforms, **mat}.items():
                 _set(prog, name, value)
             _set(prog, "u_wireframe", 0)
@@ -446,7 +486,7 @@ class Renderer:
             query = ctx.query(primitives=True)
             with query:
                 gm.draw_patches()
-            stats.append(ObjectStats(obj.name, gm.n_triangles, int(query.primitives)))
+            stats.append(ObjectStats(obj.name, gm.n_triangles, int(query.primitives), retarded))
             if wire:
                 ctx.wireframe = True
                 ctx.depth_func = ">="
@@ -478,7 +518,7 @@ class Renderer:
         _set(prog, "u_depth_scale", 1.0)
         for index, obj in enumerate(scene.objects):
             gm = self._gpu_mesh(obj.mesh)
-            obj_uniforms = self._object_uniforms(obj, cam)
+            obj_uniforms = self._object_uniforms(scene, obj, gm, cam, advance=False)
             self._run_compute(gm, {**cam_uniforms, **obj_uniforms}, mode)
             for name, value in obj_uniforms.items():
                 _set(prog, name, value)
@@ -544,13 +584,22 @@ class Renderer:
         time: float | None = None,
         size: tuple[int, int] | None = None,
         tessellation: str | None = None,
+        advance: bool = False,
     ) -> list[dict[str, np.ndarray]]:
         """Run only the compute stages and read their results back (for tests and tools).
 
+        Parameters
+        ----------
+        advance : bool
+            Count this as a new frame for the retarded-time history (initial guesses 2, 3).
+
         Returns
         -------
-        list of dict, one per object, with ``clip`` (n, 4), ``eta`` (n,) and ``factors`` (m, 4)
-        (outer factors of the edges opposite corners 0, 1, 2, and the inner factor).
+        list of dict, one per object, with ``clip`` (n, 4), ``eta`` (n,) (the camera's
+        Doppler factor against the world frame), ``delay`` (n,) (t̂ − t of the emission),
+        ``iterations`` (n,), ``converged`` (n,) bool, ``emission_offset`` (n, 3)
+        (h(t) − f(t̂)) and ``factors`` (m, 4) (outer factors of the edges opposite corners
+        0, 1, 2, and the inner factor).
         """
         mode = tessellation or scene.image.tessellation
         cam = frame_camera(scene, time, size)
@@ -558,8 +607,19 @@ class Renderer:
         out = []
         for obj in scene.objects:
             gm = self._gpu_mesh(obj.mesh)
-            self._run_compute(gm, {**cam_uniforms, **self._object_uniforms(obj, cam)}, mode)
-            proj = np.frombuffer(gm.projected.read(), "f4").reshape(-1, 8)[: gm.n_vertices]
+            obj_uniforms = self._object_uniforms(scene, obj, gm, cam, advance=advance)
+            self._run_compute(gm, {**cam_uniforms, **obj_uniforms}, mode)
+            proj = np.frombuffer(gm.projected.read(), "f4").reshape(-1, 12)[: gm.n_vertices]
             fac = np.frombuffer(gm.factors.read(), "f4").reshape(-1, 4)[: gm.n_triangles]
-            out.append({"clip": proj[:, :4].copy(), "eta": proj[:, 4].copy(), "factors": fac})
+            out.append(
+                {
+                    "clip": proj[:, :4].copy(),
+                    "eta": proj[:, 4].copy(),
+                    "delay": proj[:, 5].copy(),
+                    "iterations": proj[:, 6].astype(np.int64),
+                    "converged": proj[:, 7] > 0.5,
+                    "emission_offset": proj[:, 8:11].copy(),
+                    "factors": fac,
+                }
+            )
         return out

@@ -1,25 +1,64 @@
 #version 450
-// Compute shader (1) of the paper: eq 3-7 once per vertex.
+// Compute shader (1) of the paper: once per vertex, the retarded time (eq 14, 15; moving
+// objects only) and the projection (eq 3-7).
 #include "relativity.glsl"
 #include "object.glsl"
+#include "motion.glsl"
 
 layout(local_size_x = 64) in;
 
 layout(std430, binding = 0) readonly buffer Positions { vec4 positions[]; };
 struct Projected {
-    vec4 clip;   // R (eq 6)
-    vec4 extra;  // (eta, 0, 0, 0)
+    vec4 clip;   // R (eq 6); w < 0 where the retarded time did not converge
+    vec4 extra;  // (eta, delay t^ - t, iterations, converged)
+    vec4 rel;    // (h(t) - f(t^), 0): the emission point relative to the camera event
 };
 layout(std430, binding = 1) writeonly buffer ProjectedVertices { Projected projected[]; };
+layout(std430, binding = 5) buffer DelayHistory { vec2 history[]; };  // (last, before last)
+layout(std430, binding = 6) buffer Counters { uint counters[]; };  // iterations, unconverged, max
 
 uniform uint u_count;
+uniform int u_initial_guess;    // 0 current (t^), 1 previous frame, 2 extrapolate from two
+uniform int u_history_frames;   // how many earlier frames the history holds (0, 1, 2)
+uniform float u_since_last;     // t^ - t^_last
+uniform float u_extrapolation;  // (t^ - t^_last) / (t^_last - t^_before_last)
+uniform int u_history_shift;    // 1: this is a new frame; 0: the same frame again
 
 void main() {
     uint i = gl_GlobalInvocationID.x;
     if (i >= u_count) {
         return;
     }
-    vec4 Qe = camera_frame(relative_position(positions[i].xyz));
-    projected[i].clip = clip_from_camera_frame(Qe.xyz);
-    projected[i].extra = vec4(Qe.w, 0.0, 0.0, 0.0);
+    vec3 P = positions[i].xyz;
+    vec3 r;
+    float d = 0.0;
+    int iterations = 0;
+    bool converged = true;
+    if (u_motion_kind == 0) {
+        r = relative_position(P);
+        d = length(r);
+    } else {
+        vec2 h = history[i];
+        float d0 = 0.0;  // guess (1): t = t^
+        if (u_initial_guess == 1 && u_history_frames >= 1) {
+            d0 = h.x + u_since_last;  // guess (2): last frame's emission time
+        } else if (u_initial_guess == 2 && u_history_frames >= 2) {
+            d0 = h.x + (h.x - h.y) * u_extrapolation;  // guess (3): linear extrapolation
+        } else if (u_initial_guess == 2 && u_history_frames == 1) {
+            d0 = h.x + u_since_last;
+        }
+        d = retarded_delay(P, d0, iterations, converged);
+        r = emission_offset(P, d);
+        history[i] = u_history_shift != 0 ? vec2(d, h.x) : vec2(d, h.y);
+        atomicAdd(counters[0], uint(iterations));
+        atomicMax(counters[2], uint(iterations));
+        if (!converged) {
+            atomicAdd(counters[1], 1u);
+        }
+    }
+    vec4 Qe = camera_frame(r);
+    vec4 clip = clip_from_camera_frame(Qe.xyz);
+    projected[i].clip = converged ? clip : vec4(0.0, 0.0, 0.0, -1.0);
+    projected[i].extra = vec4(Qe.w, d, float(iterations), converged ? 1.0 : 0.0);
+    projected[i].rel = vec4(r, 0.0);
 }

@@ -4,9 +4,11 @@ layout(vertices = 3) out;
 
 in vec3 vc_position[];
 in vec3 vc_normal[];
+in float vc_delay[];
 in int vc_triangle[];
 out vec3 tc_position[];
 out vec3 tc_normal[];
+out float tc_delay[];
 patch out int tc_triangle;
 
 layout(std430, binding = 3) readonly buffer Factors { vec4 factors[]; };
@@ -14,6 +16,7 @@ layout(std430, binding = 3) readonly buffer Factors { vec4 factors[]; };
 void main() {
     tc_position[gl_InvocationID] = vc_position[gl_InvocationID];
     tc_normal[gl_InvocationID] = vc_normal[gl_InvocationID];
+    tc_delay[gl_InvocationID] = vc_delay[gl_InvocationID];
     if (gl_InvocationID == 0) {
         tc_triangle = vc_triangle[0];
         vec4 f = factors[vc_triangle[0]];

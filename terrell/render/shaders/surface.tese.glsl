@@ -1,17 +1,27 @@
 #version 450
 // Tessellation evaluation (the paper's post-tessellation vertex shader): each new vertex is
-// interpolated in the object frame, then projected relativistically (eq 3-8).
+// interpolated in the object frame; a moving object's vertex gets its own retarded time,
+// started from the corners' interpolated ones; then it is projected relativistically (eq 3-8).
 #include "relativity.glsl"
 #include "object.glsl"
+#include "motion.glsl"
+#include "spectral.glsl"
+#include "shading.glsl"
 
 layout(triangles, equal_spacing, ccw) in;
 
 in vec3 tc_position[];
 in vec3 tc_normal[];
+in float tc_delay[];
 patch in int tc_triangle;
-out vec3 v_q;       // position relative to the camera, world frame, at t^ (eq 3)
-out vec3 v_normal;  // world frame
-flat out int v_triangle;  // index of the mesh triangle (the patch)
+out vec3 v_q;              // emission point relative to the camera event (eq 3; world frame)
+out vec3 v_normal;         // object frame (the renderer rotates it for static objects)
+out float v_delay;         // t^ - t, the light-travel delay of this point
+out vec3 v_xyz;            // Gouraud: received XYZ at this vertex
+out float v_valid;         // 0 where this vertex's retarded time did not converge
+flat out int v_triangle;   // index of the mesh triangle (the patch)
+
+uniform int u_gouraud;
 
 uniform float u_depth_scale;  // 1, or slightly above 1 to pull the wireframe overlay forward
 
@@ -19,10 +29,23 @@ void main() {
     vec3 b = gl_TessCoord;
     precise vec3 P = b.x * tc_position[0] + b.y * tc_position[1] + b.z * tc_position[2];
     vec3 N = b.x * tc_normal[0] + b.y * tc_normal[1] + b.z * tc_normal[2];
-    vec3 q = relative_position(P);
+    float d = b.x * tc_delay[0] + b.y * tc_delay[1] + b.z * tc_delay[2];
+    vec3 q;
+    bool converged = true;
+    if (u_motion_kind == 0) {
+        q = relative_position(P);
+        d = length(q);
+    } else {
+        int iterations;
+        d = retarded_delay(P, d, iterations, converged);
+        q = emission_offset(P, d);
+    }
+    v_valid = converged ? 1.0 : 0.0;
+    v_xyz = u_gouraud != 0 ? surface_xyz(q, N, d) : vec3(0.0);
     v_q = q;
+    v_normal = N;
+    v_delay = d;
     v_triangle = tc_triangle;
-    v_normal = u_rotation * N;
     vec4 clip = clip_from_camera_frame(camera_frame(q).xyz);
     clip.z *= u_depth_scale;
     gl_Position = clip;

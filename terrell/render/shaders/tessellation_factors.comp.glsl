@@ -4,13 +4,15 @@
 // CPU reference: terrell/physics/projection.py (triangle_tessellation_factors).
 #include "relativity.glsl"
 #include "object.glsl"
+#include "motion.glsl"
 
 layout(local_size_x = 64) in;
 
 layout(std430, binding = 0) readonly buffer Positions { vec4 positions[]; };
 struct Projected {
     vec4 clip;
-    vec4 extra;
+    vec4 extra;  // (eta, delay, iterations, converged)
+    vec4 rel;    // emission point relative to the camera event
 };
 layout(std430, binding = 1) readonly buffer ProjectedVertices { Projected projected[]; };
 layout(std430, binding = 2) readonly buffer Triangles { uint triangles[]; };
@@ -21,6 +23,7 @@ uniform int u_mode;            // 0 off, 1 adaptive (eq 10), 2 outline (eq 11)
 uniform float u_max_factor;    // hardware maximum or user cap
 uniform float u_front_w;       // w above which a point is in front of the near plane
 uniform float u_focal_px;      // pixels per radian at the image centre
+uniform float u_edge_magnification;  // 1/cos^2 of the half-diagonal field of view
 uniform vec4 u_behind_cap;     // (k, c): world directions d with k.d > c are seen behind the
                                // camera's image plane (projection.py: behind_camera_cap)
 
@@ -67,10 +70,11 @@ bool contains_direction(vec3 k, vec3 a, vec3 b, vec3 d) {
     return same && dot(k, a + b + d) > 0.0;
 }
 
-// An edge that crosses the camera's image plane has no usable pixel positions. If it is
-// curved — the midpoint's apparent direction leaves the great circle through its ends by more
-// than a quarter pixel (at the image centre's pixels per radian) — it is split fully, since
-// the magnification towards the image plane is unbounded; a straight one is left whole.
+// An edge that crosses the camera's image plane has no usable pixel positions. Its error is
+// measured on the direction sphere: the angle from the midpoint's apparent direction to the
+// great circle through its ends' directions, in pixels at the image centre (u_focal_px per
+// radian) times the largest magnification of the perspective inside the view
+// (u_edge_magnification = 1/cos² of the half-diagonal field of view); then eq 10.
 // CPU reference: terrell/physics/projection.py (crossing_edge_factor).
 float crossing_edge_factor(vec3 Qa, vec3 Qm, vec3 Qb) {
     vec3 n = cross(normalize(Qa), normalize(Qb));
@@ -79,7 +83,19 @@ float crossing_edge_factor(vec3 Qa, vec3 Qm, vec3 Qb) {
         return u_max_factor;
     }
     float err = asin(min(abs(dot(normalize(Qm), n / nlen)), 1.0));
-    return err * u_focal_px > 0.25 ? u_max_factor : 1.0;
+    // x4: the midpoint alone underestimates an arc that swings through the image plane
+    return clamp(ceil(4.0 * sqrt(err * u_focal_px * u_edge_magnification)), 1.0, u_max_factor);
+}
+
+// The emission point of an edge midpoint, its retarded time started from its ends' mean.
+vec3 midpoint_offset(vec3 P, float delay_a, float delay_b) {
+    if (u_motion_kind == 0) {
+        return relative_position(P);
+    }
+    int iterations;
+    bool converged;
+    float d = retarded_delay(P, 0.5 * (delay_a + delay_b), iterations, converged);
+    return emission_offset(P, d);
 }
 
 void main() {
@@ -99,8 +115,14 @@ void main() {
         c_front[i] = c[i].w > u_front_w;
     }
     vec3 dir[3];
+    vec3 rel[3];
     for (int i = 0; i < 3; ++i) {
-        dir[i] = normalize(relative_position(positions[idx[i]].xyz));
+        if (projected[idx[i]].extra.w == 0.0) {
+            factors[t] = vec4(0.0);  // a corner's retarded time did not converge: not drawn
+            return;
+        }
+        rel[i] = projected[idx[i]].rel.xyz;
+        dir[i] = normalize(rel[i]);
     }
     vec3 k = u_behind_cap.xyz;
     float cap = u_behind_cap.w;
@@ -112,7 +134,9 @@ void main() {
         int a = (e + 1) % 3;
         int b = (e + 2) % 3;
         vec3 P_mid = 0.5 * (positions[idx[a]].xyz + positions[idx[b]].xyz);
-        vec4 m = clip_from_camera_frame(camera_frame(relative_position(P_mid)).xyz);
+        vec3 rel_mid = midpoint_offset(P_mid, projected[idx[a]].extra.y, projected[idx[b]].extra.y);
+        vec3 Qm = camera_frame(rel_mid).xyz;
+        vec4 m = clip_from_camera_frame(Qm);
         bool m_front = m.w > u_front_w;
         // An edge's factor depends on the edge alone, so neighbours agree (no cracks).
         bool edge_behind = !(c_front[a] && c_front[b] && m_front)
@@ -121,9 +145,8 @@ void main() {
                           || arc_reaches_cap(-k, -cap, dir[a], dir[b]);
         reaches_front = reaches_front || edge_front;
         if (edge_behind) {
-            vec3 Qa = camera_frame(relative_position(positions[idx[a]].xyz)).xyz;
-            vec3 Qb = camera_frame(relative_position(positions[idx[b]].xyz)).xyz;
-            vec3 Qm = camera_frame(relative_position(P_mid)).xyz;
+            vec3 Qa = camera_frame(rel[a]).xyz;
+            vec3 Qb = camera_frame(rel[b]).xyz;
             f[e] = edge_front ? crossing_edge_factor(Qa, Qm, Qb) : 1.0;
             curved_crossing = curved_crossing || f[e] > 1.0;
         } else {
@@ -134,8 +157,9 @@ void main() {
     reaches_front = reaches_front || contains_direction(-k, dir[0], dir[1], dir[2]);
     // A triangle around the direction straight behind the view wraps around the camera:
     // its interior needs all the subdivision there is, whatever its edges need.
-    // So does one with a curved edge across the image plane.
-    bool wraps = (surrounds_behind && reaches_front) || curved_crossing;
-    f.w = wraps ? u_max_factor : (f.x + f.y + f.z) / 3.0;
+    // One with a curved edge across the image plane gets the largest of its edge factors.
+    f.w = (surrounds_behind && reaches_front)
+        ? u_max_factor
+        : (curved_crossing ? max(f.x, max(f.y, f.z)) : (f.x + f.y + f.z) / 3.0);
     factors[t] = reaches_front ? f : vec4(0.0);  // wholly behind the camera: culled
 }

@@ -1,0 +1,169 @@
+"""How a moving object's motion reaches the GPU (``shaders/motion.glsl``).
+
+Uniform motion with a fixed or constant spin is passed as a few uniforms and evaluated in
+closed form. Any other motion (orbits, hyperbolic motion, keyframes, Python callables, keyframed
+spins) is tabulated for each frame over the window of light-travel delays d = t̂ − t that the
+object's vertices can have, in a float texture of three rows:
+
+- row 0: g(t̂ − d) − f(t̂) and the proper time τ(t̂ − d);
+- row 1: β(t̂ − d) and 1/γ;
+- row 2: the spin quaternion (w, x, y, z) of R(τ(t̂ − d)).
+
+Rows 0 are interpolated by cubic Hermite polynomials using the exact derivatives at the
+samples (d(g − f)/dd = −β, dτ/dd = −1/γ), row 1 linearly, row 2 by normalised linear
+interpolation. :meth:`MotionTable.state_at` is the exact CPU emulation (float64).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..physics.motion import (
+    ConstantSpin,
+    FixedOrientation,
+    inverse_gamma_of,
+    matrix_to_quaternion,
+)
+from ..tolerances import MOTION_TABLE_SAMPLES
+
+__all__ = ["MotionTable", "delay_window", "classify_motion", "fixed_rotation", "MOTION_KIND"]
+
+MOTION_KIND = {"static": 0, "uniform": 1, "tabulated": 2}
+SPIN_KIND = {"fixed": 0, "constant": 1, "tabulated": 2}
+
+
+def classify_motion(obj) -> tuple[str, str]:
+    """(motion kind, spin kind) of a scene object, as the GPU evaluates them."""
+    motion = getattr(obj, "motion", None)
+    spin = getattr(obj, "spin", None)
+    if spin is None or isinstance(spin, FixedOrientation):
+        spin_kind = "fixed"
+    elif isinstance(spin, ConstantSpin):
+        spin_kind = "fixed" if spin.rate == 0.0 else "constant"
+    else:
+        spin_kind = "tabulated"
+    uniform = motion is None or bool(getattr(motion, "is_uniform", False))
+    moving = motion is not None and bool(np.any(np.asarray(motion.velocity(0.0)) != 0.0))
+    if spin_kind == "tabulated" or not uniform:
+        return "tabulated", spin_kind
+    if not moving and spin_kind == "fixed":
+        return "static", spin_kind
+    return "uniform", spin_kind
+
+
+def fixed_rotation(obj) -> np.ndarray:
+    """The object's orientation when it does not spin (or a constant spin's initial one)."""
+    spin = getattr(obj, "spin", None)
+    if isinstance(spin, ConstantSpin):
+        return spin.initial
+    if isinstance(spin, FixedOrientation):
+        return spin.matrix
+    return np.asarray(obj.rotation, dtype=np.float64)
+
+
+def delay_window(motion, radius: float, camera_position: np.ndarray, t_hat: float):
+    """Delays [d_min, d_max] that any point within ``radius`` of the origin can have.
+
+    A vertex's delay solves d = |h(t̂ − d) − f| with |h − g| <= radius (eq 13 only
+    contracts), so it lies between the fixed points of d ↦ |g(t̂ − d) − f| ∓ radius; the map
+    has Lipschitz constant |v| < 1, so each fixed point is found by bisection on d − φ(d),
+    which increases monotonically.
+    """
+    f = np.asarray(camera_position, dtype=np.float64)
+
+    def fixed_point(offset: float) -> float:
+        def excess(d: float) -> float:
+            return d - max(0.0, float(np.linalg.norm(motion.position(t_hat - d) - f)) + offset)
+
+        lo, hi = 0.0, 1.0
+        while excess(hi) < 0.0:
+            lo, hi = hi, hi * 2.0
+            if hi > 1e12:
+                raise ValueError("no retarded time: the object is out of reach of the camera")
+        if excess(lo) >= 0.0:
+            return lo
+        for _ in range(80):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if excess(mid) < 0.0 else (lo, mid)
+        return hi
+
+    return max(0.0, fixed_point(-radius)), fixed_point(radius)
+
+
+@dataclass
+class MotionTable:
+    """A tabulated motion for one object and frame.
+
+    Attributes
+    ----------
+    start, step : float
+        Delay of sample 0 and between samples.
+    data : (3, samples, 4) float64
+        The three rows described in the module docstring.
+    """
+
+    start: float
+    step: float
+    data: np.ndarray
+
+    @classmethod
+    def build(
+        cls,
+        motion,
+        spin,
+        radius: float,
+        camera_position: np.ndarray,
+        t_hat: float,
+        samples: int = MOTION_TABLE_SAMPLES,
+    ) -> MotionTable:
+        d_min, d_max = delay_window(motion, radius, camera_position, t_hat)
+        pad = 1e-3 * (d_max - d_min) + 1e-6
+        d_min, d_max = max(0.0, d_min - pad), d_max + pad
+        d = np.linspace(d_min, d_max, samples)
+        t = t_hat - d
+        data = np.zeros((3, samples, 4))
+        data[0, :, :3] = motion.position(t) - np.asarray(camera_position, dtype=np.float64)
+        tau = np.asarray(motion.proper_time(t), dtype=np.float64)
+        data[0, :, 3] = tau
+        beta = motion.velocity(t)
+        data[1, :, :3] = beta
+        data[1, :, 3] = inverse_gamma_of(beta)
+        if spin is not None:
+            data[2] = matrix_to_quaternion(spin.rotation(tau))
+            # keep neighbouring quaternions in the same hemisphere for the interpolation
+            signs = np.sign(np.einsum("ij,ij->i", data[2, 1:], data[2, :-1]))
+            signs[signs == 0] = 1.0
+            data[2, 1:] *= np.cumprod(signs)[:, None]
+        else:
+            data[2, :, 0] = 1.0
+        return cls(start=float(d_min), step=float(d[1] - d[0]), data=data)
+
+    @property
+    def samples(self) -> int:
+        return self.data.shape[1]
+
+    def state_at(self, d: np.ndarray) -> dict[str, np.ndarray]:
+        """CPU emulation of ``motion_at`` / ``spin_at`` in motion.glsl, at delays ``(n,)``."""
+        d = np.atleast_1d(np.asarray(d, dtype=np.float64))
+        u = (d - self.start) / self.step
+        i = np.clip(np.floor(u).astype(int), 0, self.samples - 2)
+        s = (u - i)[:, None]
+        a0, a1 = self.data[0, i], self.data[0, i + 1]
+        b0, b1 = self.data[1, i], self.data[1, i + 1]
+        h00 = 2 * s**3 - 3 * s**2 + 1
+        h10 = s**3 - 2 * s**2 + s
+        h01 = -2 * s**3 + 3 * s**2
+        h11 = s**3 - s**2
+        p = h00 * a0 + h10 * (-self.step * b0) + h01 * a1 + h11 * (-self.step * b1)
+        b = (1 - s) * b0 + s * b1
+        q = (1 - s) * self.data[2, i] + s * self.data[2, i + 1]
+        q /= np.linalg.norm(q, axis=1, keepdims=True)
+        return {
+            "origin": p[:, :3],
+            "proper_time": p[:, 3],
+            "beta": b[:, :3],
+            "inv_gamma": b[:, 3],
+            "quaternion": q,
+        }

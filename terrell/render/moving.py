@@ -1,0 +1,236 @@
+"""GPU state of moving objects: motion uniforms and tables, retarded-time history, counters.
+
+Each object keeps, between frames, the light-travel delay of every vertex for the last two
+frames (the paper's initial guesses 2 and 3 need them) in a storage buffer, and the world
+times of those frames. Rendering the same t̂ again replaces the latest entry instead of
+shifting; going back in time or changing the mesh forgets the history.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import moderngl
+import numpy as np
+
+from ..errors import RenderError
+from ..physics.motion import inverse_gamma_of
+from ..physics.projection import FrameCamera
+from .motion_table import MOTION_KIND, SPIN_KIND, MotionTable, classify_motion, fixed_rotation
+
+__all__ = ["MovingObjects", "RetardedStats", "SOLVER_CODE", "GUESS_CODE"]
+
+SOLVER_CODE = {"closed-form": 0, "newton": 1, "fixed-point": 2}
+GUESS_CODE = {"current": 0, "previous": 1, "extrapolate": 2}
+MOTION_TABLE_UNIT = 1
+
+
+def _mat3(m: np.ndarray) -> bytes:
+    return np.ascontiguousarray(np.asarray(m, dtype=np.float64).T, dtype="f4").tobytes()
+
+
+@dataclass
+class RetardedStats:
+    """Retarded-time work for one object in one frame (compute stage, mesh vertices)."""
+
+    solver: str
+    initial_guess: str
+    vertices: int
+    mean_iterations: float
+    max_iterations: int
+    unconverged: int
+
+
+@dataclass
+class _History:
+    mesh: object
+    buffer: moderngl.Buffer
+    times: list[float] = field(default_factory=list)  # most recent first, at most two
+    table: moderngl.Texture | None = None
+
+    def release(self) -> None:
+        self.buffer.release()
+        if self.table is not None:
+            self.table.release()
+
+
+class MovingObjects:
+    """Per-object motion state; owned by a Renderer."""
+
+    def __init__(self, ctx: moderngl.Context):
+        self.ctx = ctx
+        self.counters = ctx.buffer(reserve=16)
+        self._states: dict[int, tuple[object, _History]] = {}
+        self._dummy_table = ctx.texture((2, 3), 4, np.zeros((3, 2, 4), "f4").tobytes(), dtype="f4")
+
+    def forget_history(self) -> None:
+        """Drop every object's retarded-time history (the next frame starts from guess 1)."""
+        for _, state in self._states.values():
+            state.release()
+        self._states.clear()
+
+    def release(self) -> None:
+        self.forget_history()
+        self.counters.release()
+        self._dummy_table.release()
+
+    def _state(self, obj, n_vertices: int) -> _History:
+        entry = self._states.get(id(obj))
+        if entry is None or entry[0] is not obj or entry[1].mesh is not obj.mesh:
+            if entry is not None:
+                entry[1].release()
+            state = _History(obj.mesh, self.ctx.buffer(reserve=max(1, n_vertices) * 8))
+            self._states[id(obj)] = (obj, state)
+            return state
+        return entry[1]
+
+    @staticmethod
+    def solver_for(obj, settings) -> str:
+        """The solver the GPU uses for ``obj`` under the scene's retarded-time settings."""
+        motion_kind, spin_kind = classify_motion(obj)
+        requested = getattr(settings, "solver", "auto")
+        closed_ok = motion_kind in ("static", "uniform") and spin_kind == "fixed"
+        if requested == "auto":
+            return "closed-form" if closed_ok else "newton"
+        if requested == "closed-form" and not closed_ok:
+            raise RenderError(
+                f"object {obj.name!r}: the closed-form retarded time needs uniform motion "
+                'without spin; use retarded_time.solver = "newton" or "auto"'
+            )
+        return requested
+
+    def uniforms(
+        self,
+        obj,
+        n_vertices: int,
+        radius: float,
+        cam: FrameCamera,
+        settings,
+        advance: bool,
+    ) -> dict[str, object]:
+        """Uniforms for ``obj`` this frame; binds its history, counters and motion table.
+
+        Parameters
+        ----------
+        advance : bool
+            True for the frame's main pass (the history moves on to this t̂); False for
+            extra passes of the same frame.
+        """
+        motion_kind, spin_kind = classify_motion(obj)
+        t_hat = cam.time
+        f = np.asarray(cam.position, dtype=np.float64)
+        u: dict[str, object] = {
+            "u_motion_kind": MOTION_KIND[motion_kind],
+            "u_spin_kind": SPIN_KIND[spin_kind],
+            "u_rotation": _mat3(fixed_rotation(obj)),
+            "u_motion_table": MOTION_TABLE_UNIT,
+        }
+        spin = getattr(obj, "spin", None)
+        if spin_kind == "constant":
+            u["u_spin_axis"] = tuple(float(c) for c in spin.axis)
+            u["u_spin_rate"] = float(spin.rate)
+        if motion_kind == "static":
+            offset = np.asarray(obj.position, dtype=np.float64) - f
+            u.update(
+                u_offset=tuple(offset),
+                u_origin_now=tuple(offset),
+                u_object_velocity=(0.0, 0.0, 0.0),
+                u_object_inv_gamma=1.0,
+                u_proper_time_now=float(t_hat),  # a clock at rest in the world shows t
+            )
+            self._dummy_table.use(MOTION_TABLE_UNIT)
+            return u
+        motion = obj.motion
+        if spin_kind == "constant":
+            self._check_spin_speed(obj, motion, spin, t_hat)
+        state = self._state(obj, n_vertices)
+        if motion_kind == "uniform":
+            origin = np.asarray(motion.position(t_hat), dtype=np.float64) - f
+            beta = np.asarray(motion.velocity(t_hat), dtype=np.float64)
+            u.update(
+                u_offset=tuple(origin),
+                u_origin_now=tuple(origin),
+                u_object_velocity=tuple(beta),
+                u_object_inv_gamma=float(inverse_gamma_of(beta)),
+                u_proper_time_now=float(motion.proper_time(t_hat)),
+            )
+            self._dummy_table.use(MOTION_TABLE_UNIT)
+        else:
+            table = MotionTable.build(motion, spin, radius, f, t_hat)
+            if state.table is None or state.table.size != (table.samples, 3):
+                if state.table is not None:
+                    state.table.release()
+                state.table = self.ctx.texture((table.samples, 3), 4, dtype="f4")
+                state.table.filter = (moderngl.NEAREST, moderngl.NEAREST)
+            state.table.write(np.ascontiguousarray(table.data, dtype="f4").tobytes())
+            state.table.use(MOTION_TABLE_UNIT)
+            origin = np.asarray(motion.position(t_hat), dtype=np.float64) - f
+            u.update(
+                u_offset=tuple(origin),
+                u_table_samples=table.samples,
+                u_table_start=table.start,
+                u_table_step=table.step,
+            )
+        # Retarded-time solver and the paper's initial guesses.
+        if state.times and t_hat < state.times[0]:
+            state.times.clear()  # going back in time: the history means nothing
+        same_frame = bool(state.times) and t_hat == state.times[0]
+        frames = len(state.times)
+        since_last = t_hat - state.times[0] if frames else 0.0
+        if frames >= 2 and state.times[0] != state.times[1]:
+            extrapolation = since_last / (state.times[0] - state.times[1])
+        else:
+            extrapolation = 0.0
+        u.update(
+            u_solver=SOLVER_CODE[self.solver_for(obj, settings)],
+            u_delta=float(getattr(settings, "tolerance", 1e-4)),
+            u_max_iterations=int(getattr(settings, "max_iterations", 1000)),
+            u_initial_guess=GUESS_CODE[getattr(settings, "initial_guess", "extrapolate")],
+            u_history_frames=frames,
+            u_history_shift=0 if (same_frame or not advance) else 1,
+            u_since_last=float(since_last),
+            u_extrapolation=float(extrapolation),
+        )
+        state.buffer.bind_to_storage_buffer(5)
+        self.counters.write(np.zeros(4, "u4").tobytes())
+        self.counters.bind_to_storage_buffer(6)
+        if advance and not same_frame:
+            state.times = [t_hat, *state.times][:2]
+        return u
+
+    @staticmethod
+    def _check_spin_speed(obj, motion, spin, t_hat: float) -> None:
+        """Refuse a spin that moves vertices faster than light (eq 13 would be meaningless)."""
+        beta = np.asarray(motion.velocity(t_hat), dtype=np.float64)
+        tau = float(motion.proper_time(t_hat))
+        omega = spin.rate * float(inverse_gamma_of(beta)) * np.asarray(spin.axis)
+        pts = np.asarray(obj.mesh.positions, dtype=np.float64)
+        if len(pts) > 4096:
+            pts = pts[:: len(pts) // 4096]
+        lo, hi = obj.mesh.bounds
+        corners = np.array(
+            [
+                [x, y, z]
+                for x in lo[0:1].tolist() + hi[0:1].tolist()
+                for y in (lo[1], hi[1])
+                for z in (lo[2], hi[2])
+            ]
+        )
+        rp = np.vstack([pts, corners]) @ np.asarray(spin.rotation(tau)).T
+        speed = float(np.linalg.norm(beta + np.cross(omega, rp), axis=1).max())
+        if speed >= 1.0:
+            raise RenderError(
+                f"object {obj.name!r}: its spin moves vertices faster than light "
+                f"(speed {speed:.3g} >= 1 at t = {t_hat:g}); slow the spin or the object"
+            )
+
+    def read_counters(self, obj, n_vertices: int, settings) -> RetardedStats:
+        total, unconverged, most, _ = np.frombuffer(self.counters.read(), "u4")
+        return RetardedStats(
+            solver=self.solver_for(obj, settings),
+            initial_guess=getattr(settings, "initial_guess", "extrapolate"),
+            vertices=n_vertices,
+            mean_iterations=float(total) / max(1, n_vertices),
+            max_iterations=int(most),
+            unconverged=int(unconverged),
+        )

@@ -1,0 +1,118 @@
+// Relativistic Phong shading (PAPER.md §3.3 and §4.3), shared by the fragment stage (Phong
+// interpolation) and the evaluation stage (relativistic Gouraud interpolation).
+// Objects at rest: Phong in the world frame, view vector towards the camera's position at t^,
+// then the Doppler shift by eta. Moving objects: the light's and the view's photons are
+// boosted into the object's comoving frame at the point's retarded time, Phong is evaluated
+// there with the comoving-frame normal, and both Doppler factors are applied exactly.
+// CPU reference: terrell/physics/shading.py (received_phong_xyz_fast), docs/shading.md.
+
+#define MAX_LIGHTS 8
+
+uniform int u_n_lights;
+uniform vec3 u_light_to[MAX_LIGHTS];        // unit vector towards each light (world frame)
+uniform float u_light_intensity[MAX_LIGHTS];
+uniform int u_row_reflected[MAX_LIGHTS];    // 1-D LUT row of rho(lambda, T_s) B(lambda, T_light)
+uniform int u_row_light[MAX_LIGHTS];        // 1-D LUT row of B(lambda, T_light)
+uniform int u_row_emission;                 // 1-D LUT row of B(lambda, T_s)
+uniform int u_layer_reflected[MAX_LIGHTS];  // 2-D LUT layer of the moving-object reflection
+uniform vec4 u_phong;                       // (ambient, diffuse, specular, shininess)
+uniform float u_emission;
+uniform vec2 u_blink;                       // (period, duty) of the emission, proper time
+
+uniform sampler2DArray u_lut2d;  // ln XYZ over (ln eta, ln eta_light), spectra.doppler_lut_2d
+uniform vec4 u_lut2d_range;      // (ln eta lo, hi, ln eta_light lo, hi)
+uniform ivec2 u_lut2d_samples;   // (n_eta, n_eta_light)
+
+vec3 doppler_xyz_2d(int layer, float log_eta, float log_eta_light) {
+    vec2 u = vec2((log_eta - u_lut2d_range.x) / (u_lut2d_range.y - u_lut2d_range.x),
+                  (log_eta_light - u_lut2d_range.z) / (u_lut2d_range.w - u_lut2d_range.z))
+             * vec2(u_lut2d_samples - 1);
+    ivec2 i = clamp(ivec2(floor(u)), ivec2(0), u_lut2d_samples - 2);
+    vec2 f = u - vec2(i);  // outside [0, 1] beyond the table: linear extrapolation
+    vec3 a = texelFetch(u_lut2d, ivec3(i.x, i.y, layer), 0).xyz;
+    vec3 b = texelFetch(u_lut2d, ivec3(i.x + 1, i.y, layer), 0).xyz;
+    vec3 c = texelFetch(u_lut2d, ivec3(i.x, i.y + 1, layer), 0).xyz;
+    vec3 e = texelFetch(u_lut2d, ivec3(i.x + 1, i.y + 1, layer), 0).xyz;
+    return exp(min(mix(mix(a, b, f.x), mix(c, e, f.x), f.y), vec3(80.0)));
+}
+
+// A photon travelling along unit u (world frame) seen from the frame moving with beta:
+// (its unit direction there, its energy there / in the world frame = gamma (1 - beta.u)).
+vec4 photon_in_frame(vec3 u, vec3 beta, float inv_gamma) {
+    float b = length(beta);
+    if (b == 0.0) {
+        return vec4(u, 1.0);
+    }
+    float g = 1.0 / inv_gamma;
+    vec3 n = beta / b;
+    vec3 un = u - n;
+    // 1 - b (n.u) = (1 - b) + b (1 - n.u), with 1 - b = (1/gamma^2) / (1 + b): no cancellation
+    float energy = g * (inv_gamma * inv_gamma / (1.0 + b) + 0.5 * b * dot(un, un));
+    vec3 spatial = u + (g * g / (1.0 + g) * dot(beta, u) - g) * beta;
+    return vec4(normalize(spatial), energy);
+}
+
+float phong_specular(vec3 n, vec3 L, vec3 v) {
+    float rdv = max(dot(reflect(-L, n), v), 0.0);
+    return u_phong.z * (u_phong.w > 0.0 ? pow(rdv, u_phong.w) : 1.0);
+}
+
+float blink_factor(double proper_time) {
+    if (u_blink.x <= 0.0) {
+        return 1.0;
+    }
+    double phase = proper_time / double(u_blink.x);
+    return phase - floor(phase) < double(u_blink.y) ? 1.0 : 0.0;
+}
+
+// Received XYZ of the surface point emitting at q (relative to the camera event) with delay d
+// and object-frame normal N.
+vec3 surface_xyz(vec3 q, vec3 N, float d) {
+    MotionState m = motion_at(d);
+    float eta_camera = camera_frame(q).w;  // E_camera / E_world
+    vec3 to_camera = -normalize(q);
+    vec3 xyz = vec3(0.0);
+    if (u_motion_kind == 0) {
+        vec3 n = normalize(u_rotation * N);
+        if (dot(n, to_camera) < 0.0) {
+            n = -n;  // seen from behind: shade the side that faces the camera
+        }
+        float log_eta = log(eta_camera);
+        for (int l = 0; l < u_n_lights; ++l) {
+            vec3 L = u_light_to[l];
+            float ndl = dot(n, L);
+            float diffuse = u_phong.x + u_phong.y * max(ndl, 0.0);
+            float specular = ndl > 0.0 ? phong_specular(n, L, to_camera) : 0.0;
+            xyz += u_light_intensity[l] * (diffuse * doppler_xyz(u_row_reflected[l], log_eta)
+                                           + specular * doppler_xyz(u_row_light[l], log_eta));
+        }
+        if (u_emission > 0.0) {
+            xyz += u_emission * blink_factor(m.proper_time) * doppler_xyz(u_row_emission, log_eta);
+        }
+        return xyz;
+    }
+    vec3 n = normalize(spin_at(d, m) * N);          // comoving frame (world axes)
+    vec4 view = photon_in_frame(to_camera, m.beta, m.inv_gamma);
+    vec3 v = view.xyz;                              // surface -> camera, comoving frame
+    float log_eta = log(eta_camera / view.w);       // E_camera / E_object
+    if (dot(n, v) < 0.0) {
+        n = -n;
+    }
+    for (int l = 0; l < u_n_lights; ++l) {
+        vec4 light = photon_in_frame(-u_light_to[l], m.beta, m.inv_gamma);
+        vec3 L = -light.xyz;                        // towards the light, comoving frame
+        float log_eta_light = log(light.w);         // E_object / E_world
+        float ndl = dot(n, L);
+        float diffuse = u_phong.x + u_phong.y * max(ndl, 0.0);
+        float specular = ndl > 0.0 ? phong_specular(n, L, v) : 0.0;
+        vec3 reflected = doppler_xyz_2d(u_layer_reflected[l], log_eta, log_eta_light);
+        // eta^5 eta_L^3 B(eta eta_L lambda') = eta_L^-2 (eta eta_L)^5 B(eta eta_L lambda')
+        vec3 mirrored = exp(-2.0 * log_eta_light)
+                        * doppler_xyz(u_row_light[l], log_eta + log_eta_light);
+        xyz += u_light_intensity[l] * (diffuse * reflected + specular * mirrored);
+    }
+    if (u_emission > 0.0) {
+        xyz += u_emission * blink_factor(m.proper_time) * doppler_xyz(u_row_emission, log_eta);
+    }
+    return xyz;
+}
