@@ -51,6 +51,24 @@ def _parser() -> argparse.ArgumentParser:
     d.add_argument("--size", type=_size, help="override every image size WIDTHxHEIGHT")
 
     sub.add_parser("info", help="print the OpenGL renderer, version and limits")
+
+    e = sub.add_parser("experiment", help="the paper's experiments")
+    e.add_argument("name", choices=("retarded-time",), help="retarded-time: paper figs. 11, 12")
+    e.add_argument("-o", "--output", type=Path, default=Path("experiment-output"), help="folder")
+    e.add_argument("--betas", type=float, nargs="+", default=[0.5, 0.99], help="cube speeds")
+    e.add_argument(
+        "--duration", type=float, default=20.0, help="camera time around closest approach"
+    )
+    e.add_argument("--fps", type=float, default=30.0, help="frames per unit time")
+
+    c = sub.add_parser("compare", help="rasterizer against the reference ray tracer")
+    c.add_argument("scene", type=Path)
+    c.add_argument("--size", type=_size, help="image size WIDTHxHEIGHT (default: the scene's)")
+    c.add_argument(
+        "--modes", nargs="+", choices=TESSELLATION_MODES, default=list(TESSELLATION_MODES)
+    )
+    c.add_argument("--json", action="store_true", help="print JSON records")
+    c.add_argument("-o", "--output", type=Path, help="difference image (.png)")
     return p
 
 
@@ -156,11 +174,43 @@ def _cmd_info(args) -> int:
     return 0
 
 
+def _cmd_experiment(args) -> int:
+    from .experiments.retarded_time import format_summary, run_experiment
+
+    if any(not 0.0 < b < 1.0 for b in args.betas):
+        raise TerrellError(f"--betas: every speed must be in (0, 1), got {args.betas}")
+    if not (args.duration > 0 and args.fps > 0):
+        raise TerrellError("--duration and --fps must be > 0")
+    try:
+        args.output.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise TerrellError(f"{args.output}: cannot create output folder: {exc.strerror}") from None
+    with Progress(1, "experiment") as progress:
+        progress.step("iterating")
+        summary = run_experiment(args.output, tuple(args.betas), args.duration, args.fps)
+        progress.advance()
+    print(format_summary(summary))
+    return 0
+
+
+def _cmd_compare(args) -> int:
+    from .compare import run_compare_cli
+
+    return run_compare_cli(args.scene, args.size, tuple(args.modes), args.json, args.output)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit status (0 ok, 2 bad input or environment)."""
     args = _parser().parse_args(argv)
     try:
-        return {"render": _cmd_render, "demo": _cmd_demo, "info": _cmd_info}[args.command](args)
+        commands = {
+            "render": _cmd_render,
+            "demo": _cmd_demo,
+            "info": _cmd_info,
+            "experiment": _cmd_experiment,
+            "compare": _cmd_compare,
+        }
+        return commands[args.command](args)
     except TerrellError as exc:
         return _error(str(exc))
     except KeyboardInterrupt:

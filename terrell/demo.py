@@ -61,4 +61,19 @@ DEMO_FRAMES: tuple[DemoFrame, ...] = (
     ),
     DemoFrame("fig10_train.png", "fig10_train.toml", "Fig. 10: the 10-car train, passed at 0.9c"),
     DemoFrame("fig10_train_at_rest.png", "fig10_train_at_rest.toml", "The same train seen at rest"),
+    DemoFrame(
+        "fig13_sphere_passing.png",
+        "fig13_sphere_passing.toml",
+        "Fig. 13: a big sphere passing a camera at rest at 0.99c, beside a floor at rest",
+    ),
+    DemoFrame(
+        "fig14_train_circling.png",
+        "fig14_train_circling.toml",
+        "Fig. 14: a train circling at 0.9c: approaching cars blue, receding dark red",
+    ),
+    DemoFrame(
+        "moving_camera_and_objects.png",
+        "moving_camera_and_objects.toml",
+        "Camera and objects moving together, each with its own motion",
+    ),
 )
