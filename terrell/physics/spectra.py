@@ -23,7 +23,13 @@ from importlib import resources
 
 import numpy as np
 
-from terrell.tolerances import DOPPLER_LUT_LOG_ETA_RANGE, DOPPLER_LUT_SAMPLES
+from terrell.tolerances import (
+    DOPPLER_LUT_2D_LOG_ETA_LIGHT_RANGE,
+    DOPPLER_LUT_2D_LOG_ETA_RANGE,
+    DOPPLER_LUT_2D_SAMPLES,
+    DOPPLER_LUT_LOG_ETA_RANGE,
+    DOPPLER_LUT_SAMPLES,
+)
 
 __all__ = [
     "BOLTZMANN",
@@ -42,11 +48,14 @@ __all__ = [
     "blackbody_xyz",
     "cie_1931_2deg",
     "doppler_lut",
+    "doppler_lut_2d",
+    "doppler_shifted_reflection_xyz",
     "doppler_shifted_xyz",
     "emission_spectrum",
     "light_spectrum",
     "linear_srgb_to_xyz",
     "lookup_doppler_lut",
+    "lookup_doppler_lut_2d",
     "luminance",
     "planck_radiance",
     "reflected_spectrum",
@@ -579,4 +588,206 @@ def lookup_doppler_lut(
     i = np.clip(np.floor(t), 0, n - 2).astype(np.intp)
     f = (t - i)[..., None]
     ln_xyz = (1.0 - f) * lut[i] + f * lut[i + 1]
+    return _exp_safe(np.minimum(ln_xyz, _LN_HUGE))
+
+
+# --- object-frame shading: the reflection under a Doppler-shifted light (docs/shading.md) --
+def doppler_shifted_reflection_xyz(
+    surface_temperature: float,
+    light_temperature: float,
+    eta: np.ndarray | float,
+    eta_light: np.ndarray | float,
+) -> np.ndarray:
+    """Brute-force XYZ of a diffuse reflection shaded in a moving object's rest frame.
+
+    The light (blackbody T_L, unit intensity, at rest in the world frame) reaches the object
+    with Doppler factor eta_light = E_object / E_world, so its spectral irradiance there is
+    eta_light^3 B(eta_light lambda, T_L); the surface reflects rho(lambda, T_s) of it and the
+    camera receives it with eta = E_camera / E_object. This integrates, literally,
+
+        eta^5 eta_light^3 sum_i cmf(lambda_i) rho(eta lambda_i, T_s)
+            B(eta eta_light lambda_i, T_L) d_lambda
+
+    (the reference for :func:`doppler_lut_2d`). At eta_light = 1 it equals
+    ``doppler_shifted_xyz(reflected_spectrum(T_s, T_L), eta)``.
+
+    Parameters
+    ----------
+    surface_temperature : float
+        T_s in K, > 0.
+    light_temperature : float
+        T_L in K, > 0.
+    eta : float or (m,) float
+        Doppler factors object -> camera, finite and > 0.
+    eta_light : float or (m,) float
+        Doppler factors world -> object of the incoming light, finite and > 0; broadcast
+        against ``eta``.
+
+    Returns
+    -------
+    (3,) or (m, 3) float
+        XYZ in project units (scalar inputs give (3,)).
+    """
+    t_s = float(_positive("surface_temperature", surface_temperature))
+    t_l = float(_positive("light_temperature", light_temperature))
+    eta_arr, eta_l_arr = np.broadcast_arrays(
+        _positive("eta", eta), _positive("eta_light", eta_light)
+    )
+    scalar = eta_arr.ndim == 0
+    eta_1d, eta_l_1d = np.atleast_1d(eta_arr), np.atleast_1d(eta_l_arr)
+    if eta_1d.ndim != 1:
+        raise ValueError("eta and eta_light must be scalars or 1-D arrays")
+    wavelength, _ = _load_cmf()
+    lam = wavelength[None, :] * eta_1d[:, None]
+    with np.errstate(under="ignore"):
+        radiance = (
+            (eta_1d**5 * eta_l_1d**3)[:, None]
+            * surface_reflectance(lam, t_s)
+            * blackbody_spectrum(lam * eta_l_1d[:, None], t_l)
+        )
+        xyz = radiance @ _xyz_weights()
+    return xyz[0] if scalar else xyz
+
+
+def _lut_grid(samples: int, log_range: tuple[float, float], name: str) -> np.ndarray:
+    if int(samples) != samples or samples < 2:
+        raise ValueError(f"{name} must be an integer >= 2")
+    lo, hi = _check_lut_range(log_range)
+    n = int(samples)
+    return lo + np.arange(n) * ((hi - lo) / (n - 1))
+
+
+def doppler_lut_2d(
+    surface_temperature: float,
+    light_temperature: float,
+    samples: tuple[int, int] = DOPPLER_LUT_2D_SAMPLES,
+    log_eta_range: tuple[float, float] = DOPPLER_LUT_2D_LOG_ETA_RANGE,
+    log_eta_light_range: tuple[float, float] = DOPPLER_LUT_2D_LOG_ETA_LIGHT_RANGE,
+) -> np.ndarray:
+    """Tabulate ln XYZ(eta, eta_light) of a reflection shaded in the object frame, for the GPU.
+
+    Entry [j, i] is at ln eta_i = lo + i (hi - lo) / (n_eta - 1) and ln eta_light_j =
+    lo_L + j (hi_L - lo_L) / (n_eta_light - 1) and holds ln(max(XYZ, 1e-300)) of
+
+        XYZ = eta^5 eta_light^3 sum cmf(lambda') rho(eta lambda', T_s)
+              B(eta eta_light lambda', T_L) d_lambda'
+
+    (:func:`doppler_shifted_reflection_xyz`). Read it with :func:`lookup_doppler_lut_2d`.
+
+    It is computed from the exact identities rho(eta lambda, T_s) = rho(lambda, eta T_s) and
+    eta^5 eta_light^3 B(eta eta_light lambda, T_L) = eta_light^-2 B(lambda, eta eta_light T_L):
+    the sum over wavelengths is a matrix product between rho at the temperatures eta_i T_s
+    and B at eta_i eta_light_j T_L. When both axes have the same step (the defaults) the
+    latter lie on one grid of n_eta + n_eta_light - 1 temperatures and the whole table is one
+    product (about 0.2 s for the defaults); otherwise it is built row by row (slower).
+
+    With the defaults (833 x 573 samples, ln eta in [-8, 8], ln eta_light in [-5.5, 5.5], step
+    1/52) the measured worst relative XYZ error of the lookup for eta in [1e-2, 1e2] and
+    eta_light in [0.05, 20] is stated in ``docs/shading.md``.
+
+    Parameters
+    ----------
+    surface_temperature : float
+        T_s in K, > 0.
+    light_temperature : float
+        T_L in K, > 0.
+    samples : (2,) int, optional
+        (n_eta, n_eta_light), each >= 2.
+    log_eta_range : (2,) float, optional
+        (lo, hi) of ln eta, lo < hi.
+    log_eta_light_range : (2,) float, optional
+        (lo_L, hi_L) of ln eta_light, lo_L < hi_L.
+
+    Returns
+    -------
+    (n_eta_light, n_eta, 3) float
+        ln X, ln Y, ln Z (finite); rows are eta_light, columns eta.
+    """
+    t_s = float(_positive("surface_temperature", surface_temperature))
+    t_l = float(_positive("light_temperature", light_temperature))
+    if len(samples) != 2:
+        raise ValueError("samples must be (n_eta, n_eta_light)")
+    log_eta = _lut_grid(samples[0], log_eta_range, "samples[0]")
+    log_eta_l = _lut_grid(samples[1], log_eta_light_range, "samples[1]")
+    n_eta, n_light = log_eta.size, log_eta_l.size
+    step, step_l = log_eta[1] - log_eta[0], log_eta_l[1] - log_eta_l[0]
+    wavelength, _ = _load_cmf()
+    weights = _xyz_weights()
+    with np.errstate(under="ignore"):
+        # (n_eta, k): rho(lambda_k, eta_i T_s) = rho(eta_i lambda_k, T_s).
+        rho = surface_reflectance(wavelength[None, :], t_s * np.exp(log_eta)[:, None])
+        if abs(step - step_l) <= 1e-12 * step:
+            # ln eta_i + ln eta_light_j = lo + lo_L + (i + j) step: one temperature grid.
+            log_sum = log_eta[0] + log_eta_l[0] + np.arange(n_eta + n_light - 1) * step
+            planck = blackbody_spectrum(wavelength[:, None], t_l * np.exp(log_sum)[None, :])
+            # (3 n_eta, k) @ (k, n_eta + n_light - 1): every channel in one product.
+            weighted = (weights.T[:, None, :] * rho[None, :, :]).reshape(3 * n_eta, -1)
+            full = (weighted @ planck).reshape(3, n_eta, -1)
+            cols = np.arange(n_eta)[None, :] + np.arange(n_light)[:, None]
+            xyz = np.moveaxis(full[:, np.arange(n_eta)[None, :], cols], 0, -1)
+        else:
+            xyz = np.empty((n_light, n_eta, 3))
+            for j, y in enumerate(log_eta_l):
+                planck = blackbody_spectrum(wavelength[None, :], t_l * np.exp(log_eta + y)[:, None])
+                xyz[j] = (rho * planck) @ weights
+    # XYZ = eta_light^-2 * (the sum); floor at 1e-300 before the log, as doppler_lut does.
+    out = np.full(xyz.shape, np.log(_LUT_FLOOR))
+    positive = xyz > 0.0
+    scaled = np.log(np.where(positive, xyz, 1.0)) - 2.0 * log_eta_l[:, None, None]
+    np.copyto(out, np.maximum(scaled, out), where=positive)
+    return out
+
+
+def lookup_doppler_lut_2d(
+    lut: np.ndarray,
+    ranges: tuple[tuple[float, float], tuple[float, float]],
+    log_eta: np.ndarray | float,
+    log_eta_light: np.ndarray | float,
+) -> np.ndarray:
+    """CPU emulation of the GPU's read of a :func:`doppler_lut_2d` table.
+
+    Per axis, as :func:`lookup_doppler_lut` does: t = (ln eta - lo)(n_eta - 1)/(hi - lo),
+    i = clip(floor(t), 0, n_eta - 2), f = t - i, and likewise s, j, g for ln eta_light over
+    the rows. Then ln XYZ = (1 - f)(1 - g) lut[j, i] + f (1 - g) lut[j, i + 1]
+    + (1 - f) g lut[j + 1, i] + f g lut[j + 1, i + 1] (bilinear interpolation of four texel
+    fetches), XYZ = exp(ln XYZ). Beyond an edge f or g leaves [0, 1]: linear extrapolation
+    with the edge cell's slopes. exp() flushes to 0 below e^-708 and is capped at the largest
+    float64.
+
+    Parameters
+    ----------
+    lut : (n_eta_light, n_eta, 3) float
+        Table from :func:`doppler_lut_2d`.
+    ranges : ((2,) float, (2,) float)
+        (log_eta_range, log_eta_light_range) the table was built with.
+    log_eta : (...) float
+        ln eta values.
+    log_eta_light : (...) float
+        ln eta_light values; broadcast against ``log_eta``.
+
+    Returns
+    -------
+    (..., 3) float
+        XYZ.
+    """
+    lut = np.asarray(lut, dtype=np.float64)
+    if lut.ndim != 3 or lut.shape[2] != 3 or lut.shape[0] < 2 or lut.shape[1] < 2:
+        raise ValueError("lut must have shape (n_eta_light, n_eta, 3) with both sizes >= 2")
+    if len(ranges) != 2:
+        raise ValueError("ranges must be (log_eta_range, log_eta_light_range)")
+    lo, hi = _check_lut_range(ranges[0])
+    lo_l, hi_l = _check_lut_range(ranges[1])
+    n_light, n_eta = lut.shape[:2]
+    x, y = np.broadcast_arrays(
+        np.asarray(log_eta, dtype=np.float64), np.asarray(log_eta_light, dtype=np.float64)
+    )
+    t = (x - lo) * ((n_eta - 1) / (hi - lo))
+    s = (y - lo_l) * ((n_light - 1) / (hi_l - lo_l))
+    i = np.clip(np.floor(t), 0, n_eta - 2).astype(np.intp)
+    j = np.clip(np.floor(s), 0, n_light - 2).astype(np.intp)
+    f = (t - i)[..., None]
+    g = (s - j)[..., None]
+    ln_xyz = (1.0 - g) * ((1.0 - f) * lut[j, i] + f * lut[j, i + 1]) + g * (
+        (1.0 - f) * lut[j + 1, i] + f * lut[j + 1, i + 1]
+    )
     return _exp_safe(np.minimum(ln_xyz, _LN_HUGE))

@@ -1,0 +1,212 @@
+"""Tests of the 2-D Doppler table of object-frame reflections (terrell.physics.spectra)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from terrell.physics import spectra as sp
+from terrell.tolerances import (
+    DOPPLER_LUT_2D_LOG_ETA_LIGHT_RANGE,
+    DOPPLER_LUT_2D_LOG_ETA_RANGE,
+    DOPPLER_LUT_2D_SAMPLES,
+    DOPPLER_LUT_LOG_ETA_RANGE,
+    DOPPLER_LUT_SAMPLES,
+)
+
+RANGES = (DOPPLER_LUT_2D_LOG_ETA_RANGE, DOPPLER_LUT_2D_LOG_ETA_LIGHT_RANGE)
+
+
+@pytest.fixture(autouse=True)
+def _raise_on_fp_errors():
+    old = np.seterr(all="raise")
+    yield
+    np.seterr(**old)
+
+
+def _grid(n, lo_hi):
+    lo, hi = lo_hi
+    return lo + np.arange(n) * ((hi - lo) / (n - 1))
+
+
+# --- the brute-force reference ---------------------------------------------------------------
+@pytest.mark.parametrize(("t_s", "t_l"), [(1000.0, 6500.0), (5500.0, 6500.0), (20000.0, 3000.0)])
+def test_reference_at_unit_light_factor_is_the_1d_reflection(t_s, t_l):
+    eta = np.array([0.0709, 0.3, 1.0, 2.5, 14.107])
+    got = sp.doppler_shifted_reflection_xyz(t_s, t_l, eta, 1.0)
+    want = sp.doppler_shifted_xyz(sp.reflected_spectrum(t_s, t_l), eta)
+    np.testing.assert_allclose(got, want, rtol=1e-12, atol=0.0)
+
+
+def test_reference_is_a_light_at_shifted_temperature_dimmed_by_eta_light_squared():
+    # eta^5 eta_L^3 rho(eta l, T_s) B(eta eta_L l, T_L)
+    #     = eta_L^-2 rho(l, eta T_s) B(l, eta eta_L T_L)
+    t_s, t_l = 4000.0, 6500.0
+    eta = np.array([0.2, 1.0, 3.0, 0.7])
+    eta_l = np.array([0.05, 2.0, 0.5, 20.0])
+    got = sp.doppler_shifted_reflection_xyz(t_s, t_l, eta, eta_l)
+    wl, cmf = sp.cie_1931_2deg()
+    for k in range(eta.size):
+        with np.errstate(under="ignore"):
+            radiance = sp.surface_reflectance(wl, eta[k] * t_s) * sp.blackbody_spectrum(
+                wl, eta[k] * eta_l[k] * t_l
+            )
+        np.testing.assert_allclose(got[k], radiance @ cmf / eta_l[k] ** 2, rtol=1e-12)
+    # Brighter light in the object frame (eta_L > 1) gives a brighter reflection.
+    y = sp.doppler_shifted_reflection_xyz(t_s, t_l, 1.0, np.array([0.5, 1.0, 2.0]))[:, 1]
+    assert y[0] < y[1] < y[2]
+    assert sp.doppler_shifted_reflection_xyz(t_s, t_l, 2.0, 3.0).shape == (3,)
+
+
+# --- building the table ---------------------------------------------------------------------
+def test_default_table_size_and_single_product_layout():
+    n_eta, n_light = DOPPLER_LUT_2D_SAMPLES
+    # At most ~8 MB per (T_s, T_L) pair as a float32 RGBA texture.
+    assert n_eta * n_light * 4 * 4 <= 8.0e6
+    # Same step on both axes: the fast, one-product build applies; ln eta_L = 0 is a row.
+    step = np.diff(DOPPLER_LUT_2D_LOG_ETA_RANGE)[0] / (n_eta - 1)
+    step_l = np.diff(DOPPLER_LUT_2D_LOG_ETA_LIGHT_RANGE)[0] / (n_light - 1)
+    assert step == pytest.approx(step_l, rel=1e-12)
+    assert np.min(np.abs(_grid(n_light, DOPPLER_LUT_2D_LOG_ETA_LIGHT_RANGE))) < 1e-12
+    # ln eta_L of the light seen by an object at 0.9999c is +-5.3: inside the range.
+    rapidity = np.arctanh(0.9999)
+    lo, hi = DOPPLER_LUT_2D_LOG_ETA_LIGHT_RANGE
+    assert lo < -rapidity and rapidity < hi
+
+
+@pytest.mark.parametrize("samples", [(17, 9), (17, 10)])  # equal steps / row by row
+def test_table_entries_are_the_reference(samples):
+    t_s, t_l = 5000.0, 2000.0
+    x_range, y_range = (-4.0, 4.0), (-2.0, 2.0)
+    lut = sp.doppler_lut_2d(t_s, t_l, samples, x_range, y_range)
+    assert lut.shape == (samples[1], samples[0], 3)
+    x, y = np.meshgrid(_grid(samples[0], x_range), _grid(samples[1], y_range))
+    ref = sp.doppler_shifted_reflection_xyz(t_s, t_l, np.exp(x.ravel()), np.exp(y.ravel()))
+    ref = ref.reshape(lut.shape)
+    ok = ref > 1e-290
+    assert ok.mean() > 0.5
+    np.testing.assert_allclose(np.exp(lut[ok]), ref[ok], rtol=1e-12)
+    floored = ref < 1e-300
+    assert floored.any()
+    np.testing.assert_allclose(lut[floored], np.log(1e-300))
+    # The lookup at a sample point returns it.
+    got = sp.lookup_doppler_lut_2d(lut, (x_range, y_range), x, y)
+    np.testing.assert_allclose(got[ok], ref[ok], rtol=1e-12)
+
+
+def test_table_at_unit_light_factor_equals_the_1d_reflected_table():
+    t_s, t_l = 6500.0, 3000.0
+    lut = sp.doppler_lut_2d(t_s, t_l)
+    n_eta, n_light = DOPPLER_LUT_2D_SAMPLES
+    row = int(np.argmin(np.abs(_grid(n_light, DOPPLER_LUT_2D_LOG_ETA_LIGHT_RANGE))))
+    one_d = sp.doppler_lut(sp.reflected_spectrum(t_s, t_l), n_eta, DOPPLER_LUT_2D_LOG_ETA_RANGE)
+    # Same quantity, same samples: ln XYZ agree to rounding (values around -700 .. +5).
+    np.testing.assert_allclose(lut[row], one_d, rtol=0.0, atol=1e-10)
+    # And the lookups at eta_L = 1 agree with the default 1-D table within both tables'
+    # interpolation errors.
+    log_eta = np.random.default_rng(3).uniform(np.log(1e-2), np.log(1e2), 500)
+    got = sp.lookup_doppler_lut_2d(lut, RANGES, log_eta, 0.0)
+    want = sp.lookup_doppler_lut(
+        sp.doppler_lut(sp.reflected_spectrum(t_s, t_l)), DOPPLER_LUT_LOG_ETA_RANGE, log_eta
+    )
+    visible = want > 1e-12
+    np.testing.assert_allclose(got[visible], want[visible], rtol=2e-3)
+
+
+def _cell_centre_sample(rng, m):
+    """m random cell centres (the worst place for bilinear interpolation) and m random edge
+    midpoints inside eta in [1e-2, 1e2], eta_L in [0.05, 20]."""
+    n_eta, n_light = DOPPLER_LUT_2D_SAMPLES
+    gx = _grid(n_eta, DOPPLER_LUT_2D_LOG_ETA_RANGE)
+    gy = _grid(n_light, DOPPLER_LUT_2D_LOG_ETA_LIGHT_RANGE)
+    cx = np.concatenate([gx[:-1] + 0.5 * (gx[1] - gx[0]), gx])
+    cy = np.concatenate([gy[:-1] + 0.5 * (gy[1] - gy[0]), gy])
+    cx = cx[(cx >= np.log(1e-2)) & (cx <= np.log(1e2))]
+    cy = cy[(cy >= np.log(0.05)) & (cy <= np.log(20.0))]
+    return rng.choice(cx, m), rng.choice(cy, m)
+
+
+def test_table_error_bound():
+    """Measured worst relative error, eta in [1e-2, 1e2], eta_L in [0.05, 20].
+
+    docs/shading.md: over every cell centre and edge midpoint and 16 (T_s, T_L) pairs from
+    {1000, 3000, 6500, 20000} K the worst is 4.1e-2 for components > 1e-200, 3.0e-3 > 1e-12,
+    2.1e-3 > 1e-6 and 1.5e-3 > 1e-3 (project units). This samples part of that set; the
+    bounds leave about 25 % margin.
+    """
+    rng = np.random.default_rng(7)
+    worst = np.zeros(4)
+    thresholds = (1e-200, 1e-12, 1e-6, 1e-3)
+    for t_s, t_l in [(1000.0, 20000.0), (6500.0, 6500.0), (20000.0, 1000.0), (3000.0, 6500.0)]:
+        lut = sp.doppler_lut_2d(t_s, t_l)
+        assert lut.shape == (DOPPLER_LUT_2D_SAMPLES[1], DOPPLER_LUT_2D_SAMPLES[0], 3)
+        assert np.all(np.isfinite(lut))
+        x, y = _cell_centre_sample(rng, 3000)
+        got = sp.lookup_doppler_lut_2d(lut, RANGES, x, y)
+        ref = sp.doppler_shifted_reflection_xyz(t_s, t_l, np.exp(x), np.exp(y))
+        rel = np.abs(got - ref) / np.maximum(ref, 1e-300)
+        for k, threshold in enumerate(thresholds):
+            counted = ref > threshold
+            assert counted.any()
+            worst[k] = max(worst[k], rel[counted].max())
+    assert worst[0] < 5.0e-2
+    assert worst[1] < 3.8e-3
+    assert worst[2] < 2.6e-3
+    assert worst[3] < 1.9e-3
+    # A float32 texture adds only ~6e-8 |ln XYZ|.
+    lut32 = lut.astype(np.float32).astype(np.float64)
+    got32 = sp.lookup_doppler_lut_2d(lut32, RANGES, x, y)
+    visible = ref > 1e-6
+    assert np.max(np.abs(got32 - got)[visible] / got[visible]) < 2e-6
+
+
+# --- the lookup -------------------------------------------------------------------------------
+def test_lookup_is_bilinear_with_linear_extrapolation():
+    (lo, hi), (lo_l, hi_l) = (-2.0, 3.0), (-1.0, 1.0)
+    n, m = 11, 5
+    x, y = np.meshgrid(_grid(n, (lo, hi)), _grid(m, (lo_l, hi_l)))
+    a, b, c, d = (
+        np.array(v) for v in ([0.1, 0.2, -0.3], [0.5, -1, 2], [1.5, 0, -2], [0.3, -0.2, 1])
+    )
+    # A bilinear function of (ln eta, ln eta_L) is reproduced exactly, also beyond the edges.
+    lut = a + b * x[..., None] + c * y[..., None] + d * (x * y)[..., None]
+    qx = np.array([-5.0, -2.0, -1.23, 0.0, 0.77, 3.0, 4.5, 0.1])
+    qy = np.array([0.3, -1.0, 0.71, 2.5, -3.0, 1.0, 0.0, -1.4])
+    want = np.exp(a + b * qx[:, None] + c * qy[:, None] + d * (qx * qy)[:, None])
+    np.testing.assert_allclose(
+        sp.lookup_doppler_lut_2d(lut, ((lo, hi), (lo_l, hi_l)), qx, qy), want, rtol=1e-13
+    )
+    # A cell centre of a rough table is the mean of its four corners (what the GPU's four
+    # texel fetches and two mixes give).
+    rough = np.random.default_rng(0).normal(size=(m, n, 3))
+    cx = lo + 3.5 * (hi - lo) / (n - 1)
+    cy = lo_l + 1.5 * (hi_l - lo_l) / (m - 1)
+    mean = 0.25 * (rough[1, 3] + rough[1, 4] + rough[2, 3] + rough[2, 4])
+    got = sp.lookup_doppler_lut_2d(rough, ((lo, hi), (lo_l, hi_l)), cx, cy)
+    np.testing.assert_allclose(got, np.exp(mean), rtol=1e-13)
+    # Broadcasting: one eta_L for many eta.
+    assert sp.lookup_doppler_lut_2d(rough, ((lo, hi), (lo_l, hi_l)), qx, 0.2).shape == (8, 3)
+
+
+def test_lookup_is_quiet_for_extreme_values():
+    lut = sp.doppler_lut_2d(1000.0, 20000.0, (33, 23), (-8.0, 8.0), (-5.5, 5.5))
+    far = np.array([-1e3, -50.0, 0.0, 50.0, 1e3])
+    got = sp.lookup_doppler_lut_2d(lut, ((-8.0, 8.0), (-5.5, 5.5)), far[:, None], far[None, :])
+    assert got.shape == (5, 5, 3)
+    assert not np.any(np.isnan(got)) and np.all(got >= 0.0)
+
+
+def test_validation():
+    with pytest.raises(ValueError, match="surface_temperature"):
+        sp.doppler_lut_2d(-1.0, 6500.0)
+    with pytest.raises(ValueError, match="samples"):
+        sp.doppler_lut_2d(6500.0, 6500.0, samples=(1, 10))
+    with pytest.raises(ValueError, match="samples"):
+        sp.doppler_lut_2d(6500.0, 6500.0, samples=(10,))
+    with pytest.raises(ValueError, match="log_eta_range"):
+        sp.doppler_lut_2d(6500.0, 6500.0, (5, 5), (1.0, -1.0), (-1.0, 1.0))
+    with pytest.raises(ValueError, match="lut must"):
+        sp.lookup_doppler_lut_2d(np.zeros((4, 3)), RANGES, 0.0, 0.0)
+    with pytest.raises(ValueError, match="eta_light"):
+        sp.doppler_shifted_reflection_xyz(6500.0, 6500.0, 1.0, 0.0)
+    assert DOPPLER_LUT_SAMPLES > 1  # the 1-D defaults used alongside are untouched
