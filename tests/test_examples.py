@@ -11,8 +11,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from conftest import compare_images
+
 from terrell.demo import examples_dir
 from terrell.image import tone_map
 from terrell.scene import load_scene

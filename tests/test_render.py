@@ -4,13 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from conftest import compare_images
 from raycast import hit_distance_box, hit_distance_sphere, world_ray_directions
 
-from conftest import compare_images
 from terrell.physics import spectra
 from terrell.physics.light import aberration_cos
 from terrell.physics.projection import (
-    FrameCamera,
     clip_to_pixels,
     project_points,
     triangle_tessellation_factors,

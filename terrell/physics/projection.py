@@ -28,6 +28,7 @@ __all__ = [
     "arc_reaches_cap",
     "contains_direction",
     "crossing_edge_factor",
+    "edge_magnification",
     "project_points",
     "clip_to_pixels",
     "edge_tessellation_factor",
@@ -245,6 +246,12 @@ def edge_tessellation_factor(
     return np.clip(np.ceil(2.0 * np.sqrt(err)), 1.0, float(max_factor))  # eq 10 / 11
 
 
+def edge_magnification(cam: FrameCamera) -> float:
+    """Largest magnification of the perspective inside the view: 1/cos² of its half diagonal."""
+    t = np.tan(np.radians(cam.fov_y) / 2.0)
+    return 1.0 + t * t * (1.0 + cam.aspect * cam.aspect)
+
+
 def crossing_edge_factor(
     Q_minus: np.ndarray,
     Q_mid: np.ndarray,
@@ -254,10 +261,11 @@ def crossing_edge_factor(
 ) -> np.ndarray:
     """Factor of edges that cross the image plane (they have no usable pixel positions).
 
-    A curved edge — the midpoint's apparent direction leaves the great circle through the
-    ends' directions by more than a quarter pixel at the image centre's pixels per radian —
-    is split fully (``max_factor``: the magnification towards the image plane is unbounded);
-    a straight one (e.g. any edge at β = 0) is left whole.
+    The error is measured on the direction sphere: the angle from the midpoint's apparent
+    direction to the great circle through the ends' directions, in pixels at the image centre
+    times :func:`edge_magnification` (the most the perspective stretches an angle inside the
+    view), times 4 (the midpoint alone underestimates an arc that swings through the image
+    plane), then eq 10. Straight edges (e.g. every edge at β = 0) get 1.
 
     Parameters
     ----------
@@ -277,8 +285,10 @@ def crossing_edge_factor(
     nlen = np.linalg.norm(n, axis=-1)
     with np.errstate(divide="ignore", invalid="ignore"):
         err = np.arcsin(np.minimum(np.abs(np.einsum("ij,ij->i", m, n)) / nlen, 1.0))
-    curved = (nlen <= 1e-9) | (err * cam.focal * cam.height / 2.0 > 0.25)
-    return np.where(curved, float(max_factor), 1.0)
+    px = err * cam.focal * cam.height / 2.0 * edge_magnification(cam)
+    # x4 error: the midpoint alone underestimates an arc that swings through the image plane
+    factor = np.clip(np.ceil(2.0 * np.sqrt(4.0 * np.where(nlen > 1e-9, px, 0.0))), 1.0, max_factor)
+    return np.where(nlen > 1e-9, factor, float(max_factor))
 
 
 def triangle_tessellation_factors(
@@ -304,8 +314,8 @@ def triangle_tessellation_factors(
         reaches both sides of the camera's image plane (one of its points behind the near
         plane, or its arc reaching the cap of :func:`behind_camera_cap`) gets the factor of
         :func:`crossing_edge_factor`; an edge wholly behind gets 1 (it is clipped); a triangle
-        around the direction straight behind the view, or with a curved edge across the image
-        plane, gets the inner factor ``max_factor``;
+        around the direction straight behind the view gets the inner factor ``max_factor``,
+        one with a curved edge across the image plane the largest of its edge factors;
         one wholly behind gets 0 (culled).
     """
     c = np.asarray(corners_world, dtype=np.float64)
@@ -350,8 +360,8 @@ def triangle_tessellation_factors(
         reaches_front |= edge_front
     # A triangle around the direction straight behind the view wraps around the camera: its
     # interior needs all the subdivision there is, whatever its edges need.
-    # So does one with a curved edge across the image plane.
-    wraps = (surrounds_behind & reaches_front) | curved_crossing
-    out[:, 3] = np.where(wraps, float(max_factor), out[:, :3].mean(1))
+    # One with a curved edge across the image plane gets the largest of its edge factors.
+    inner = np.where(curved_crossing, out[:, :3].max(axis=1), out[:, :3].mean(axis=1))
+    out[:, 3] = np.where(surrounds_behind & reaches_front, float(max_factor), inner)
     out[~reaches_front] = 0.0
     return out
