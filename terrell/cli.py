@@ -127,7 +127,26 @@ def _cmd_render(args) -> int:
         f"tessellation {result.tessellation}: {result.triangles} triangles -> "
         f"{result.primitives} drawn"
     )
+    _report_retarded(result)
     return 0
+
+
+def _report_retarded(result) -> None:
+    """One line per moving object: its retarded-time work; a warning where it failed."""
+    for obj in result.objects:
+        r = obj.retarded
+        if r is None:
+            continue
+        print(
+            f"  {obj.name}: retarded time by {r.solver} from guess '{r.initial_guess}': "
+            f"{r.mean_iterations:.2f} iterations per vertex (max {r.max_iterations})"
+        )
+        if r.unconverged:
+            print(
+                f"terrell: warning: {obj.name}: {r.unconverged} of {r.vertices} vertices did not "
+                "converge and are not drawn (raise retarded_time.max_iterations or use Newton)",
+                file=sys.stderr,
+            )
 
 
 def _cmd_demo(args) -> int:
@@ -152,6 +171,7 @@ def _cmd_demo(args) -> int:
             path = out / frame.output
             _write(path, result.image, scene.image.exposure)
             written.append((path, frame, result))
+            renderer.forget_history()
             progress.advance()
     renderer.release()
     for path, frame, result in written:

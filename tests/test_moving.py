@@ -312,3 +312,22 @@ def test_moving_object_shading_is_finite_and_gouraud_is_close_to_phong(gl, shadi
     mask = (phong @ LUMA) > 0.05 * (phong @ LUMA).max()
     rel = np.abs(other[mask] @ LUMA - phong[mask] @ LUMA) / (phong[mask] @ LUMA)
     assert np.median(rel) < (1e-6 if shading == "phong" else 0.1)
+
+
+def test_motion_table_interpolation_error_is_small():
+    # The GPU's table (CPU emulation in motion_table.py) for a 0.9c orbit and a braking
+    # rocket, against the exact motion: the bound stated in docs/retarded-time.md.
+    from terrell.physics.motion import HyperbolicMotion
+    from terrell.render.motion_table import MotionTable
+
+    for motion in (
+        CircularOrbit((0.0, 0.0, -30.0), 10.0, 0.9),
+        HyperbolicMotion((-5.0, 0.0, -20.0), (0.9, 0.0, 0.0), (-0.2, 0.0, 0.0)),
+    ):
+        table = MotionTable.build(motion, None, 2.0, np.zeros(3), 10.0)
+        d = np.linspace(table.start, table.start + table.step * (table.samples - 1), 5001)
+        state = table.state_at(d)
+        t = 10.0 - d
+        assert np.abs(state["origin"] - motion.position(t)).max() < 1e-9
+        assert np.abs(state["beta"] - motion.velocity(t)).max() < 1e-5
+        assert np.abs(state["proper_time"] - motion.proper_time(t)).max() < 1e-9
