@@ -95,7 +95,13 @@ class RenderResult:
 class _GPUMesh:
     """Vertex, index and work buffers of one mesh."""
 
-    def __init__(self, ctx: moderngl.Context, program: moderngl.Program, mesh: Mesh):
+    def __init__(
+        self,
+        ctx: moderngl.Context,
+        program: moderngl.Program,
+        plain_program: moderngl.Program,
+        mesh: Mesh,
+    ):
         self.mesh = mesh  # keeps id(mesh) valid as the cache key
         n, m = mesh.n_vertices, mesh.n_triangles
         pos = np.ascontiguousarray(mesh.positions, dtype="f4")
@@ -108,20 +114,52 @@ class _GPUMesh:
         self.projected = ctx.buffer(reserve=max(1, n) * 48)
         self.radius = float(np.linalg.norm(mesh.positions, axis=1).max()) if n else 0.0
         self.factors = ctx.buffer(reserve=max(1, m) * 16)
-        # Attribute-less: the vertex stage fetches corners from the storage buffers.
+        # The draw split written by compute shader (2): triangle lists and indirect commands.
+        self.plain_list = ctx.buffer(reserve=max(1, m) * 4)
+        self.tess_list = ctx.buffer(reserve=max(1, m) * 4)
+        self.plain_draw = ctx.buffer(reserve=16)
+        self.tess_draw = ctx.buffer(reserve=16)
+        # Attribute-less: the vertex stages fetch corners from the storage buffers.
         self.vao = ctx.vertex_array(program, [])
+        self.plain_vao = ctx.vertex_array(plain_program, [])
 
-    def draw_patches(self) -> None:
-        """Draw every triangle as a patch (the storage buffers bound to the surface program)."""
+    _DRAW_RESET = np.array([0, 1, 0, 0], dtype="u4").tobytes()
+
+    def reset_draws(self) -> None:
+        """Zero the indirect commands' counts (compute shader (2) fills them)."""
+        self.plain_draw.write(self._DRAW_RESET)
+        self.tess_draw.write(self._DRAW_RESET)
+        self.plain_list.bind_to_storage_buffer(7)
+        self.tess_list.bind_to_storage_buffer(8)
+        self.plain_draw.bind_to_storage_buffer(9)
+        self.tess_draw.bind_to_storage_buffer(10)
+
+    def draw(self) -> None:
+        """Draw the plain list directly and the tessellated list as patches (indirect draws)."""
         self.positions.bind_to_storage_buffer(0)
+        self.projected.bind_to_storage_buffer(1)
         self.ibo.bind_to_storage_buffer(2)
         self.factors.bind_to_storage_buffer(3)
         self.normals.bind_to_storage_buffer(4)
-        self.vao.render(moderngl.PATCHES, vertices=3 * self.n_triangles)
+        self.plain_list.bind_to_storage_buffer(7)
+        self.tess_list.bind_to_storage_buffer(8)
+        self.plain_vao.render_indirect(self.plain_draw, moderngl.TRIANGLES, count=1)
+        self.vao.render_indirect(self.tess_draw, moderngl.PATCHES, count=1)
+
+    def draw_counts(self) -> tuple[int, int]:
+        """(plain, tessellated) triangle counts of the last split (reads the GPU)."""
+        plain = int(np.frombuffer(self.plain_draw.read(), "u4")[0]) // 3
+        tess = int(np.frombuffer(self.tess_draw.read(), "u4")[0]) // 3
+        return plain, tess
 
     def release(self) -> None:
         for obj in (
             self.vao,
+            self.plain_vao,
+            self.plain_list,
+            self.tess_list,
+            self.plain_draw,
+            self.tess_draw,
             self.vbo,
             self.ibo,
             self.positions,
@@ -181,8 +219,15 @@ def _mat3(m: np.ndarray) -> bytes:
     return np.ascontiguousarray(np.asarray(m, dtype=np.float64).T, dtype="f4").tobytes()
 
 
-def _set(program: moderngl.Program, name: str, value) -> None:
-    """Set a uniform if the linker kept it (unused uniforms are optimised away)."""
+def _set(program: moderngl.Program | tuple, name: str, value) -> None:
+    """Set a uniform if the linker kept it (unused uniforms are optimised away).
+
+    ``program`` may be a tuple of programs that share the uniform.
+    """
+    if isinstance(program, tuple):
+        for p in program:
+            _set(p, name, value)
+        return
     uniform = program.get(name, None)
     if uniform is None:
         return
@@ -225,6 +270,10 @@ class Renderer:
                 tess_evaluation_shader=load_shader("surface.tese.glsl"),
                 fragment_shader=load_shader("surface.frag.glsl"),
             )
+            self._surface_plain = self.ctx.program(
+                vertex_shader=load_shader("plain_surface.vert.glsl"),
+                fragment_shader=load_shader("surface.frag.glsl"),
+            )
         except moderngl.Error as exc:
             raise RenderError(f"shader compilation failed: {exc}") from None
         self.lut = SpectralLUT(self.ctx)
@@ -240,7 +289,7 @@ class Renderer:
     def _gpu_mesh(self, mesh: Mesh) -> _GPUMesh:
         gm = self._meshes.get(id(mesh))
         if gm is None or gm.mesh is not mesh:
-            gm = _GPUMesh(self.ctx, self._surface, mesh)
+            gm = _GPUMesh(self.ctx, self._surface, self._surface_plain, mesh)
             self._meshes[id(mesh)] = gm
         return gm
 
@@ -283,7 +332,7 @@ class Renderer:
         self.moving.release()
         if self._plain is not None:
             self._plain.release()
-        for prog in (self._project, self._factors, self._surface):
+        for prog in (self._project, self._factors, self._surface, self._surface_plain):
             prog.release()
 
     @_current
@@ -336,8 +385,10 @@ class Renderer:
         self.ctx.memory_barrier(moderngl.SHADER_STORAGE_BARRIER_BIT)
         _set(self._factors, "u_count", gm.n_triangles)
         _set(self._factors, "u_mode", _MODE_CODE[mode])
+        gm.reset_draws()
         self._factors.run(group_x=max(1, -(-gm.n_triangles // _WORKGROUP)))
-        self.ctx.memory_barrier(moderngl.SHADER_STORAGE_BARRIER_BIT)
+        # the lists feed storage reads and the indirect commands feed the draws
+        self.ctx.memory_barrier(moderngl.ALL_BARRIER_BITS)
 
     def _object_uniforms(
         self, scene: Scene, obj, gm: _GPUMesh, cam: FrameCamera, advance: bool
@@ -459,7 +510,7 @@ class Renderer:
         ctx.patch_vertices = 3
         self.lut.texture.use(0)
         self.lut2d.texture.use(2)
-        prog = self._surface
+        prog = (self._surface, self._surface_plain)
         for name, value in {**cam_uniforms, **shading}.items():
             _set(prog, name, value)
         _set(prog, "u_lut", 0)
@@ -485,14 +536,14 @@ class Renderer:
             _set(prog, "u_depth_scale", 1.0)
             query = ctx.query(primitives=True)
             with query:
-                gm.draw_patches()
+                gm.draw()
             stats.append(ObjectStats(obj.name, gm.n_triangles, int(query.primitives), retarded))
             if wire:
                 ctx.wireframe = True
                 ctx.depth_func = ">="
                 _set(prog, "u_wireframe", 1)
                 _set(prog, "u_depth_scale", _WIREFRAME_DEPTH_SCALE)
-                gm.draw_patches()
+                gm.draw()
                 ctx.wireframe = False
                 ctx.depth_func = ">"
         result = RenderResult(
@@ -509,7 +560,7 @@ class Renderer:
         target.fbo.clear(-1.0, -1.0, 0.0, 0.0, depth=0.0)
         self.ctx.enable(moderngl.DEPTH_TEST)
         self.ctx.depth_func = ">"
-        prog = self._surface
+        prog = (self._surface, self._surface_plain)
         cam_uniforms = self._camera_uniforms(cam, self._max_factor(scene))
         for name, value in cam_uniforms.items():
             _set(prog, name, value)
@@ -523,7 +574,7 @@ class Renderer:
             for name, value in obj_uniforms.items():
                 _set(prog, name, value)
             _set(prog, "u_object_index", index)
-            gm.draw_patches()
+            gm.draw()
         _set(prog, "u_output_ids", 0)
         data = target.read()
         return data[..., 0].astype(np.int32), data[..., 1].astype(np.int32)

@@ -1,7 +1,8 @@
 #version 450
-// Patch corners, fetched from the mesh buffers: a non-indexed draw of 3 corners per triangle,
-// so the triangle index is gl_VertexID / 3 (Mesa's llvmpipe numbers gl_PrimitiveID wrongly
-// for indexed patch draws). Projection happens after tessellation, in the object frame.
+// Patch corners of the triangles that need tessellation (the list compute shader (2) wrote),
+// fetched from the mesh buffers: a non-indexed indirect draw of 3 corners per listed triangle
+// (Mesa's llvmpipe numbers gl_PrimitiveID wrongly in indexed patch draws, so the triangle
+// index travels with the corner). Projection happens after tessellation, in the object frame.
 layout(std430, binding = 0) readonly buffer Positions { vec4 positions[]; };
 struct Projected {
     vec4 clip;
@@ -11,6 +12,7 @@ struct Projected {
 layout(std430, binding = 1) readonly buffer ProjectedVertices { Projected projected[]; };
 layout(std430, binding = 2) readonly buffer Triangles { uint triangles[]; };
 layout(std430, binding = 4) readonly buffer Normals { vec4 normals[]; };
+layout(std430, binding = 8) readonly buffer TessList { uint tess_list[]; };
 
 out vec3 vc_position;
 out vec3 vc_normal;
@@ -18,9 +20,10 @@ out float vc_delay;
 out int vc_triangle;
 
 void main() {
-    uint vertex = triangles[gl_VertexID];
+    uint triangle = tess_list[gl_VertexID / 3];
+    uint vertex = triangles[3u * triangle + uint(gl_VertexID % 3)];
     vc_position = positions[vertex].xyz;
     vc_normal = normals[vertex].xyz;
     vc_delay = projected[vertex].extra.y;
-    vc_triangle = gl_VertexID / 3;
+    vc_triangle = int(triangle);
 }

@@ -17,6 +17,13 @@ struct Projected {
 layout(std430, binding = 1) readonly buffer ProjectedVertices { Projected projected[]; };
 layout(std430, binding = 2) readonly buffer Triangles { uint triangles[]; };
 layout(std430, binding = 3) writeonly buffer Factors { vec4 factors[]; };
+// The draw split: triangles with every factor 1 go to the plain path, the others to the
+// tessellated path; each list comes with its glDrawArraysIndirect command (count, instances,
+// first, base instance), whose count the CPU zeroes before the pass.
+layout(std430, binding = 7) writeonly buffer PlainList { uint plain_list[]; };
+layout(std430, binding = 8) writeonly buffer TessList { uint tess_list[]; };
+layout(std430, binding = 9) buffer PlainDraw { uint plain_draw[4]; };
+layout(std430, binding = 10) buffer TessDraw { uint tess_draw[4]; };
 
 uniform uint u_count;          // number of triangles
 uniform int u_mode;            // 0 off, 1 adaptive (eq 10), 2 outline (eq 11)
@@ -98,14 +105,11 @@ vec3 midpoint_offset(vec3 P, float delay_a, float delay_b) {
     return emission_offset(P, d);
 }
 
-void main() {
-    uint t = gl_GlobalInvocationID.x;
-    if (t >= u_count) {
-        return;
-    }
+// The factors of triangle t: (outer for the edges opposite corners 0, 1, 2; inner);
+// all 0 when it is not drawn.
+vec4 triangle_factors(uint t) {
     if (u_mode == 0) {
-        factors[t] = vec4(1.0);
-        return;
+        return vec4(1.0);
     }
     uint idx[3] = uint[3](triangles[3 * t], triangles[3 * t + 1], triangles[3 * t + 2]);
     vec4 c[3];
@@ -118,14 +122,19 @@ void main() {
     vec3 rel[3];
     for (int i = 0; i < 3; ++i) {
         if (projected[idx[i]].extra.w == 0.0) {
-            factors[t] = vec4(0.0);  // a corner's retarded time did not converge: not drawn
-            return;
+            return vec4(0.0);  // a corner's retarded time did not converge: not drawn
         }
         rel[i] = projected[idx[i]].rel.xyz;
         dir[i] = normalize(rel[i]);
     }
     vec3 k = u_behind_cap.xyz;
     float cap = u_behind_cap.w;
+    // Every direction of the (spherical) triangle lies within the larger corner distance of
+    // corner 0, so k.x <= k.d0 + that distance: when this bound stays below a cap's boundary
+    // no point of the triangle reaches that cap and its tests can be skipped (exactly).
+    float spread = max(distance(dir[0], dir[1]), distance(dir[0], dir[2]));
+    bool may_reach_behind = dot(k, dir[0]) + spread > cap;
+    bool may_reach_front = -dot(k, dir[0]) + spread > -cap;
     vec4 f = vec4(0.0);
     bool reaches_front = false;
     bool curved_crossing = false;
@@ -140,9 +149,9 @@ void main() {
         bool m_front = m.w > u_front_w;
         // An edge's factor depends on the edge alone, so neighbours agree (no cracks).
         bool edge_behind = !(c_front[a] && c_front[b] && m_front)
-                           || arc_reaches_cap(k, cap, dir[a], dir[b]);
+                           || (may_reach_behind && arc_reaches_cap(k, cap, dir[a], dir[b]));
         bool edge_front = c_front[a] || c_front[b] || m_front
-                          || arc_reaches_cap(-k, -cap, dir[a], dir[b]);
+                          || (may_reach_front && arc_reaches_cap(-k, -cap, dir[a], dir[b]));
         reaches_front = reaches_front || edge_front;
         if (edge_behind) {
             vec3 Qa = camera_frame(rel[a]).xyz;
@@ -153,13 +162,48 @@ void main() {
             f[e] = edge_factor(pixel_from_clip(c[a]), pixel_from_clip(m), pixel_from_clip(c[b]));
         }
     }
-    bool surrounds_behind = contains_direction(k, dir[0], dir[1], dir[2]);
-    reaches_front = reaches_front || contains_direction(-k, dir[0], dir[1], dir[2]);
+    bool surrounds_behind = may_reach_behind && contains_direction(k, dir[0], dir[1], dir[2]);
+    reaches_front = reaches_front
+                    || (may_reach_front && contains_direction(-k, dir[0], dir[1], dir[2]));
     // A triangle around the direction straight behind the view wraps around the camera:
     // its interior needs all the subdivision there is, whatever its edges need.
     // One with a curved edge across the image plane gets the largest of its edge factors.
     f.w = (surrounds_behind && reaches_front)
         ? u_max_factor
         : (curved_crossing ? max(f.x, max(f.y, f.z)) : (f.x + f.y + f.z) / 3.0);
-    factors[t] = reaches_front ? f : vec4(0.0);  // wholly behind the camera: culled
+    return reaches_front ? f : vec4(0.0);  // wholly behind the camera: culled
+}
+
+// The draw split, aggregated per work group: one global atomic per group and list.
+shared uint s_count[2];
+shared uint s_base[2];
+
+void main() {
+    uint t = gl_GlobalInvocationID.x;
+    if (gl_LocalInvocationIndex == 0u) {
+        s_count[0] = 0u;
+        s_count[1] = 0u;
+    }
+    barrier();
+    int list = -1;  // 0 plain, 1 tessellated, -1 not drawn
+    uint slot = 0u;
+    if (t < u_count) {
+        vec4 f = triangle_factors(t);
+        factors[t] = f;
+        if (f.x != 0.0 || f.y != 0.0 || f.z != 0.0) {
+            list = (f.x == 1.0 && f.y == 1.0 && f.z == 1.0 && f.w <= 1.0) ? 0 : 1;
+            slot = atomicAdd(s_count[list], 1u);
+        }
+    }
+    barrier();
+    if (gl_LocalInvocationIndex == 0u) {
+        s_base[0] = atomicAdd(plain_draw[0], 3u * s_count[0]) / 3u;
+        s_base[1] = atomicAdd(tess_draw[0], 3u * s_count[1]) / 3u;
+    }
+    barrier();
+    if (list == 0) {
+        plain_list[s_base[0] + slot] = t;
+    } else if (list == 1) {
+        tess_list[s_base[1] + slot] = t;
+    }
 }

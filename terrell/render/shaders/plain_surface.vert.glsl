@@ -1,0 +1,46 @@
+#version 450
+// The plain path of the relativistic pipeline: triangles whose tessellation factors are all 1
+// skip the tessellator (on llvmpipe even a pass-through tessellation costs several times a
+// plain draw). Their corners were projected once by compute shader (1); this stage only
+// fetches the results (and, for Gouraud shading, shades the corner).
+#include "relativity.glsl"
+#include "object.glsl"
+#include "motion.glsl"
+#include "spectral.glsl"
+#include "shading.glsl"
+
+layout(std430, binding = 0) readonly buffer Positions { vec4 positions[]; };
+struct Projected {
+    vec4 clip;
+    vec4 extra;  // (eta, delay, iterations, converged)
+    vec4 rel;    // emission point relative to the camera event
+};
+layout(std430, binding = 1) readonly buffer ProjectedVertices { Projected projected[]; };
+layout(std430, binding = 2) readonly buffer Triangles { uint triangles[]; };
+layout(std430, binding = 4) readonly buffer Normals { vec4 normals[]; };
+layout(std430, binding = 7) readonly buffer PlainList { uint plain_list[]; };
+
+out vec3 v_q;
+out vec3 v_normal;
+out float v_delay;
+out vec3 v_xyz;
+out float v_valid;
+flat out int v_triangle;
+
+uniform int u_gouraud;
+uniform float u_depth_scale;
+
+void main() {
+    uint triangle = plain_list[gl_VertexID / 3];
+    uint vertex = triangles[3u * triangle + uint(gl_VertexID % 3)];
+    Projected p = projected[vertex];
+    v_q = p.rel.xyz;
+    v_normal = normals[vertex].xyz;
+    v_delay = p.extra.y;
+    v_valid = p.extra.w;
+    v_triangle = int(triangle);
+    v_xyz = u_gouraud != 0 ? surface_xyz(v_q, v_normal, v_delay) : vec3(0.0);
+    vec4 clip = p.clip;
+    clip.z *= u_depth_scale;
+    gl_Position = clip;
+}
