@@ -132,3 +132,33 @@ def test_module_entry_point_has_no_traceback(tmp_path):
     assert proc.returncode == 2
     assert proc.stderr.count("\n") == 1 and "Traceback" not in proc.stderr
     assert "camera.velocity" in proc.stderr
+
+
+def test_experiment_retarded_time_writes_csv_and_plot(tmp_path, capsys):
+    code = main(
+        ["experiment", "retarded-time", "-o", str(tmp_path), "--fps", "2", "--duration", "4"]
+    )
+    assert code == 0
+    out = capsys.readouterr().out
+    assert "extrapolate" in out and "newton" in out
+    assert (tmp_path / "retarded-time.csv").stat().st_size > 0
+    from PIL import Image
+
+    with Image.open(tmp_path / "retarded-time.png") as plot:
+        assert plot.size[0] > 200
+    assert main(["experiment", "retarded-time", "-o", str(tmp_path), "--betas", "1.5"]) == 2
+
+
+def test_render_reports_retarded_time_of_moving_objects(tmp_path, capsys):
+    scene = _write(
+        tmp_path,
+        GOOD.replace(
+            "position = [0.0, 0.0, -5.0]",
+            "position = [-3.0, 0.0, -5.0]\n"
+            '  [objects.motion]\n  type = "hyperbolic"\n'
+            "  velocity = [0.5, 0.0, 0.0]\n  acceleration = [0.2, 0.0, 0.0]",
+        ),
+    )
+    assert main(["render", str(scene), "-o", str(tmp_path / "m.png")]) == 0
+    out = capsys.readouterr().out
+    assert "retarded time by newton" in out and "iterations per vertex" in out
