@@ -261,3 +261,22 @@ def test_sphere_outline_matches_ray_cast_at_099(gl):
     )
     assert want.sum() > 200
     assert np.sum(got != want) <= 0.05 * want.sum()
+
+
+@pytest.mark.parametrize("mode", ["off", "adaptive"])
+def test_id_pass_names_visible_triangles(gl, mode):
+    # Both draw paths (plain and tessellated) report the mesh triangle under each pixel.
+    sphere = SceneObject.builtin("sphere", 1.0, position=(0.0, 0.0, -3.0))
+    cube = SceneObject.builtin("cube", 0.5, position=(1.2, 0.0, -2.5))
+    scene = _scene([sphere, cube], Camera.uniform(velocity=(0.3, 0.0, 0.0)), width=160, height=120)
+    result = gl.render(scene, ids=True, tessellation=mode)
+    ids, tris = result.object_ids, result.triangle_ids
+    assert set(np.unique(ids)) == {-1, 0, 1}
+    mesh = sphere.mesh
+    p = mesh.positions.astype(np.float64)[mesh.triangles]
+    normal = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
+    facing = np.einsum("ij,ij->i", normal, -(p.mean(axis=1) + sphere.position)) > 0
+    seen = np.unique(tris[ids == 0])
+    assert facing[seen].all()  # only triangles facing the camera are seen
+    assert len(seen) > 0.5 * facing.sum()
+    assert np.unique(tris[ids == 1]).max() < 12

@@ -117,25 +117,33 @@ class _GPUMesh:
         # The draw split written by compute shader (2): triangle lists and indirect commands.
         self.plain_list = ctx.buffer(reserve=max(1, m) * 4)
         self.tess_list = ctx.buffer(reserve=max(1, m) * 4)
-        self.plain_draw = ctx.buffer(reserve=16)
+        self.plain_elements = ctx.buffer(reserve=max(1, m) * 12)
+        self.plain_draw = ctx.buffer(reserve=20)
         self.tess_draw = ctx.buffer(reserve=16)
         # Attribute-less: the vertex stages fetch corners from the storage buffers.
         self.vao = ctx.vertex_array(program, [])
-        self.plain_vao = ctx.vertex_array(plain_program, [])
+        self.plain_vao = ctx.vertex_array(
+            plain_program, [], index_buffer=self.plain_elements, index_element_size=4
+        )
 
-    _DRAW_RESET = np.array([0, 1, 0, 0], dtype="u4").tobytes()
+    _ARRAYS_RESET = np.array([0, 1, 0, 0], dtype="u4").tobytes()
+    _ELEMENTS_RESET = np.array([0, 1, 0, 0, 0], dtype="u4").tobytes()
 
     def reset_draws(self) -> None:
         """Zero the indirect commands' counts (compute shader (2) fills them)."""
-        self.plain_draw.write(self._DRAW_RESET)
-        self.tess_draw.write(self._DRAW_RESET)
+        self.plain_draw.write(self._ELEMENTS_RESET)
+        self.tess_draw.write(self._ARRAYS_RESET)
+        self.plain_elements.bind_to_storage_buffer(11)
         self.plain_list.bind_to_storage_buffer(7)
         self.tess_list.bind_to_storage_buffer(8)
         self.plain_draw.bind_to_storage_buffer(9)
         self.tess_draw.bind_to_storage_buffer(10)
 
-    def draw(self) -> None:
-        """Draw the plain list directly and the tessellated list as patches (indirect draws)."""
+    def draw(self, programs: tuple) -> None:
+        """Draw the plain list directly and the tessellated list as patches (indirect draws).
+
+        ``programs`` is (tessellated surface program, plain surface program).
+        """
         self.positions.bind_to_storage_buffer(0)
         self.projected.bind_to_storage_buffer(1)
         self.ibo.bind_to_storage_buffer(2)
@@ -143,7 +151,9 @@ class _GPUMesh:
         self.normals.bind_to_storage_buffer(4)
         self.plain_list.bind_to_storage_buffer(7)
         self.tess_list.bind_to_storage_buffer(8)
+        _set(programs[1], "u_plain_path", 1)
         self.plain_vao.render_indirect(self.plain_draw, moderngl.TRIANGLES, count=1)
+        _set(programs[0], "u_plain_path", 0)
         self.vao.render_indirect(self.tess_draw, moderngl.PATCHES, count=1)
 
     def draw_counts(self) -> tuple[int, int]:
@@ -157,6 +167,7 @@ class _GPUMesh:
             self.vao,
             self.plain_vao,
             self.plain_list,
+            self.plain_elements,
             self.tess_list,
             self.plain_draw,
             self.tess_draw,
@@ -536,14 +547,14 @@ class Renderer:
             _set(prog, "u_depth_scale", 1.0)
             query = ctx.query(primitives=True)
             with query:
-                gm.draw()
+                gm.draw(prog)
             stats.append(ObjectStats(obj.name, gm.n_triangles, int(query.primitives), retarded))
             if wire:
                 ctx.wireframe = True
                 ctx.depth_func = ">="
                 _set(prog, "u_wireframe", 1)
                 _set(prog, "u_depth_scale", _WIREFRAME_DEPTH_SCALE)
-                gm.draw()
+                gm.draw(prog)
                 ctx.wireframe = False
                 ctx.depth_func = ">"
         result = RenderResult(
@@ -574,7 +585,7 @@ class Renderer:
             for name, value in obj_uniforms.items():
                 _set(prog, name, value)
             _set(prog, "u_object_index", index)
-            gm.draw()
+            gm.draw(prog)
         _set(prog, "u_output_ids", 0)
         data = target.read()
         return data[..., 0].astype(np.int32), data[..., 1].astype(np.int32)

@@ -16,9 +16,7 @@ struct Projected {
     vec4 rel;    // emission point relative to the camera event
 };
 layout(std430, binding = 1) readonly buffer ProjectedVertices { Projected projected[]; };
-layout(std430, binding = 2) readonly buffer Triangles { uint triangles[]; };
 layout(std430, binding = 4) readonly buffer Normals { vec4 normals[]; };
-layout(std430, binding = 7) readonly buffer PlainList { uint plain_list[]; };
 
 out vec3 v_q;
 out vec3 v_normal;
@@ -31,14 +29,16 @@ uniform int u_gouraud;
 uniform float u_depth_scale;
 
 void main() {
-    uint triangle = plain_list[gl_VertexID / 3];
-    uint vertex = triangles[3u * triangle + uint(gl_VertexID % 3)];
+    // An indexed draw of the plain triangles' corners (elements written by compute shader (2)),
+    // so shared corners run this stage once (post-transform cache); the fragment stage finds
+    // the triangle from gl_PrimitiveID.
+    uint vertex = uint(gl_VertexID);
     Projected p = projected[vertex];
     v_q = p.rel.xyz;
     v_normal = normals[vertex].xyz;
     v_delay = p.extra.y;
     v_valid = p.extra.w;
-    v_triangle = int(triangle);
+    v_triangle = -1;
     v_xyz = u_gouraud != 0 ? surface_xyz(v_q, v_normal, v_delay) : vec3(0.0);
     vec4 clip = p.clip;
     clip.z *= u_depth_scale;

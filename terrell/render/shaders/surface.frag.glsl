@@ -15,11 +15,14 @@ in float v_valid;    // 0 where a tessellated vertex's retarded time did not con
 flat in int v_triangle;
 out vec4 frag_color;
 
+layout(std430, binding = 7) readonly buffer PlainList { uint plain_list[]; };
+
 uniform int u_gouraud;
 uniform int u_wireframe;
 uniform vec3 u_wireframe_color;
 uniform int u_output_ids;    // 1: write (object index, triangle index) instead of colour
 uniform int u_object_index;
+uniform int u_plain_path;    // 1: drawn by the plain (untessellated) path
 uniform float u_max_fragment_error;  // px: fragments drawn farther from their true place are
                                      // flat sub-triangles that wrap around the camera
 
@@ -27,17 +30,21 @@ void main() {
     if (v_valid < 0.999) {
         discard;
     }
-    vec4 true_clip = clip_from_camera_frame(camera_frame(v_q).xyz);
-    if (true_clip.w <= 0.0) {
-        discard;  // the interpolated point is really behind the camera
-    }
-    vec2 true_px = pixel_from_clip(true_clip);
-    vec2 frag_px = vec2(gl_FragCoord.x, u_viewport.y - gl_FragCoord.y);
-    if (distance(true_px, frag_px) > u_max_fragment_error) {
-        discard;
+    if (u_plain_path == 0) {
+        // Only tessellated triangles can wrap around the camera (the plain ones lie in front).
+        vec4 true_clip = clip_from_camera_frame(camera_frame(v_q).xyz);
+        if (true_clip.w <= 0.0) {
+            discard;  // the interpolated point is really behind the camera
+        }
+        vec2 true_px = pixel_from_clip(true_clip);
+        vec2 frag_px = vec2(gl_FragCoord.x, u_viewport.y - gl_FragCoord.y);
+        if (distance(true_px, frag_px) > u_max_fragment_error) {
+            discard;
+        }
     }
     if (u_output_ids != 0) {
-        frag_color = vec4(float(u_object_index), float(v_triangle), 0.0, 1.0);
+        int triangle = u_plain_path != 0 ? int(plain_list[gl_PrimitiveID]) : v_triangle;
+        frag_color = vec4(float(u_object_index), float(triangle), 0.0, 1.0);
         return;
     }
     if (u_wireframe != 0) {

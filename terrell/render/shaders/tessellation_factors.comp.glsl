@@ -17,12 +17,13 @@ struct Projected {
 layout(std430, binding = 1) readonly buffer ProjectedVertices { Projected projected[]; };
 layout(std430, binding = 2) readonly buffer Triangles { uint triangles[]; };
 layout(std430, binding = 3) writeonly buffer Factors { vec4 factors[]; };
-// The draw split: triangles with every factor 1 go to the plain path, the others to the
-// tessellated path; each list comes with its glDrawArraysIndirect command (count, instances,
-// first, base instance), whose count the CPU zeroes before the pass.
+// The draw split: triangles with every factor 1 go to the plain path (their corner indices as
+// elements, with a glDrawElementsIndirect command), the others to the tessellated path (a
+// triangle list with a glDrawArraysIndirect command); the CPU zeroes the counts first.
 layout(std430, binding = 7) writeonly buffer PlainList { uint plain_list[]; };
 layout(std430, binding = 8) writeonly buffer TessList { uint tess_list[]; };
-layout(std430, binding = 9) buffer PlainDraw { uint plain_draw[4]; };
+layout(std430, binding = 9) buffer PlainDraw { uint plain_draw[5]; };  // DrawElementsIndirect
+layout(std430, binding = 11) writeonly buffer PlainElements { uint plain_elements[]; };
 layout(std430, binding = 10) buffer TessDraw { uint tess_draw[4]; };
 
 uniform uint u_count;          // number of triangles
@@ -202,7 +203,11 @@ void main() {
     }
     barrier();
     if (list == 0) {
-        plain_list[s_base[0] + slot] = t;
+        uint k = s_base[0] + slot;
+        plain_list[k] = t;
+        plain_elements[3u * k] = triangles[3u * t];
+        plain_elements[3u * k + 1u] = triangles[3u * t + 1u];
+        plain_elements[3u * k + 2u] = triangles[3u * t + 2u];
     } else if (list == 1) {
         tess_list[s_base[1] + slot] = t;
     }
