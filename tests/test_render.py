@@ -280,3 +280,19 @@ def test_id_pass_names_visible_triangles(gl, mode):
     assert facing[seen].all()  # only triangles facing the camera are seen
     assert len(seen) > 0.5 * facing.sum()
     assert np.unique(tris[ids == 1]).max() < 12
+
+
+def test_unit_emitter_at_6500k_has_luminance_one(gl, tmp_path):
+    # The normalisation of the .npy output: E = 1 at 6500 K seen at rest has Y = 1.
+    from terrell.cli import main
+
+    scene = tmp_path / "unit.toml"
+    scene.write_text(
+        "[image]\nwidth = 16\nheight = 16\nsamples = 1\n[camera]\n"
+        '[[objects]]\nshape = "cube"\nsize = 4.0\nposition = [0.0, 0.0, -5.0]\n'
+        "  [objects.material]\n  temperature = 6500.0\n  ambient = 0.0\n  diffuse = 0.0\n"
+        "  specular = 0.0\n  emission = 1.0\n"
+    )
+    assert main(["render", str(scene), "-o", str(tmp_path / "unit.npy")]) == 0
+    rgb = np.load(tmp_path / "unit.npy")[8, 8].astype(np.float64)
+    assert spectra.linear_srgb_to_xyz(rgb)[1] == pytest.approx(1.0, rel=2e-4)
