@@ -339,7 +339,7 @@ def test_fast_twin_matches_the_spectral_reference():
         visible = ref > 1e-12
         assert visible.mean() > 0.3
         rel = np.abs(got - ref)[visible] / ref[visible]
-        assert rel.max() < 3.8e-3  # the 2-D table's bound; the 1-D tables are tighter
+        assert rel.max() < 4.1e-3  # the 2-D table's bound; the 1-D tables are tighter
         assert np.all(got >= 0.0)
 
 

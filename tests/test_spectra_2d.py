@@ -94,6 +94,22 @@ def test_table_entries_are_the_reference(samples):
     np.testing.assert_allclose(got[ok], ref[ok], rtol=1e-12)
 
 
+@pytest.mark.parametrize(("t_s", "t_l"), [(100.0, 1e6), (1e6, 100.0), (1e6, 1e6), (300.0, 300.0)])
+def test_scaled_product_is_exact_for_extreme_temperatures(t_s, t_l):
+    # The one-product build rescales rows and columns and drops scaled terms below 1e-140;
+    # every entry above 1e-250 must still be the reference to rounding.
+    x_range, y_range = (-8.0, 10.0), (-5.5, 5.5)
+    samples = (37, 23)  # step 0.5 on both axes
+    lut = sp.doppler_lut_2d(t_s, t_l, samples, x_range, y_range)
+    x, y = np.meshgrid(_grid(samples[0], x_range), _grid(samples[1], y_range))
+    ref = sp.doppler_shifted_reflection_xyz(t_s, t_l, np.exp(x.ravel()), np.exp(y.ravel()))
+    ref = ref.reshape(lut.shape)
+    ok = ref > 1e-250
+    assert ok.mean() > 0.3
+    np.testing.assert_allclose(np.exp(lut[ok]), ref[ok], rtol=1e-11)
+    assert np.all(lut[~ok] <= np.log(1e-250) + 1e-9)
+
+
 def test_table_at_unit_light_factor_equals_the_1d_reflected_table():
     t_s, t_l = 6500.0, 3000.0
     lut = sp.doppler_lut_2d(t_s, t_l)
@@ -130,8 +146,8 @@ def test_table_error_bound():
     """Measured worst relative error, eta in [1e-2, 1e2], eta_L in [0.05, 20].
 
     docs/shading.md: over every cell centre and edge midpoint and 16 (T_s, T_L) pairs from
-    {1000, 3000, 6500, 20000} K the worst is 4.1e-2 for components > 1e-200, 3.0e-3 > 1e-12,
-    2.1e-3 > 1e-6 and 1.5e-3 > 1e-3 (project units). This samples part of that set; the
+    {1000, 3000, 6500, 20000} K the worst is 4.5e-2 for components > 1e-200, 3.3e-3 > 1e-12,
+    2.4e-3 > 1e-6 and 1.9e-3 > 1e-3 (project units). This samples part of that set; the
     bounds leave about 25 % margin.
     """
     rng = np.random.default_rng(7)
@@ -149,10 +165,12 @@ def test_table_error_bound():
             counted = ref > threshold
             assert counted.any()
             worst[k] = max(worst[k], rel[counted].max())
-    assert worst[0] < 5.0e-2
-    assert worst[1] < 3.8e-3
-    assert worst[2] < 2.6e-3
-    assert worst[3] < 1.9e-3
+    assert worst[0] < 5.6e-2
+    assert worst[1] < 4.1e-3
+    assert worst[2] < 3.0e-3
+    assert worst[3] < 2.4e-3
+    # The sampled worst is close to the full scan's: the bounds are tight, not vacuous.
+    assert worst[1] > 2.0e-3 and worst[3] > 1.0e-3
     # A float32 texture adds only ~6e-8 |ln XYZ|.
     lut32 = lut.astype(np.float32).astype(np.float64)
     got32 = sp.lookup_doppler_lut_2d(lut32, RANGES, x, y)

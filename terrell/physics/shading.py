@@ -100,7 +100,7 @@ def _photon_in_frame(u: np.ndarray, beta: np.ndarray, name: str) -> tuple[np.nda
 
         u'∥ = (c − b) / (1 − b c),    u'⊥ = u⊥ / (γ (1 − b c)),    c = u·n̂.
 
-    Free of cancellation as b → 1: for c > 0, 1 − c = |u × n̂|² / (1 + c) is formed from the
+    Free of cancellation as b → 1: for c > 0, 1 − c = |u⊥|² / (1 + c) is formed from the
     perpendicular part, so 1 − bc = (1 − b) + b(1 − c) and c − b = (1 − b) − (1 − c) are sums
     and differences of accurate small numbers; for c <= 0 nothing cancels.
 

@@ -679,11 +679,14 @@ def doppler_lut_2d(
     the sum over wavelengths is a matrix product between rho at the temperatures eta_i T_s
     and B at eta_i eta_light_j T_L. When both axes have the same step (the defaults) the
     latter lie on one grid of n_eta + n_eta_light - 1 temperatures and the whole table is one
-    product (about 0.2 s for the defaults); otherwise it is built row by row (slower).
+    product (0.25-0.45 s for the defaults); otherwise it is built row by row (slower).
 
-    With the defaults (833 x 573 samples, ln eta in [-8, 8], ln eta_light in [-5.5, 5.5], step
-    1/52) the measured worst relative XYZ error of the lookup for eta in [1e-2, 1e2] and
-    eta_light in [0.05, 20] is stated in ``docs/shading.md``.
+    With the defaults (901 x 551 samples, ln eta in [-8, 10], ln eta_light in [-5.5, 5.5],
+    step 1/50; 7.9 MB as float32 RGBA) the measured worst relative XYZ error of the lookup for
+    eta in [1e-2, 1e2] and eta_light in [0.05, 20], over (T_s, T_L) in 1000-20000 K, is
+    4.5e-2 counting every component above 1e-200, 3.3e-3 above 1e-12, 2.4e-3 above 1e-6 and
+    1.9e-3 above 1e-3 (project units); see ``docs/shading.md``, also for the extrapolation
+    beyond the ranges (unreliable below ln eta_light = -5.5).
 
     Parameters
     ----------
@@ -720,22 +723,42 @@ def doppler_lut_2d(
             # ln eta_i + ln eta_light_j = lo + lo_L + (i + j) step: one temperature grid.
             log_sum = log_eta[0] + log_eta_l[0] + np.arange(n_eta + n_light - 1) * step
             planck = blackbody_spectrum(wavelength[:, None], t_l * np.exp(log_sum)[None, :])
+            # Scale every rho row and B column to a maximum of 1 and drop scaled entries below
+            # 1e-140: every product in the sum is then a normal float64 (subnormal products
+            # would slow the product several-fold). A dropped term is below ~1e-137 of the
+            # scaled sum's largest possible term; it matters only for entries far below the
+            # 1e-300 floor (measured: none above 1e-250 changes by more than 1e-12).
+            rho_s, ln_rho_max = _scale_to_unit_max(rho, axis=1)
+            planck_s, ln_planck_max = _scale_to_unit_max(planck, axis=0)
             # (3 n_eta, k) @ (k, n_eta + n_light - 1): every channel in one product.
-            weighted = (weights.T[:, None, :] * rho[None, :, :]).reshape(3 * n_eta, -1)
-            full = (weighted @ planck).reshape(3, n_eta, -1)
+            weighted = (weights.T[:, None, :] * rho_s[None, :, :]).reshape(3 * n_eta, -1)
+            full = (weighted @ planck_s).reshape(3, n_eta, -1)
             cols = np.arange(n_eta)[None, :] + np.arange(n_light)[:, None]
             xyz = np.moveaxis(full[:, np.arange(n_eta)[None, :], cols], 0, -1)
+            ln_scale = ln_rho_max[None, :] + ln_planck_max[cols]
         else:
             xyz = np.empty((n_light, n_eta, 3))
             for j, y in enumerate(log_eta_l):
                 planck = blackbody_spectrum(wavelength[None, :], t_l * np.exp(log_eta + y)[:, None])
                 xyz[j] = (rho * planck) @ weights
-    # XYZ = eta_light^-2 * (the sum); floor at 1e-300 before the log, as doppler_lut does.
+            ln_scale = np.zeros((n_light, n_eta))
+    # XYZ = eta_light^-2 * scale * (the sum); floor at 1e-300 before the log, as doppler_lut.
     out = np.full(xyz.shape, np.log(_LUT_FLOOR))
     positive = xyz > 0.0
-    scaled = np.log(np.where(positive, xyz, 1.0)) - 2.0 * log_eta_l[:, None, None]
-    np.copyto(out, np.maximum(scaled, out), where=positive)
+    ln_xyz = np.log(np.where(positive, xyz, 1.0)) + (ln_scale - 2.0 * log_eta_l[:, None])[..., None]
+    np.copyto(out, np.maximum(ln_xyz, out), where=positive)
     return out
+
+
+def _scale_to_unit_max(values: np.ndarray, axis: int) -> tuple[np.ndarray, np.ndarray]:
+    """Non-negative ``values`` divided by their maximum along ``axis`` (rows or columns that
+    are all 0 stay 0), entries below 1e-140 after scaling set to 0; and ln of the maxima."""
+    peak = np.max(values, axis=axis, keepdims=True)
+    peak = np.where(peak > 0.0, peak, 1.0)
+    with np.errstate(under="ignore"):
+        scaled = values / peak
+    scaled[scaled < 1e-140] = 0.0
+    return scaled, np.log(np.squeeze(peak, axis=axis))
 
 
 def lookup_doppler_lut_2d(
