@@ -51,3 +51,8 @@ ROTATION_MATRIX_ATOL = 1e-9
 RETARDED_TIME_NEWTON_MAX_ITERATIONS = 50
 #: Samples of the GPU motion table (g, beta, tau, R at equally spaced world times).
 MOTION_TABLE_SAMPLES = 1024
+
+#: Mesa's llvmpipe corrupts a tessellated draw that generates more than about 1e5 primitives;
+#: on llvmpipe the renderer draws the tessellated triangles in batches of at most this many
+#: estimated primitives (docs/conventions.md, driver notes).
+TESSELLATION_BATCH_PRIMITIVES = 40000

@@ -296,3 +296,15 @@ def test_unit_emitter_at_6500k_has_luminance_one(gl, tmp_path):
     assert main(["render", str(scene), "-o", str(tmp_path / "unit.npy")]) == 0
     rgb = np.load(tmp_path / "unit.npy")[8, 8].astype(np.float64)
     assert spectra.linear_srgb_to_xyz(rgb)[1] == pytest.approx(1.0, rel=2e-4)
+
+
+def test_large_tessellated_draws_are_not_corrupted(gl):
+    # A grid floor at rest with eq 10: ~6e5 tessellated primitives. Mesa's llvmpipe mixes up
+    # patches in such large draws; the renderer draws them in batches (docs/conventions.md).
+    from terrell.bench import BenchSettings, table1_scene
+
+    scene, time = table1_scene("grid", 0.0, BenchSettings(size=(96, 54)), "adaptive")
+    tessellated = gl.render(scene, time=time, samples=1, ids=True, tessellation="adaptive")
+    plain = gl.render(scene, time=time, samples=1, ids=True, tessellation="off")
+    assert tessellated.primitives > 200_000
+    assert np.mean(tessellated.object_ids != plain.object_ids) < 0.005

@@ -38,6 +38,7 @@ from ..tolerances import (
     MAX_FRAGMENT_ERROR_FRACTION,
     MAX_FRAGMENT_ERROR_PX,
     SPEED_EPS,
+    TESSELLATION_BATCH_PRIMITIVES,
 )
 from .baseline import PlainPipeline
 from .context import GLExtras, create_context, gl_info, load_shader, register_includes
@@ -122,6 +123,7 @@ class _GPUMesh:
         self.tess_draw = ctx.buffer(reserve=16)
         # Attribute-less: the vertex stages fetch corners from the storage buffers.
         self.vao = ctx.vertex_array(program, [])
+        self.batch_tessellated = "llvmpipe" in str(ctx.info.get("GL_RENDERER", "")).lower()
         self.plain_vao = ctx.vertex_array(
             plain_program, [], index_buffer=self.plain_elements, index_element_size=4
         )
@@ -154,7 +156,22 @@ class _GPUMesh:
         _set(programs[1], "u_plain_path", 1)
         self.plain_vao.render_indirect(self.plain_draw, moderngl.TRIANGLES, count=1)
         _set(programs[0], "u_plain_path", 0)
-        self.vao.render_indirect(self.tess_draw, moderngl.PATCHES, count=1)
+        if not self.batch_tessellated:
+            self.vao.render_indirect(self.tess_draw, moderngl.PATCHES, count=1)
+            return
+        # Mesa's llvmpipe corrupts tessellated draws that generate more than ~1e5 primitives
+        # (patches get mixed up, nondeterministically with several threads): draw the list in
+        # batches of at most TESSELLATION_BATCH_PRIMITIVES estimated primitives.
+        n = int(np.frombuffer(self.tess_draw.read(), "u4")[0]) // 3
+        if n == 0:
+            return
+        listed = np.frombuffer(self.tess_list.read(n * 4), "u4")
+        f = np.frombuffer(self.factors.read(), "f4").reshape(-1, 4)[listed]
+        estimate = 1.5 * np.ceil(f[:, 3]) ** 2 + f[:, :3].sum(axis=1) + 1.0
+        batch = np.floor(np.cumsum(estimate) / TESSELLATION_BATCH_PRIMITIVES).astype(np.int64)
+        cuts = np.flatnonzero(np.diff(batch)) + 1
+        for start, stop in zip(np.r_[0, cuts], np.r_[cuts, n], strict=True):
+            self.vao.render(moderngl.PATCHES, vertices=3 * int(stop - start), first=3 * int(start))
 
     def draw_counts(self) -> tuple[int, int]:
         """(plain, tessellated) triangle counts of the last split (reads the GPU)."""
