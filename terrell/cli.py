@@ -69,6 +69,18 @@ def _parser() -> argparse.ArgumentParser:
     )
     c.add_argument("--json", action="store_true", help="print JSON records")
     c.add_argument("-o", "--output", type=Path, help="difference image (.png)")
+
+    b = sub.add_parser("bench", help="the paper's tables 1 and 2 beside a plain baseline")
+    b.add_argument("--size", type=_size, help="image size WIDTHxHEIGHT (default 1280x720)")
+    b.add_argument("--quick", action="store_true", help="few frames, small size, 1-car train")
+    b.add_argument("--json", action="store_true", help="print one JSON object with the records")
+    b.add_argument("--frames", type=int, help="timed frames per row (default 5; quick 2)")
+    b.add_argument("--warmup", type=int, help="untimed frames first (default 3; quick 1)")
+    b.add_argument("--table", choices=("1", "2", "all"), default="all")
+    b.add_argument("--samples", type=int, choices=(1, 2, 4, 8), help="MSAA samples (default 4)")
+    b.add_argument(
+        "--objects", type=lambda s: s.split(","), help="comma-separated: cube,sphere,grid,train"
+    )
     return p
 
 
@@ -219,6 +231,29 @@ def _cmd_compare(args) -> int:
     return run_compare_cli(args.scene, args.size, tuple(args.modes), args.json, args.output)
 
 
+def _cmd_bench(args) -> int:
+    from .bench import TABLE1_OBJECTS
+    from .bench import main as bench_main
+
+    if args.frames is not None and args.frames < 1:
+        raise TerrellError(f"--frames must be >= 1, got {args.frames}")
+    if args.warmup is not None and args.warmup < 0:
+        raise TerrellError(f"--warmup must be >= 0, got {args.warmup}")
+    unknown = [o for o in args.objects or () if o not in TABLE1_OBJECTS]
+    if unknown:
+        raise TerrellError(f"--objects: unknown {', '.join(unknown)} (cube, sphere, grid, train)")
+    return bench_main(
+        size=args.size,
+        quick=args.quick,
+        as_json=args.json,
+        frames=args.frames,
+        table=args.table,
+        warmup=args.warmup,
+        samples=args.samples,
+        objects=args.objects,
+    )
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit status (0 ok, 2 bad input or environment)."""
     args = _parser().parse_args(argv)
@@ -229,6 +264,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             "info": _cmd_info,
             "experiment": _cmd_experiment,
             "compare": _cmd_compare,
+            "bench": _cmd_bench,
         }
         return commands[args.command](args)
     except TerrellError as exc:
