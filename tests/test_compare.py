@@ -287,3 +287,23 @@ def test_cli_bad_scene_raises_scene_error(tmp_path):
         run_compare_cli(bad, (16, 12), ("off",), False, None)
     with pytest.raises(SceneError):
         run_compare_cli(tmp_path / "missing.toml", None, ("off",), False, None)
+
+
+def test_triangle_needing_more_than_64_subdivisions_stays_within_a_pixel(gl):
+    # The paper's triangle 0.3 units from a camera passing at 0.99c: eq 10 asks for 70 pieces
+    # on one edge. Clamped to 64 with the paper's inner factor (the mean of the edges, 51) the
+    # interior crossed the true outline: 6.8 px (docs/accuracy.md). With an edge at the cap the
+    # inner factor is the largest edge factor, and it stays within a pixel.
+    import dataclasses
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "benchmarks"))
+    import accuracy_table
+
+    scene = accuracy_table.static_scene("triangle", 0.99)
+    obj = dataclasses.replace(scene.objects[0], position=np.array([0.0, 0.0, -0.3]))
+    scene = scene.replace(objects=[obj])
+    scene = scene.replace(camera=accuracy_table.aimed_camera(scene.camera, 0.99, obj.position))
+    for rec in compare(scene, modes=("adaptive",), size=(320, 240), renderer=gl):
+        assert rec["max_edge_error_px"] < 1.0  # measured 0.37

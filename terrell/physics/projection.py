@@ -315,7 +315,8 @@ def triangle_tessellation_factors(
         plane, or its arc reaching the cap of :func:`behind_camera_cap`) gets the factor of
         :func:`crossing_edge_factor`; an edge wholly behind gets 1 (it is clipped); a triangle
         around the direction straight behind the view gets the inner factor ``max_factor``,
-        one with a curved edge across the image plane the largest of its edge factors;
+        one with a curved edge across the image plane or an edge at the cap the largest of its
+        edge factors;
         one wholly behind gets 0 (culled).
     """
     c = np.asarray(corners_world, dtype=np.float64)
@@ -360,8 +361,11 @@ def triangle_tessellation_factors(
         reaches_front |= edge_front
     # A triangle around the direction straight behind the view wraps around the camera: its
     # interior needs all the subdivision there is, whatever its edges need.
-    # One with a curved edge across the image plane gets the largest of its edge factors.
-    inner = np.where(curved_crossing, out[:, :3].max(axis=1), out[:, :3].mean(axis=1))
+    # One with a curved edge across the image plane, or with an edge at the factor cap (eq 10's
+    # error model saturates; a coarser interior would cross the true outline next to that
+    # edge), gets the largest of its edge factors; otherwise the paper's mean of the three.
+    largest = out[:, :3].max(axis=1)
+    inner = np.where(curved_crossing | (largest >= max_factor), largest, out[:, :3].mean(axis=1))
     out[:, 3] = np.where(surrounds_behind & reaches_front, float(max_factor), inner)
     out[~reaches_front] = 0.0
     return out

@@ -168,10 +168,15 @@ vec4 triangle_factors(uint t) {
                     || (may_reach_front && contains_direction(-k, dir[0], dir[1], dir[2]));
     // A triangle around the direction straight behind the view wraps around the camera:
     // its interior needs all the subdivision there is, whatever its edges need.
-    // One with a curved edge across the image plane gets the largest of its edge factors.
+    // One with a curved edge across the image plane, or with an edge at the factor cap (where
+    // eq 10's error model saturates and an interior coarser than that edge would cross the
+    // true outline next to it), gets the largest of its edge factors; otherwise the paper's
+    // mean of the three.
+    float largest = max(f.x, max(f.y, f.z));
+    bool capped = largest >= u_max_factor;
     f.w = (surrounds_behind && reaches_front)
         ? u_max_factor
-        : (curved_crossing ? max(f.x, max(f.y, f.z)) : (f.x + f.y + f.z) / 3.0);
+        : ((curved_crossing || capped) ? largest : (f.x + f.y + f.z) / 3.0);
     return reaches_front ? f : vec4(0.0);  // wholly behind the camera: culled
 }
 
