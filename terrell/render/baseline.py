@@ -15,6 +15,7 @@ import numpy as np
 
 from ..physics import spectra
 from ..physics.projection import FrameCamera
+from .lut import spectrum_of
 
 __all__ = ["PlainPipeline", "rest_frame_rgb"]
 
@@ -22,16 +23,7 @@ __all__ = ["PlainPipeline", "rest_frame_rgb"]
 @lru_cache(maxsize=512)
 def rest_frame_rgb(key: tuple) -> tuple[float, float, float]:
     """Linear sRGB of a rest-frame spectrum key (as used by the spectral LUT) at η = 1."""
-    kind = key[0]
-    if kind == "light":
-        spectrum = spectra.light_spectrum(key[1])
-    elif kind == "reflected":
-        spectrum = spectra.reflected_spectrum(key[1], key[2])
-    elif kind == "emission":
-        spectrum = spectra.emission_spectrum(key[1])
-    else:
-        raise ValueError(f"unknown spectrum kind {kind!r}")
-    xyz = spectra.doppler_shifted_xyz(spectrum, 1.0)
+    xyz = spectra.doppler_shifted_xyz(spectrum_of(key), 1.0)
     return tuple(float(c) for c in spectra.xyz_to_linear_srgb(xyz))
 
 

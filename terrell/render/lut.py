@@ -21,25 +21,28 @@ from ..tolerances import (
     DOPPLER_LUT_SAMPLES,
 )
 
-__all__ = ["SpectralLUT", "SpectralLUT2D", "lut_row", "lut_layer_2d"]
+__all__ = ["SpectralLUT", "SpectralLUT2D", "lut_row", "lut_layer_2d", "spectrum_of"]
 
 #: A row key: ("light", T_light) | ("reflected", T_surface, T_light) | ("emission", T_surface)
 RowKey = tuple
 
 
+def spectrum_of(key: RowKey) -> spectra.Spectrum:
+    """The rest-frame spectrum (project units) named by a row key."""
+    kind = key[0]
+    if kind == "light":
+        return spectra.light_spectrum(key[1])
+    if kind == "reflected":
+        return spectra.reflected_spectrum(key[1], key[2])
+    if kind == "emission":
+        return spectra.emission_spectrum(key[1])
+    raise ValueError(f"unknown spectrum kind {kind!r}")
+
+
 @lru_cache(maxsize=256)
 def lut_row(key: RowKey) -> np.ndarray:
     """ln XYZ table ``(DOPPLER_LUT_SAMPLES, 3) float64`` of the spectrum named by ``key``."""
-    kind = key[0]
-    if kind == "light":
-        spectrum = spectra.light_spectrum(key[1])
-    elif kind == "reflected":
-        spectrum = spectra.reflected_spectrum(key[1], key[2])
-    elif kind == "emission":
-        spectrum = spectra.emission_spectrum(key[1])
-    else:
-        raise ValueError(f"unknown spectrum kind {kind!r}")
-    return spectra.doppler_lut(spectrum, DOPPLER_LUT_SAMPLES, DOPPLER_LUT_LOG_ETA_RANGE)
+    return spectra.doppler_lut(spectrum_of(key), DOPPLER_LUT_SAMPLES, DOPPLER_LUT_LOG_ETA_RANGE)
 
 
 class SpectralLUT:
