@@ -118,6 +118,7 @@ class _GPUMesh:
         # The draw split written by compute shader (2): triangle lists and indirect commands.
         self.plain_list = ctx.buffer(reserve=max(1, m) * 4)
         self.tess_list = ctx.buffer(reserve=max(1, m) * 4)
+        self.tess_factors = ctx.buffer(reserve=max(1, m) * 16)
         self.plain_elements = ctx.buffer(reserve=max(1, m) * 12)
         self.plain_draw = ctx.buffer(reserve=20)
         self.tess_draw = ctx.buffer(reserve=16)
@@ -136,6 +137,7 @@ class _GPUMesh:
         self.plain_draw.write(self._ELEMENTS_RESET)
         self.tess_draw.write(self._ARRAYS_RESET)
         self.plain_elements.bind_to_storage_buffer(11)
+        self.tess_factors.bind_to_storage_buffer(12)
         self.plain_list.bind_to_storage_buffer(7)
         self.tess_list.bind_to_storage_buffer(8)
         self.plain_draw.bind_to_storage_buffer(9)
@@ -165,8 +167,7 @@ class _GPUMesh:
         n = int(np.frombuffer(self.tess_draw.read(), "u4")[0]) // 3
         if n == 0:
             return
-        listed = np.frombuffer(self.tess_list.read(n * 4), "u4")
-        f = np.frombuffer(self.factors.read(), "f4").reshape(-1, 4)[listed]
+        f = np.frombuffer(self.tess_factors.read(n * 16), "f4").reshape(-1, 4)
         estimate = 1.5 * np.ceil(f[:, 3]) ** 2 + f[:, :3].sum(axis=1) + 1.0
         batch = np.floor(np.cumsum(estimate) / TESSELLATION_BATCH_PRIMITIVES).astype(np.int64)
         cuts = np.flatnonzero(np.diff(batch)) + 1
@@ -186,6 +187,7 @@ class _GPUMesh:
             self.plain_list,
             self.plain_elements,
             self.tess_list,
+            self.tess_factors,
             self.plain_draw,
             self.tess_draw,
             self.vbo,

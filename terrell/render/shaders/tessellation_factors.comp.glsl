@@ -24,6 +24,7 @@ layout(std430, binding = 7) writeonly buffer PlainList { uint plain_list[]; };
 layout(std430, binding = 8) writeonly buffer TessList { uint tess_list[]; };
 layout(std430, binding = 9) buffer PlainDraw { uint plain_draw[5]; };  // DrawElementsIndirect
 layout(std430, binding = 11) writeonly buffer PlainElements { uint plain_elements[]; };
+layout(std430, binding = 12) writeonly buffer TessFactors { vec4 tess_factors[]; };  // by list slot
 layout(std430, binding = 10) buffer TessDraw { uint tess_draw[4]; };
 
 uniform uint u_count;          // number of triangles
@@ -193,8 +194,9 @@ void main() {
     barrier();
     int list = -1;  // 0 plain, 1 tessellated, -1 not drawn
     uint slot = 0u;
+    vec4 f = vec4(0.0);
     if (t < u_count) {
-        vec4 f = triangle_factors(t);
+        f = triangle_factors(t);
         factors[t] = f;
         if (f.x != 0.0 || f.y != 0.0 || f.z != 0.0) {
             list = (f.x == 1.0 && f.y == 1.0 && f.z == 1.0 && f.w <= 1.0) ? 0 : 1;
@@ -215,5 +217,6 @@ void main() {
         plain_elements[3u * k + 2u] = triangles[3u * t + 2u];
     } else if (list == 1) {
         tess_list[s_base[1] + slot] = t;
+        tess_factors[s_base[1] + slot] = f;  // read back on llvmpipe to batch the draws
     }
 }
