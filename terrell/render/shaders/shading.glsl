@@ -68,7 +68,6 @@ float blink_factor(double proper_time) {
 // Received XYZ of the surface point emitting at q (relative to the camera event) with delay d
 // and object-frame normal N.
 vec3 surface_xyz(vec3 q, vec3 N, float d) {
-    MotionState m = motion_at(d);
     float eta_camera = camera_frame(q).w;  // E_camera / E_world
     vec3 to_camera = -normalize(q);
     vec3 xyz = vec3(0.0);
@@ -87,10 +86,13 @@ vec3 surface_xyz(vec3 q, vec3 N, float d) {
                                            + specular * doppler_xyz(u_row_light[l], log_eta));
         }
         if (u_emission > 0.0) {
-            xyz += u_emission * blink_factor(m.proper_time) * doppler_xyz(u_row_emission, log_eta);
+            // a clock at rest in the world frame shows t = t^ - d
+            float blink = u_blink.x > 0.0 ? blink_factor(u_proper_time_now - double(d)) : 1.0;
+            xyz += u_emission * blink * doppler_xyz(u_row_emission, log_eta);
         }
         return xyz;
     }
+    MotionState m = motion_at(d);
     vec3 n = normalize(spin_at(d, m) * N);          // comoving frame (world axes)
     vec4 view = photon_in_frame(to_camera, m.beta, m.inv_gamma);
     vec3 v = view.xyz;                              // surface -> camera, comoving frame
