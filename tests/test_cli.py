@@ -162,3 +162,11 @@ def test_render_reports_retarded_time_of_moving_objects(tmp_path, capsys):
     assert main(["render", str(scene), "-o", str(tmp_path / "m.png")]) == 0
     out = capsys.readouterr().out
     assert "retarded time by newton" in out and "iterations per vertex" in out
+
+
+def test_too_many_lights_is_one_line_naming_the_field(tmp_path, capsys):
+    lights = "".join("[[lights]]\ndirection = [0.0, -1.0, 0.0]\n" for _ in range(9))
+    scene = _write(tmp_path, GOOD.replace("[[lights]]\ndirection = [0.0, -1.0, -1.0]\n", lights))
+    code, err = _render(tmp_path, scene, capsys)
+    assert code == 2 and len(err.strip().splitlines()) == 1
+    assert f"{scene}: lights: at most 8" in err

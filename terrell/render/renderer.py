@@ -433,7 +433,10 @@ class Renderer:
     def _shading_uniforms(self, scene: Scene) -> dict[str, object]:
         lights = scene.lights
         if len(lights) > MAX_LIGHTS:
-            raise RenderError(f"at most {MAX_LIGHTS} lights are supported, got {len(lights)}")
+            where = f"{scene.path}: " if getattr(scene, "path", None) else ""
+            raise RenderError(
+                f"{where}lights: at most {MAX_LIGHTS} lights are supported, got {len(lights)}"
+            )
         to_light = np.zeros((MAX_LIGHTS, 3), "f4")
         intensity = np.zeros(MAX_LIGHTS, "f4")
         light_rows = np.zeros(MAX_LIGHTS, "i4")
