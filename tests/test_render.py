@@ -308,3 +308,12 @@ def test_large_tessellated_draws_are_not_corrupted(gl):
     plain = gl.render(scene, time=time, samples=1, ids=True, tessellation="off")
     assert tessellated.primitives > 200_000
     assert np.mean(tessellated.object_ids != plain.object_ids) < 0.005
+
+
+def test_api_built_scenes_are_validated_before_rendering(gl):
+    from terrell.errors import SceneError
+
+    obj = SceneObject.builtin("cube", 1.0, position=(0.0, 0.0, -5.0))
+    obj.position = np.array([np.nan, 0.0, 0.0])
+    with pytest.raises(SceneError, match=r"objects\[0\]\.position"):
+        gl.render(_scene([obj], Camera.uniform()))

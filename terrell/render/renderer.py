@@ -32,7 +32,7 @@ from ..physics.projection import (
 )
 from ..scene.framing import frame_camera
 from ..scene.meshes import Mesh
-from ..scene.model import Scene
+from ..scene.model import Scene, validate_scene
 from ..tolerances import (
     BEHIND_CAMERA_W,
     MAX_FRAGMENT_ERROR_FRACTION,
@@ -517,6 +517,7 @@ class Renderer:
         RenderResult
             ``.image`` is ``(height, width, 3) float32`` linear RGB, finite.
         """
+        validate_scene(scene)  # scenes built in Python get the loader's checks and messages
         mode = tessellation or scene.image.tessellation
         if mode not in TESSELLATION_MODES:
             raise RenderError(
