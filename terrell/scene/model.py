@@ -1262,26 +1262,11 @@ def _validate_material(mat: Any, where: str) -> None:
 
 
 def _validate_mesh(mesh: Any, where: str) -> None:
+    # A Mesh checks its arrays when it is built (shapes, finite positions, unit normals,
+    # indices in range) and keeps read-only copies, so it cannot become invalid afterwards:
+    # only the type needs checking here (this runs for every rendered frame).
     if not isinstance(mesh, Mesh):
         raise SceneError(f"must be a Mesh, got {describe(mesh)}", where)
-    pos, nrm, tri = mesh.positions, mesh.normals, mesh.triangles
-    for name, arr in (("positions", pos), ("normals", nrm), ("triangles", tri)):
-        if not isinstance(arr, np.ndarray) or arr.ndim != 2 or arr.shape[1] != 3:
-            raise SceneError(f"{name} must be an (n, 3) array, got {describe(arr)}", where)
-    if pos.dtype.kind != "f" or nrm.dtype.kind != "f" or tri.dtype.kind not in "iu":
-        raise SceneError("positions and normals must be float arrays, triangles integer", where)
-    if nrm.shape != pos.shape:
-        raise SceneError(
-            f"normals {nrm.shape} must match positions {pos.shape} (one per vertex)", where
-        )
-    if tri.shape[0] == 0:
-        raise SceneError(f"mesh {mesh.name!r} has no triangles", where)
-    if not (np.all(np.isfinite(pos)) and np.all(np.isfinite(nrm))):
-        raise SceneError(f"mesh {mesh.name!r} has non-finite vertex data", where)
-    if tri.min() < 0 or tri.max() >= pos.shape[0]:
-        raise SceneError(
-            f"mesh {mesh.name!r} has triangle indices outside 0..{pos.shape[0] - 1}", where
-        )
 
 
 def _validate_object(obj: Any, where: str, camera_time: float) -> None:
