@@ -15,7 +15,7 @@ import numpy as np
 
 from ..physics import spectra
 from ..physics.projection import FrameCamera
-from .lut import spectrum_of
+from .lut import rest_frame_xyz
 
 __all__ = ["PlainPipeline", "rest_frame_rgb"]
 
@@ -23,8 +23,7 @@ __all__ = ["PlainPipeline", "rest_frame_rgb"]
 @lru_cache(maxsize=512)
 def rest_frame_rgb(key: tuple) -> tuple[float, float, float]:
     """Linear sRGB of a rest-frame spectrum key (as used by the spectral LUT) at η = 1."""
-    xyz = spectra.doppler_shifted_xyz(spectrum_of(key), 1.0)
-    return tuple(float(c) for c in spectra.xyz_to_linear_srgb(xyz))
+    return tuple(float(c) for c in spectra.xyz_to_linear_srgb(np.asarray(rest_frame_xyz(key))))
 
 
 def _mat4(m: np.ndarray) -> bytes:

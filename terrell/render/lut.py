@@ -21,7 +21,14 @@ from ..tolerances import (
     DOPPLER_LUT_SAMPLES,
 )
 
-__all__ = ["SpectralLUT", "SpectralLUT2D", "lut_row", "lut_layer_2d", "spectrum_of"]
+__all__ = [
+    "SpectralLUT",
+    "SpectralLUT2D",
+    "lut_row",
+    "lut_layer_2d",
+    "rest_frame_xyz",
+    "spectrum_of",
+]
 
 #: A row key: ("light", T_light) | ("reflected", T_surface, T_light) | ("emission", T_surface)
 RowKey = tuple
@@ -37,6 +44,13 @@ def spectrum_of(key: RowKey) -> spectra.Spectrum:
     if kind == "emission":
         return spectra.emission_spectrum(key[1])
     raise ValueError(f"unknown spectrum kind {kind!r}")
+
+
+@lru_cache(maxsize=512)
+def rest_frame_xyz(key: RowKey) -> tuple[float, float, float]:
+    """CIE XYZ of a rest-frame spectrum key at η = 1, exactly (no table)."""
+    xyz = spectra.doppler_shifted_xyz(spectrum_of(key), 1.0)
+    return tuple(float(c) for c in xyz)
 
 
 @lru_cache(maxsize=256)

@@ -42,9 +42,10 @@ from ..tolerances import (
 )
 from .baseline import PlainPipeline
 from .context import GLExtras, create_context, gl_info, load_shader, register_includes
-from .lut import SpectralLUT, SpectralLUT2D
+from .lut import SpectralLUT, SpectralLUT2D, rest_frame_xyz
 from .motion_table import classify_motion
 from .moving import MovingObjects, RetardedStats
+from .programs import ShaderVariants
 
 __all__ = ["Renderer", "RenderResult", "ObjectStats", "MAX_LIGHTS"]
 
@@ -96,13 +97,8 @@ class RenderResult:
 class _GPUMesh:
     """Vertex, index and work buffers of one mesh."""
 
-    def __init__(
-        self,
-        ctx: moderngl.Context,
-        program: moderngl.Program,
-        plain_program: moderngl.Program,
-        mesh: Mesh,
-    ):
+    def __init__(self, ctx: moderngl.Context, mesh: Mesh):
+        self.ctx = ctx
         self.mesh = mesh  # keeps id(mesh) valid as the cache key
         n, m = mesh.n_vertices, mesh.n_triangles
         pos = np.ascontiguousarray(mesh.positions, dtype="f4")
@@ -122,12 +118,24 @@ class _GPUMesh:
         self.plain_elements = ctx.buffer(reserve=max(1, m) * 12)
         self.plain_draw = ctx.buffer(reserve=20)
         self.tess_draw = ctx.buffer(reserve=16)
-        # Attribute-less: the vertex stages fetch corners from the storage buffers.
-        self.vao = ctx.vertex_array(program, [])
         self.batch_tessellated = "llvmpipe" in str(ctx.info.get("GL_RENDERER", "")).lower()
-        self.plain_vao = ctx.vertex_array(
-            plain_program, [], index_buffer=self.plain_elements, index_element_size=4
-        )
+        # Attribute-less vertex arrays, one per (specialised) program: the vertex stages fetch
+        # the corners from the storage buffers.
+        self._vaos: dict[int, moderngl.VertexArray] = {}
+
+    def vao(self, program: moderngl.Program, indexed: bool) -> moderngl.VertexArray:
+        """The vertex array of ``program``: the plain path's indexed by the split's elements."""
+        key = id(program) * 2 + int(indexed)
+        vao = self._vaos.get(key)
+        if vao is None:
+            if indexed:
+                vao = self.ctx.vertex_array(
+                    program, [], index_buffer=self.plain_elements, index_element_size=4
+                )
+            else:
+                vao = self.ctx.vertex_array(program, [])
+            self._vaos[key] = vao
+        return vao
 
     _ARRAYS_RESET = np.array([0, 1, 0, 0], dtype="u4").tobytes()
     _ELEMENTS_RESET = np.array([0, 1, 0, 0, 0], dtype="u4").tobytes()
@@ -146,7 +154,7 @@ class _GPUMesh:
     def draw(self, programs: tuple) -> None:
         """Draw the plain list directly and the tessellated list as patches (indirect draws).
 
-        ``programs`` is (tessellated surface program, plain surface program).
+        ``programs`` is (tessellated surface program, plain surface program), uniforms set.
         """
         self.positions.bind_to_storage_buffer(0)
         self.projected.bind_to_storage_buffer(1)
@@ -155,11 +163,10 @@ class _GPUMesh:
         self.normals.bind_to_storage_buffer(4)
         self.plain_list.bind_to_storage_buffer(7)
         self.tess_list.bind_to_storage_buffer(8)
-        _set(programs[1], "u_plain_path", 1)
-        self.plain_vao.render_indirect(self.plain_draw, moderngl.TRIANGLES, count=1)
-        _set(programs[0], "u_plain_path", 0)
+        self.vao(programs[1], True).render_indirect(self.plain_draw, moderngl.TRIANGLES, count=1)
+        patches = self.vao(programs[0], False)
         if not self.batch_tessellated:
-            self.vao.render_indirect(self.tess_draw, moderngl.PATCHES, count=1)
+            patches.render_indirect(self.tess_draw, moderngl.PATCHES, count=1)
             return
         # Mesa's llvmpipe corrupts tessellated draws that generate more than ~1e5 primitives
         # (patches get mixed up, nondeterministically with several threads): draw the list in
@@ -172,7 +179,7 @@ class _GPUMesh:
         batch = np.floor(np.cumsum(estimate) / TESSELLATION_BATCH_PRIMITIVES).astype(np.int64)
         cuts = np.flatnonzero(np.diff(batch)) + 1
         for start, stop in zip(np.r_[0, cuts], np.r_[cuts, n], strict=True):
-            self.vao.render(moderngl.PATCHES, vertices=3 * int(stop - start), first=3 * int(start))
+            patches.render(moderngl.PATCHES, vertices=3 * int(stop - start), first=3 * int(start))
 
     def draw_counts(self) -> tuple[int, int]:
         """(plain, tessellated) triangle counts of the last split (reads the GPU)."""
@@ -181,9 +188,10 @@ class _GPUMesh:
         return plain, tess
 
     def release(self) -> None:
+        for vao in self._vaos.values():
+            vao.release()
+        self._vaos.clear()
         for obj in (
-            self.vao,
-            self.plain_vao,
             self.plain_list,
             self.plain_elements,
             self.tess_list,
@@ -291,21 +299,12 @@ class Renderer:
         self.gl.use_reversed_depth()
         self.max_tessellation_level = self.gl.max_tessellation_level
         register_includes(self.ctx)
-        try:
-            self._project = self.ctx.compute_shader(load_shader("project_vertices.comp.glsl"))
-            self._factors = self.ctx.compute_shader(load_shader("tessellation_factors.comp.glsl"))
-            self._surface = self.ctx.program(
-                vertex_shader=load_shader("surface.vert.glsl"),
-                tess_control_shader=load_shader("surface.tesc.glsl"),
-                tess_evaluation_shader=load_shader("surface.tese.glsl"),
-                fragment_shader=load_shader("surface.frag.glsl"),
-            )
-            self._surface_plain = self.ctx.program(
-                vertex_shader=load_shader("plain_surface.vert.glsl"),
-                fragment_shader=load_shader("surface.frag.glsl"),
-            )
-        except moderngl.Error as exc:
-            raise RenderError(f"shader compilation failed: {exc}") from None
+        self.programs = ShaderVariants(self.ctx)
+        # The most common variants (an object at rest, Phong) now, so that a broken shader
+        # fails here; the others are compiled when first needed.
+        rest = {"u_motion_kind": 0}
+        self._compute_programs(rest, "adaptive")
+        self._draw_programs(self._draw_constants(rest, gouraud=False, emission=False), ())
         self.lut = SpectralLUT(self.ctx)
         self.lut2d = SpectralLUT2D(self.ctx)
         self.moving = MovingObjects(self.ctx)
@@ -319,7 +318,7 @@ class Renderer:
     def _gpu_mesh(self, mesh: Mesh) -> _GPUMesh:
         gm = self._meshes.get(id(mesh))
         if gm is None or gm.mesh is not mesh:
-            gm = _GPUMesh(self.ctx, self._surface, self._surface_plain, mesh)
+            gm = _GPUMesh(self.ctx, mesh)
             self._meshes[id(mesh)] = gm
         return gm
 
@@ -362,8 +361,7 @@ class Renderer:
         self.moving.release()
         if self._plain is not None:
             self._plain.release()
-        for prog in (self._project, self._factors, self._surface, self._surface_plain):
-            prog.release()
+        self.programs.release()
 
     @_current
     def info(self) -> dict[str, object]:
@@ -400,23 +398,86 @@ class Renderer:
             ),
         }
 
+    # -- specialised programs (render/programs.py) -------------------------------------------
+
+    @staticmethod
+    def _motion_constants(obj_uniforms: dict[str, object], cam_uniforms: dict[str, object]):
+        """The per-object constants every stage is specialised on: the motion kind (and for
+        moving objects the spin kind and solver), and a camera at rest."""
+        kind = int(obj_uniforms["u_motion_kind"])
+        constants: dict[str, int | float] = {"u_motion_kind": kind}
+        if kind != 0:
+            constants["u_spin_kind"] = int(obj_uniforms["u_spin_kind"])
+            constants["u_solver"] = int(obj_uniforms["u_solver"])
+        if cam_uniforms["u_beta"] == 0.0:
+            constants["u_beta"] = 0.0
+        return constants
+
+    @staticmethod
+    def _draw_constants(
+        motion: dict, gouraud: bool, emission: bool, output: str = "colour"
+    ) -> dict[str, int | float]:
+        """The draw programs' constants; ``output`` is "colour", "ids" or "wireframe"."""
+        colour = output == "colour"
+        return {
+            **motion,
+            "u_gouraud": int(gouraud and colour),
+            "u_has_emission": int(emission and colour),
+            "u_output_ids": int(output == "ids"),
+            "u_wireframe": int(output == "wireframe"),
+        }
+
+    def _draw_programs(self, constants: dict, defines: tuple[str, ...]) -> tuple:
+        """(tessellated path program, plain path program) of one specialisation."""
+        tess = self.programs.program(
+            "surface.vert.glsl",
+            "surface.frag.glsl",
+            "surface.tesc.glsl",
+            "surface.tese.glsl",
+            constants={**constants, "u_plain_path": 0},
+            defines=defines,
+        )
+        plain = self.programs.program(
+            "plain_surface.vert.glsl",
+            "surface.frag.glsl",
+            constants={**constants, "u_plain_path": 1},
+            defines=defines,
+        )
+        return tess, plain
+
+    @staticmethod
+    def _colour_defines(motion: dict) -> tuple[str, ...]:
+        """An object at rest seen by a camera at rest: η = 1, the colours are constants."""
+        return (
+            ("REST_FRAME_COLOURS",) if motion["u_motion_kind"] == 0 and "u_beta" in motion else ()
+        )
+
+    def _compute_programs(self, motion: dict, mode: str) -> tuple:
+        project = self.programs.compute("project_vertices.comp.glsl", motion)
+        factors = self.programs.compute(
+            "tessellation_factors.comp.glsl", {**motion, "u_mode": _MODE_CODE[mode]}
+        )
+        return project, factors
+
     # -- rendering -------------------------------------------------------------------------
 
-    def _run_compute(self, gm: _GPUMesh, uniforms: dict[str, object], mode: str) -> None:
+    def _run_compute(
+        self, gm: _GPUMesh, uniforms: dict[str, object], mode: str, motion: dict
+    ) -> None:
+        project, factors = self._compute_programs(motion, mode)
         for name, value in uniforms.items():
-            _set(self._project, name, value)
-            _set(self._factors, name, value)
+            _set(project, name, value)
+            _set(factors, name, value)
         gm.positions.bind_to_storage_buffer(0)
         gm.projected.bind_to_storage_buffer(1)
         gm.ibo.bind_to_storage_buffer(2)
         gm.factors.bind_to_storage_buffer(3)
-        _set(self._project, "u_count", gm.n_vertices)
-        self._project.run(group_x=max(1, -(-gm.n_vertices // _WORKGROUP)))
+        _set(project, "u_count", gm.n_vertices)
+        project.run(group_x=max(1, -(-gm.n_vertices // _WORKGROUP)))
         self.ctx.memory_barrier(moderngl.SHADER_STORAGE_BARRIER_BIT)
-        _set(self._factors, "u_count", gm.n_triangles)
-        _set(self._factors, "u_mode", _MODE_CODE[mode])
+        _set(factors, "u_count", gm.n_triangles)
         gm.reset_draws()
-        self._factors.run(group_x=max(1, -(-gm.n_triangles // _WORKGROUP)))
+        factors.run(group_x=max(1, -(-gm.n_triangles // _WORKGROUP)))
         # the lists feed storage reads and the indirect commands feed the draws
         self.ctx.memory_barrier(moderngl.ALL_BARRIER_BITS)
 
@@ -464,7 +525,16 @@ class Renderer:
         if moving:
             for i, light in enumerate(scene.lights):
                 layers[i] = self.lut2d.layer(material.temperature, light.temperature)
+        rest_reflected = np.zeros((MAX_LIGHTS, 3), "f4")
+        rest_light = np.zeros((MAX_LIGHTS, 3), "f4")
+        for i, light in enumerate(scene.lights):
+            key = ("reflected", float(material.temperature), float(light.temperature))
+            rest_reflected[i] = rest_frame_xyz(key)
+            rest_light[i] = rest_frame_xyz(("light", float(light.temperature)))
         return {
+            "u_rest_reflected_xyz": rest_reflected.tobytes(),
+            "u_rest_light_xyz": rest_light.tobytes(),
+            "u_rest_emission_xyz": rest_frame_xyz(("emission", float(material.temperature))),
             "u_layer_reflected": layers.tobytes(),
             "u_blink": (
                 float(getattr(material, "blink_period", 0.0)),
@@ -544,39 +614,43 @@ class Renderer:
         ctx.patch_vertices = 3
         self.lut.texture.use(0)
         self.lut2d.texture.use(2)
-        prog = (self._surface, self._surface_plain)
-        for name, value in {**cam_uniforms, **shading}.items():
-            _set(prog, name, value)
-        _set(prog, "u_lut", 0)
-        _set(prog, "u_lut2d", 2)
-        for name, value in {**self.lut.uniforms(), **self.lut2d.uniforms()}.items():
-            _set(prog, name, value)
-        _set(prog, "u_gouraud", int(getattr(scene.image, "shading", "phong") == "gouraud"))
-        _set(prog, "u_wireframe_color", tuple(float(c) for c in scene.image.wireframe_color))
-
-        _set(prog, "u_output_ids", 0)
+        frame_uniforms = {
+            **cam_uniforms,
+            **shading,
+            **self.lut.uniforms(),
+            **self.lut2d.uniforms(),
+            "u_lut": 0,
+            "u_lut2d": 2,
+            "u_wireframe_color": tuple(float(c) for c in scene.image.wireframe_color),
+        }
+        gouraud = getattr(scene.image, "shading", "phong") == "gouraud"
         stats = []
         for obj, mat in zip(scene.objects, materials, strict=True):
             gm = self._gpu_mesh(obj.mesh)
             obj_uniforms = self._object_uniforms(scene, obj, gm, cam, advance=True)
-            self._run_compute(gm, {**cam_uniforms, **obj_uniforms}, mode)
+            motion = self._motion_constants(obj_uniforms, cam_uniforms)
+            self._run_compute(gm, {**cam_uniforms, **obj_uniforms}, mode, motion)
             retarded = None
             if obj_uniforms["u_motion_kind"] != 0:
                 settings = getattr(scene, "retarded_time", None)
                 retarded = self.moving.read_counters(obj, gm.n_vertices, settings)
-            for name, value in {**obj_uniforms, **mat}.items():
+            defines = self._colour_defines(motion)
+            emits = float(mat["u_emission"]) > 0.0
+            prog = self._draw_programs(self._draw_constants(motion, gouraud, emits), defines)
+            uniforms = {**frame_uniforms, **obj_uniforms, **mat}
+            for name, value in {**uniforms, "u_depth_scale": 1.0}.items():
                 _set(prog, name, value)
-            _set(prog, "u_wireframe", 0)
-            _set(prog, "u_depth_scale", 1.0)
             query = ctx.query(primitives=True)
             with query:
                 gm.draw(prog)
             stats.append(ObjectStats(obj.name, gm.n_triangles, int(query.primitives), retarded))
             if wire:
+                constants = self._draw_constants(motion, False, False, output="wireframe")
+                prog = self._draw_programs(constants, ())
+                for name, value in {**uniforms, "u_depth_scale": _WIREFRAME_DEPTH_SCALE}.items():
+                    _set(prog, name, value)
                 ctx.wireframe = True
                 ctx.depth_func = ">="
-                _set(prog, "u_wireframe", 1)
-                _set(prog, "u_depth_scale", _WIREFRAME_DEPTH_SCALE)
                 gm.draw(prog)
                 ctx.wireframe = False
                 ctx.depth_func = ">"
@@ -594,22 +668,17 @@ class Renderer:
         target.fbo.clear(-1.0, -1.0, 0.0, 0.0, depth=0.0)
         self.ctx.enable(moderngl.DEPTH_TEST)
         self.ctx.depth_func = ">"
-        prog = (self._surface, self._surface_plain)
         cam_uniforms = self._camera_uniforms(cam, self._max_factor(scene))
-        for name, value in cam_uniforms.items():
-            _set(prog, name, value)
-        _set(prog, "u_output_ids", 1)
-        _set(prog, "u_wireframe", 0)
-        _set(prog, "u_depth_scale", 1.0)
         for index, obj in enumerate(scene.objects):
             gm = self._gpu_mesh(obj.mesh)
             obj_uniforms = self._object_uniforms(scene, obj, gm, cam, advance=False)
-            self._run_compute(gm, {**cam_uniforms, **obj_uniforms}, mode)
-            for name, value in obj_uniforms.items():
+            motion = self._motion_constants(obj_uniforms, cam_uniforms)
+            self._run_compute(gm, {**cam_uniforms, **obj_uniforms}, mode, motion)
+            prog = self._draw_programs(self._draw_constants(motion, False, False, "ids"), ())
+            uniforms = {**cam_uniforms, **obj_uniforms, "u_depth_scale": 1.0}
+            for name, value in {**uniforms, "u_object_index": index}.items():
                 _set(prog, name, value)
-            _set(prog, "u_object_index", index)
             gm.draw(prog)
-        _set(prog, "u_output_ids", 0)
         data = target.read()
         return data[..., 0].astype(np.int32), data[..., 1].astype(np.int32)
 
@@ -693,7 +762,8 @@ class Renderer:
         for obj in scene.objects:
             gm = self._gpu_mesh(obj.mesh)
             obj_uniforms = self._object_uniforms(scene, obj, gm, cam, advance=advance)
-            self._run_compute(gm, {**cam_uniforms, **obj_uniforms}, mode)
+            motion = self._motion_constants(obj_uniforms, cam_uniforms)
+            self._run_compute(gm, {**cam_uniforms, **obj_uniforms}, mode, motion)
             proj = np.frombuffer(gm.projected.read(), "f4").reshape(-1, 12)[: gm.n_vertices]
             fac = np.frombuffer(gm.factors.read(), "f4").reshape(-1, 4)[: gm.n_triangles]
             out.append(

@@ -7,7 +7,11 @@
 // CPU reference: terrell/physics/motion.py, terrell/physics/retarded.py and
 // terrell/render/motion_table.py (the table layout and its interpolation).
 
-uniform int u_motion_kind;        // 0 at rest, 1 uniform velocity, 2 tabulated
+#ifdef CONST_u_motion_kind  // a specialised program (render/programs.py): folded away
+const int u_motion_kind = CONST_u_motion_kind;
+#else
+uniform int u_motion_kind;  // 0 at rest, 1 uniform velocity, 2 tabulated
+#endif
 uniform dvec3 u_origin_now;       // kind 1: g(t^) - f(t^)
 uniform vec3 u_object_velocity;   // kind 1: beta
 uniform float u_object_inv_gamma; // kind 1: 1/gamma, formed in float64
@@ -16,10 +20,18 @@ uniform sampler2D u_motion_table; // kind 2: rows 0 (g - f, tau), 1 (beta, 1/gam
 uniform int u_table_samples;
 uniform double u_table_start;     // delay of sample 0
 uniform double u_table_step;      // delay between samples
-uniform int u_spin_kind;          // 0 fixed (u_rotation), 1 constant spin, 2 tabulated (row 2)
+#ifdef CONST_u_spin_kind  // a specialised program (render/programs.py): folded away
+const int u_spin_kind = CONST_u_spin_kind;
+#else
+uniform int u_spin_kind;  // 0 fixed (u_rotation), 1 constant spin, 2 tabulated (row 2)
+#endif
 uniform vec3 u_spin_axis;
 uniform float u_spin_rate;        // rad per unit proper time
-uniform int u_solver;             // 0 closed form, 1 Newton, 2 fixed point (eq 14)
+#ifdef CONST_u_solver  // a specialised program (render/programs.py): folded away
+const int u_solver = CONST_u_solver;
+#else
+uniform int u_solver;  // 0 closed form, 1 Newton, 2 fixed point (eq 14)
+#endif
 uniform float u_delta;            // eq 15
 uniform int u_max_iterations;
 

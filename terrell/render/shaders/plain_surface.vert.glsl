@@ -25,7 +25,6 @@ out vec3 v_xyz;
 out float v_valid;
 flat out int v_triangle;
 
-uniform int u_gouraud;
 uniform float u_depth_scale;
 
 void main() {

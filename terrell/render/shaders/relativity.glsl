@@ -3,7 +3,11 @@
 // terrell/physics/projection.py (project_points, clip_to_pixels).
 
 uniform vec3 u_beta_dir;     // n = beta / |beta| (camera velocity direction, world frame)
+#ifdef CONST_u_beta  // a specialised program for a camera at rest: folded away
+const float u_beta = CONST_u_beta;
+#else
 uniform float u_beta;        // |beta|
+#endif
 uniform float u_gamma;       // gamma
 uniform float u_inv_gamma2;  // 1 - |beta|^2, formed in float64 on the CPU as (1-b)(1+b)
 uniform mat3 u_view;         // camera frame -> view coordinates: rows right, up, back (M_view)

@@ -17,7 +17,32 @@ uniform int u_row_emission;                 // 1-D LUT row of B(lambda, T_s)
 uniform int u_layer_reflected[MAX_LIGHTS];  // 2-D LUT layer of the moving-object reflection
 uniform vec4 u_phong;                       // (ambient, diffuse, specular, shininess)
 uniform float u_emission;
+#ifdef CONST_u_gouraud  // a specialised program (render/programs.py): folded away
+const int u_gouraud = CONST_u_gouraud;
+#else
+uniform int u_gouraud;  // 1: relativistic Gouraud, 0: Phong per pixel
+#endif
+#ifdef CONST_u_has_emission  // a specialised program (render/programs.py): folded away
+const int u_has_emission = CONST_u_has_emission;
+#else
+uniform int u_has_emission;  // 1: the material emits (u_emission > 0)
+#endif
 uniform vec2 u_blink;                       // (period, duty) of the emission, proper time
+
+#ifdef REST_FRAME_COLOURS
+// Camera at rest and object at rest (a specialised program): eta = 1 at every pixel, so the
+// Doppler tables are read once per frame on the CPU, exactly (spectra.doppler_shifted_xyz).
+uniform vec3 u_rest_reflected_xyz[MAX_LIGHTS];
+uniform vec3 u_rest_light_xyz[MAX_LIGHTS];
+uniform vec3 u_rest_emission_xyz;
+#define STATIC_REFLECTED_XYZ(l, log_eta) u_rest_reflected_xyz[l]
+#define STATIC_LIGHT_XYZ(l, log_eta) u_rest_light_xyz[l]
+#define STATIC_EMISSION_XYZ(log_eta) u_rest_emission_xyz
+#else
+#define STATIC_REFLECTED_XYZ(l, log_eta) doppler_xyz(u_row_reflected[l], log_eta)
+#define STATIC_LIGHT_XYZ(l, log_eta) doppler_xyz(u_row_light[l], log_eta)
+#define STATIC_EMISSION_XYZ(log_eta) doppler_xyz(u_row_emission, log_eta)
+#endif
 
 uniform sampler2DArray u_lut2d;  // ln XYZ over (ln eta, ln eta_light), spectra.doppler_lut_2d
 uniform vec4 u_lut2d_range;      // (ln eta lo, hi, ln eta_light lo, hi)
@@ -82,13 +107,13 @@ vec3 surface_xyz(vec3 q, vec3 N, float d) {
             float ndl = dot(n, L);
             float diffuse = u_phong.x + u_phong.y * max(ndl, 0.0);
             float specular = ndl > 0.0 ? phong_specular(n, L, to_camera) : 0.0;
-            xyz += u_light_intensity[l] * (diffuse * doppler_xyz(u_row_reflected[l], log_eta)
-                                           + specular * doppler_xyz(u_row_light[l], log_eta));
+            xyz += u_light_intensity[l] * (diffuse * STATIC_REFLECTED_XYZ(l, log_eta)
+                                           + specular * STATIC_LIGHT_XYZ(l, log_eta));
         }
-        if (u_emission > 0.0) {
+        if (u_has_emission != 0 && u_emission > 0.0) {
             // a clock at rest in the world frame shows t = t^ - d
             float blink = u_blink.x > 0.0 ? blink_factor(u_proper_time_now - double(d)) : 1.0;
-            xyz += u_emission * blink * doppler_xyz(u_row_emission, log_eta);
+            xyz += u_emission * blink * STATIC_EMISSION_XYZ(log_eta);
         }
         return xyz;
     }
@@ -113,7 +138,7 @@ vec3 surface_xyz(vec3 q, vec3 N, float d) {
                         * doppler_xyz(u_row_light[l], log_eta + log_eta_light);
         xyz += u_light_intensity[l] * (diffuse * reflected + specular * mirrored);
     }
-    if (u_emission > 0.0) {
+    if (u_has_emission != 0 && u_emission > 0.0) {
         xyz += u_emission * blink_factor(m.proper_time) * doppler_xyz(u_row_emission, log_eta);
     }
     return xyz;

@@ -17,12 +17,23 @@ out vec4 frag_color;
 
 layout(std430, binding = 7) readonly buffer PlainList { uint plain_list[]; };
 
-uniform int u_gouraud;
+#ifdef CONST_u_wireframe  // a specialised program (render/programs.py): folded away
+const int u_wireframe = CONST_u_wireframe;
+#else
 uniform int u_wireframe;
+#endif
 uniform vec3 u_wireframe_color;
-uniform int u_output_ids;    // 1: write (object index, triangle index) instead of colour
+#ifdef CONST_u_output_ids  // a specialised program (render/programs.py): folded away
+const int u_output_ids = CONST_u_output_ids;
+#else
+uniform int u_output_ids;  // 1: write (object index, triangle index) instead of colour
+#endif
 uniform int u_object_index;
-uniform int u_plain_path;    // 1: drawn by the plain (untessellated) path
+#ifdef CONST_u_plain_path  // a specialised program (render/programs.py): folded away
+const int u_plain_path = CONST_u_plain_path;
+#else
+uniform int u_plain_path;  // 1: drawn by the plain (untessellated) path
+#endif
 uniform float u_max_fragment_error;  // px: fragments drawn farther from their true place are
                                      // flat sub-triangles that wrap around the camera
 

@@ -21,7 +21,6 @@ out vec3 v_xyz;            // Gouraud: received XYZ at this vertex
 out float v_valid;         // 0 where this vertex's retarded time did not converge
 flat out int v_triangle;   // index of the mesh triangle (the patch)
 
-uniform int u_gouraud;
 
 uniform float u_depth_scale;  // 1, or slightly above 1 to pull the wireframe overlay forward
 

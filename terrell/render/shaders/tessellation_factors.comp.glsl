@@ -28,7 +28,11 @@ layout(std430, binding = 12) writeonly buffer TessFactors { vec4 tess_factors[];
 layout(std430, binding = 10) buffer TessDraw { uint tess_draw[4]; };
 
 uniform uint u_count;          // number of triangles
-uniform int u_mode;            // 0 off, 1 adaptive (eq 10), 2 outline (eq 11)
+#ifdef CONST_u_mode  // a specialised program (render/programs.py): folded away
+const int u_mode = CONST_u_mode;
+#else
+uniform int u_mode;  // 0 off, 1 adaptive (eq 10), 2 outline (eq 11)
+#endif
 uniform float u_max_factor;    // hardware maximum or user cap
 uniform float u_front_w;       // w above which a point is in front of the near plane
 uniform float u_focal_px;      // pixels per radian at the image centre

@@ -1,0 +1,135 @@
+"""Specialised shader programs: one compiled variant per combination of per-draw constants.
+
+The shaders branch on per-draw uniforms (the object's motion kind, Phong or Gouraud, plain or
+tessellated path, colour or identification output, ...). A GPU would take one side of such a
+branch for the whole draw, but Mesa's llvmpipe runs shaders as SIMD code under execution
+masks and pays for both sides: the moving-object code made the fragment stage of an object at
+rest about twice as expensive as the plain pipeline's (docs/benchmarks.md). So every such
+uniform is declared with the pattern
+
+.. code-block:: glsl
+
+    #ifdef CONST_u_motion_kind
+    const int u_motion_kind = CONST_u_motion_kind;
+    #else
+    uniform int u_motion_kind;
+    #endif
+
+and a program is compiled for each combination the renderer meets, with ``#define
+CONST_<name> <value>`` lines after ``#version``: the compiler folds the branches away. A
+uniform that is a constant in a variant is absent from it, so setting it is skipped
+(``renderer._set``). Variants are compiled on first use and kept until :meth:`release`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import moderngl
+
+from ..errors import RenderError
+from .context import load_shader
+
+__all__ = ["ShaderVariants", "specialize"]
+
+Constants = Mapping[str, int | float]
+
+
+def _glsl_literal(value: int | float | bool) -> str:
+    if isinstance(value, bool):
+        return "1" if value else "0"
+    if isinstance(value, int):
+        return str(value)
+    text = repr(float(value))
+    return text if any(c in text for c in ".e") else text + ".0"
+
+
+def specialize(source: str, constants: Constants = (), defines: tuple[str, ...] = ()) -> str:
+    """``source`` with ``#define CONST_<name> <value>`` (and plain ``#define``) lines inserted
+    after its ``#version`` line.
+
+    Parameters
+    ----------
+    source : str
+        GLSL source whose first line is ``#version``.
+    constants : mapping of str to int or float
+        Uniform names (``u_motion_kind``) and the constant each takes in this variant.
+    defines : tuple of str
+        Further macros to define (e.g. ``REST_FRAME_COLOURS``).
+    """
+    first, _, rest = source.partition("\n")
+    if not first.startswith("#version"):
+        raise ValueError("a shader source must start with its #version line")
+    lines = [
+        f"#define CONST_{name} {_glsl_literal(value)}"
+        for name, value in sorted(dict(constants).items())
+    ]
+    lines += [f"#define {name}" for name in sorted(defines)]
+    return "\n".join([first, *lines, rest])
+
+
+def _key(stages: tuple[str | None, ...], constants: Constants, defines: tuple[str, ...]):
+    return stages, tuple(sorted(dict(constants).items())), tuple(sorted(defines))
+
+
+class ShaderVariants:
+    """Compiles and caches specialised programs of one context."""
+
+    def __init__(self, ctx: moderngl.Context):
+        self.ctx = ctx
+        self._programs: dict[tuple, moderngl.Program | moderngl.ComputeShader] = {}
+
+    def __len__(self) -> int:
+        return len(self._programs)
+
+    def program(
+        self,
+        vertex: str,
+        fragment: str,
+        tess_control: str | None = None,
+        tess_evaluation: str | None = None,
+        constants: Constants = (),
+        defines: tuple[str, ...] = (),
+    ) -> moderngl.Program:
+        """The program of these shader files (names in ``shaders/``), specialised."""
+        key = _key((vertex, tess_control, tess_evaluation, fragment), constants, defines)
+        prog = self._programs.get(key)
+        if prog is None:
+
+            def src(name):
+                return None if name is None else specialize(load_shader(name), constants, defines)
+
+            prog = self._compile(
+                lambda: self.ctx.program(
+                    vertex_shader=src(vertex),
+                    tess_control_shader=src(tess_control),
+                    tess_evaluation_shader=src(tess_evaluation),
+                    fragment_shader=src(fragment),
+                )
+            )
+            self._programs[key] = prog
+        return prog
+
+    def compute(
+        self, name: str, constants: Constants = (), defines: tuple[str, ...] = ()
+    ) -> moderngl.ComputeShader:
+        """The compute shader of file ``name``, specialised."""
+        key = _key((name,), constants, defines)
+        prog = self._programs.get(key)
+        if prog is None:
+            source = specialize(load_shader(name), constants, defines)
+            prog = self._compile(lambda: self.ctx.compute_shader(source))
+            self._programs[key] = prog
+        return prog
+
+    @staticmethod
+    def _compile(build):
+        try:
+            return build()
+        except moderngl.Error as exc:
+            raise RenderError(f"shader compilation failed: {exc}") from None
+
+    def release(self) -> None:
+        for prog in self._programs.values():
+            prog.release()
+        self._programs.clear()
