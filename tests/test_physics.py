@@ -11,7 +11,13 @@ from terrell.physics.light import (
     past_null_vector,
 )
 from terrell.physics.lorentz import boost, boost_matrix, lorentz_factor, one_minus_beta_squared
-from terrell.physics.projection import FrameCamera, triangle_tessellation_factors
+from terrell.physics.projection import (
+    FrameCamera,
+    clip_to_pixels,
+    edge_tessellation_factor,
+    project_points,
+    triangle_tessellation_factors,
+)
 from terrell.physics.worldlines import (
     CallableMotion,
     KeyframedMotion,
@@ -199,6 +205,27 @@ def test_tessellation_factors_grow_with_beta_and_outline_needs_fewer():
     assert totals[0] < totals[1] < totals[2]
     assert all(o[:3].sum() <= a[:3].sum() for o, a in zip(outline, adaptive, strict=True))
     assert outline[2][:3].sum() < adaptive[2][:3].sum()
+
+
+def test_eq10_counts_only_the_slide_the_rasterizer_does_not_draw():
+    # A long floor edge seen at a grazing angle: perspective foreshortening moves the projected
+    # midpoint S far from the screen midpoint, but at beta = 0 the straight, perspective-
+    # correctly interpolated edge is exact, so eq 10 measured against the drawn midpoint gives
+    # 1; the paper's screen midpoint gives more. At 0.9c the edge is curved and both subdivide.
+    ends = np.array([[-1.0, -1.0, -2.0], [1.0, -1.0, -30.0]])
+    mid = ends.mean(axis=0, keepdims=True)
+    tri = np.array([[ends[0], ends[1], [0.0, -1.0, -2.0]]])
+    for beta, want_one in ((0.0, True), (0.9, False)):
+        cam = _fig3_camera(beta)
+        clip, _ = project_points(np.vstack([ends, mid]), cam)
+        px = clip_to_pixels(clip, cam.width, cam.height)
+        drawn = clip_to_pixels(0.5 * (clip[:1] + clip[1:2]), cam.width, cam.height)
+        paper = edge_tessellation_factor(px[:1], px[2:], px[1:2])
+        ours = edge_tessellation_factor(px[:1], px[2:], px[1:2], s_drawn=drawn)
+        assert paper[0] > 1
+        assert (ours[0] == 1) == want_one
+        # the triangle routine uses the drawn midpoint: edge 2 joins corners 0 and 1
+        assert triangle_tessellation_factors(tri, cam)[0, 2] == ours[0]
 
 
 def test_uniform_and_keyframed_motion():

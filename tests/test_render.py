@@ -298,16 +298,20 @@ def test_unit_emitter_at_6500k_has_luminance_one(gl, tmp_path):
     assert spectra.linear_srgb_to_xyz(rgb)[1] == pytest.approx(1.0, rel=2e-4)
 
 
-def test_large_tessellated_draws_are_not_corrupted(gl):
-    # A grid floor at rest with eq 10: ~6e5 tessellated primitives. Mesa's llvmpipe mixes up
-    # patches in such large draws; the renderer draws them in batches (docs/conventions.md).
+def test_large_tessellated_draws_are_not_corrupted(gl, monkeypatch):
+    # The grid floor passed at 0.99c with eq 10: ~3.4e5 tessellated primitives. Mesa's
+    # llvmpipe mixes up patches in draws this large; the renderer draws them in batches
+    # (docs/conventions.md). Held to the same frame drawn in many small batches.
+    import terrell.render.renderer as renderer_module
     from terrell.bench import BenchSettings, table1_scene
 
-    scene, time = table1_scene("grid", 0.0, BenchSettings(size=(96, 54)), "adaptive")
-    tessellated = gl.render(scene, time=time, samples=1, ids=True, tessellation="adaptive")
-    plain = gl.render(scene, time=time, samples=1, ids=True, tessellation="off")
-    assert tessellated.primitives > 200_000
-    assert np.mean(tessellated.object_ids != plain.object_ids) < 0.005
+    scene, time = table1_scene("grid", 0.99, BenchSettings(size=(640, 360)), "adaptive")
+    batched = gl.render(scene, time=time, samples=1, ids=True)
+    monkeypatch.setattr(renderer_module, "TESSELLATION_BATCH_PRIMITIVES", 4000)
+    small = gl.render(scene, time=time, samples=1, ids=True)
+    assert batched.primitives > 300_000
+    assert batched.primitives == small.primitives
+    assert np.mean(batched.triangle_ids != small.triangle_ids) < 0.002
 
 
 def test_api_built_scenes_are_validated_before_rendering(gl):

@@ -209,6 +209,7 @@ def edge_tessellation_factor(
     s_plus: np.ndarray,
     mode: str = "adaptive",
     max_factor: int = 64,
+    s_drawn: np.ndarray | None = None,
 ) -> np.ndarray:
     """Tessellation factor of edges from their projected ends and midpoint (eq 9–11).
 
@@ -217,10 +218,18 @@ def edge_tessellation_factor(
     s_minus, s_mid, s_plus : (n, 2) float
         Pixel positions of P−, P and P+ (the edge's ends and its object-frame midpoint).
     mode : {"adaptive", "outline", "off"}
-        "adaptive": E = |S − S'| with S' = (S+ + S−)/2 (eq 9, 10). "outline": only the distance
-        from S to the straight line S− S+ (eq 11, "ignoring the lateral slide"). "off": 1.
+        "adaptive": E = |S − S'| (eq 9, 10). "outline": only the distance from S to the
+        straight line S− S+ (eq 11, "ignoring the lateral slide"). "off": 1.
     max_factor : int
         Clamp (the hardware's GL_MAX_TESS_GEN_LEVEL or a user cap).
+    s_drawn : (n, 2) float, optional
+        S', the pixel where the straight edge shows the midpoint. The paper takes the screen
+        midpoint (S+ + S−)/2 (the default). The rasterizer interpolates perspective-correctly,
+        so it really draws the object-frame midpoint at the projection of the clip-space
+        midpoint (R+ + R−)/2; :func:`triangle_tessellation_factors` passes that. It lies on
+        the line S− S+ too, so eq 11 is unchanged; eq 10 then counts only the lateral slide
+        relativity causes, not the perspective foreshortening a straight edge draws exactly
+        (at β = 0 every factor is 1).
 
     Returns
     -------
@@ -230,7 +239,8 @@ def edge_tessellation_factor(
     s_minus, s_mid, s_plus = (np.asarray(a, dtype=np.float64) for a in (s_minus, s_mid, s_plus))
     if mode == "off":
         return np.ones(len(s_mid))
-    dev = s_mid - 0.5 * (s_plus + s_minus)  # S − S'
+    s_prime = 0.5 * (s_plus + s_minus) if s_drawn is None else np.asarray(s_drawn, np.float64)
+    dev = s_mid - s_prime  # S − S'
     if mode == "adaptive":
         err = np.linalg.norm(dev, axis=-1)  # eq 9
     elif mode == "outline":
@@ -333,10 +343,17 @@ def triangle_tessellation_factors(
     with np.errstate(divide="ignore", invalid="ignore"):
         px = clip_to_pixels(np.where(front.reshape(-1, 1), clip, 1.0), cam.width, cam.height)
     px = px.reshape(m, 3, 3, 2)  # (tri, {a, mid, b}, edge, xy)
+    # where the rasterizer draws each object-frame midpoint: the clip-space midpoint projected
+    clip9 = clip.reshape(m, 3, 3, 4)
+    drawn_clip = 0.5 * (clip9[:, 0] + clip9[:, 2]).reshape(-1, 4)
+    drawn_front = (front[:, :3] & front[:, 6:]).reshape(-1, 1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        drawn = clip_to_pixels(np.where(drawn_front, drawn_clip, 1.0), cam.width, cam.height)
+    drawn = drawn.reshape(m, 3, 2)
     out = np.empty((m, 4))
     for e in range(3):
         out[:, e] = edge_tessellation_factor(
-            px[:, 0, e], px[:, 1, e], px[:, 2, e], mode, max_factor
+            px[:, 0, e], px[:, 1, e], px[:, 2, e], mode, max_factor, s_drawn=drawn[:, e]
         )
     out[:, 3] = out[:, :3].mean(axis=1)
     if mode == "off":

@@ -40,9 +40,13 @@ uniform float u_edge_magnification;  // 1/cos^2 of the half-diagonal field of vi
 uniform vec4 u_behind_cap;     // (k, c): world directions d with k.d > c are seen behind the
                                // camera's image plane (projection.py: behind_camera_cap)
 
-float edge_factor(vec2 s_minus, vec2 s_mid, vec2 s_plus) {
-    vec2 dev = s_mid - 0.5 * (s_plus + s_minus);  // S - S'
-    float err = length(dev);                       // eq 9
+// S' is where the straight edge shows the midpoint: the rasterizer interpolates
+// perspective-correctly, so that is the projection of the clip-space midpoint of the ends (the
+// paper takes the screen midpoint, which also counts the foreshortening a straight edge draws
+// exactly); projection.py (edge_tessellation_factor, s_drawn).
+float edge_factor(vec2 s_minus, vec2 s_mid, vec2 s_plus, vec2 s_drawn) {
+    vec2 dev = s_mid - s_drawn;  // S - S'
+    float err = length(dev);     // eq 9
     if (u_mode == 2) {
         vec2 d = s_plus - s_minus;
         float len = length(d);
@@ -165,7 +169,8 @@ vec4 triangle_factors(uint t) {
             f[e] = edge_front ? crossing_edge_factor(Qa, Qm, Qb) : 1.0;
             curved_crossing = curved_crossing || f[e] > 1.0;
         } else {
-            f[e] = edge_factor(pixel_from_clip(c[a]), pixel_from_clip(m), pixel_from_clip(c[b]));
+            f[e] = edge_factor(pixel_from_clip(c[a]), pixel_from_clip(m), pixel_from_clip(c[b]),
+                               pixel_from_clip(0.5 * (c[a] + c[b])));
         }
     }
     bool surrounds_behind = may_reach_behind && contains_direction(k, dir[0], dir[1], dir[2]);
