@@ -115,9 +115,12 @@ class _GPUMesh:
         self.plain_list = ctx.buffer(reserve=max(1, m) * 4)
         self.tess_list = ctx.buffer(reserve=max(1, m) * 4)
         self.tess_factors = ctx.buffer(reserve=max(1, m) * 16)
+        self.wrap_list = ctx.buffer(reserve=max(1, m) * 4)
+        self.wrap_factors = ctx.buffer(reserve=max(1, m) * 16)
         self.plain_elements = ctx.buffer(reserve=max(1, m) * 12)
         self.plain_draw = ctx.buffer(reserve=20)
         self.tess_draw = ctx.buffer(reserve=16)
+        self.wrap_draw = ctx.buffer(reserve=16)
         self.batch_tessellated = "llvmpipe" in str(ctx.info.get("GL_RENDERER", "")).lower()
         # Attribute-less vertex arrays, one per (specialised) program: the vertex stages fetch
         # the corners from the storage buffers.
@@ -144,17 +147,23 @@ class _GPUMesh:
         """Zero the indirect commands' counts (compute shader (2) fills them)."""
         self.plain_draw.write(self._ELEMENTS_RESET)
         self.tess_draw.write(self._ARRAYS_RESET)
+        self.wrap_draw.write(self._ARRAYS_RESET)
         self.plain_elements.bind_to_storage_buffer(11)
         self.tess_factors.bind_to_storage_buffer(12)
         self.plain_list.bind_to_storage_buffer(7)
         self.tess_list.bind_to_storage_buffer(8)
         self.plain_draw.bind_to_storage_buffer(9)
         self.tess_draw.bind_to_storage_buffer(10)
+        self.wrap_list.bind_to_storage_buffer(13)
+        self.wrap_factors.bind_to_storage_buffer(14)
+        self.wrap_draw.bind_to_storage_buffer(15)
 
     def draw(self, programs: tuple) -> None:
-        """Draw the plain list directly and the tessellated list as patches (indirect draws).
+        """Draw the three lists of the split (indirect draws): the plain triangles directly,
+        the tessellated ones as patches, and those that may wrap around the camera as patches
+        with the fragment check.
 
-        ``programs`` is (tessellated surface program, plain surface program), uniforms set.
+        ``programs`` is (tessellated, plain, tessellated with the wrap check), uniforms set.
         """
         self.positions.bind_to_storage_buffer(0)
         self.projected.bind_to_storage_buffer(1)
@@ -162,30 +171,36 @@ class _GPUMesh:
         self.factors.bind_to_storage_buffer(3)
         self.normals.bind_to_storage_buffer(4)
         self.plain_list.bind_to_storage_buffer(7)
-        self.tess_list.bind_to_storage_buffer(8)
         self.vao(programs[1], True).render_indirect(self.plain_draw, moderngl.TRIANGLES, count=1)
-        patches = self.vao(programs[0], False)
+        self.tess_list.bind_to_storage_buffer(8)
+        self._draw_patches(self.vao(programs[0], False), self.tess_draw, self.tess_factors)
+        self.wrap_list.bind_to_storage_buffer(8)
+        self._draw_patches(self.vao(programs[2], False), self.wrap_draw, self.wrap_factors)
+
+    def _draw_patches(self, patches, command: moderngl.Buffer, factors: moderngl.Buffer) -> None:
         if not self.batch_tessellated:
-            patches.render_indirect(self.tess_draw, moderngl.PATCHES, count=1)
+            patches.render_indirect(command, moderngl.PATCHES, count=1)
             return
         # Mesa's llvmpipe corrupts tessellated draws that generate more than ~1e5 primitives
         # (patches get mixed up, nondeterministically with several threads): draw the list in
         # batches of at most TESSELLATION_BATCH_PRIMITIVES estimated primitives.
-        n = int(np.frombuffer(self.tess_draw.read(), "u4")[0]) // 3
+        n = int(np.frombuffer(command.read(), "u4")[0]) // 3
         if n == 0:
             return
-        f = np.frombuffer(self.tess_factors.read(n * 16), "f4").reshape(-1, 4)
+        f = np.frombuffer(factors.read(n * 16), "f4").reshape(-1, 4)
         estimate = 1.5 * np.ceil(f[:, 3]) ** 2 + f[:, :3].sum(axis=1) + 1.0
         batch = np.floor(np.cumsum(estimate) / TESSELLATION_BATCH_PRIMITIVES).astype(np.int64)
         cuts = np.flatnonzero(np.diff(batch)) + 1
         for start, stop in zip(np.r_[0, cuts], np.r_[cuts, n], strict=True):
             patches.render(moderngl.PATCHES, vertices=3 * int(stop - start), first=3 * int(start))
 
-    def draw_counts(self) -> tuple[int, int]:
-        """(plain, tessellated) triangle counts of the last split (reads the GPU)."""
-        plain = int(np.frombuffer(self.plain_draw.read(), "u4")[0]) // 3
-        tess = int(np.frombuffer(self.tess_draw.read(), "u4")[0]) // 3
-        return plain, tess
+    def draw_counts(self) -> tuple[int, int, int]:
+        """(plain, tessellated, tessellated that may wrap) triangle counts of the last split
+        (reads the GPU)."""
+        return tuple(
+            int(np.frombuffer(b.read(), "u4")[0]) // 3
+            for b in (self.plain_draw, self.tess_draw, self.wrap_draw)
+        )
 
     def release(self) -> None:
         for vao in self._vaos.values():
@@ -196,8 +211,11 @@ class _GPUMesh:
             self.plain_elements,
             self.tess_list,
             self.tess_factors,
+            self.wrap_list,
+            self.wrap_factors,
             self.plain_draw,
             self.tess_draw,
+            self.wrap_draw,
             self.vbo,
             self.ibo,
             self.positions,
@@ -428,22 +446,26 @@ class Renderer:
         }
 
     def _draw_programs(self, constants: dict, defines: tuple[str, ...]) -> tuple:
-        """(tessellated path program, plain path program) of one specialisation."""
-        tess = self.programs.program(
-            "surface.vert.glsl",
-            "surface.frag.glsl",
-            "surface.tesc.glsl",
-            "surface.tese.glsl",
-            constants={**constants, "u_plain_path": 0},
-            defines=defines,
-        )
+        """(tessellated, plain, tessellated with the wrap check) programs of one
+        specialisation."""
+
+        def tessellated(wrap_check: int):
+            return self.programs.program(
+                "surface.vert.glsl",
+                "surface.frag.glsl",
+                "surface.tesc.glsl",
+                "surface.tese.glsl",
+                constants={**constants, "u_plain_path": 0, "u_wrap_check": wrap_check},
+                defines=defines,
+            )
+
         plain = self.programs.program(
             "plain_surface.vert.glsl",
             "surface.frag.glsl",
-            constants={**constants, "u_plain_path": 1},
+            constants={**constants, "u_plain_path": 1, "u_wrap_check": 0},
             defines=defines,
         )
-        return tess, plain
+        return tessellated(0), plain, tessellated(1)
 
     @staticmethod
     def _colour_defines(motion: dict) -> tuple[str, ...]:

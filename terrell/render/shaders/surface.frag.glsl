@@ -34,15 +34,23 @@ const int u_plain_path = CONST_u_plain_path;
 #else
 uniform int u_plain_path;  // 1: drawn by the plain (untessellated) path
 #endif
+#ifdef CONST_u_wrap_check
+const int u_wrap_check = CONST_u_wrap_check;
+#else
+uniform int u_wrap_check;    // 1: the patches may wrap around the camera (see below)
+#endif
 uniform float u_max_fragment_error;  // px: fragments drawn farther from their true place are
                                      // flat sub-triangles that wrap around the camera
 
 void main() {
-    if (v_valid < 0.999) {
+    // Only moving objects have vertices whose retarded time may not converge, and only
+    // tessellated triangles with an edge behind the camera's image plane can wrap around the
+    // camera (compute shader (2) lists them apart): every other draw has no discard, so the
+    // depth test can run before this stage.
+    if (u_motion_kind != 0 && v_valid < 0.999) {
         discard;
     }
-    if (u_plain_path == 0) {
-        // Only tessellated triangles can wrap around the camera (the plain ones lie in front).
+    if (u_wrap_check != 0) {
         vec4 true_clip = clip_from_camera_frame(camera_frame(v_q).xyz);
         if (true_clip.w <= 0.0) {
             discard;  // the interpolated point is really behind the camera

@@ -19,13 +19,19 @@ layout(std430, binding = 2) readonly buffer Triangles { uint triangles[]; };
 layout(std430, binding = 3) writeonly buffer Factors { vec4 factors[]; };
 // The draw split: triangles with every factor 1 go to the plain path (their corner indices as
 // elements, with a glDrawElementsIndirect command), the others to the tessellated path (a
-// triangle list with a glDrawArraysIndirect command); the CPU zeroes the counts first.
+// triangle list with a glDrawArraysIndirect command), split again: triangles whose
+// sub-triangles may wrap around the camera (an edge reaches behind its image plane) get the
+// fragment stage that discards misplaced fragments, the others one without discard, so that
+// the depth test can run before shading. The CPU zeroes the counts first.
 layout(std430, binding = 7) writeonly buffer PlainList { uint plain_list[]; };
 layout(std430, binding = 8) writeonly buffer TessList { uint tess_list[]; };
 layout(std430, binding = 9) buffer PlainDraw { uint plain_draw[5]; };  // DrawElementsIndirect
 layout(std430, binding = 11) writeonly buffer PlainElements { uint plain_elements[]; };
 layout(std430, binding = 12) writeonly buffer TessFactors { vec4 tess_factors[]; };  // by list slot
 layout(std430, binding = 10) buffer TessDraw { uint tess_draw[4]; };
+layout(std430, binding = 13) writeonly buffer WrapList { uint wrap_list[]; };
+layout(std430, binding = 14) writeonly buffer WrapFactors { vec4 wrap_factors[]; };
+layout(std430, binding = 15) buffer WrapDraw { uint wrap_draw[4]; };
 
 uniform uint u_count;          // number of triangles
 #ifdef CONST_u_mode  // a specialised program (render/programs.py): folded away
@@ -116,8 +122,10 @@ vec3 midpoint_offset(vec3 P, float delay_a, float delay_b) {
 }
 
 // The factors of triangle t: (outer for the edges opposite corners 0, 1, 2; inner);
-// all 0 when it is not drawn.
-vec4 triangle_factors(uint t) {
+// all 0 when it is not drawn. ``wraps``: an edge reaches behind the camera's image plane, so
+// sub-triangles may wrap around the camera.
+vec4 triangle_factors(uint t, out bool wraps) {
+    wraps = false;
     if (u_mode == 0) {
         return vec4(1.0);
     }
@@ -163,6 +171,7 @@ vec4 triangle_factors(uint t) {
         bool edge_front = c_front[a] || c_front[b] || m_front
                           || (may_reach_front && arc_reaches_cap(-k, -cap, dir[a], dir[b]));
         reaches_front = reaches_front || edge_front;
+        wraps = wraps || edge_behind;
         if (edge_behind) {
             vec3 Qa = camera_frame(rel[a]).xyz;
             vec3 Qb = camera_frame(rel[b]).xyz;
@@ -174,6 +183,7 @@ vec4 triangle_factors(uint t) {
         }
     }
     bool surrounds_behind = may_reach_behind && contains_direction(k, dir[0], dir[1], dir[2]);
+    wraps = wraps || surrounds_behind;
     reaches_front = reaches_front
                     || (may_reach_front && contains_direction(-k, dir[0], dir[1], dir[2]));
     // A triangle around the direction straight behind the view wraps around the camera:
@@ -191,24 +201,25 @@ vec4 triangle_factors(uint t) {
 }
 
 // The draw split, aggregated per work group: one global atomic per group and list.
-shared uint s_count[2];
-shared uint s_base[2];
+shared uint s_count[3];
+shared uint s_base[3];
 
 void main() {
     uint t = gl_GlobalInvocationID.x;
-    if (gl_LocalInvocationIndex == 0u) {
-        s_count[0] = 0u;
-        s_count[1] = 0u;
+    if (gl_LocalInvocationIndex < 3u) {
+        s_count[gl_LocalInvocationIndex] = 0u;
     }
     barrier();
-    int list = -1;  // 0 plain, 1 tessellated, -1 not drawn
+    int list = -1;  // 0 plain, 1 tessellated, 2 tessellated and may wrap, -1 not drawn
     uint slot = 0u;
     vec4 f = vec4(0.0);
     if (t < u_count) {
-        f = triangle_factors(t);
+        bool wraps;
+        f = triangle_factors(t, wraps);
         factors[t] = f;
         if (f.x != 0.0 || f.y != 0.0 || f.z != 0.0) {
-            list = (f.x == 1.0 && f.y == 1.0 && f.z == 1.0 && f.w <= 1.0) ? 0 : 1;
+            bool plain = f.x == 1.0 && f.y == 1.0 && f.z == 1.0 && f.w <= 1.0;
+            list = plain ? 0 : (wraps ? 2 : 1);
             slot = atomicAdd(s_count[list], 1u);
         }
     }
@@ -216,6 +227,7 @@ void main() {
     if (gl_LocalInvocationIndex == 0u) {
         s_base[0] = atomicAdd(plain_draw[0], 3u * s_count[0]) / 3u;
         s_base[1] = atomicAdd(tess_draw[0], 3u * s_count[1]) / 3u;
+        s_base[2] = atomicAdd(wrap_draw[0], 3u * s_count[2]) / 3u;
     }
     barrier();
     if (list == 0) {
@@ -227,5 +239,8 @@ void main() {
     } else if (list == 1) {
         tess_list[s_base[1] + slot] = t;
         tess_factors[s_base[1] + slot] = f;  // read back on llvmpipe to batch the draws
+    } else if (list == 2) {
+        wrap_list[s_base[2] + slot] = t;
+        wrap_factors[s_base[2] + slot] = f;
     }
 }
