@@ -52,6 +52,13 @@ RETARDED_TIME_NEWTON_MAX_ITERATIONS = 50
 #: Samples of the GPU motion table (g, beta, tau, R at equally spaced world times).
 MOTION_TABLE_SAMPLES = 1024
 
+#: Triangles drawn untessellated whose every edge is shorter than this on screen (pixels) are
+#: shaded at their corners and the colour interpolated (relativistic Gouraud), even with Phong
+#: shading: the fragment stage runs once per pixel anyway, so per-pixel shading of a triangle
+#: smaller than a pixel adds nothing, but it costs a full shading per covered pixel block per
+#: triangle (docs/benchmarks.md). 0 disables it.
+VERTEX_SHADING_BELOW_PX = 1.0
+
 #: Mesa's llvmpipe corrupts a tessellated draw that generates more than about 1e5 primitives;
 #: on llvmpipe the renderer draws the tessellated triangles in batches of at most this many
 #: estimated primitives (docs/conventions.md, driver notes).

@@ -120,14 +120,47 @@ def test_at_rest_the_picture_equals_a_plain_render(gl, mode):
     scene = _demo_like_scene(tessellation=mode)
     rel = gl.render(scene)
     plain = gl.render_plain(scene)
-    if mode != "adaptive":
-        # A straight edge stays straight at rest: eq 11 finds no deviation. (Eq 10 still
-        # splits edges receding in depth: perspective slides their midpoint along them.)
-        assert rel.primitives == plain.primitives
-    # Colours go through the ln-XYZ LUT (error < 2e-4, docs/colour.md) vs exact rest colours;
-    # positions through different float32 arithmetic: a few edge pixels may flip.
-    compare_images(f"plain-vs-relativistic-{mode}", rel.image, plain.image, 2e-3, 0.01)
+    # A straight edge stays straight at rest: eq 10 and 11 find no deviation from where the
+    # rasterizer draws the midpoint (perspective-correct), so nothing is subdivided.
+    assert rel.primitives == plain.primitives
+    # A camera and objects at rest get the exact rest-frame colours (a specialised program);
+    # positions go through different float32 arithmetic: a few edge pixels may flip.
+    compare_images(f"plain-vs-relativistic-{mode}", rel.image, plain.image, 1e-4, 0.01)
     assert rel.image.max() > 0.05
+
+
+def test_camera_at_rest_program_agrees_with_the_doppler_table_path(gl):
+    # beta = 0 compiles the camera-at-rest variant (exact colours, no table); a camera at
+    # 1e-9 c takes the general one (Doppler tables, ln-XYZ error < 2e-4, docs/colour.md).
+    scene = _demo_like_scene(tessellation="off")
+    rest = gl.render(scene)
+    slow = gl.render(_demo_like_scene(velocity=(1e-9, 0.0, 0.0), tessellation="off"))
+    compare_images("camera-at-rest-vs-table", rest.image, slow.image, 5e-4, 0.01)
+    assert rest.image.max() > 0.05
+
+
+def test_triangles_smaller_than_a_pixel_are_shaded_at_their_corners(gl, monkeypatch):
+    # A fine sphere far away: most of its 1,520 triangles are under a pixel on screen. They go
+    # to the corner-shaded list; the picture equals per-pixel Phong within the shading's
+    # variation across a pixel, and the identification pass names the same triangles.
+    sphere = SceneObject.builtin("sphere", 1.0, position=(0.0, 0.0, -6.0))
+    sphere.material = Material(temperature=5000.0, specular=0.6, shininess=40.0)
+    scene = _scene([sphere], Camera.uniform(velocity=(0.6, 0.0, 0.0)), [SUN])
+    corners = gl.render(scene, ids=True)
+    gm = gl._gpu_mesh(sphere.mesh)
+    with gl.ctx:
+        plain, tessellated, wrapping, corner_shaded = gm.draw_counts()
+    assert corner_shaded > 200
+    monkeypatch.setattr(gl, "vertex_shading_below_px", 0.0)
+    pixels = gl.render(scene, ids=True)
+    with gl.ctx:
+        assert gm.draw_counts()[3] == 0
+    np.testing.assert_array_equal(corners.triangle_ids, pixels.triangle_ids)
+    covered = pixels.object_ids >= 0
+    assert covered.sum() > 80
+    err = np.abs(corners.image - pixels.image).sum(-1)[covered] / pixels.image.sum(-1)[covered]
+    assert np.mean(err) < 0.02
+    assert corners.image.max() > 0.05
 
 
 def test_tessellation_grows_with_beta_and_outline_draws_fewer(gl):

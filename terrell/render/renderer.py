@@ -39,6 +39,7 @@ from ..tolerances import (
     MAX_FRAGMENT_ERROR_PX,
     SPEED_EPS,
     TESSELLATION_BATCH_PRIMITIVES,
+    VERTEX_SHADING_BELOW_PX,
 )
 from .baseline import PlainPipeline
 from .context import GLExtras, create_context, gl_info, load_shader, register_includes
@@ -118,7 +119,7 @@ class _GPUMesh:
         self.wrap_list = ctx.buffer(reserve=max(1, m) * 4)
         self.wrap_factors = ctx.buffer(reserve=max(1, m) * 16)
         self.plain_elements = ctx.buffer(reserve=max(1, m) * 12)
-        self.plain_draw = ctx.buffer(reserve=20)
+        self.plain_draw = ctx.buffer(reserve=40)  # two DrawElementsIndirect commands
         self.tess_draw = ctx.buffer(reserve=16)
         self.wrap_draw = ctx.buffer(reserve=16)
         self.batch_tessellated = "llvmpipe" in str(ctx.info.get("GL_RENDERER", "")).lower()
@@ -141,11 +142,11 @@ class _GPUMesh:
         return vao
 
     _ARRAYS_RESET = np.array([0, 1, 0, 0], dtype="u4").tobytes()
-    _ELEMENTS_RESET = np.array([0, 1, 0, 0, 0], dtype="u4").tobytes()
 
     def reset_draws(self) -> None:
         """Zero the indirect commands' counts (compute shader (2) fills them)."""
-        self.plain_draw.write(self._ELEMENTS_RESET)
+        m = self.n_triangles
+        self.plain_draw.write(np.array([0, 1, 0, 0, 0, 0, 1, 3 * m, 0, 0], dtype="u4").tobytes())
         self.tess_draw.write(self._ARRAYS_RESET)
         self.wrap_draw.write(self._ARRAYS_RESET)
         self.plain_elements.bind_to_storage_buffer(11)
@@ -159,11 +160,12 @@ class _GPUMesh:
         self.wrap_draw.bind_to_storage_buffer(15)
 
     def draw(self, programs: tuple) -> None:
-        """Draw the three lists of the split (indirect draws): the plain triangles directly,
-        the tessellated ones as patches, and those that may wrap around the camera as patches
-        with the fragment check.
+        """Draw the four lists of the split (indirect draws): the plain triangles directly
+        (those smaller than a pixel shaded at their corners), the tessellated ones as patches,
+        and those that may wrap around the camera as patches with the fragment check.
 
-        ``programs`` is (tessellated, plain, tessellated with the wrap check), uniforms set.
+        ``programs`` is (tessellated, plain, tessellated with the wrap check, plain shaded at
+        the corners), uniforms set.
         """
         self.positions.bind_to_storage_buffer(0)
         self.projected.bind_to_storage_buffer(1)
@@ -171,7 +173,11 @@ class _GPUMesh:
         self.factors.bind_to_storage_buffer(3)
         self.normals.bind_to_storage_buffer(4)
         self.plain_list.bind_to_storage_buffer(7)
+        self.plain_draw.bind_to_storage_buffer(9)
         self.vao(programs[1], True).render_indirect(self.plain_draw, moderngl.TRIANGLES, count=1)
+        self.vao(programs[3], True).render_indirect(
+            self.plain_draw, moderngl.TRIANGLES, count=1, first=1
+        )
         self.tess_list.bind_to_storage_buffer(8)
         self._draw_patches(self.vao(programs[0], False), self.tess_draw, self.tess_factors)
         self.wrap_list.bind_to_storage_buffer(8)
@@ -194,13 +200,14 @@ class _GPUMesh:
         for start, stop in zip(np.r_[0, cuts], np.r_[cuts, n], strict=True):
             patches.render(moderngl.PATCHES, vertices=3 * int(stop - start), first=3 * int(start))
 
-    def draw_counts(self) -> tuple[int, int, int]:
-        """(plain, tessellated, tessellated that may wrap) triangle counts of the last split
-        (reads the GPU)."""
-        return tuple(
-            int(np.frombuffer(b.read(), "u4")[0]) // 3
-            for b in (self.plain_draw, self.tess_draw, self.wrap_draw)
+    def draw_counts(self) -> tuple[int, int, int, int]:
+        """(plain, tessellated, tessellated that may wrap, plain shaded at the corners)
+        triangle counts of the last split (reads the GPU)."""
+        plain = np.frombuffer(self.plain_draw.read(), "u4")
+        tess, wrap = (
+            int(np.frombuffer(b.read(), "u4")[0]) // 3 for b in (self.tess_draw, self.wrap_draw)
         )
+        return int(plain[0]) // 3, tess, wrap, int(plain[5]) // 3
 
     def release(self) -> None:
         for vao in self._vaos.values():
@@ -316,6 +323,9 @@ class Renderer:
         self.gl = GLExtras(self.ctx)
         self.gl.use_reversed_depth()
         self.max_tessellation_level = self.gl.max_tessellation_level
+        #: Untessellated triangles with every edge shorter than this (pixels) are shaded at
+        #: their corners (tolerances.VERTEX_SHADING_BELOW_PX); 0: always per pixel.
+        self.vertex_shading_below_px = VERTEX_SHADING_BELOW_PX
         register_includes(self.ctx)
         self.programs = ShaderVariants(self.ctx)
         # The most common variants (an object at rest, Phong) now, so that a broken shader
@@ -410,6 +420,7 @@ class Renderer:
             "u_focal_px": cam.focal * cam.height / 2.0,
             "u_edge_magnification": edge_magnification(cam),
             "u_behind_cap": (*cap_axis, cap),
+            "u_vertex_shading_px": float(self.vertex_shading_below_px),
             "u_max_fragment_error": max(
                 MAX_FRAGMENT_ERROR_PX,
                 MAX_FRAGMENT_ERROR_FRACTION * math.hypot(cam.width, cam.height),
@@ -459,13 +470,23 @@ class Renderer:
                 defines=defines,
             )
 
-        plain = self.programs.program(
-            "plain_surface.vert.glsl",
-            "surface.frag.glsl",
-            constants={**constants, "u_plain_path": 1, "u_wrap_check": 0},
-            defines=defines,
-        )
-        return tessellated(0), plain, tessellated(1)
+        def plain(corner_list: int):
+            colour = not (constants["u_output_ids"] or constants["u_wireframe"])
+            shading = {"u_gouraud": 1} if corner_list and colour else {}
+            return self.programs.program(
+                "plain_surface.vert.glsl",
+                "surface.frag.glsl",
+                constants={
+                    **constants,
+                    **shading,
+                    "u_plain_path": 1,
+                    "u_wrap_check": 0,
+                    "u_corner_list": corner_list,
+                },
+                defines=defines,
+            )
+
+        return tessellated(0), plain(0), tessellated(1), plain(1)
 
     @staticmethod
     def _colour_defines(motion: dict) -> tuple[str, ...]:

@@ -16,6 +16,7 @@ flat in int v_triangle;
 out vec4 frag_color;
 
 layout(std430, binding = 7) readonly buffer PlainList { uint plain_list[]; };
+layout(std430, binding = 9) readonly buffer PlainDraw { uint plain_draw[10]; };
 
 #ifdef CONST_u_wireframe  // a specialised program (render/programs.py): folded away
 const int u_wireframe = CONST_u_wireframe;
@@ -33,6 +34,11 @@ uniform int u_object_index;
 const int u_plain_path = CONST_u_plain_path;
 #else
 uniform int u_plain_path;  // 1: drawn by the plain (untessellated) path
+#endif
+#ifdef CONST_u_corner_list
+const int u_corner_list = CONST_u_corner_list;
+#else
+uniform int u_corner_list;   // 1: the plain triangles shaded at their corners (command [1])
 #endif
 #ifdef CONST_u_wrap_check
 const int u_wrap_check = CONST_u_wrap_check;
@@ -62,7 +68,10 @@ void main() {
         }
     }
     if (u_output_ids != 0) {
-        int triangle = u_plain_path != 0 ? int(plain_list[gl_PrimitiveID]) : v_triangle;
+        // the corner-shaded list's elements start at its command's firstIndex
+        uint first = u_corner_list != 0 ? plain_draw[7] / 3u : 0u;
+        int triangle = u_plain_path != 0 ? int(plain_list[first + uint(gl_PrimitiveID)])
+                                         : v_triangle;
         frag_color = vec4(float(u_object_index), float(triangle), 0.0, 1.0);
         return;
     }

@@ -25,7 +25,10 @@ layout(std430, binding = 3) writeonly buffer Factors { vec4 factors[]; };
 // the depth test can run before shading. The CPU zeroes the counts first.
 layout(std430, binding = 7) writeonly buffer PlainList { uint plain_list[]; };
 layout(std430, binding = 8) writeonly buffer TessList { uint tess_list[]; };
-layout(std430, binding = 9) buffer PlainDraw { uint plain_draw[5]; };  // DrawElementsIndirect
+// Two DrawElementsIndirect commands: [0] the plain triangles shaded per pixel (elements from
+// the front of plain_elements), [1] those smaller than u_vertex_shading_px on screen, shaded
+// at their corners (elements from the back; its firstIndex, 3 m at reset, is lowered here).
+layout(std430, binding = 9) buffer PlainDraw { uint plain_draw[10]; };
 layout(std430, binding = 11) writeonly buffer PlainElements { uint plain_elements[]; };
 layout(std430, binding = 12) writeonly buffer TessFactors { vec4 tess_factors[]; };  // by list slot
 layout(std430, binding = 10) buffer TessDraw { uint tess_draw[4]; };
@@ -43,6 +46,7 @@ uniform float u_max_factor;    // hardware maximum or user cap
 uniform float u_front_w;       // w above which a point is in front of the near plane
 uniform float u_focal_px;      // pixels per radian at the image centre
 uniform float u_edge_magnification;  // 1/cos^2 of the half-diagonal field of view
+uniform float u_vertex_shading_px;  // tolerances.VERTEX_SHADING_BELOW_PX (0: never)
 uniform vec4 u_behind_cap;     // (k, c): world directions d with k.d > c are seen behind the
                                // camera's image plane (projection.py: behind_camera_cap)
 
@@ -201,16 +205,33 @@ vec4 triangle_factors(uint t, out bool wraps) {
 }
 
 // The draw split, aggregated per work group: one global atomic per group and list.
-shared uint s_count[3];
-shared uint s_base[3];
+// Whether triangle t lies in front of the camera with every edge shorter than
+// u_vertex_shading_px on screen.
+bool smaller_than_shading_limit(uint t) {
+    vec2 px[3];
+    for (int i = 0; i < 3; ++i) {
+        vec4 c = projected[triangles[3u * t + uint(i)]].clip;
+        if (c.w <= u_front_w) {
+            return false;
+        }
+        px[i] = pixel_from_clip(c);
+    }
+    float longest = max(distance(px[0], px[1]), max(distance(px[1], px[2]), distance(px[2], px[0])));
+    return longest < u_vertex_shading_px;
+}
+
+shared uint s_count[4];
+shared uint s_base[4];
 
 void main() {
     uint t = gl_GlobalInvocationID.x;
-    if (gl_LocalInvocationIndex < 3u) {
+    if (gl_LocalInvocationIndex < 4u) {
         s_count[gl_LocalInvocationIndex] = 0u;
     }
     barrier();
-    int list = -1;  // 0 plain, 1 tessellated, 2 tessellated and may wrap, -1 not drawn
+    // 0 plain, 1 tessellated, 2 tessellated and may wrap, 3 plain and shaded at the corners,
+    // -1 not drawn
+    int list = -1;
     uint slot = 0u;
     vec4 f = vec4(0.0);
     if (t < u_count) {
@@ -220,6 +241,9 @@ void main() {
         if (f.x != 0.0 || f.y != 0.0 || f.z != 0.0) {
             bool plain = f.x == 1.0 && f.y == 1.0 && f.z == 1.0 && f.w <= 1.0;
             list = plain ? 0 : (wraps ? 2 : 1);
+            if (list == 0 && u_vertex_shading_px > 0.0 && smaller_than_shading_limit(t)) {
+                list = 3;
+            }
             slot = atomicAdd(s_count[list], 1u);
         }
     }
@@ -228,10 +252,13 @@ void main() {
         s_base[0] = atomicAdd(plain_draw[0], 3u * s_count[0]) / 3u;
         s_base[1] = atomicAdd(tess_draw[0], 3u * s_count[1]) / 3u;
         s_base[2] = atomicAdd(wrap_draw[0], 3u * s_count[2]) / 3u;
+        s_base[3] = atomicAdd(plain_draw[5], 3u * s_count[3]) / 3u;
+        // the running totals only grow: the least 3 (m - total) is 3 (m - final total)
+        atomicMin(plain_draw[7], 3u * (u_count - (s_base[3] + s_count[3])));
     }
     barrier();
-    if (list == 0) {
-        uint k = s_base[0] + slot;
+    if (list == 0 || list == 3) {
+        uint k = list == 0 ? s_base[0] + slot : u_count - 1u - (s_base[3] + slot);
         plain_list[k] = t;
         plain_elements[3u * k] = triangles[3u * t];
         plain_elements[3u * k + 1u] = triangles[3u * t + 1u];
