@@ -496,6 +496,11 @@ class Renderer:
         )
 
     def _compute_programs(self, motion: dict, mode: str) -> tuple:
+        if motion["u_motion_kind"] == 0 and "u_beta" in motion:
+            # Camera and object at rest: the projection is the ordinary perspective, every
+            # edge is drawn exactly straight and eq 10/11 find nothing to split (S = S'
+            # exactly); the factor pass only needs to split the draw.
+            mode = "off"
         project = self.programs.compute("project_vertices.comp.glsl", motion)
         factors = self.programs.compute(
             "tessellation_factors.comp.glsl", {**motion, "u_mode": _MODE_CODE[mode]}
