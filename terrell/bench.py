@@ -95,6 +95,25 @@ MOTIONS = ("linear", "rotating")
 SHADINGS = ("phong", "gouraud")
 LINEAR_SPEED = 0.99
 ORBIT_SPEED = 0.9
+#: Table 3 (the retarded-time budget): table 2's scenes (Phong) with each solver and initial
+#: guess (docs/retarded-time.md). The closed form needs uniform motion without spin; the
+#: fixed point from guess 1 or 2 is left out (up to its 1,000-iteration cap at 0.99c).
+TABLE3_OBJECTS = ("sphere", "train")
+STRATEGIES = {
+    "linear": (
+        ("closed-form", "current"),
+        ("newton", "current"),
+        ("newton", "previous"),
+        ("newton", "extrapolate"),
+        ("fixed-point", "extrapolate"),
+    ),
+    "rotating": (
+        ("newton", "current"),
+        ("newton", "previous"),
+        ("newton", "extrapolate"),
+        ("fixed-point", "extrapolate"),
+    ),
+}
 
 #: Paper table 1 (iPad Pro, fps): no tessellation (off), eq 11 (outline), eq 10 (adaptive).
 PAPER_TABLE1: dict[tuple[str, float], dict[str, int]] = {
@@ -392,9 +411,17 @@ def _vertex_sample(positions: np.ndarray, limit: int = 4096) -> np.ndarray:
     return np.vstack([pts[::step], pts[extremes]])
 
 
-def table2_scene(name: str, motion: str, shading: str, settings: BenchSettings):
+def table2_scene(
+    name: str,
+    motion: str,
+    shading: str,
+    settings: BenchSettings,
+    solver: str | None = None,
+    initial_guess: str = "extrapolate",
+):
     """Table 2: the object moving past (``"linear"``) or circling (``"rotating"``) in front of
-    a camera at rest; adaptive tessellation.
+    a camera at rest; adaptive tessellation. ``solver`` (default ``settings.solver``) and
+    ``initial_guess`` set the scene's retarded-time strategy (table 3).
 
     Returns
     -------
@@ -403,7 +430,7 @@ def table2_scene(name: str, motion: str, shading: str, settings: BenchSettings):
         largest vertex speed of eq 13 over the frames).
     """
     image = _image(settings, "adaptive", shading)
-    retarded = RetardedTimeSettings(solver=settings.solver)
+    retarded = RetardedTimeSettings(solver=solver or settings.solver, initial_guess=initial_guess)
     if motion == "linear":
         # Table 1's β = 0.99 scene seen from the camera's rest frame: the camera event
         # (0, f0) becomes the origin, the object's centre at the camera's t' = 0 is at
@@ -490,6 +517,17 @@ def cases(
                     beta = LINEAR_SPEED if motion == "linear" else ORBIT_SPEED
                     out.append(
                         Case(2, name, scene, t0, beta, "adaptive", shading, motion, paper, notes)
+                    )
+    if 3 in tables:
+        for name in TABLE3_OBJECTS:
+            if objects is not None and name not in objects:
+                continue
+            for motion in MOTIONS:
+                for solver, guess in STRATEGIES[motion]:
+                    scene, t0, notes = table2_scene(name, motion, "phong", settings, solver, guess)
+                    beta = LINEAR_SPEED if motion == "linear" else ORBIT_SPEED
+                    out.append(
+                        Case(3, name, scene, t0, beta, "adaptive", "phong", motion, None, notes)
                     )
     return out
 
@@ -789,7 +827,7 @@ def run_bench(
 
     Parameters
     ----------
-    tables : sequence of {1, 2}
+    tables : sequence of {1, 2, 3}
     settings : BenchSettings, optional
     objects : sequence of str, optional
         Only these objects (default all).
@@ -853,9 +891,16 @@ TABLE2_HEADER = (
     "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
 )
 
+TABLE3_HEADER = (
+    "| object (triangles) | motion | solver | initial guess | frame ms | compute ms "
+    "| iter./vertex | max iter. | unconverged | primitives |\n"
+    "|---|---|---|---|---:|---:|---:|---:|---:|---:|"
+)
+
 _TABLES = {
     1: ("Table 1: moving camera, objects at rest", TABLE1_HEADER),
     2: ("Table 2: camera at rest, moving objects (adaptive tessellation)", TABLE2_HEADER),
+    3: ("Table 3: the retarded-time budget (table 2's scenes, Phong)", TABLE3_HEADER),
 }
 
 
@@ -875,6 +920,14 @@ def format_row(rec: dict[str, Any]) -> str:
         return head + common + f"| {_f(rec.get('ratio_rest_baseline'), '.2f')} " + tail
     it = rec.get("mean_iterations")
     motion = f"{rec['motion']} {rec['beta']:g}c"
+    if rec["table"] == 3:
+        return (
+            f"| {_object_label(rec)} | {motion} | {rec.get('solver')} "
+            f"| {rec.get('initial_guess')} | {_f(rec['frame_ms'], '.1f')} "
+            f"| {_f(rec.get('compute_ms'), '.1f')} | {_f(it, '.2f')} "
+            f"| {_f(rec.get('max_iterations'), 'd')} | {_f(rec.get('unconverged'), 'd')} "
+            f"| {rec['primitives']:,} |"
+        )
     head = f"| {_object_label(rec)} | {motion} | {rec['shading']} "
     return head + common + f"| {_f(it, '.2f')} " + tail
 
@@ -981,7 +1034,7 @@ def main(
         settings.samples = samples
     if settings.frames < 1 or settings.warmup < 0:
         raise ValueError("--frames must be >= 1 and --warmup >= 0")
-    tables = (1, 2) if table == "all" else (int(table),)
+    tables = (1, 2, 3) if table == "all" else (int(table),)
     n_rows = len(cases(tables, settings, objects))
 
     from .render import Renderer
@@ -998,6 +1051,9 @@ def main(
 
         def on_start(index: int, case: Case) -> None:
             label = case.mode if case.table == 1 else f"{case.motion} {case.shading}"
+            if case.table == 3:
+                rt = case.scene.retarded_time
+                label = f"{case.motion} {rt.solver} {rt.initial_guess}"
             progress.step(f"table {case.table} {case.scene_name} {case.beta:g} {label}")
             if as_json or current["table"] == case.table:
                 return

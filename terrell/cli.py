@@ -76,7 +76,12 @@ def _parser() -> argparse.ArgumentParser:
     b.add_argument("--json", action="store_true", help="print one JSON object with the records")
     b.add_argument("--frames", type=int, help="timed frames per row (default 5; quick 2)")
     b.add_argument("--warmup", type=int, help="untimed frames first (default 3; quick 1)")
-    b.add_argument("--table", choices=("1", "2", "all"), default="all")
+    b.add_argument(
+        "--table",
+        choices=("1", "2", "3", "all"),
+        default="all",
+        help="1, 2: the paper's tables; 3: the retarded-time budget (default all)",
+    )
     b.add_argument("--samples", type=int, choices=(1, 2, 4, 8), help="MSAA samples (default 4)")
     b.add_argument(
         "--objects", type=lambda s: s.split(","), help="comma-separated: cube,sphere,grid,train"

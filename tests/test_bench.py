@@ -124,3 +124,25 @@ def test_cli_quick_json(capsys):
 def test_cli_bad_frames(capsys):
     assert main(["bench", "--frames", "0"]) == 2
     assert "--frames" in capsys.readouterr().err
+
+
+def test_table3_times_each_retarded_time_strategy(renderer):
+    settings = bench.BenchSettings(size=TINY, frames=1, warmup=2, samples=1, coverage=False)
+    _, recs = bench.run_bench((3,), settings, objects=("sphere",), renderer=renderer)
+    want = [(m, s, g) for m in bench.MOTIONS for s, g in bench.STRATEGIES[m]]
+    assert [(r["motion"], r["solver"], r["initial_guess"]) for r in recs] == want
+    for rec in recs:
+        assert rec["table"] == 3 and rec["unconverged"] == 0
+        assert _finite_positive(rec["frame_ms"]) and rec["compute_ms"] >= 0.0
+        assert rec["mean_iterations"] >= 1.0
+    by = {(r["motion"], r["solver"], r["initial_guess"]): r for r in recs}
+    # the closed form takes one step per vertex; Newton from the extrapolated guess needs
+    # fewer iterations than from t = t^ (guess 1), as in the paper's fig. 11
+    assert by[("linear", "closed-form", "current")]["mean_iterations"] == 1.0
+    for motion in bench.MOTIONS:
+        assert (
+            by[(motion, "newton", "extrapolate")]["mean_iterations"]
+            < by[(motion, "newton", "current")]["mean_iterations"]
+        )
+    row = bench.format_row(by[("rotating", "newton", "extrapolate")])
+    assert row.startswith("| sphere (1,520) | rotating 0.9c | newton | extrapolate |")
