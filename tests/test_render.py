@@ -139,6 +139,36 @@ def test_camera_at_rest_program_agrees_with_the_doppler_table_path(gl):
     assert rest.image.max() > 0.05
 
 
+def test_direct_path_at_rest_equals_the_compute_path(gl, monkeypatch):
+    # Camera and objects at rest: the mesh is drawn directly, projected in the vertex stage,
+    # without compute passes. It must give the picture and IDs of the compute-shader path.
+    import terrell.render.renderer as renderer_module
+
+    calls = []
+    draw_direct = renderer_module._GPUMesh.draw_direct
+
+    def counted(self, programs):
+        calls.append(self.n_triangles)
+        return draw_direct(self, programs)
+
+    monkeypatch.setattr(renderer_module._GPUMesh, "draw_direct", counted)
+    scene = _demo_like_scene(tessellation="adaptive", wireframe=True)
+    direct = gl.render(scene, ids=True)
+    assert len(calls) == 3 * len(scene.objects)  # colour, wireframe and ID passes
+    monkeypatch.setattr(gl, "direct_at_rest", False)
+    split = gl.render(scene, ids=True)
+    assert len(calls) == 3 * len(scene.objects)
+    assert direct.primitives == split.primitives == scene_triangles(scene)
+    np.testing.assert_array_equal(direct.object_ids, split.object_ids)
+    np.testing.assert_array_equal(direct.triangle_ids, split.triangle_ids)
+    compare_images("direct-vs-compute-path", direct.image, split.image, 1e-5, 0.002)
+    assert direct.image.max() > 0.05
+
+
+def scene_triangles(scene) -> int:
+    return sum(obj.mesh.n_triangles for obj in scene.objects)
+
+
 def test_triangles_smaller_than_a_pixel_are_shaded_at_their_corners(gl, monkeypatch):
     # A fine sphere far away: most of its 1,520 triangles are under a pixel on screen. They go
     # to the corner-shaded list; the picture equals per-pixel Phong within the shading's

@@ -41,9 +41,9 @@ from ..tolerances import (
     TESSELLATION_BATCH_PRIMITIVES,
     VERTEX_SHADING_BELOW_PX,
 )
-from .baseline import PlainPipeline
+from .baseline import PlainPipeline, rest_frame_rgb
 from .context import GLExtras, create_context, gl_info, load_shader, register_includes
-from .lut import SpectralLUT, SpectralLUT2D, rest_frame_xyz
+from .lut import SpectralLUT, SpectralLUT2D
 from .motion_table import classify_motion
 from .moving import MovingObjects, RetardedStats
 from .programs import ShaderVariants
@@ -127,12 +127,20 @@ class _GPUMesh:
         # the corners from the storage buffers.
         self._vaos: dict[int, moderngl.VertexArray] = {}
 
-    def vao(self, program: moderngl.Program, indexed: bool) -> moderngl.VertexArray:
-        """The vertex array of ``program``: the plain path's indexed by the split's elements."""
-        key = id(program) * 2 + int(indexed)
+    def vao(self, program: moderngl.Program, index: str | None) -> moderngl.VertexArray:
+        """The vertex array of ``program``, indexed by the split's elements (``"split"``, the
+        plain path), by the mesh's own triangles (``"mesh"``, the direct path) or not at all
+        (``None``, the patches)."""
+        key = (id(program), index)
         vao = self._vaos.get(key)
         if vao is None:
-            if indexed:
+            if index == "mesh":
+                content = [(self.vbo, "3f 3f", "in_position", "in_normal")]
+                # skip_errors: a variant that does not shade (IDs, wireframe) has no in_normal
+                vao = self.ctx.vertex_array(
+                    program, content, index_buffer=self.ibo, skip_errors=True
+                )
+            elif index == "split":
                 vao = self.ctx.vertex_array(
                     program, [], index_buffer=self.plain_elements, index_element_size=4
                 )
@@ -174,14 +182,19 @@ class _GPUMesh:
         self.normals.bind_to_storage_buffer(4)
         self.plain_list.bind_to_storage_buffer(7)
         self.plain_draw.bind_to_storage_buffer(9)
-        self.vao(programs[1], True).render_indirect(self.plain_draw, moderngl.TRIANGLES, count=1)
-        self.vao(programs[3], True).render_indirect(
+        self.vao(programs[1], "split").render_indirect(self.plain_draw, moderngl.TRIANGLES, count=1)
+        self.vao(programs[3], "split").render_indirect(
             self.plain_draw, moderngl.TRIANGLES, count=1, first=1
         )
         self.tess_list.bind_to_storage_buffer(8)
-        self._draw_patches(self.vao(programs[0], False), self.tess_draw, self.tess_factors)
+        self._draw_patches(self.vao(programs[0], None), self.tess_draw, self.tess_factors)
         self.wrap_list.bind_to_storage_buffer(8)
-        self._draw_patches(self.vao(programs[2], False), self.wrap_draw, self.wrap_factors)
+        self._draw_patches(self.vao(programs[2], None), self.wrap_draw, self.wrap_factors)
+
+    def draw_direct(self, programs: tuple) -> None:
+        """The direct path: the whole mesh with its own index buffer, projected in the vertex
+        stage (camera and object at rest; ``programs[1]`` specialised with ``u_direct``)."""
+        self.vao(programs[1], "mesh").render(moderngl.TRIANGLES)
 
     def _draw_patches(self, patches, command: moderngl.Buffer, factors: moderngl.Buffer) -> None:
         if not self.batch_tessellated:
@@ -289,7 +302,8 @@ def _set(program: moderngl.Program | tuple, name: str, value) -> None:
     """
     if isinstance(program, tuple):
         for p in program:
-            _set(p, name, value)
+            if p is not None:
+                _set(p, name, value)
         return
     uniform = program.get(name, None)
     if uniform is None:
@@ -326,6 +340,9 @@ class Renderer:
         #: Untessellated triangles with every edge shorter than this (pixels) are shaded at
         #: their corners (tolerances.VERTEX_SHADING_BELOW_PX); 0: always per pixel.
         self.vertex_shading_below_px = VERTEX_SHADING_BELOW_PX
+        #: Camera and object at rest: draw the mesh directly, projected in the vertex stage,
+        #: without the compute passes (False: always through them, as when anything moves).
+        self.direct_at_rest = True
         register_includes(self.ctx)
         self.programs = ShaderVariants(self.ctx)
         # The most common variants (an object at rest, Phong) now, so that a broken shader
@@ -444,9 +461,10 @@ class Renderer:
 
     @staticmethod
     def _draw_constants(
-        motion: dict, gouraud: bool, emission: bool, output: str = "colour"
+        motion: dict, gouraud: bool, emission: bool, output: str = "colour", direct: bool = False
     ) -> dict[str, int | float]:
-        """The draw programs' constants; ``output`` is "colour", "ids" or "wireframe"."""
+        """The draw programs' constants; ``output`` is "colour", "ids" or "wireframe";
+        ``direct``: the direct path (:meth:`_is_direct`)."""
         colour = output == "colour"
         return {
             **motion,
@@ -454,11 +472,19 @@ class Renderer:
             "u_has_emission": int(emission and colour),
             "u_output_ids": int(output == "ids"),
             "u_wireframe": int(output == "wireframe"),
+            "u_direct": int(direct),
         }
 
+    def _is_direct(self, motion: dict) -> bool:
+        """Camera and object at rest: the mesh is drawn directly with the ordinary
+        perspective transform in the vertex stage, without compute passes (eq 3-7 reduce to
+        it, and no edge needs splitting)."""
+        return self.direct_at_rest and motion["u_motion_kind"] == 0 and "u_beta" in motion
+
     def _draw_programs(self, constants: dict, defines: tuple[str, ...]) -> tuple:
-        """(tessellated, plain, tessellated with the wrap check) programs of one
-        specialisation."""
+        """(tessellated, plain, tessellated with the wrap check, plain shaded at the corners)
+        programs of one specialisation; for the direct path only the plain one (the others
+        None)."""
 
         def tessellated(wrap_check: int):
             return self.programs.program(
@@ -486,6 +512,8 @@ class Renderer:
                 defines=defines,
             )
 
+        if constants["u_direct"]:
+            return None, plain(0), None, None
         return tessellated(0), plain(0), tessellated(1), plain(1)
 
     @staticmethod
@@ -510,8 +538,17 @@ class Renderer:
     # -- rendering -------------------------------------------------------------------------
 
     def _run_compute(
-        self, gm: _GPUMesh, uniforms: dict[str, object], mode: str, motion: dict
+        self,
+        gm: _GPUMesh,
+        uniforms: dict[str, object],
+        mode: str,
+        motion: dict,
+        force: bool = False,
     ) -> None:
+        """Compute shaders (1) and (2) for one object; nothing for the direct path unless
+        ``force`` (:meth:`project` reads their results)."""
+        if self._is_direct(motion) and not force:
+            return
         project, factors = self._compute_programs(motion, mode)
         for name, value in uniforms.items():
             _set(project, name, value)
@@ -577,12 +614,12 @@ class Renderer:
         rest_light = np.zeros((MAX_LIGHTS, 3), "f4")
         for i, light in enumerate(scene.lights):
             key = ("reflected", float(material.temperature), float(light.temperature))
-            rest_reflected[i] = rest_frame_xyz(key)
-            rest_light[i] = rest_frame_xyz(("light", float(light.temperature)))
+            rest_reflected[i] = rest_frame_rgb(key)
+            rest_light[i] = rest_frame_rgb(("light", float(light.temperature)))
         return {
-            "u_rest_reflected_xyz": rest_reflected.tobytes(),
-            "u_rest_light_xyz": rest_light.tobytes(),
-            "u_rest_emission_xyz": rest_frame_xyz(("emission", float(material.temperature))),
+            "u_rest_reflected_rgb": rest_reflected.tobytes(),
+            "u_rest_light_rgb": rest_light.tobytes(),
+            "u_rest_emission_rgb": rest_frame_rgb(("emission", float(material.temperature))),
             "u_layer_reflected": layers.tobytes(),
             "u_blink": (
                 float(getattr(material, "blink_period", 0.0)),
@@ -684,22 +721,25 @@ class Renderer:
                 retarded = self.moving.read_counters(obj, gm.n_vertices, settings)
             defines = self._colour_defines(motion)
             emits = float(mat["u_emission"]) > 0.0
-            prog = self._draw_programs(self._draw_constants(motion, gouraud, emits), defines)
+            direct = self._is_direct(motion)
+            draw = gm.draw_direct if direct else gm.draw
+            constants = self._draw_constants(motion, gouraud, emits, direct=direct)
+            prog = self._draw_programs(constants, defines)
             uniforms = {**frame_uniforms, **obj_uniforms, **mat}
             for name, value in {**uniforms, "u_depth_scale": 1.0}.items():
                 _set(prog, name, value)
             query = ctx.query(primitives=True)
             with query:
-                gm.draw(prog)
+                draw(prog)
             stats.append(ObjectStats(obj.name, gm.n_triangles, int(query.primitives), retarded))
             if wire:
-                constants = self._draw_constants(motion, False, False, output="wireframe")
+                constants = self._draw_constants(motion, False, False, "wireframe", direct)
                 prog = self._draw_programs(constants, ())
                 for name, value in {**uniforms, "u_depth_scale": _WIREFRAME_DEPTH_SCALE}.items():
                     _set(prog, name, value)
                 ctx.wireframe = True
                 ctx.depth_func = ">="
-                gm.draw(prog)
+                draw(prog)
                 ctx.wireframe = False
                 ctx.depth_func = ">"
         result = RenderResult(
@@ -722,11 +762,13 @@ class Renderer:
             obj_uniforms = self._object_uniforms(scene, obj, gm, cam, advance=False)
             motion = self._motion_constants(obj_uniforms, cam_uniforms)
             self._run_compute(gm, {**cam_uniforms, **obj_uniforms}, mode, motion)
-            prog = self._draw_programs(self._draw_constants(motion, False, False, "ids"), ())
+            direct = self._is_direct(motion)
+            constants = self._draw_constants(motion, False, False, "ids", direct)
+            prog = self._draw_programs(constants, ())
             uniforms = {**cam_uniforms, **obj_uniforms, "u_depth_scale": 1.0}
             for name, value in {**uniforms, "u_object_index": index}.items():
                 _set(prog, name, value)
-            gm.draw(prog)
+            (gm.draw_direct if direct else gm.draw)(prog)
         data = target.read()
         return data[..., 0].astype(np.int32), data[..., 1].astype(np.int32)
 
@@ -811,7 +853,7 @@ class Renderer:
             gm = self._gpu_mesh(obj.mesh)
             obj_uniforms = self._object_uniforms(scene, obj, gm, cam, advance=advance)
             motion = self._motion_constants(obj_uniforms, cam_uniforms)
-            self._run_compute(gm, {**cam_uniforms, **obj_uniforms}, mode, motion)
+            self._run_compute(gm, {**cam_uniforms, **obj_uniforms}, mode, motion, force=True)
             proj = np.frombuffer(gm.projected.read(), "f4").reshape(-1, 12)[: gm.n_vertices]
             fac = np.frombuffer(gm.factors.read(), "f4").reshape(-1, 4)[: gm.n_triangles]
             out.append(

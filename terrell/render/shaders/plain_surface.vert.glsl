@@ -26,15 +26,42 @@ out float v_valid;
 flat out int v_triangle;
 
 uniform float u_depth_scale;
+#ifdef CONST_u_direct
+const int u_direct = CONST_u_direct;
+#else
+uniform int u_direct;  // 1: camera and object at rest, the mesh drawn directly (no compute pass)
+#endif
+#if defined(CONST_u_direct) && CONST_u_direct == 1
+in vec3 in_position;  // the direct path reads the mesh as vertex attributes
+in vec3 in_normal;
+#else
+const vec3 in_position = vec3(0.0);
+const vec3 in_normal = vec3(0.0);
+#endif
 
 void main() {
     // An indexed draw of the plain triangles' corners (elements written by compute shader (2)),
     // so shared corners run this stage once (post-transform cache); the fragment stage finds
     // the triangle from gl_PrimitiveID.
     uint vertex = uint(gl_VertexID);
+    if (u_direct != 0) {
+        // Camera and object at rest: eq 3-7 reduce to the ordinary perspective transform,
+        // done here for each vertex of the mesh's own index buffer.
+        vec3 q = relative_position(in_position);
+        v_q = q;
+        v_normal = shading_normal(in_normal);
+        v_delay = length(q);
+        v_valid = 1.0;
+        v_triangle = -1;
+        v_xyz = u_gouraud != 0 ? surface_xyz(v_q, v_normal, v_delay) : vec3(0.0);
+        vec4 direct_clip = clip_from_camera_frame(camera_frame(q).xyz);
+        direct_clip.z *= u_depth_scale;
+        gl_Position = direct_clip;
+        return;
+    }
     Projected p = projected[vertex];
     v_q = p.rel.xyz;
-    v_normal = normals[vertex].xyz;
+    v_normal = shading_normal(normals[vertex].xyz);
     v_delay = p.extra.y;
     v_valid = p.extra.w;
     v_triangle = -1;

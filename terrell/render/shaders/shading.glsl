@@ -31,13 +31,15 @@ uniform vec2 u_blink;                       // (period, duty) of the emission, p
 
 #ifdef REST_FRAME_COLOURS
 // Camera at rest and object at rest (a specialised program): eta = 1 at every pixel, so the
-// Doppler tables are read once per frame on the CPU, exactly (spectra.doppler_shifted_xyz).
-uniform vec3 u_rest_reflected_xyz[MAX_LIGHTS];
-uniform vec3 u_rest_light_xyz[MAX_LIGHTS];
-uniform vec3 u_rest_emission_xyz;
-#define STATIC_REFLECTED_XYZ(l, log_eta) u_rest_reflected_xyz[l]
-#define STATIC_LIGHT_XYZ(l, log_eta) u_rest_light_xyz[l]
-#define STATIC_EMISSION_XYZ(log_eta) u_rest_emission_xyz
+// colours are computed once per frame on the CPU, exactly (spectra.doppler_shifted_xyz), and
+// given in linear sRGB: in this variant surface_xyz returns linear sRGB and the fragment
+// stage skips the XYZ -> RGB step (a linear map, so the sum is the same).
+uniform vec3 u_rest_reflected_rgb[MAX_LIGHTS];
+uniform vec3 u_rest_light_rgb[MAX_LIGHTS];
+uniform vec3 u_rest_emission_rgb;
+#define STATIC_REFLECTED_XYZ(l, log_eta) u_rest_reflected_rgb[l]
+#define STATIC_LIGHT_XYZ(l, log_eta) u_rest_light_rgb[l]
+#define STATIC_EMISSION_XYZ(log_eta) u_rest_emission_rgb
 #else
 #define STATIC_REFLECTED_XYZ(l, log_eta) doppler_xyz(u_row_reflected[l], log_eta)
 #define STATIC_LIGHT_XYZ(l, log_eta) doppler_xyz(u_row_light[l], log_eta)
@@ -90,14 +92,20 @@ float blink_factor(double proper_time) {
     return phase - floor(phase) < double(u_blink.y) ? 1.0 : 0.0;
 }
 
+// The normal the vertex stages pass on: world axes for an object at rest (rotated once per
+// vertex, not per pixel), the object frame for a moving one (its spin is applied per point).
+vec3 shading_normal(vec3 N) {
+    return u_motion_kind == 0 ? u_rotation * N : N;
+}
+
 // Received XYZ of the surface point emitting at q (relative to the camera event) with delay d
-// and object-frame normal N.
+// and normal N from shading_normal.
 vec3 surface_xyz(vec3 q, vec3 N, float d) {
     float eta_camera = camera_frame(q).w;  // E_camera / E_world
     vec3 to_camera = -normalize(q);
     vec3 xyz = vec3(0.0);
     if (u_motion_kind == 0) {
-        vec3 n = normalize(u_rotation * N);
+        vec3 n = normalize(N);
         if (dot(n, to_camera) < 0.0) {
             n = -n;  // seen from behind: shade the side that faces the camera
         }

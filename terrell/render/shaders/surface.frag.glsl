@@ -35,6 +35,11 @@ const int u_plain_path = CONST_u_plain_path;
 #else
 uniform int u_plain_path;  // 1: drawn by the plain (untessellated) path
 #endif
+#ifdef CONST_u_direct
+const int u_direct = CONST_u_direct;
+#else
+uniform int u_direct;        // 1: the mesh drawn directly (triangle = gl_PrimitiveID)
+#endif
 #ifdef CONST_u_corner_list
 const int u_corner_list = CONST_u_corner_list;
 #else
@@ -72,6 +77,9 @@ void main() {
         uint first = u_corner_list != 0 ? plain_draw[7] / 3u : 0u;
         int triangle = u_plain_path != 0 ? int(plain_list[first + uint(gl_PrimitiveID)])
                                          : v_triangle;
+        if (u_direct != 0) {
+            triangle = gl_PrimitiveID;
+        }
         frag_color = vec4(float(u_object_index), float(triangle), 0.0, 1.0);
         return;
     }
@@ -80,7 +88,11 @@ void main() {
         return;
     }
     vec3 xyz = u_gouraud != 0 ? v_xyz : surface_xyz(v_q, v_normal, v_delay);
+#ifdef REST_FRAME_COLOURS
+    vec3 rgb = xyz;  // the rest-frame colours are given in linear sRGB (shading.glsl)
+#else
     vec3 rgb = u_xyz_to_rgb * xyz;
+#endif
     if (any(isnan(rgb)) || any(isinf(rgb))) {
         rgb = vec3(0.0);  // never reached for finite input; NaN must not reach a pixel
     }

@@ -15,7 +15,7 @@ in vec3 tc_normal[];
 in float tc_delay[];
 patch in int tc_triangle;
 out vec3 v_q;              // emission point relative to the camera event (eq 3; world frame)
-out vec3 v_normal;         // object frame (the renderer rotates it for static objects)
+out vec3 v_normal;         // shading_normal: world axes at rest, object frame if moving
 out float v_delay;         // t^ - t, the light-travel delay of this point
 out vec3 v_xyz;            // Gouraud: received XYZ at this vertex
 out float v_valid;         // 0 where this vertex's retarded time did not converge
@@ -27,7 +27,7 @@ uniform float u_depth_scale;  // 1, or slightly above 1 to pull the wireframe ov
 void main() {
     vec3 b = gl_TessCoord;
     precise vec3 P = b.x * tc_position[0] + b.y * tc_position[1] + b.z * tc_position[2];
-    vec3 N = b.x * tc_normal[0] + b.y * tc_normal[1] + b.z * tc_normal[2];
+    vec3 N = shading_normal(b.x * tc_normal[0] + b.y * tc_normal[1] + b.z * tc_normal[2]);
     float d = b.x * tc_delay[0] + b.y * tc_delay[1] + b.z * tc_delay[2];
     vec3 q;
     bool converged = true;
