@@ -16,6 +16,7 @@ import numpy as np
 from ..physics import spectra
 from ..physics.projection import FrameCamera
 from .lut import rest_frame_xyz
+from .programs import specialize
 
 __all__ = ["PlainPipeline", "rest_frame_rgb"]
 
@@ -31,46 +32,66 @@ def _mat4(m: np.ndarray) -> bytes:
 
 
 class PlainPipeline:
-    """Ordinary rasterization of a scene (shares the Renderer's context and buffers)."""
+    """Ordinary rasterization of a scene (shares the Renderer's context and buffers).
+
+    Like the relativistic programs, and like common engines, the fragment program is compiled
+    per number of lights (:meth:`use_lights`), so that the light loop is unrolled in both.
+    """
 
     def __init__(self, ctx: moderngl.Context, vertex_shader: str, fragment_shader: str):
         self.ctx = ctx
-        self.program = ctx.program(vertex_shader=vertex_shader, fragment_shader=fragment_shader)
-        self._vaos: dict[int, moderngl.VertexArray] = {}
+        self._sources = (vertex_shader, fragment_shader)
+        self._programs: dict[int, moderngl.Program] = {}
+        self._vaos: dict[tuple[int, int], moderngl.VertexArray] = {}
+        self.program = self.use_lights(1)
+
+    def use_lights(self, n: int) -> moderngl.Program:
+        """Make the program specialised for ``n`` lights current (compiled on first use)."""
+        prog = self._programs.get(n)
+        if prog is None:
+            vs, fs = (specialize(src, {"u_n_lights": n}) for src in self._sources)
+            prog = self.ctx.program(vertex_shader=vs, fragment_shader=fs)
+            self._programs[n] = prog
+        self.program = prog
+        return prog
 
     def vao(self, gpu_mesh) -> moderngl.VertexArray:
-        vao = self._vaos.get(id(gpu_mesh))
+        key = (id(self.program), id(gpu_mesh))
+        vao = self._vaos.get(key)
         if vao is None:
             vao = self.ctx.vertex_array(
                 self.program,
                 [(gpu_mesh.vbo, "3f 3f", "in_position", "in_normal")],
                 index_buffer=gpu_mesh.ibo,
+                skip_errors=True,
             )
-            self._vaos[id(gpu_mesh)] = vao
+            self._vaos[key] = vao
         return vao
 
     def forget(self, gpu_mesh) -> None:
-        vao = self._vaos.pop(id(gpu_mesh), None)
-        if vao is not None:
-            vao.release()
+        for key in [k for k in self._vaos if k[1] == id(gpu_mesh)]:
+            self._vaos.pop(key).release()
 
     def release(self) -> None:
         for vao in self._vaos.values():
             vao.release()
         self._vaos.clear()
-        self.program.release()
+        for prog in self._programs.values():
+            prog.release()
+        self._programs.clear()
 
     def set_uniform(self, name: str, value) -> None:
         uniform = self.program.get(name, None)
         if uniform is None:
             return
         if isinstance(value, bytes):
-            uniform.write(value)
+            uniform.write(value[: uniform.array_length * uniform.element_size])
         else:
             uniform.value = value
 
     def set_lights(self, scene) -> None:
         n = len(scene.lights)
+        self.use_lights(n)
         to_light = np.zeros((8, 3), "f4")
         light_rgb = np.zeros((8, 3), "f4")
         for i, light in enumerate(scene.lights):

@@ -309,7 +309,9 @@ def _set(program: moderngl.Program | tuple, name: str, value) -> None:
     if uniform is None:
         return
     if isinstance(value, bytes):
-        uniform.write(value)
+        # an array the linker shortened (a specialised program uses fewer elements) takes the
+        # leading elements
+        uniform.write(value[: uniform.array_length * uniform.element_size])
     else:
         uniform.value = value
 
@@ -461,13 +463,21 @@ class Renderer:
 
     @staticmethod
     def _draw_constants(
-        motion: dict, gouraud: bool, emission: bool, output: str = "colour", direct: bool = False
+        motion: dict,
+        gouraud: bool,
+        emission: bool,
+        output: str = "colour",
+        direct: bool = False,
+        n_lights: int | None = None,
     ) -> dict[str, int | float]:
         """The draw programs' constants; ``output`` is "colour", "ids" or "wireframe";
-        ``direct``: the direct path (:meth:`_is_direct`)."""
+        ``direct``: the direct path (:meth:`_is_direct`); ``n_lights``: the number of lights
+        (the light loop is unrolled for it)."""
         colour = output == "colour"
+        lights = {"u_n_lights": n_lights} if colour and n_lights is not None else {}
         return {
             **motion,
+            **lights,
             "u_gouraud": int(gouraud and colour),
             "u_has_emission": int(emission and colour),
             "u_output_ids": int(output == "ids"),
@@ -723,7 +733,9 @@ class Renderer:
             emits = float(mat["u_emission"]) > 0.0
             direct = self._is_direct(motion)
             draw = gm.draw_direct if direct else gm.draw
-            constants = self._draw_constants(motion, gouraud, emits, direct=direct)
+            constants = self._draw_constants(
+                motion, gouraud, emits, direct=direct, n_lights=len(scene.lights)
+            )
             prog = self._draw_programs(constants, defines)
             uniforms = {**frame_uniforms, **obj_uniforms, **mat}
             for name, value in {**uniforms, "u_depth_scale": 1.0}.items():

@@ -6,7 +6,11 @@ in vec3 v_to_camera;
 in vec3 v_normal;
 out vec4 frag_color;
 
+#ifdef CONST_u_n_lights  // compiled per number of lights (as the relativistic programs are)
+const int u_n_lights = CONST_u_n_lights;
+#else
 uniform int u_n_lights;
+#endif
 uniform vec3 u_light_to[MAX_LIGHTS];
 uniform vec3 u_reflected_rgb[MAX_LIGHTS];  // intensity * rho B(T_light) at rest, linear sRGB
 uniform vec3 u_light_rgb[MAX_LIGHTS];      // intensity * B(T_light) at rest, linear sRGB

@@ -8,7 +8,11 @@
 
 #define MAX_LIGHTS 8
 
+#ifdef CONST_u_n_lights  // a specialised program: the light loop is unrolled
+const int u_n_lights = CONST_u_n_lights;
+#else
 uniform int u_n_lights;
+#endif
 uniform vec3 u_light_to[MAX_LIGHTS];        // unit vector towards each light (world frame)
 uniform float u_light_intensity[MAX_LIGHTS];
 uniform int u_row_reflected[MAX_LIGHTS];    // 1-D LUT row of rho(lambda, T_s) B(lambda, T_light)
