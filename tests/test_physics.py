@@ -8,6 +8,7 @@ from terrell.physics.light import (
     camera_frame_directions,
     doppler_factor,
     doppler_factor_from_angle,
+    doppler_factor_seen,
     past_null_vector,
 )
 from terrell.physics.lorentz import boost, boost_matrix, lorentz_factor, one_minus_beta_squared
@@ -205,6 +206,23 @@ def test_tessellation_factors_grow_with_beta_and_outline_needs_fewer():
     assert totals[0] < totals[1] < totals[2]
     assert all(o[:3].sum() <= a[:3].sum() for o, a in zip(outline, adaptive, strict=True))
     assert outline[2][:3].sum() < adaptive[2][:3].sum()
+
+
+@pytest.mark.parametrize("b", [0.0, 0.5, 0.99, 0.9999])
+def test_doppler_factor_from_the_seen_direction_equals_eq5(b):
+    # The fragment stage takes eta from the pixel's camera-frame direction D; eq 5 from the
+    # world-frame position q. Both must agree for the same ray, ahead, aside and behind.
+    rng = np.random.default_rng(3)
+    q = rng.normal(size=(200, 3)) * 5.0
+    q[:3] = [[10.0, 0.0, 0.0], [0.0, 3.0, 0.0], [-4.0, 1e-3, 0.0]]
+    beta = np.array([b, 0.0, 0.0]) if b else np.zeros(3)
+    Q, eta = camera_frame_directions(q, beta)
+    D = Q / np.linalg.norm(Q, axis=1, keepdims=True)
+    np.testing.assert_allclose(doppler_factor_seen(D, beta), eta, rtol=1e-12)
+    if b == 0.99:
+        assert doppler_factor_seen(np.array([[1.0, 0.0, 0.0]]), beta)[0] == pytest.approx(
+            np.sqrt(1.99 / 0.01), rel=1e-12
+        )
 
 
 def test_eq10_counts_only_the_slide_the_rasterizer_does_not_draw():

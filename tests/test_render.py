@@ -231,6 +231,31 @@ def test_emissive_sphere_ahead_has_the_colour_of_a_blackbody_at_eta_t(gl, beta):
     np.testing.assert_allclose(spectra.xyz_to_xy(got), spectra.xyz_to_xy(want), atol=5e-4)
 
 
+def test_every_pixel_of_an_emitter_has_the_doppler_factor_of_its_own_direction(gl):
+    # A big emitter at rest across the view of a camera at 0.9c: each pixel is a blackbody at
+    # eta T with eta = 1 / (gamma (1 - beta.D)) of that pixel centre's direction D
+    # (physics.light.doppler_factor_seen), within the tessellation error of the point shaded.
+    from terrell.physics.light import doppler_factor_seen
+    from terrell.reference import pixel_directions
+
+    temperature = 4000.0
+    beta = np.array([0.9, 0.0, 0.0])
+    # seen straight ahead at 0.9c: world direction cos(theta) = -0.9 from the motion (PAPER §5)
+    cube = SceneObject.builtin(
+        "cube", 20.0, position=(-27.0, 0.0, -13.0), material=_emitter(4000.0)
+    )
+    scene = _scene([cube], Camera.uniform(velocity=tuple(beta), fov_y=60.0), width=48, height=36)
+    result = gl.render(scene, ids=True)
+    cam = frame_camera(scene)
+    ys, xs = np.nonzero(result.object_ids >= 0)
+    assert len(xs) > 200
+    eta = doppler_factor_seen(pixel_directions(cam, xs + 0.5, ys + 0.5), beta)
+    assert eta.max() / eta.min() > 2.0  # the factor varies across the view
+    got = spectra.linear_srgb_to_xyz(result.image[ys, xs].astype(np.float64))
+    want = np.array([spectra.blackbody_xyz(e * temperature) for e in eta])
+    np.testing.assert_allclose(got[:, 1], want[:, 1], rtol=3e-3)  # table error ~2e-4
+
+
 @pytest.mark.parametrize("beta", [0.9, 0.99])
 def test_small_sphere_at_90_degrees_appears_where_aberration_puts_it(gl, beta):
     cos_p = aberration_cos(0.0, beta)

@@ -21,6 +21,7 @@ __all__ = [
     "past_null_vector",
     "camera_frame_directions",
     "doppler_factor",
+    "doppler_factor_seen",
     "aberration_cos",
     "doppler_factor_from_angle",
 ]
@@ -80,6 +81,28 @@ def camera_frame_directions(q: np.ndarray, beta: np.ndarray) -> tuple[np.ndarray
 def doppler_factor(q: np.ndarray, beta: np.ndarray) -> np.ndarray:
     """Doppler factor η ``(n,)`` of sources at relative positions ``q`` ``(n, 3)`` (eq 5)."""
     return camera_frame_directions(q, beta)[1]
+
+
+def doppler_factor_seen(direction: np.ndarray, beta: np.ndarray) -> np.ndarray:
+    """Doppler factor η ``(n,)`` of light arriving from unit camera-frame directions
+    ``direction`` ``(n, 3)`` (towards the source) at a camera moving with ``beta`` ``(3,)``
+    through the world frame: η = 1/(γ(1 − β·D)) for a source at rest in the world (eq 5:
+    η = |Q|/|q| with D = Q/|Q|).
+
+    1 − β·D is formed as (1 − β²)/(1 + β) + β|D − n|²/2 (n = β/|β|), without cancellation
+    when D is close to n at β → 1. The tests use it to hold every pixel's colour to the
+    direction it is seen in. (Computed per pixel from the pixel centre it was slower on
+    llvmpipe than eq 5 from the interpolated point, so the shaders do not use it.)
+    """
+    d = np.asarray(direction, dtype=np.float64)
+    beta = np.asarray(beta, dtype=np.float64)
+    b = float(np.linalg.norm(beta))
+    if b == 0.0:
+        return np.ones(d.shape[:-1])
+    n = beta / b
+    dn = d - n
+    one_minus = one_minus_beta_squared(beta) / (1.0 + b) + 0.5 * b * np.sum(dn * dn, axis=-1)
+    return np.sqrt(one_minus_beta_squared(beta)) / one_minus
 
 
 def aberration_cos(cos_theta: np.ndarray, beta: float) -> np.ndarray:
