@@ -234,7 +234,8 @@ def test_emissive_sphere_ahead_has_the_colour_of_a_blackbody_at_eta_t(gl, beta):
 def test_every_pixel_of_an_emitter_has_the_doppler_factor_of_its_own_direction(gl):
     # A big emitter at rest across the view of a camera at 0.9c: each pixel is a blackbody at
     # eta T with eta = 1 / (gamma (1 - beta.D)) of that pixel centre's direction D
-    # (physics.light.doppler_factor_seen), within the tessellation error of the point shaded.
+    # (physics.light.doppler_factor_seen, the fragment stage's per-pixel eta). Eq 5 at the
+    # interpolated surface point instead is 36 % off in the dimmest pixels (steep Wien tail).
     from terrell.physics.light import doppler_factor_seen
     from terrell.reference import pixel_directions
 

@@ -90,9 +90,8 @@ def doppler_factor_seen(direction: np.ndarray, beta: np.ndarray) -> np.ndarray:
     η = |Q|/|q| with D = Q/|Q|).
 
     1 − β·D is formed as (1 − β²)/(1 + β) + β|D − n|²/2 (n = β/|β|), without cancellation
-    when D is close to n at β → 1. The tests use it to hold every pixel's colour to the
-    direction it is seen in. (Computed per pixel from the pixel centre it was slower on
-    llvmpipe than eq 5 from the interpolated point, so the shaders do not use it.)
+    when D is close to n at β → 1. This is the fragment stage's per-pixel η for objects at
+    rest (``pixel_doppler_factor`` in relativity.glsl, D from the pixel centre).
     """
     d = np.asarray(direction, dtype=np.float64)
     beta = np.asarray(beta, dtype=np.float64)

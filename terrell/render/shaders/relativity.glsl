@@ -38,6 +38,21 @@ vec4 camera_frame(vec3 q) {
     return vec4(q_perp + Q_par * u_beta_dir, eta);
 }
 
+// Eq 5's Doppler factor of the light that arrives at a pixel centre (window coordinates, GL's
+// lower-left origin), from a source at rest in the world frame: with D the pixel's unit
+// camera-frame direction, eta = |Q|/|q| = 1 / (gamma (1 - beta n.D)), and
+// 1 - beta n.D = (1 - beta^2)/(1 + beta) + beta |D - n|^2 / 2 without cancellation.
+// CPU reference: terrell/physics/light.py (doppler_factor_seen).
+float pixel_doppler_factor(vec2 frag_xy) {
+    if (u_beta == 0.0) {
+        return 1.0;
+    }
+    vec2 ndc = frag_xy / u_viewport * 2.0 - 1.0;
+    vec3 D = normalize(transpose(u_view) * vec3(ndc.x / u_proj.x, ndc.y / u_proj.y, -1.0));
+    vec3 dn = D - u_beta_dir;
+    return 1.0 / (u_gamma * (u_inv_gamma2 / (1.0 + u_beta) + 0.5 * u_beta * dot(dn, dn)));
+}
+
 // Eq 6: R = M_proj * M_view * (Q, 1).
 vec4 clip_from_camera_frame(vec3 Q) {
     vec3 v = u_view * Q;

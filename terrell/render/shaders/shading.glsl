@@ -103,9 +103,9 @@ vec3 shading_normal(vec3 N) {
 }
 
 // Received XYZ of the surface point emitting at q (relative to the camera event) with delay d
-// and normal N from shading_normal.
-vec3 surface_xyz(vec3 q, vec3 N, float d) {
-    float eta_camera = camera_frame(q).w;  // E_camera / E_world
+// and normal N from shading_normal, seen by the camera with Doppler factor eta_camera
+// (E_camera / E_world of the light from that point: eq 5).
+vec3 surface_xyz_seen(vec3 q, vec3 N, float d, float eta_camera) {
     vec3 to_camera = -normalize(q);
     vec3 xyz = vec3(0.0);
     if (u_motion_kind == 0) {
@@ -154,4 +154,9 @@ vec3 surface_xyz(vec3 q, vec3 N, float d) {
         xyz += u_emission * blink_factor(m.proper_time) * doppler_xyz(u_row_emission, log_eta);
     }
     return xyz;
+}
+
+// The same at a vertex: eta from the point's apparent position (eq 4-5).
+vec3 surface_xyz(vec3 q, vec3 N, float d) {
+    return surface_xyz_seen(q, N, d, camera_frame(q).w);
 }

@@ -87,7 +87,15 @@ void main() {
         frag_color = vec4(u_wireframe_color, 1.0);
         return;
     }
-    vec3 xyz = u_gouraud != 0 ? v_xyz : surface_xyz(v_q, v_normal, v_delay);
+    // Per pixel, an object at rest is seen with the eta of the light arriving at the pixel
+    // centre: exact there, where eq 5 at the interpolated point v_q would be off by the
+    // tessellation error, which the steep Wien tail of a red-shifted spectrum magnifies (tens
+    // of percent in dim pixels; tests/test_render.py). A moving object's shading divides eta
+    // by its own Doppler factor towards the same point, so both come from v_q and their
+    // ratio stays exact (e.g. 1 for a co-moving camera).
+    float eta_camera = u_motion_kind == 0 ? pixel_doppler_factor(gl_FragCoord.xy)
+                                          : camera_frame(v_q).w;
+    vec3 xyz = u_gouraud != 0 ? v_xyz : surface_xyz_seen(v_q, v_normal, v_delay, eta_camera);
 #ifdef REST_FRAME_COLOURS
     vec3 rgb = xyz;  // the rest-frame colours are given in linear sRGB (shading.glsl)
 #else
