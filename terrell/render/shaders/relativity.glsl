@@ -13,6 +13,8 @@ uniform float u_inv_gamma2;  // 1 - |beta|^2, formed in float64 on the CPU as (1
 uniform mat3 u_view;         // camera frame -> view coordinates: rows right, up, back (M_view)
 uniform vec3 u_proj;         // (f / aspect, f, near): infinite far plane, reversed depth (M_proj)
 uniform vec2 u_viewport;     // image size in pixels
+uniform mat3 u_pixel_to_direction;  // (x, y, 1) in window pixels -> camera-frame direction
+                                    // (unnormalised): M_view^T times the inverse of eq 6-7
 
 // Eq 4-5: spatial part Q of L(beta)(-|q|, q) and the Doppler factor eta = |Q| / |q|.
 // The components along the motion are rewritten as quotients where their sums would cancel.
@@ -47,8 +49,7 @@ float pixel_doppler_factor(vec2 frag_xy) {
     if (u_beta == 0.0) {
         return 1.0;
     }
-    vec2 ndc = frag_xy / u_viewport * 2.0 - 1.0;
-    vec3 D = normalize(transpose(u_view) * vec3(ndc.x / u_proj.x, ndc.y / u_proj.y, -1.0));
+    vec3 D = normalize(u_pixel_to_direction * vec3(frag_xy, 1.0));
     vec3 dn = D - u_beta_dir;
     return 1.0 / (u_gamma * (u_inv_gamma2 / (1.0 + u_beta) + 0.5 * u_beta * dot(dn, dn)));
 }
