@@ -1,7 +1,8 @@
-"""The paper's tables 1 and 2 beside the plain baseline: a thin wrapper of ``terrell bench``.
+"""The paper's tables 1 and 2 beside the plain baseline, and table 3 (the retarded-time
+budget): a thin wrapper of ``terrell bench``.
 
     .venv/bin/python benchmarks/bench_tables.py [--size 1280x720] [--quick] [--json]
-        [--frames N] [--warmup N] [--table 1|2|all] [--samples 4] [--objects cube,train]
+        [--frames N] [--warmup N] [--table 1|2|3|all] [--samples 4] [--objects cube,train]
         [--save-json out.json]
 
 prints the Markdown tables of docs/benchmarks.md (or, with ``--json``, the records);
@@ -28,13 +29,13 @@ def _size(text: str) -> tuple[int, int]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap = argparse.ArgumentParser(description=" ".join(__doc__.split("\n")[:2]))
     ap.add_argument("--size", type=_size)
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--json", action="store_true")
     ap.add_argument("--frames", type=int)
     ap.add_argument("--warmup", type=int)
-    ap.add_argument("--table", choices=("1", "2", "all"), default="all")
+    ap.add_argument("--table", choices=("1", "2", "3", "all"), default="all")
     ap.add_argument("--samples", type=int, choices=(1, 2, 4, 8))
     ap.add_argument("--objects", type=lambda s: s.split(","))
     ap.add_argument("--save-json", type=Path)
