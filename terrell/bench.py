@@ -59,6 +59,7 @@ from .physics.motion import (
     rotation_matrix,
 )
 from .scene import meshes
+from .scene.framing import frame_camera
 from .scene.model import (
     Camera,
     ImageSettings,
@@ -648,6 +649,33 @@ class _Probe:
         return {"compute_ms": 1e3 * self.compute, "readback_ms": 1e3 * self.readback}
 
 
+def apparent_scene(renderer, scene: Scene, t: float) -> Scene:
+    """The scene as the plain baseline draws it "where it appears": each object's mesh with
+    its vertices at their apparent camera-frame positions at world time ``t`` (eq 3-5, with
+    the retarded time of moving objects: :meth:`Renderer.project`), seen by a camera at rest
+    at the origin with the same orientation and field of view. The plain pipeline then draws
+    the same triangles over about the pixels the relativistic frame covers without
+    tessellation (straight edges between the apparent corners). Normals are the object's
+    turned by its rest orientation: the baseline's cost, not its colours, is what counts.
+    """
+    cam = frame_camera(scene, t)
+    projected = renderer.project(scene, time=t, tessellation="off")
+    objects = []
+    for obj, proj in zip(scene.objects, projected, strict=True):
+        q = proj["emission_offset"].astype(np.float64)  # h(t) - f(t^), world frame
+        apparent, _ = camera_frame_directions(q, np.asarray(cam.velocity, dtype=np.float64))
+        rotation = np.asarray(getattr(obj, "rotation", np.eye(3)), dtype=np.float64)
+        mesh = meshes.Mesh(
+            positions=apparent,
+            normals=np.asarray(obj.mesh.normals, dtype=np.float64) @ rotation.T,
+            triangles=obj.mesh.triangles,
+            name=f"{obj.mesh.name} (apparent)",
+        )
+        objects.append(SceneObject(mesh=mesh, material=obj.material, name=obj.name))
+    camera = Camera.uniform(forward=tuple(cam.forward), up=tuple(cam.up), fov_y=cam.fov_y)
+    return scene.replace(camera=camera, objects=objects)
+
+
 def _timed(ctx, call: Callable[[], Any], probe: _Probe | None = None):
     """(result, wall ms, GL timer ms or None, Python-side ms or None) of one frame."""
     query = ctx.query(time=True)
@@ -705,10 +733,15 @@ def measure(renderer, case: Case, settings: BenchSettings) -> dict[str, Any]:
     def plain(t: float):
         return renderer.render_plain(scene, time=t, size=size)
 
+    apparent = apparent_scene(renderer, scene, case.start_time)
+
+    def plain_apparent():
+        return renderer.render_plain(apparent, time=0.0, size=size)
+
     light, heavy = _Probe(renderer, sync=False), _Probe(renderer, sync=True)
     stages: list[dict[str, float | None]] = []
-    walls, gpus, pys, base_walls, base_gpus = [], [], [], [], []
-    result = base = None
+    walls, gpus, pys, base_walls, base_gpus, app_walls = [], [], [], [], [], []
+    result = base = app = None
     k = 0
     with ctx:
         for i in range(settings.warmup):
@@ -716,6 +749,7 @@ def measure(renderer, case: Case, settings: BenchSettings) -> dict[str, Any]:
             if i == 0:  # driver variants, mesh uploads, both pipelines
                 rel(t)
                 plain(t)
+                plain_apparent()
             else:
                 with heavy:
                     rel(t)
@@ -730,6 +764,8 @@ def measure(renderer, case: Case, settings: BenchSettings) -> dict[str, Any]:
             base, wall, gpu, _ = _timed(ctx, lambda t=t: plain(t))
             base_walls.append(wall)
             base_gpus.append(gpu)
+            app, wall, _, _ = _timed(ctx, plain_apparent)
+            app_walls.append(wall)
             k += 1
         last = case.start_time + (k - 1) * step
         if not stages:  # no warm-up frame to spare: one instrumented frame after the timing
@@ -749,6 +785,8 @@ def measure(renderer, case: Case, settings: BenchSettings) -> dict[str, Any]:
             ).object_ids
             coverage = float(np.mean(ids >= 0))
     base_coverage = float(np.mean(base.image.max(axis=-1) > 0.0))
+    app_coverage = float(np.mean(app.image.max(axis=-1) > 0.0))
+    apparent_ms = _median(app_walls)
 
     frame_ms = _median(walls)
     baseline_ms = _median(base_walls)
@@ -769,6 +807,9 @@ def measure(renderer, case: Case, settings: BenchSettings) -> dict[str, Any]:
         "ratio": _r(frame_ms / baseline_ms, 4),
         "baseline_fps": _r(1e3 / baseline_ms, 2),
         "baseline_primitives": base.primitives,
+        "apparent_baseline_ms": _r(apparent_ms),
+        "ratio_apparent": _r(frame_ms / apparent_ms, 4),
+        "apparent_baseline_coverage": _r(app_coverage, 4),
         "paper_fps": case.paper_fps,
         "frame_ms_min": _r(min(walls)),
         "frame_ms_max": _r(max(walls)),
@@ -882,13 +923,15 @@ _MODE_LABEL = {"off": "off", "outline": "outline (eq 11)", "adaptive": "adaptive
 
 TABLE1_HEADER = (
     "| object (triangles) | β | tessellation | primitives | frame ms | fps | baseline ms "
-    "| ratio | ratio vs β=0 baseline | compute ms | Python ms | cover % | paper fps |\n"
-    "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
+    "| ratio | ratio vs β=0 baseline | ratio vs apparent (cover %) | compute ms | Python ms "
+    "| cover % | paper fps |\n"
+    "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
 )
 TABLE2_HEADER = (
     "| object (triangles) | motion | shading | primitives | frame ms | fps | baseline ms "
-    "| ratio | iter./vertex | compute ms | Python ms | cover % | paper fps |\n"
-    "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
+    "| ratio | ratio vs apparent (cover %) | iter./vertex | compute ms | Python ms | cover % "
+    "| paper fps |\n"
+    "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
 )
 
 TABLE3_HEADER = (
@@ -915,9 +958,15 @@ def format_row(rec: dict[str, Any]) -> str:
         f"| {_f(rec.get('compute_ms'), '.1f')} | {_f(rec.get('python_ms'), '.2f')} "
         f"| {_f(cover, '.0f')} | {_f(rec.get('paper_fps'), 'd')} |"
     )
+    app_cover = rec.get("apparent_baseline_coverage")
+    apparent = (
+        f"| {_f(rec.get('ratio_apparent'), '.2f')} "
+        f"({_f(None if app_cover is None else 100.0 * app_cover, '.0f')}) "
+    )
     if rec["table"] == 1:
         head = f"| {_object_label(rec)} | {rec['beta']:.2f} | {_MODE_LABEL[rec['mode']]} "
-        return head + common + f"| {_f(rec.get('ratio_rest_baseline'), '.2f')} " + tail
+        rest = f"| {_f(rec.get('ratio_rest_baseline'), '.2f')} "
+        return head + common + rest + apparent + tail
     it = rec.get("mean_iterations")
     motion = f"{rec['motion']} {rec['beta']:g}c"
     if rec["table"] == 3:
@@ -929,7 +978,7 @@ def format_row(rec: dict[str, Any]) -> str:
             f"| {rec['primitives']:,} |"
         )
     head = f"| {_object_label(rec)} | {motion} | {rec['shading']} "
-    return head + common + f"| {_f(it, '.2f')} " + tail
+    return head + common + apparent + f"| {_f(it, '.2f')} " + tail
 
 
 def format_machine(machine: dict[str, Any], settings: BenchSettings) -> str:

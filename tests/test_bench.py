@@ -57,7 +57,21 @@ def test_record_structure(records, gl):
         assert rec["python_ms"] is not None and rec["python_ms"] >= 0.0
         assert rec["compute_ms"] is not None and rec["compute_ms"] >= 0.0
         assert (rec["width"], rec["height"]) == TINY
+        assert _finite_positive(rec["apparent_baseline_ms"])
+        assert rec["ratio_apparent"] == pytest.approx(
+            rec["frame_ms"] / rec["apparent_baseline_ms"], rel=1e-2
+        )
     for rec in t1:
+        # The apparent scene draws the same triangles where they appear: at rest that is the
+        # ordinary picture; at 0.99c the sphere (small triangles, nearly straight edges) covers
+        # what the relativistic frame covers, where the plain camera sees nothing.
+        if rec["beta"] == 0.0:
+            assert rec["apparent_baseline_coverage"] == pytest.approx(
+                rec["baseline_coverage"], abs=0.02
+            )
+        elif rec["scene"] == "sphere":
+            assert rec["baseline_coverage"] == 0.0
+            assert rec["apparent_baseline_coverage"] == pytest.approx(rec["coverage"], abs=0.05)
         assert rec["motion"] == "camera" and rec["shading"] == "phong"
         assert rec["camera_beta"] == pytest.approx(rec["beta"])
         assert rec["mean_iterations"] is None
