@@ -19,6 +19,7 @@ layout(std430, binding = 1) readonly buffer ProjectedVertices { Projected projec
 layout(std430, binding = 4) readonly buffer Normals { vec4 normals[]; };
 
 out vec3 v_q;
+out vec3 v_seen;  // camera-frame apparent position: interpolated, it points through the pixel
 out vec3 v_normal;
 out float v_delay;
 out vec3 v_xyz;
@@ -54,7 +55,8 @@ void main() {
         v_valid = 1.0;
         v_triangle = -1;
         v_xyz = u_gouraud != 0 ? surface_xyz(v_q, v_normal, v_delay) : vec3(0.0);
-        vec4 direct_clip = clip_from_camera_frame(camera_frame(q).xyz);
+        v_seen = camera_frame(q).xyz;
+        vec4 direct_clip = clip_from_camera_frame(v_seen);
         direct_clip.z *= u_depth_scale;
         gl_Position = direct_clip;
         return;
@@ -67,6 +69,7 @@ void main() {
     v_triangle = -1;
     v_xyz = u_gouraud != 0 ? surface_xyz(v_q, v_normal, v_delay) : vec3(0.0);
     vec4 clip = p.clip;
+    v_seen = camera_frame_from_clip(clip);
     clip.z *= u_depth_scale;
     gl_Position = clip;
 }

@@ -45,13 +45,21 @@ vec4 camera_frame(vec3 q) {
 // camera-frame direction, eta = |Q|/|q| = 1 / (gamma (1 - beta n.D)), and
 // 1 - beta n.D = (1 - beta^2)/(1 + beta) + beta |D - n|^2 / 2 without cancellation.
 // CPU reference: terrell/physics/light.py (doppler_factor_seen).
-float pixel_doppler_factor(vec2 frag_xy) {
+float doppler_factor_seen(vec3 D) {
     if (u_beta == 0.0) {
         return 1.0;
     }
-    vec3 D = normalize(u_pixel_to_direction * vec3(frag_xy, 1.0));
     vec3 dn = D - u_beta_dir;
     return 1.0 / (u_gamma * (u_inv_gamma2 / (1.0 + u_beta) + 0.5 * u_beta * dot(dn, dn)));
+}
+
+float pixel_doppler_factor(vec2 frag_xy) {
+    return doppler_factor_seen(normalize(u_pixel_to_direction * vec3(frag_xy, 1.0)));
+}
+
+// The camera-frame point (up to scale) that clip-space position R shows: eq 6 inverted.
+vec3 camera_frame_from_clip(vec4 clip) {
+    return transpose(u_view) * vec3(clip.x / u_proj.x, clip.y / u_proj.y, -clip.w);
 }
 
 // Eq 6: R = M_proj * M_view * (Q, 1).

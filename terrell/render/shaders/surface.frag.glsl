@@ -8,6 +8,8 @@
 #include "shading.glsl"
 
 in vec3 v_q;
+in vec3 v_seen;      // camera-frame apparent position, perspective-correct: it points exactly
+                     // through this fragment's pixel centre
 in vec3 v_normal;
 in float v_delay;
 in vec3 v_xyz;       // Gouraud: received XYZ interpolated from the vertices
@@ -93,7 +95,7 @@ void main() {
     // of percent in dim pixels; tests/test_render.py). A moving object's shading divides eta
     // by its own Doppler factor towards the same point, so both come from v_q and their
     // ratio stays exact (e.g. 1 for a co-moving camera).
-    float eta_camera = u_motion_kind == 0 ? pixel_doppler_factor(gl_FragCoord.xy)
+    float eta_camera = u_motion_kind == 0 ? doppler_factor_seen(normalize(v_seen))
                                           : camera_frame(v_q).w;
     vec3 xyz = u_gouraud != 0 ? v_xyz : surface_xyz_seen(v_q, v_normal, v_delay, eta_camera);
 #ifdef REST_FRAME_COLOURS

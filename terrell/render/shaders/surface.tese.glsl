@@ -15,6 +15,7 @@ in vec3 tc_normal[];
 in float tc_delay[];
 patch in int tc_triangle;
 out vec3 v_q;              // emission point relative to the camera event (eq 3; world frame)
+out vec3 v_seen;           // its camera-frame apparent position Q (eq 5)
 out vec3 v_normal;         // shading_normal: world axes at rest, object frame if moving
 out float v_delay;         // t^ - t, the light-travel delay of this point
 out vec3 v_xyz;            // Gouraud: received XYZ at this vertex
@@ -45,7 +46,8 @@ void main() {
     v_normal = N;
     v_delay = d;
     v_triangle = tc_triangle;
-    vec4 clip = clip_from_camera_frame(camera_frame(q).xyz);
+    v_seen = camera_frame(q).xyz;
+    vec4 clip = clip_from_camera_frame(v_seen);
     clip.z *= u_depth_scale;
     gl_Position = clip;
 }
