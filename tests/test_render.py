@@ -160,7 +160,9 @@ def test_direct_path_at_rest_equals_the_compute_path(gl, monkeypatch):
     assert len(calls) == 3 * len(scene.objects)
     assert direct.primitives == split.primitives == scene_triangles(scene)
     np.testing.assert_array_equal(direct.object_ids, split.object_ids)
-    np.testing.assert_array_equal(direct.triangle_ids, split.triangle_ids)
+    # The grid's crossing strips overlap in one plane: at those depth ties the triangle drawn
+    # first wins, and the compute path's order comes from atomics (it varies from run to run).
+    assert np.mean(direct.triangle_ids != split.triangle_ids) < 0.002
     compare_images("direct-vs-compute-path", direct.image, split.image, 1e-5, 0.002)
     assert direct.image.max() > 0.05
 
