@@ -91,7 +91,7 @@ def doppler_factor_seen(direction: np.ndarray, beta: np.ndarray) -> np.ndarray:
 
     1 − β·D is formed as (1 − β²)/(1 + β) + β|D − n|²/2 (n = β/|β|), without cancellation
     when D is close to n at β → 1. This is the fragment stage's per-pixel η for objects at
-    rest (``pixel_doppler_factor`` in relativity.glsl, D from the pixel centre).
+    rest (``doppler_factor_seen`` in relativity.glsl, D through the pixel centre).
     """
     d = np.asarray(direction, dtype=np.float64)
     beta = np.asarray(beta, dtype=np.float64)

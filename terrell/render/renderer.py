@@ -430,17 +430,7 @@ class Renderer:
             inv_g2 = one_minus_beta_squared(beta)
             n, g = tuple(beta / b), 1.0 / math.sqrt(inv_g2)
         cap_axis, cap = behind_camera_cap(cam)
-        # window pixel (x, y) -> view space (ndc_x / p_x, ndc_y / p_y, -1) -> camera frame
-        px, py = cam.focal / cam.aspect, cam.focal
-        to_view = np.array(
-            [
-                [2.0 / (cam.width * px), 0.0, -1.0 / px],
-                [0.0, 2.0 / (cam.height * py), -1.0 / py],
-                [0.0, 0.0, -1.0],
-            ]
-        )
         return {
-            "u_pixel_to_direction": _mat3(cam.view_rotation().T @ to_view),
             "u_beta_dir": n,
             "u_beta": b,
             "u_gamma": g,

@@ -13,8 +13,6 @@ uniform float u_inv_gamma2;  // 1 - |beta|^2, formed in float64 on the CPU as (1
 uniform mat3 u_view;         // camera frame -> view coordinates: rows right, up, back (M_view)
 uniform vec3 u_proj;         // (f / aspect, f, near): infinite far plane, reversed depth (M_proj)
 uniform vec2 u_viewport;     // image size in pixels
-uniform mat3 u_pixel_to_direction;  // (x, y, 1) in window pixels -> camera-frame direction
-                                    // (unnormalised): M_view^T times the inverse of eq 6-7
 
 // Eq 4-5: spatial part Q of L(beta)(-|q|, q) and the Doppler factor eta = |Q| / |q|.
 // The components along the motion are rewritten as quotients where their sums would cancel.
@@ -40,9 +38,9 @@ vec4 camera_frame(vec3 q) {
     return vec4(q_perp + Q_par * u_beta_dir, eta);
 }
 
-// Eq 5's Doppler factor of the light that arrives at a pixel centre (window coordinates, GL's
-// lower-left origin), from a source at rest in the world frame: with D the pixel's unit
-// camera-frame direction, eta = |Q|/|q| = 1 / (gamma (1 - beta n.D)), and
+// Eq 5's Doppler factor of light arriving from unit camera-frame direction D (towards the
+// source; the fragment stage passes its pixel centre's), from a source at rest in the world
+// frame: eta = |Q|/|q| = 1 / (gamma (1 - beta n.D)), and
 // 1 - beta n.D = (1 - beta^2)/(1 + beta) + beta |D - n|^2 / 2 without cancellation.
 // CPU reference: terrell/physics/light.py (doppler_factor_seen).
 float doppler_factor_seen(vec3 D) {
@@ -51,10 +49,6 @@ float doppler_factor_seen(vec3 D) {
     }
     vec3 dn = D - u_beta_dir;
     return 1.0 / (u_gamma * (u_inv_gamma2 / (1.0 + u_beta) + 0.5 * u_beta * dot(dn, dn)));
-}
-
-float pixel_doppler_factor(vec2 frag_xy) {
-    return doppler_factor_seen(normalize(u_pixel_to_direction * vec3(frag_xy, 1.0)));
 }
 
 // The camera-frame point (up to scale) that clip-space position R shows: eq 6 inverted.
