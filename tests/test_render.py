@@ -191,7 +191,7 @@ def test_triangles_smaller_than_a_pixel_are_shaded_at_their_corners(gl, monkeypa
     covered = pixels.object_ids >= 0
     assert covered.sum() > 80
     err = np.abs(corners.image - pixels.image).sum(-1)[covered] / pixels.image.sum(-1)[covered]
-    assert np.mean(err) < 0.02
+    assert 0.0 < np.mean(err) < 0.02  # shaded differently (at the corners), but closely
     assert corners.image.max() > 0.05
 
 

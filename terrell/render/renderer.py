@@ -489,11 +489,16 @@ class Renderer:
             "u_direct": int(direct),
         }
 
+    @staticmethod
+    def _all_at_rest(motion: dict) -> bool:
+        """The object and the camera are both at rest (from :meth:`_motion_constants`)."""
+        return motion["u_motion_kind"] == 0 and "u_beta" in motion
+
     def _is_direct(self, motion: dict) -> bool:
         """Camera and object at rest: the mesh is drawn directly with the ordinary
         perspective transform in the vertex stage, without compute passes (eq 3-7 reduce to
         it, and no edge needs splitting)."""
-        return self.direct_at_rest and motion["u_motion_kind"] == 0 and "u_beta" in motion
+        return self.direct_at_rest and self._all_at_rest(motion)
 
     def _draw_programs(self, constants: dict, defines: tuple[str, ...]) -> tuple:
         """(tessellated, plain, tessellated with the wrap check, plain shaded at the corners)
@@ -530,15 +535,12 @@ class Renderer:
             return None, plain(0), None, None
         return tessellated(0), plain(0), tessellated(1), plain(1)
 
-    @staticmethod
-    def _colour_defines(motion: dict) -> tuple[str, ...]:
+    def _colour_defines(self, motion: dict) -> tuple[str, ...]:
         """An object at rest seen by a camera at rest: η = 1, the colours are constants."""
-        return (
-            ("REST_FRAME_COLOURS",) if motion["u_motion_kind"] == 0 and "u_beta" in motion else ()
-        )
+        return ("REST_FRAME_COLOURS",) if self._all_at_rest(motion) else ()
 
     def _compute_programs(self, motion: dict, mode: str) -> tuple:
-        if motion["u_motion_kind"] == 0 and "u_beta" in motion:
+        if self._all_at_rest(motion):
             # Camera and object at rest: the projection is the ordinary perspective, every
             # edge is drawn exactly straight and eq 10/11 find nothing to split (S = S'
             # exactly); the factor pass only needs to split the draw.
