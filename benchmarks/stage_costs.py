@@ -1,0 +1,139 @@
+"""Where a frame's time goes: the same table-1 row with parts of the renderer switched off.
+
+    .venv/bin/python benchmarks/stage_costs.py [--rows cube:0.99:adaptive,train:0:off]
+        [--frames 5] [--size 1280x720]
+
+For each row (a :func:`terrell.bench.table1_scene`) it times, interleaved frame by frame in
+one process (least of ``--frames`` frames each, after one warm-up), the relativistic frame
+as shipped and these variants:
+
+- ``1 sample``: no MSAA (the benchmark's default is 4 samples);
+- ``no corner shading``: ``Renderer.vertex_shading_below_px = 0``;
+- ``compute path at rest``: ``Renderer.direct_at_rest = False``;
+- ``constant colour`` and ``no light loop``: ablations — the fragment stage's shading replaced
+  by a constant, or objects at rest shaded without their lights (shader text patched for a
+  renderer of their own; the script stops if the text it patches has changed);
+- ``plain`` and ``plain, apparent``: the two baselines of ``terrell bench``.
+
+The numbers quoted in docs/benchmarks.md ("Reading against the goal") come from this script.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+import terrell.render.context as context  # noqa: E402
+import terrell.render.programs as programs  # noqa: E402
+from terrell import bench  # noqa: E402
+from terrell.render import Renderer  # noqa: E402
+
+#: (file, text, replacement) of each shader ablation.
+ABLATIONS = {
+    "constant colour": (
+        "surface.frag.glsl",
+        "vec3 xyz = u_gouraud != 0 ? v_xyz : surface_xyz_seen(v_q, v_normal, v_delay, eta_camera);",
+        "vec3 xyz = vec3(0.5);",
+    ),
+    "no light loop": (
+        "shading.glsl",
+        "for (int l = 0; l < u_n_lights; ++l) {\n            vec3 L = u_light_to[l];",
+        "for (int l = 0; l < 0; ++l) {\n            vec3 L = u_light_to[l];",
+    ),
+}
+
+
+def _ablated_renderer(name: str, scene, t: float) -> Renderer:
+    """A renderer whose shaders carry one ablation: created and given its first frame of
+    ``scene`` (which compiles the programs the row needs) while the patch is active."""
+    fname, old, new = ABLATIONS[name]
+    original = context.load_shader
+
+    def patched(shader: str) -> str:
+        text = original(shader)
+        if shader == fname:
+            if old not in text:
+                raise SystemExit(f"stage_costs.py: {fname} changed; update ABLATIONS[{name!r}]")
+            text = text.replace(old, new)
+        return text
+
+    context.load_shader, programs.load_shader = patched, patched
+    try:
+        renderer = Renderer()
+        renderer.render(scene, time=t)
+        return renderer
+    finally:
+        context.load_shader, programs.load_shader = original, original
+
+
+def measure_row(spec: str, settings: bench.BenchSettings, frames: int) -> dict[str, float]:
+    name, beta, mode = spec.split(":")
+    scene, t = bench.table1_scene(name, float(beta), settings, mode)
+    main = Renderer()
+    single = Renderer()  # the 1-sample frames: a render target of their own (no reallocation)
+    ablated = {k: _ablated_renderer(k, scene, t) for k in ABLATIONS}
+    apparent = bench.apparent_scene(main, scene, t)
+
+    def with_attr(attr, value):
+        def run():
+            old = getattr(main, attr)
+            setattr(main, attr, value)
+            try:
+                main.render(scene, time=t)
+            finally:
+                setattr(main, attr, old)
+
+        return run
+
+    variants = {
+        "as shipped": lambda: main.render(scene, time=t),
+        "1 sample": lambda: single.render(scene, time=t, samples=1),
+        "no corner shading": with_attr("vertex_shading_below_px", 0.0),
+        "compute path at rest": with_attr("direct_at_rest", False),
+        **{k: (lambda r=r: r.render(scene, time=t)) for k, r in ablated.items()},
+        "plain": lambda: main.render_plain(scene, time=t),
+        "plain, 1 sample": lambda: single.render_plain(scene, time=t, samples=1),
+        "plain, apparent": lambda: main.render_plain(apparent, time=0.0),
+    }
+    times: dict[str, list[float]] = {k: [] for k in variants}
+    for run in variants.values():
+        run()  # compile, upload
+    for _ in range(frames):
+        for key, run in variants.items():
+            start = time.perf_counter()
+            run()  # every call ends with the synchronous read-back of its image
+            times[key].append(1e3 * (time.perf_counter() - start))
+    for r in (main, single, *ablated.values()):
+        r.release()
+    return {k: min(v) for k, v in times.items()}
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--rows", default="cube:0.99:adaptive,sphere:0.99:adaptive,train:0.99:off")
+    ap.add_argument("--frames", type=int, default=5)
+    ap.add_argument("--size", default="1280x720")
+    args = ap.parse_args(argv)
+    w, h = (int(v) for v in args.size.lower().split("x"))
+    settings = bench.BenchSettings(size=(w, h))
+    rows = args.rows.split(",")
+    results = {spec: measure_row(spec, settings, args.frames) for spec in rows}
+    keys = list(next(iter(results.values())))
+    print(
+        f"{w}x{h}, {settings.samples} MSAA samples unless stated; least of {args.frames} frames, ms"
+    )
+    print()
+    print("| variant | " + " | ".join(rows) + " |")
+    print("|---|" + "---:|" * len(rows))
+    for key in keys:
+        print(f"| {key} | " + " | ".join(f"{results[r][key]:.1f}" for r in rows) + " |")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
