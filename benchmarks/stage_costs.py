@@ -10,10 +10,13 @@ as shipped and these variants:
 - ``1 sample``: no MSAA (the benchmark's default is 4 samples);
 - ``no corner shading``: ``Renderer.vertex_shading_below_px = 0``;
 - ``compute path at rest``: ``Renderer.direct_at_rest = False``;
+- ``deferred shading``: ``Renderer.deferred_shading = True`` (objects at rest shaded in a
+  full-screen pass after the draws);
 - ``constant colour`` and ``no light loop``: ablations — the fragment stage's shading replaced
   by a constant, or objects at rest shaded without their lights (shader text patched for a
   renderer of their own; the script stops if the text it patches has changed);
-- ``plain`` and ``plain, apparent``: the two baselines of ``terrell bench``.
+- ``plain`` and ``plain, apparent``: the two baselines of ``terrell bench`` (the latter also
+  with 1 sample).
 
 The numbers quoted in docs/benchmarks.md ("Reading against the goal") come from this script.
 """
@@ -42,8 +45,8 @@ ABLATIONS = {
     ),
     "no light loop": (
         "shading.glsl",
-        "for (int l = 0; l < u_n_lights; ++l) {\n            vec3 L = u_light_to[l];",
-        "for (int l = 0; l < 0; ++l) {\n            vec3 L = u_light_to[l];",
+        "for (int l = 0; l < u_n_lights; ++l) {\n        vec3 L = u_light_to[l];",
+        "for (int l = 0; l < 0; ++l) {\n        vec3 L = u_light_to[l];",
     ),
 }
 
@@ -95,10 +98,12 @@ def measure_row(spec: str, settings: bench.BenchSettings, frames: int) -> dict[s
         "1 sample": lambda: single.render(scene, time=t, samples=1),
         "no corner shading": with_attr("vertex_shading_below_px", 0.0),
         "compute path at rest": with_attr("direct_at_rest", False),
+        "deferred shading": with_attr("deferred_shading", True),
         **{k: (lambda r=r: r.render(scene, time=t)) for k, r in ablated.items()},
         "plain": lambda: main.render_plain(scene, time=t),
         "plain, 1 sample": lambda: single.render_plain(scene, time=t, samples=1),
         "plain, apparent": lambda: main.render_plain(apparent, time=0.0),
+        "plain, apparent, 1 sample": lambda: single.render_plain(apparent, time=0.0, samples=1),
     }
     times: dict[str, list[float]] = {k: [] for k in variants}
     for run in variants.values():

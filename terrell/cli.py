@@ -45,6 +45,11 @@ def _parser() -> argparse.ArgumentParser:
         "--exposure", type=float, help="PNG exposure in EV stops (default image.exposure)"
     )
     r.add_argument("--samples", type=int, choices=(1, 2, 4, 8), help="MSAA samples")
+    r.add_argument(
+        "--deferred-shading",
+        action="store_true",
+        help="shade objects at rest in one pass after the draws (faster for dense meshes)",
+    )
 
     d = sub.add_parser("demo", help="render the paper's figures from the example scenes")
     d.add_argument("-o", "--output", type=Path, default=Path("demo-output"), help="folder")
@@ -123,6 +128,7 @@ def _cmd_render(args) -> int:
         progress.advance()
         progress.step("starting OpenGL")
         renderer = Renderer()
+        renderer.deferred_shading = args.deferred_shading
         progress.advance()
         progress.step("rendering")
         result = renderer.render(

@@ -106,6 +106,19 @@ def test_render_png_and_npy(tmp_path, capsys):
         assert png.size == (32, 24) and png.mode == "RGB"
 
 
+def test_render_with_deferred_shading_gives_the_same_picture(tmp_path, capsys):
+    # A moving camera: its objects at rest are deferred. Large enough that no triangle is
+    # shaded at its corners in the draws (the deferred pass shades every pixel exactly).
+    scene = _write(tmp_path, GOOD)
+    size = ["--size", "160x120"]
+    assert main(["render", str(scene), "-o", str(tmp_path / "a.npy"), *size]) == 0
+    deferred = ["--deferred-shading", *size]
+    assert main(["render", str(scene), "-o", str(tmp_path / "b.npy"), *deferred]) == 0
+    a, b = np.load(tmp_path / "a.npy"), np.load(tmp_path / "b.npy")
+    assert a.max() > 0 and not np.array_equal(a, b)  # shaded by another pass ...
+    np.testing.assert_allclose(b, a, atol=3e-4 * a.max())  # ... to the same picture
+
+
 def test_info_prints_the_gl_renderer(capsys):
     assert main(["info"]) == 0
     out = capsys.readouterr().out

@@ -10,6 +10,7 @@ from terrell.physics.light import (
     doppler_factor_from_angle,
     doppler_factor_seen,
     past_null_vector,
+    world_direction_seen,
 )
 from terrell.physics.lorentz import boost, boost_matrix, lorentz_factor, one_minus_beta_squared
 from terrell.physics.projection import (
@@ -223,6 +224,26 @@ def test_doppler_factor_from_the_seen_direction_equals_eq5(b):
         assert doppler_factor_seen(np.array([[1.0, 0.0, 0.0]]), beta)[0] == pytest.approx(
             np.sqrt(1.99 / 0.01), rel=1e-12
         )
+
+
+@pytest.mark.parametrize("b", [0.0, 0.5, 0.99, 0.9999])
+def test_world_direction_seen_inverts_the_aberration(b):
+    # The deferred pass finds the world-frame direction of a pixel's light from its
+    # camera-frame direction: it must give back q's direction for every ray, and at the
+    # angles of PAPER.md §5 (aberration_cos: cos θ' = (cos θ + β)/(1 + β cos θ)).
+    rng = np.random.default_rng(4)
+    q = rng.normal(size=(200, 3)) * 5.0
+    q[:3] = [[10.0, 0.0, 0.0], [0.0, 3.0, 0.0], [-4.0, 1e-3, 0.0]]
+    beta = np.array([0.0, b, 0.0]) if b else np.zeros(3)
+    Q, _ = camera_frame_directions(q, beta)
+    D = Q / np.linalg.norm(Q, axis=1, keepdims=True)
+    want = q / np.linalg.norm(q, axis=1, keepdims=True)
+    np.testing.assert_allclose(world_direction_seen(D, beta), want, atol=1e-10)
+    cos_world = np.linspace(-1.0, 1.0, 11)
+    sin_seen = np.sqrt(1.0 - aberration_cos(cos_world, b) ** 2)
+    seen = np.stack([sin_seen, aberration_cos(cos_world, b), np.zeros(11)], axis=1)
+    got = world_direction_seen(seen, np.array([0.0, b, 0.0]))
+    np.testing.assert_allclose(got[:, 1], cos_world, atol=1e-9)
 
 
 def test_eq10_counts_only_the_slide_the_rasterizer_does_not_draw():

@@ -412,3 +412,60 @@ def test_api_built_scenes_are_validated_before_rendering(gl):
     obj.position = np.array([np.nan, 0.0, 0.0])
     with pytest.raises(SceneError, match=r"objects\[0\]\.position"):
         gl.render(_scene([obj], Camera.uniform()))
+
+
+@pytest.mark.parametrize("samples", [1, 4])
+def test_deferred_shading_equals_shading_in_the_draws(gl, monkeypatch, samples):
+    # Objects at rest seen by a moving camera, shaded in the deferred pass from each pixel's
+    # direction, normal and material, against the same frame shaded in the draws (per pixel:
+    # no corner shading). Two materials (one emits), two lights with a specular highlight,
+    # a moving object and a blinking one (both shaded in their draws) in the same frame.
+    sphere = SceneObject.builtin("sphere", 1.2, position=(-1.2, 0.0, -5.0))
+    sphere.material = Material(temperature=5000.0, specular=0.8, shininess=30.0)
+    cube = SceneObject.builtin("cube", 1.0, position=(1.3, 0.2, -5.5), euler_deg=(20, 30, 0))
+    cube.material = Material(temperature=8000.0, diffuse=0.5, emission=0.3)
+    mover = SceneObject.builtin("sphere", 0.5, position=(0.0, -1.3, -4.0), velocity=(0.5, 0, 0))
+    lamp = SceneObject.builtin("cube", 0.4, position=(0.3, 1.2, -4.5))
+    lamp.material = Material(temperature=6500.0, emission=1.0, blink_period=10.0)
+    lights = [SUN, Light(direction=np.array([0.1, -0.2, -1.0]), temperature=4000.0)]  # highlights
+    scene = _scene(
+        [sphere, cube, mover, lamp],
+        Camera.uniform(velocity=(0.3, 0.0, -0.8), time=0.3),
+        lights,
+        width=96,
+        height=64,
+        samples=samples,
+        tessellation="adaptive",
+    )
+    monkeypatch.setattr(gl, "vertex_shading_below_px", 0.0)
+    in_draws = gl.render(scene)
+    assert gl.last_frame_deferred == 0
+    monkeypatch.setattr(gl, "deferred_shading", True)
+    deferred = gl.render(scene)
+    assert gl.last_frame_deferred == 2  # the sphere and the cube; not the mover, the lamp
+    # The deferred view vector is the pixel's exact one, the draws' the interpolated v_q: they
+    # differ by the tessellation error, which the highlights magnify to ~1.4e-4 of the
+    # brightest pixel (a wrong view vector, e.g. the camera-frame direction, differs by 0.7).
+    scale = float(in_draws.image.max())
+    compare_images("deferred-vs-draws", deferred.image, in_draws.image, 3e-4 * scale)
+    assert scale > 0.05
+    assert np.all(np.isfinite(deferred.image))
+
+
+def test_deferred_pass_is_skipped_without_objects_to_defer(gl, monkeypatch):
+    # Camera at rest (rest-frame colours) and Gouraud shading keep the shading in the draws.
+    monkeypatch.setattr(gl, "deferred_shading", True)
+    sphere = SceneObject.builtin("sphere", 1.0, position=(0.0, 0.0, -5.0))
+    gl.render(_scene([sphere], Camera.uniform(), [SUN]))
+    assert gl.last_frame_deferred == 0
+    moving_camera = Camera.uniform(velocity=(0.5, 0.0, 0.0))
+    gl.render(_scene([sphere], moving_camera, [SUN], shading="gouraud"))
+    assert gl.last_frame_deferred == 0
+    gl.render(_scene([sphere], moving_camera, [SUN]))
+    assert gl.last_frame_deferred == 1
+    # The wireframe overlay is drawn as shaded samples over the records.
+    wired = _scene([sphere], moving_camera, [SUN], samples=4, wireframe=True)
+    deferred = gl.render(wired).image
+    monkeypatch.setattr(gl, "deferred_shading", False)
+    monkeypatch.setattr(gl, "vertex_shading_below_px", 0.0)
+    compare_images("deferred-wireframe", deferred, gl.render(wired).image, 2e-5 * deferred.max())

@@ -22,6 +22,7 @@ __all__ = [
     "camera_frame_directions",
     "doppler_factor",
     "doppler_factor_seen",
+    "world_direction_seen",
     "aberration_cos",
     "doppler_factor_from_angle",
 ]
@@ -102,6 +103,18 @@ def doppler_factor_seen(direction: np.ndarray, beta: np.ndarray) -> np.ndarray:
     dn = d - n
     one_minus = one_minus_beta_squared(beta) / (1.0 + b) + 0.5 * b * np.sum(dn * dn, axis=-1)
     return np.sqrt(one_minus_beta_squared(beta)) / one_minus
+
+
+def world_direction_seen(direction: np.ndarray, beta: np.ndarray) -> np.ndarray:
+    """World-frame unit directions ``(n, 3)`` (towards the source) of light that a camera
+    moving with ``beta`` ``(3,)`` sees from unit camera-frame directions ``direction``
+    ``(n, 3)``: the inverse of eq 4, L(−β)(−|D|, D) is along (−|q|, q).
+
+    The deferred pass's view vector for objects at rest (``world_direction_seen`` in
+    relativity.glsl, D through the pixel centre).
+    """
+    q, _ = camera_frame_directions(direction, -np.asarray(beta, dtype=np.float64))
+    return q / np.linalg.norm(q, axis=-1, keepdims=True)
 
 
 def aberration_cos(cos_theta: np.ndarray, beta: float) -> np.ndarray:

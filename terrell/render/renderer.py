@@ -58,6 +58,11 @@ MAX_LIGHTS = 8
 _MODE_CODE = {"off": 0, "adaptive": 1, "outline": 2}
 _WORKGROUP = 64
 _WIREFRAME_DEPTH_SCALE = 1.0005
+_GBUFFER_UNIT = 3  # texture unit of the draws' samples in the deferred pass (0-2: LUTs, motion)
+#: One material record of the deferred pass (std430 layout of DeferredMaterial).
+_DEFERRED_MATERIAL = np.dtype(
+    [("phong", "f4", 4), ("emission", "f4", 4), ("rows_reflected", "i4", MAX_LIGHTS)]
+)
 
 
 @dataclass
@@ -251,25 +256,39 @@ class _GPUMesh:
 
 
 class _Target:
-    """Multisampled float colour + float depth framebuffer and its resolve target."""
+    """Multisampled float colour + float depth framebuffer and its resolve target.
+
+    The colour attachment is a texture, so that the deferred pass can read its samples."""
 
     def __init__(self, ctx: moderngl.Context, gl: GLExtras, size: tuple[int, int], samples: int):
         self.key = (size, samples)
         self.ctx, self.gl = ctx, gl
-        self.color = ctx.renderbuffer(size, 4, samples=samples, dtype="f4")
+        self.color = ctx.texture(size, 4, samples=samples, dtype="f4")
         self.depth_placeholder = ctx.depth_renderbuffer(size, samples=samples)
         self.fbo = ctx.framebuffer([self.color], self.depth_placeholder)
         self.depth = gl.attach_float_depth(self.fbo, size, samples)
+        self.resolved_color = self.resolved = None
         if samples > 0:
-            self.resolved_color = ctx.renderbuffer(size, 4, dtype="f4")
-            self.resolved = ctx.framebuffer([self.resolved_color])
-        else:
-            self.resolved_color = self.resolved = None
+            self._make_resolved()
 
-    def read(self) -> np.ndarray:
+    def _make_resolved(self) -> None:
+        self.resolved_color = self.ctx.renderbuffer(self.key[0], 4, dtype="f4")
+        self.resolved = self.ctx.framebuffer([self.resolved_color])
+
+    def shaded_output(self) -> moderngl.Framebuffer:
+        """The one-sample framebuffer the deferred pass writes the image into."""
+        if self.resolved is None:
+            self._make_resolved()
+        return self.resolved
+
+    def read(self, shaded: bool = False) -> np.ndarray:
+        """The image: resolved from the multisampled colour, or (``shaded``) as the deferred
+        pass wrote it."""
         w, h = self.key[0]
         src = self.fbo
-        if self.resolved is not None:
+        if shaded:
+            src = self.resolved
+        elif self.key[1] > 0:
             self.ctx.copy_framebuffer(self.resolved, self.fbo)
             src = self.resolved
         data = np.frombuffer(src.read(components=4, dtype="f4"), dtype="f4")
@@ -349,6 +368,11 @@ class Renderer:
         #: Camera and object at rest: draw the mesh directly, projected in the vertex stage,
         #: without the compute passes (False: always through them, as when anything moves).
         self.direct_at_rest = True
+        #: Shade objects at rest seen by a moving camera (Phong, not blinking) in a deferred
+        #: pass, once per distinct pixel sample, instead of in their draws. Off by default:
+        #: on llvmpipe the pass costs about a full-screen shading (40-80 ms at 1280x720), which
+        #: pays only where the draws shade many times per pixel (docs/benchmarks.md).
+        self.deferred_shading = False
         register_includes(self.ctx)
         self.programs = ShaderVariants(self.ctx)
         # The most common variants (an object at rest, Phong) now, so that a broken shader
@@ -363,6 +387,10 @@ class Renderer:
         self._meshes: dict[int, _GPUMesh] = {}
         self._target: _Target | None = None
         self._plain: PlainPipeline | None = None
+        self._deferred_buffer: moderngl.Buffer | None = None
+        self._fullscreen_vaos: dict[int, moderngl.VertexArray] = {}  # by program
+        #: Number of objects the last frame shaded in the deferred pass.
+        self.last_frame_deferred = 0
 
     # -- resources -------------------------------------------------------------------------
 
@@ -412,6 +440,12 @@ class Renderer:
         self.moving.release()
         if self._plain is not None:
             self._plain.release()
+        for vao in self._fullscreen_vaos.values():
+            vao.release()
+        self._fullscreen_vaos.clear()
+        if self._deferred_buffer is not None:
+            self._deferred_buffer.release()
+            self._deferred_buffer = None
         self.programs.release()
 
     @_current
@@ -473,10 +507,12 @@ class Renderer:
         output: str = "colour",
         direct: bool = False,
         n_lights: int | None = None,
+        deferred: bool = False,
     ) -> dict[str, int | float]:
         """The draw programs' constants; ``output`` is "colour", "ids" or "wireframe";
         ``direct``: the direct path (:meth:`_is_direct`); ``n_lights``: the number of lights
-        (the light loop is unrolled for it)."""
+        (the light loop is unrolled for it); ``deferred``: the fragment stage writes the
+        object's records for the deferred pass instead of colours."""
         colour = output == "colour"
         lights = {"u_n_lights": n_lights} if colour and n_lights is not None else {}
         return {
@@ -487,6 +523,7 @@ class Renderer:
             "u_output_ids": int(output == "ids"),
             "u_wireframe": int(output == "wireframe"),
             "u_direct": int(direct),
+            "u_deferred": int(deferred and colour),
         }
 
     @staticmethod
@@ -515,9 +552,12 @@ class Renderer:
                 defines=defines,
             )
 
+        deferred = constants["u_deferred"]
+
         def plain(corner_list: int):
             colour = not (constants["u_output_ids"] or constants["u_wireframe"])
-            shading = {"u_gouraud": 1} if corner_list and colour else {}
+            # corner shading saves shading work in the draw; a deferred record needs none
+            shading = {"u_gouraud": 1} if corner_list and colour and not deferred else {}
             return self.programs.program(
                 "plain_surface.vert.glsl",
                 "surface.frag.glsl",
@@ -726,6 +766,7 @@ class Renderer:
         }
         gouraud = getattr(scene.image, "shading", "phong") == "gouraud"
         stats = []
+        deferred_materials: list[dict[str, object]] = []  # by slot
         for obj, mat in zip(scene.objects, materials, strict=True):
             gm = self._gpu_mesh(obj.mesh)
             obj_uniforms = self._object_uniforms(scene, obj, gm, cam, advance=True)
@@ -739,11 +780,20 @@ class Renderer:
             emits = float(mat["u_emission"]) > 0.0
             direct = self._is_direct(motion)
             draw = gm.draw_direct if direct else gm.draw
+            deferred = self._is_deferred(motion, mat, gouraud)
             constants = self._draw_constants(
-                motion, gouraud, emits, direct=direct, n_lights=len(scene.lights)
+                motion,
+                gouraud,
+                emits,
+                direct=direct,
+                n_lights=len(scene.lights),
+                deferred=deferred,
             )
             prog = self._draw_programs(constants, defines)
             uniforms = {**frame_uniforms, **obj_uniforms, **mat}
+            if deferred:
+                uniforms["u_deferred_slot"] = len(deferred_materials)
+                deferred_materials.append(mat)
             for name, value in {**uniforms, "u_depth_scale": 1.0}.items():
                 _set(prog, name, value)
             query = ctx.query(primitives=True)
@@ -760,8 +810,14 @@ class Renderer:
                 draw(prog)
                 ctx.wireframe = False
                 ctx.depth_func = ">"
+        if deferred_materials:
+            self._deferred_pass(scene, target, frame_uniforms, deferred_materials)
+        self.last_frame_deferred = len(deferred_materials)
         result = RenderResult(
-            image=self._read(target), camera=cam, tessellation=mode, objects=stats
+            image=self._read(target, shaded=bool(deferred_materials)),
+            camera=cam,
+            tessellation=mode,
+            objects=stats,
         )
         if ids:
             result.object_ids, result.triangle_ids = self._render_ids(scene, cam, mode)
@@ -793,14 +849,58 @@ class Renderer:
     def _begin_frame(self, scene: Scene, target: _Target) -> None:
         target.fbo.use()
         bg = tuple(float(c) for c in scene.image.background)
-        target.fbo.clear(*bg, 1.0, depth=0.0)
+        target.fbo.clear(*bg, -1.0, depth=0.0)  # alpha -1: a shaded sample (deferred pass)
         self.ctx.enable(moderngl.DEPTH_TEST)
         self.ctx.disable(moderngl.CULL_FACE | moderngl.BLEND)
         self.ctx.depth_func = ">"  # reversed Z: larger depth is nearer
 
+    def _is_deferred(self, motion: dict, material: dict, gouraud: bool) -> bool:
+        """An object at rest seen by a moving camera, Phong-shaded and not blinking: its
+        shading needs only each pixel's direction, normal and material (the deferred pass)."""
+        return (
+            self.deferred_shading
+            and not gouraud
+            and motion["u_motion_kind"] == 0
+            and "u_beta" not in motion  # the camera moves
+            and material["u_blink"][0] <= 0.0
+        )
+
+    def _deferred_pass(
+        self, scene: Scene, target: _Target, frame_uniforms: dict, materials: list[dict]
+    ) -> None:
+        """Shade the records the draws wrote (deferred.frag.glsl) into the one-sample image."""
+        records = np.zeros(len(materials), dtype=_DEFERRED_MATERIAL)
+        for slot, mat in enumerate(materials):
+            records[slot]["phong"] = mat["u_phong"]
+            records[slot]["emission"] = (mat["u_emission"], mat["u_row_emission"], 0.0, 0.0)
+            records[slot]["rows_reflected"] = np.frombuffer(mat["u_row_reflected"], "i4")
+        if self._deferred_buffer is None or self._deferred_buffer.size < records.nbytes:
+            if self._deferred_buffer is not None:
+                self._deferred_buffer.release()
+            self._deferred_buffer = self.ctx.buffer(reserve=max(records.nbytes, 4096))
+        self._deferred_buffer.write(records.tobytes())
+        self._deferred_buffer.bind_to_storage_buffer(16)
+        samples = target.key[1]
+        prog = self.programs.program(
+            "fullscreen.vert.glsl",
+            "deferred.frag.glsl",
+            constants={"u_motion_kind": 0, "u_n_lights": len(scene.lights), "SAMPLES": samples},
+            defines=("DEFERRED_RESOLVE",),
+        )
+        for name, value in frame_uniforms.items():
+            _set(prog, name, value)
+        _set(prog, "u_gbuffer", _GBUFFER_UNIT)
+        target.color.use(_GBUFFER_UNIT)
+        target.shaded_output().use()
+        self.ctx.disable(moderngl.DEPTH_TEST)
+        vao = self._fullscreen_vaos.get(id(prog))
+        if vao is None:
+            vao = self._fullscreen_vaos[id(prog)] = self.ctx.vertex_array(prog, [])
+        vao.render(moderngl.TRIANGLES, vertices=3)
+
     @staticmethod
-    def _read(target: _Target) -> np.ndarray:
-        image = target.read()
+    def _read(target: _Target, shaded: bool = False) -> np.ndarray:
+        image = target.read(shaded)
         if not np.all(np.isfinite(image)):  # the shaders guard against this; never hide it
             raise RenderError("the GPU produced non-finite pixel values")
         return image

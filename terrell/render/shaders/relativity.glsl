@@ -14,28 +14,40 @@ uniform mat3 u_view;         // camera frame -> view coordinates: rows right, up
 uniform vec3 u_proj;         // (f / aspect, f, near): infinite far plane, reversed depth (M_proj)
 uniform vec2 u_viewport;     // image size in pixels
 
-// Eq 4-5: spatial part Q of L(beta)(-|q|, q) and the Doppler factor eta = |Q| / |q|.
-// The components along the motion are rewritten as quotients where their sums would cancel.
-vec4 camera_frame(vec3 q) {
+// Eq 4-5: spatial part Q of L(beta)(-|q|, q) for the boost with speed b along unit n, and
+// the Doppler factor eta = |Q| / |q|. The components along the motion are rewritten as
+// quotients where their sums would cancel.
+vec4 boost_null(vec3 q, vec3 n, float b) {
     float r = length(q);
-    if (u_beta == 0.0) {
+    if (b == 0.0) {
         return vec4(q, 1.0);
     }
-    float q_par = dot(q, u_beta_dir);
-    vec3 q_perp = q - q_par * u_beta_dir;
+    float q_par = dot(q, n);
+    vec3 q_perp = q - q_par * n;
     float perp2 = dot(q_perp, q_perp);
     float Q_par;
     float Q_len;
     if (q_par >= 0.0) {
-        Q_par = u_gamma * (q_par + u_beta * r);
-        Q_len = u_gamma * (r + u_beta * q_par);
+        Q_par = u_gamma * (q_par + b * r);
+        Q_len = u_gamma * (r + b * q_par);
     } else {
-        Q_par = u_gamma * (u_beta * u_beta * perp2 - q_par * q_par * u_inv_gamma2)
-                / (u_beta * r - q_par);
-        Q_len = u_gamma * (perp2 + q_par * q_par * u_inv_gamma2) / (r - u_beta * q_par);
+        Q_par = u_gamma * (b * b * perp2 - q_par * q_par * u_inv_gamma2) / (b * r - q_par);
+        Q_len = u_gamma * (perp2 + q_par * q_par * u_inv_gamma2) / (r - b * q_par);
     }
     float eta = r > 0.0 ? Q_len / r : 1.0;
-    return vec4(q_perp + Q_par * u_beta_dir, eta);
+    return vec4(q_perp + Q_par * n, eta);
+}
+
+// The camera's boost (eq 4-5): the apparent position Q of the point q and its eta.
+vec4 camera_frame(vec3 q) {
+    return boost_null(q, u_beta_dir, u_beta);
+}
+
+// The world-frame direction (unit, towards the source) of light seen from unit camera-frame
+// direction D: the inverse boost, L(-beta) (-|D|, D) is along (-|q|, q).
+// CPU reference: terrell/physics/light.py (world_direction_seen).
+vec3 world_direction_seen(vec3 D) {
+    return normalize(boost_null(D, -u_beta_dir, u_beta).xyz);
 }
 
 // Eq 5's Doppler factor of light arriving from unit camera-frame direction D (towards the

@@ -33,6 +33,22 @@ uniform int u_has_emission;  // 1: the material emits (u_emission > 0)
 #endif
 uniform vec2 u_blink;                       // (period, duty) of the emission, proper time
 
+#ifdef DEFERRED_RESOLVE
+// The deferred pass (deferred.frag.glsl) shades pixels of several objects at rest: each
+// pixel's material comes from its record (g_material), not from the object's uniforms.
+#define MATERIAL_PHONG g_material.phong
+#define MATERIAL_EMISSION g_material.emission.x
+#define MATERIAL_HAS_EMISSION (g_material.emission.x > 0.0)
+#define MATERIAL_ROW_REFLECTED(l) g_material.rows_reflected[l]
+#define MATERIAL_ROW_EMISSION int(g_material.emission.y)
+#else
+#define MATERIAL_PHONG u_phong
+#define MATERIAL_EMISSION u_emission
+#define MATERIAL_HAS_EMISSION (u_has_emission != 0 && u_emission > 0.0)
+#define MATERIAL_ROW_REFLECTED(l) u_row_reflected[l]
+#define MATERIAL_ROW_EMISSION u_row_emission
+#endif
+
 #ifdef REST_FRAME_COLOURS
 // Camera at rest and object at rest (a specialised program): eta = 1 at every pixel, so the
 // colours are computed once per frame on the CPU, exactly (spectra.doppler_shifted_xyz), and
@@ -45,9 +61,9 @@ uniform vec3 u_rest_emission_rgb;
 #define STATIC_LIGHT_XYZ(l, log_eta) u_rest_light_rgb[l]
 #define STATIC_EMISSION_XYZ(log_eta) u_rest_emission_rgb
 #else
-#define STATIC_REFLECTED_XYZ(l, log_eta) doppler_xyz(u_row_reflected[l], log_eta)
+#define STATIC_REFLECTED_XYZ(l, log_eta) doppler_xyz(MATERIAL_ROW_REFLECTED(l), log_eta)
 #define STATIC_LIGHT_XYZ(l, log_eta) doppler_xyz(u_row_light[l], log_eta)
-#define STATIC_EMISSION_XYZ(log_eta) doppler_xyz(u_row_emission, log_eta)
+#define STATIC_EMISSION_XYZ(log_eta) doppler_xyz(MATERIAL_ROW_EMISSION, log_eta)
 #endif
 
 uniform sampler2DArray u_lut2d;  // ln XYZ over (ln eta, ln eta_light), spectra.doppler_lut_2d
@@ -85,7 +101,7 @@ vec4 photon_in_frame(vec3 u, vec3 beta, float inv_gamma) {
 
 float phong_specular(vec3 n, vec3 L, vec3 v) {
     float rdv = max(dot(reflect(-L, n), v), 0.0);
-    return u_phong.z * (u_phong.w > 0.0 ? pow(rdv, u_phong.w) : 1.0);
+    return MATERIAL_PHONG.z * (MATERIAL_PHONG.w > 0.0 ? pow(rdv, MATERIAL_PHONG.w) : 1.0);
 }
 
 float blink_factor(double proper_time) {
@@ -102,32 +118,44 @@ vec3 shading_normal(vec3 N) {
     return u_motion_kind == 0 ? u_rotation * N : N;
 }
 
+// Received XYZ of a surface point at rest in the world frame (normal N, unit vector
+// to_camera towards the camera event in the world frame, light-travel delay d) seen with
+// Doppler factor exp(log_eta): Phong in the world frame, then the Doppler shift (PAPER.md
+// §3.3). The forward stages take the material from the object's uniforms, the deferred pass
+// from the pixel's record (MATERIAL_* above).
+vec3 rest_surface_xyz(vec3 N, vec3 to_camera, float log_eta, float d) {
+    vec3 n = normalize(N);
+    if (dot(n, to_camera) < 0.0) {
+        n = -n;  // seen from behind: shade the side that faces the camera
+    }
+    vec3 xyz = vec3(0.0);
+    for (int l = 0; l < u_n_lights; ++l) {
+        vec3 L = u_light_to[l];
+        float ndl = dot(n, L);
+        float diffuse = MATERIAL_PHONG.x + MATERIAL_PHONG.y * max(ndl, 0.0);
+        float specular = ndl > 0.0 ? phong_specular(n, L, to_camera) : 0.0;
+        xyz += u_light_intensity[l] * (diffuse * STATIC_REFLECTED_XYZ(l, log_eta)
+                                       + specular * STATIC_LIGHT_XYZ(l, log_eta));
+    }
+    if (MATERIAL_HAS_EMISSION) {
+#ifdef DEFERRED_RESOLVE
+        float blink = 1.0;  // blinking objects are not deferred (their clock needs d)
+#else
+        // a clock at rest in the world frame shows t = t^ - d
+        float blink = u_blink.x > 0.0 ? blink_factor(u_proper_time_now - double(d)) : 1.0;
+#endif
+        xyz += MATERIAL_EMISSION * blink * STATIC_EMISSION_XYZ(log_eta);
+    }
+    return xyz;
+}
+
 // Received XYZ of the surface point emitting at q (relative to the camera event) with delay d
 // and normal N from shading_normal, seen by the camera with Doppler factor eta_camera
 // (E_camera / E_world of the light from that point: eq 5).
 vec3 surface_xyz_seen(vec3 q, vec3 N, float d, float eta_camera) {
     vec3 to_camera = -normalize(q);
-    vec3 xyz = vec3(0.0);
     if (u_motion_kind == 0) {
-        vec3 n = normalize(N);
-        if (dot(n, to_camera) < 0.0) {
-            n = -n;  // seen from behind: shade the side that faces the camera
-        }
-        float log_eta = log(eta_camera);
-        for (int l = 0; l < u_n_lights; ++l) {
-            vec3 L = u_light_to[l];
-            float ndl = dot(n, L);
-            float diffuse = u_phong.x + u_phong.y * max(ndl, 0.0);
-            float specular = ndl > 0.0 ? phong_specular(n, L, to_camera) : 0.0;
-            xyz += u_light_intensity[l] * (diffuse * STATIC_REFLECTED_XYZ(l, log_eta)
-                                           + specular * STATIC_LIGHT_XYZ(l, log_eta));
-        }
-        if (u_has_emission != 0 && u_emission > 0.0) {
-            // a clock at rest in the world frame shows t = t^ - d
-            float blink = u_blink.x > 0.0 ? blink_factor(u_proper_time_now - double(d)) : 1.0;
-            xyz += u_emission * blink * STATIC_EMISSION_XYZ(log_eta);
-        }
-        return xyz;
+        return rest_surface_xyz(N, to_camera, log(eta_camera), d);
     }
     MotionState m = motion_at(d);
     vec3 n = normalize(spin_at(d, m) * N);          // comoving frame (world axes)
@@ -137,6 +165,7 @@ vec3 surface_xyz_seen(vec3 q, vec3 N, float d, float eta_camera) {
     if (dot(n, v) < 0.0) {
         n = -n;
     }
+    vec3 xyz = vec3(0.0);
     for (int l = 0; l < u_n_lights; ++l) {
         vec4 light = photon_in_frame(-u_light_to[l], m.beta, m.inv_gamma);
         vec3 L = -light.xyz;                        // towards the light, comoving frame

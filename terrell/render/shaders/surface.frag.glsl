@@ -16,6 +16,7 @@ in vec3 v_xyz;       // Gouraud: received XYZ interpolated from the vertices
 in float v_valid;    // 0 where a tessellated vertex's retarded time did not converge
 flat in int v_triangle;
 out vec4 frag_color;
+const float SHADED = -1.0;  // alpha of a shaded colour; records carry their slot (>= 0)
 
 layout(std430, binding = 7) readonly buffer PlainList { uint plain_list[]; };
 layout(std430, binding = 9) readonly buffer PlainDraw { uint plain_draw[10]; };
@@ -52,6 +53,12 @@ const int u_wrap_check = CONST_u_wrap_check;
 #else
 uniform int u_wrap_check;    // 1: the patches may wrap around the camera (see below)
 #endif
+#ifdef CONST_u_deferred
+const int u_deferred = CONST_u_deferred;
+#else
+uniform int u_deferred;  // 1: write the pixel's deferred record (deferred.frag.glsl)
+#endif
+uniform int u_deferred_slot;  // this object's material record in the deferred pass
 uniform float u_max_fragment_error;  // px: fragments drawn farther from their true place are
                                      // flat sub-triangles that wrap around the camera
 
@@ -85,8 +92,16 @@ void main() {
         frag_color = vec4(float(u_object_index), float(triangle), 0.0, 1.0);
         return;
     }
+    // Colour outputs carry alpha SHADED (deferred.frag.glsl: "this sample is shaded")
     if (u_wireframe != 0) {
-        frag_color = vec4(u_wireframe_color, 1.0);
+        frag_color = vec4(u_wireframe_color, SHADED);
+        return;
+    }
+    if (u_deferred != 0) {
+        // An object at rest seen by a moving camera: its shading depends on the pixel's
+        // direction, the normal and the material only, so the deferred pass shades it once
+        // per pixel sample instead of once per covered pixel block per triangle.
+        frag_color = vec4(v_normal, float(u_deferred_slot));
         return;
     }
     // Per pixel, an object at rest is seen with the eta of the light arriving at the pixel
@@ -106,5 +121,5 @@ void main() {
     if (any(isnan(rgb)) || any(isinf(rgb))) {
         rgb = vec3(0.0);  // never reached for finite input; NaN must not reach a pixel
     }
-    frag_color = vec4(rgb, 1.0);
+    frag_color = vec4(rgb, SHADED);
 }
