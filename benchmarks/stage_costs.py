@@ -10,8 +10,9 @@ as shipped and these variants:
 - ``1 sample``: no MSAA (the benchmark's default is 4 samples);
 - ``no corner shading``: ``Renderer.vertex_shading_below_px = 0``;
 - ``compute path at rest``: ``Renderer.direct_at_rest = False``;
-- ``deferred shading``: ``Renderer.deferred_shading = True`` (objects at rest shaded in a
-  full-screen pass after the draws);
+- ``deferred shading always`` / ``never``: ``Renderer.deferred_shading`` True / False
+  instead of ``"auto"`` (objects at rest shaded in a full-screen pass after the draws, or in
+  the draws);
 - ``constant colour`` and ``no light loop``: ablations — the fragment stage's shading replaced
   by a constant, or objects at rest shaded without their lights (shader text patched for a
   renderer of their own; the script stops if the text it patches has changed);
@@ -98,7 +99,8 @@ def measure_row(spec: str, settings: bench.BenchSettings, frames: int) -> dict[s
         "1 sample": lambda: single.render(scene, time=t, samples=1),
         "no corner shading": with_attr("vertex_shading_below_px", 0.0),
         "compute path at rest": with_attr("direct_at_rest", False),
-        "deferred shading": with_attr("deferred_shading", True),
+        "deferred shading always": with_attr("deferred_shading", True),
+        "deferred shading never": with_attr("deferred_shading", False),
         **{k: (lambda r=r: r.render(scene, time=t)) for k, r in ablated.items()},
         "plain": lambda: main.render_plain(scene, time=t),
         "plain, 1 sample": lambda: single.render_plain(scene, time=t, samples=1),

@@ -47,8 +47,9 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--samples", type=int, choices=(1, 2, 4, 8), help="MSAA samples")
     r.add_argument(
         "--deferred-shading",
-        action="store_true",
-        help="shade objects at rest in one pass after the draws (faster for dense meshes)",
+        choices=("auto", "on", "off"),
+        default="auto",
+        help="shade objects at rest in a pass after the draws (auto: for dense meshes)",
     )
 
     d = sub.add_parser("demo", help="render the paper's figures from the example scenes")
@@ -128,7 +129,9 @@ def _cmd_render(args) -> int:
         progress.advance()
         progress.step("starting OpenGL")
         renderer = Renderer()
-        renderer.deferred_shading = args.deferred_shading
+        renderer.deferred_shading = {"auto": "auto", "on": True, "off": False}[
+            args.deferred_shading
+        ]
         progress.advance()
         progress.step("rendering")
         result = renderer.render(

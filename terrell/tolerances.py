@@ -63,3 +63,15 @@ VERTEX_SHADING_BELOW_PX = 1.0
 #: on llvmpipe the renderer draws the tessellated triangles in batches of at most this many
 #: estimated primitives (docs/conventions.md, driver notes).
 TESSELLATION_BATCH_PRIMITIVES = 40000
+
+#: Deferred shading (render/shaders/deferred.frag.glsl): the samples of a pixel whose records
+#: have the same material and normals equal to this fraction of their length (per component)
+#: are shaded once. Flat faces give normals that differ only by float rounding (~1e-7);
+#: the colour changes by at most about this fraction times (1 + shininess).
+DEFERRED_NORMAL_MERGE = 1e-5
+
+#: Renderer.deferred_shading = "auto" defers an object at rest once its split draws at least
+#: this many primitives per image pixel. A performance threshold, measured on llvmpipe
+#: (docs/benchmarks.md): the pass costs about one full-screen shading, the draws' shading grows
+#: with the primitives; the two paths give the same picture (to 1.4e-4, tests/test_render.py).
+DEFERRED_PRIMITIVES_PER_PIXEL = 0.1

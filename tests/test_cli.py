@@ -111,8 +111,9 @@ def test_render_with_deferred_shading_gives_the_same_picture(tmp_path, capsys):
     # shaded at its corners in the draws (the deferred pass shades every pixel exactly).
     scene = _write(tmp_path, GOOD)
     size = ["--size", "160x120"]
-    assert main(["render", str(scene), "-o", str(tmp_path / "a.npy"), *size]) == 0
-    deferred = ["--deferred-shading", *size]
+    in_draws = ["--deferred-shading", "off", *size]
+    assert main(["render", str(scene), "-o", str(tmp_path / "a.npy"), *in_draws]) == 0
+    deferred = ["--deferred-shading", "on", *size]
     assert main(["render", str(scene), "-o", str(tmp_path / "b.npy"), *deferred]) == 0
     a, b = np.load(tmp_path / "a.npy"), np.load(tmp_path / "b.npy")
     assert a.max() > 0 and not np.array_equal(a, b)  # shaded by another pass ...

@@ -175,6 +175,7 @@ def test_triangles_smaller_than_a_pixel_are_shaded_at_their_corners(gl, monkeypa
     # A fine sphere far away: most of its 1,520 triangles are under a pixel on screen. They go
     # to the corner-shaded list; the picture equals per-pixel Phong within the shading's
     # variation across a pixel, and the identification pass names the same triangles.
+    monkeypatch.setattr(gl, "deferred_shading", False)  # a deferred record needs no corners
     sphere = SceneObject.builtin("sphere", 1.0, position=(0.0, 0.0, -6.0))
     sphere.material = Material(temperature=5000.0, specular=0.6, shininess=40.0)
     scene = _scene([sphere], Camera.uniform(velocity=(0.6, 0.0, 0.0)), [SUN])
@@ -438,6 +439,7 @@ def test_deferred_shading_equals_shading_in_the_draws(gl, monkeypatch, samples):
         tessellation="adaptive",
     )
     monkeypatch.setattr(gl, "vertex_shading_below_px", 0.0)
+    monkeypatch.setattr(gl, "deferred_shading", False)
     in_draws = gl.render(scene)
     assert gl.last_frame_deferred == 0
     monkeypatch.setattr(gl, "deferred_shading", True)
@@ -469,3 +471,28 @@ def test_deferred_pass_is_skipped_without_objects_to_defer(gl, monkeypatch):
     monkeypatch.setattr(gl, "deferred_shading", False)
     monkeypatch.setattr(gl, "vertex_shading_below_px", 0.0)
     compare_images("deferred-wireframe", deferred, gl.render(wired).image, 2e-5 * deferred.max())
+
+
+def test_auto_deferred_shading_defers_dense_objects(gl, monkeypatch):
+    # "auto" (the default) defers an object at rest once its split draws at least
+    # DEFERRED_PRIMITIVES_PER_PIXEL primitives per pixel; an object after it in the same frame
+    # is deferred too (the pass runs anyway), one before it is not.
+    from terrell.errors import RenderError
+    from terrell.tolerances import DEFERRED_PRIMITIVES_PER_PIXEL
+
+    assert gl.deferred_shading == "auto"
+    camera = Camera.uniform(velocity=(0.0, 0.0, -0.6))
+    small = SceneObject.builtin("sphere", 0.5, position=(-1.0, 0.0, -5.0))  # 1,520 triangles
+    dense = SceneObject.builtin("grid", 0.05, position=(0.5, 0.0, -5.0))  # 40,000 triangles
+    size = (320, 240)
+    assert small.mesh.n_triangles < DEFERRED_PRIMITIVES_PER_PIXEL * size[0] * size[1]
+    assert dense.mesh.n_triangles > DEFERRED_PRIMITIVES_PER_PIXEL * size[0] * size[1]
+    gl.render(_scene([small], camera, [SUN]), size=size, tessellation="off")
+    assert gl.last_frame_deferred == 0
+    gl.render(_scene([small, dense], camera, [SUN]), size=size, tessellation="off")
+    assert gl.last_frame_deferred == 1  # the grid
+    gl.render(_scene([dense, small], camera, [SUN]), size=size, tessellation="off")
+    assert gl.last_frame_deferred == 2  # the grid, then the sphere with it
+    monkeypatch.setattr(gl, "deferred_shading", "sometimes")
+    with pytest.raises(RenderError, match="deferred_shading"):
+        gl.render(_scene([small], camera, [SUN]))

@@ -39,6 +39,8 @@ from ..scene.meshes import Mesh
 from ..scene.model import Scene, validate_scene
 from ..tolerances import (
     BEHIND_CAMERA_W,
+    DEFERRED_NORMAL_MERGE,
+    DEFERRED_PRIMITIVES_PER_PIXEL,
     MAX_FRAGMENT_ERROR_FRACTION,
     MAX_FRAGMENT_ERROR_PX,
     SPEED_EPS,
@@ -129,7 +131,7 @@ class _GPUMesh:
         self.wrap_factors = ctx.buffer(reserve=max(1, m) * 16)
         self.plain_elements = ctx.buffer(reserve=max(1, m) * 12)
         self.plain_draw = ctx.buffer(reserve=40)  # two DrawElementsIndirect commands
-        self.tess_draw = ctx.buffer(reserve=16)
+        self.tess_draw = ctx.buffer(reserve=20)  # the command, then the primitive estimate
         self.wrap_draw = ctx.buffer(reserve=16)
         self.batch_tessellated = "llvmpipe" in str(ctx.info.get("GL_RENDERER", "")).lower()
         # Attribute-less vertex arrays, one per (specialised) program: the vertex stages fetch
@@ -159,12 +161,13 @@ class _GPUMesh:
         return vao
 
     _ARRAYS_RESET = np.array([0, 1, 0, 0], dtype="u4").tobytes()
+    _TESS_RESET = np.array([0, 1, 0, 0, 0], dtype="u4").tobytes()
 
     def reset_draws(self) -> None:
         """Zero the indirect commands' counts (compute shader (2) fills them)."""
         m = self.n_triangles
         self.plain_draw.write(np.array([0, 1, 0, 0, 0, 0, 1, 3 * m, 0, 0], dtype="u4").tobytes())
-        self.tess_draw.write(self._ARRAYS_RESET)
+        self.tess_draw.write(self._TESS_RESET)
         self.wrap_draw.write(self._ARRAYS_RESET)
         self.plain_elements.bind_to_storage_buffer(11)
         self.tess_factors.bind_to_storage_buffer(12)
@@ -221,6 +224,14 @@ class _GPUMesh:
         cuts = np.flatnonzero(np.diff(batch)) + 1
         for start, stop in zip(np.r_[0, cuts], np.r_[cuts, n], strict=True):
             patches.render(moderngl.PATCHES, vertices=3 * int(stop - start), first=3 * int(start))
+
+    def estimated_primitives(self) -> int:
+        """Primitives the last split will draw: its plain triangles and the tessellated ones'
+        estimate (compute shader (2), as :meth:`_draw_patches` estimates them; reads the GPU)."""
+        plain = np.frombuffer(self.plain_draw.read(), "u4")
+        return (int(plain[0]) + int(plain[5])) // 3 + int(
+            np.frombuffer(self.tess_draw.read(), "u4")[4]
+        )
 
     def draw_counts(self) -> tuple[int, int, int, int]:
         """(plain, tessellated, tessellated that may wrap, plain shaded at the corners)
@@ -369,10 +380,12 @@ class Renderer:
         #: without the compute passes (False: always through them, as when anything moves).
         self.direct_at_rest = True
         #: Shade objects at rest seen by a moving camera (Phong, not blinking) in a deferred
-        #: pass, once per distinct pixel sample, instead of in their draws. Off by default:
-        #: on llvmpipe the pass costs about a full-screen shading (40-80 ms at 1280x720), which
-        #: pays only where the draws shade many times per pixel (docs/benchmarks.md).
-        self.deferred_shading = False
+        #: pass after the draws, once per distinct record of each pixel, instead of in their
+        #: draws: True, False, or "auto" (the default): when an object's split draws many
+        #: primitives per pixel (tolerances.DEFERRED_PRIMITIVES_PER_PIXEL). The pass costs
+        #: about one full-screen shading; dense meshes cost the draws much more than that
+        #: (docs/benchmarks.md).
+        self.deferred_shading: bool | str = "auto"
         register_includes(self.ctx)
         self.programs = ShaderVariants(self.ctx)
         # The most common variants (an object at rest, Phong) now, so that a broken shader
@@ -780,7 +793,9 @@ class Renderer:
             emits = float(mat["u_emission"]) > 0.0
             direct = self._is_direct(motion)
             draw = gm.draw_direct if direct else gm.draw
-            deferred = self._is_deferred(motion, mat, gouraud)
+            deferred = self._is_deferred(
+                motion, mat, gouraud, gm, cam, pass_runs=bool(deferred_materials)
+            )
             constants = self._draw_constants(
                 motion,
                 gouraud,
@@ -854,16 +869,36 @@ class Renderer:
         self.ctx.disable(moderngl.CULL_FACE | moderngl.BLEND)
         self.ctx.depth_func = ">"  # reversed Z: larger depth is nearer
 
-    def _is_deferred(self, motion: dict, material: dict, gouraud: bool) -> bool:
-        """An object at rest seen by a moving camera, Phong-shaded and not blinking: its
-        shading needs only each pixel's direction, normal and material (the deferred pass)."""
-        return (
-            self.deferred_shading
-            and not gouraud
-            and motion["u_motion_kind"] == 0
-            and "u_beta" not in motion  # the camera moves
-            and material["u_blink"][0] <= 0.0
-        )
+    def _is_deferred(
+        self,
+        motion: dict,
+        material: dict,
+        gouraud: bool,
+        gm: _GPUMesh,
+        cam: FrameCamera,
+        pass_runs: bool,
+    ) -> bool:
+        """Whether this object is shaded in the deferred pass (:attr:`deferred_shading`).
+
+        Only an object at rest seen by a moving camera, Phong-shaded and not blinking, can be:
+        its shading needs only each pixel's direction, normal and material. ``"auto"`` defers
+        it when the pass runs anyway (``pass_runs``: an object before it was deferred) or when
+        its split draws at least DEFERRED_PRIMITIVES_PER_PIXEL primitives per image pixel
+        (read from compute shader (2), after :meth:`_run_compute`).
+        """
+        mode = self.deferred_shading
+        if mode not in (True, False, "auto"):
+            raise RenderError(
+                f"Renderer.deferred_shading: expected True, False or 'auto', got {mode!r}"
+            )
+        if not mode or gouraud or motion["u_motion_kind"] != 0 or "u_beta" in motion:
+            return False  # shaded in the draws: off, Gouraud, moving, or the camera at rest
+        if material["u_blink"][0] > 0.0:
+            return False  # its clock needs each point's light-travel delay
+        if mode is True or pass_runs:
+            return True
+        dense = DEFERRED_PRIMITIVES_PER_PIXEL * cam.width * cam.height
+        return gm.estimated_primitives() >= dense
 
     def _deferred_pass(
         self, scene: Scene, target: _Target, frame_uniforms: dict, materials: list[dict]
@@ -890,6 +925,7 @@ class Renderer:
         for name, value in frame_uniforms.items():
             _set(prog, name, value)
         _set(prog, "u_gbuffer", _GBUFFER_UNIT)
+        _set(prog, "u_record_merge", DEFERRED_NORMAL_MERGE)
         target.color.use(_GBUFFER_UNIT)
         target.shaded_output().use()
         self.ctx.disable(moderngl.DEPTH_TEST)

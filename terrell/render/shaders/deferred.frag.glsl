@@ -34,9 +34,20 @@ const int N_SAMPLES = 1;
 #endif
 out vec4 frag_color;
 
+uniform float u_record_merge;  // tolerances.DEFERRED_NORMAL_MERGE
+
+// Whether two samples' records shade alike: the same material and normals that agree to
+// u_record_merge of their largest component (flat faces give normals that differ only by rounding; a smooth mesh's
+// neighbouring triangles disagree by more and are shaded apart).
+bool same_record(vec4 a, vec4 b) {
+    vec3 d = abs(a.xyz - b.xyz);
+    vec3 m = abs(b.xyz);
+    return a.w == b.w && max(d.x, max(d.y, d.z)) <= u_record_merge * max(m.x, max(m.y, m.z));
+}
+
 // The shading of one record: linear sRGB, never NaN.
 vec3 shade_record(vec4 record, vec3 to_camera, float log_eta) {
-    g_material = materials[int(record.w)];
+    g_material = materials[max(int(record.w), 0)];  // a shaded sample is weighted 0
     vec3 rgb = u_xyz_to_rgb * rest_surface_xyz(record.xyz, to_camera, log_eta, 0.0);
     return any(isnan(rgb)) || any(isinf(rgb)) ? vec3(0.0) : rgb;  // NaN must not reach a pixel
 }
@@ -48,35 +59,33 @@ void main() {
     vec3 to_camera = -world_direction_seen(D);
     float log_eta = log(doppler_factor_seen(D));
     // The samples of one triangle carry the same record (the fragment stage runs once per
-    // pixel): gather the pixel's distinct records with their sample counts (records[k],
-    // weights[k], k < n), adding the shaded samples up at once.
+    // pixel). Sample 0's record is shaded with its count; the samples with other records are
+    // marked in `todo` and shaded by a loop, once per distinct record. (llvmpipe runs SIMD
+    // lanes under masks and pays for both sides of an if, but leaves a loop as soon as no lane
+    // goes on: a pixel block inside one triangle never enters it. Arrays are only indexed by
+    // constants, which keeps them in registers.)
+    vec4 first = GBUFFER_SAMPLE(pixel, 0);
     vec3 sum = vec3(0.0);
-    vec4 records[N_SAMPLES];
-    float weights[N_SAMPLES];
-    int n = 0;
+    float weight_first = 0.0;
+    uint todo = 0u;
     for (int s = 0; s < N_SAMPLES; ++s) {
-        vec4 g = GBUFFER_SAMPLE(pixel, s);
-        if (g.w < 0.0) {
-            sum += g.xyz;
-            continue;
-        }
-        bool seen = false;
-        for (int k = 0; k < s; ++k) {
-            if (k < n && records[k] == g) {
-                weights[k] += 1.0;
-                seen = true;
-            }
-        }
-        if (!seen) {
-            records[n] = g;
-            weights[n] = 1.0;
-            n += 1;
-        }
+        vec4 g = s == 0 ? first : GBUFFER_SAMPLE(pixel, s);
+        bool shaded = g.w < 0.0;
+        bool same = same_record(g, first);
+        sum += shaded ? g.xyz : vec3(0.0);
+        weight_first += !shaded && same ? 1.0 : 0.0;
+        todo |= !shaded && !same ? 1u << uint(s) : 0u;
     }
-    // Shade each distinct record once. A loop with a varying count: SIMD lanes (llvmpipe)
-    // pay for the largest count among them, not for every sample, as they would in an if.
-    for (int k = 0; k < n; ++k) {
-        sum += weights[k] * shade_record(records[k], to_camera, log_eta);
+    sum += weight_first * shade_record(first, to_camera, log_eta);  // 0 if it is shaded
+    while (todo != 0u) {
+        vec4 g = GBUFFER_SAMPLE(pixel, findLSB(todo));
+        float weight = 0.0;
+        for (int t = 1; t < N_SAMPLES; ++t) {
+            bool same = ((todo >> uint(t)) & 1u) != 0u && same_record(GBUFFER_SAMPLE(pixel, t), g);
+            weight += same ? 1.0 : 0.0;
+            todo &= same ? ~(1u << uint(t)) : ~0u;
+        }
+        sum += weight * shade_record(g, to_camera, log_eta);
     }
     frag_color = vec4(sum / float(N_SAMPLES), 1.0);
 }

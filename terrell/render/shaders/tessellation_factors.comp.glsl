@@ -31,7 +31,9 @@ layout(std430, binding = 8) writeonly buffer TessList { uint tess_list[]; };
 layout(std430, binding = 9) buffer PlainDraw { uint plain_draw[10]; };
 layout(std430, binding = 11) writeonly buffer PlainElements { uint plain_elements[]; };
 layout(std430, binding = 12) writeonly buffer TessFactors { vec4 tess_factors[]; };  // by list slot
-layout(std430, binding = 10) buffer TessDraw { uint tess_draw[4]; };
+// tess_draw[4]: the estimated primitives of both tessellated lists (as _draw_patches
+// estimates them), for the renderer's choice of deferred shading.
+layout(std430, binding = 10) buffer TessDraw { uint tess_draw[5]; };
 layout(std430, binding = 13) writeonly buffer WrapList { uint wrap_list[]; };
 layout(std430, binding = 14) writeonly buffer WrapFactors { vec4 wrap_factors[]; };
 layout(std430, binding = 15) buffer WrapDraw { uint wrap_draw[4]; };
@@ -222,11 +224,15 @@ bool smaller_than_shading_limit(uint t) {
 
 shared uint s_count[4];
 shared uint s_base[4];
+shared uint s_primitives;
 
 void main() {
     uint t = gl_GlobalInvocationID.x;
     if (gl_LocalInvocationIndex < 4u) {
         s_count[gl_LocalInvocationIndex] = 0u;
+    }
+    if (gl_LocalInvocationIndex == 0u) {
+        s_primitives = 0u;
     }
     barrier();
     // 0 plain, 1 tessellated, 2 tessellated and may wrap, 3 plain and shaded at the corners,
@@ -245,6 +251,10 @@ void main() {
                 list = 3;
             }
             slot = atomicAdd(s_count[list], 1u);
+            if (list == 1 || list == 2) {
+                float inner = ceil(f.w);
+                atomicAdd(s_primitives, uint(1.5 * inner * inner + f.x + f.y + f.z + 1.0));
+            }
         }
     }
     barrier();
@@ -255,6 +265,7 @@ void main() {
         s_base[3] = atomicAdd(plain_draw[5], 3u * s_count[3]) / 3u;
         // the running totals only grow: the least 3 (m - total) is 3 (m - final total)
         atomicMin(plain_draw[7], 3u * (u_count - (s_base[3] + s_count[3])));
+        atomicAdd(tess_draw[4], s_primitives);
     }
     barrier();
     if (list == 0 || list == 3) {
