@@ -91,6 +91,28 @@ def test_gpu_tessellation_factors_match_reference(gl, mode):
     assert want[:, :3].max() > 2  # the case is not trivial
 
 
+def test_edge_pass_gives_both_triangles_of_an_edge_its_factor(gl):
+    # Compute shader (2) finds each edge's factor once: the two triangles on an edge get the
+    # same value (no cracks), and every edge of the mesh is listed once.
+    from terrell.render.renderer import _mesh_edges
+
+    sphere = SceneObject.builtin("sphere", 3.0, position=(0.0, 0.0, -5.0))
+    tri = sphere.mesh.triangles
+    edges, triangle_edges = _mesh_edges(tri, sphere.mesh.n_vertices)
+    assert len(edges) == 3 * len(tri) // 2  # a closed mesh: every edge on two triangles
+    for e in range(3):
+        ends = np.sort(np.stack([tri[:, (e + 1) % 3], tri[:, (e + 2) % 3]], 1), axis=1)
+        np.testing.assert_array_equal(edges[triangle_edges[:, e]], ends)
+    scene = _scene([sphere], Camera.uniform(velocity=(0.95, 0.0, 0.0)), width=320, height=240)
+    factors = gl.project(scene, tessellation="adaptive")[0]["factors"]
+    by_edge = np.full(len(edges), np.nan)
+    for e in range(3):
+        seen = ~np.isnan(by_edge[triangle_edges[:, e]])
+        np.testing.assert_array_equal(factors[seen, e], by_edge[triangle_edges[seen, e]])
+        by_edge[triangle_edges[:, e]] = factors[:, e]
+    assert factors[:, :3].max() > 2
+
+
 # -- images ------------------------------------------------------------------------------------
 
 

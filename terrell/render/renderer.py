@@ -106,6 +106,29 @@ class RenderResult:
         return sum(o.triangles for o in self.objects)
 
 
+def _mesh_edges(triangles: np.ndarray, n_vertices: int) -> tuple[np.ndarray, np.ndarray]:
+    """The distinct edges of a mesh and each triangle's edges.
+
+    Parameters
+    ----------
+    triangles : (m, 3) int
+    n_vertices : int
+
+    Returns
+    -------
+    edges : (e, 2) uint32
+        Vertex pairs, the lower index first.
+    triangle_edges : (m, 3) uint32
+        Per triangle, the edge opposite each corner (between corners i+1 and i+2).
+    """
+    tri = np.asarray(triangles, dtype=np.int64).reshape(-1, 3)
+    pairs = np.stack([tri[:, [1, 2, 0]], tri[:, [2, 0, 1]]], axis=-1).reshape(-1, 2)
+    pairs.sort(axis=1)
+    keys, inverse = np.unique(pairs[:, 0] * max(n_vertices, 1) + pairs[:, 1], return_inverse=True)
+    edges = np.stack([keys // max(n_vertices, 1), keys % max(n_vertices, 1)], axis=1)
+    return edges.astype(np.uint32), inverse.reshape(-1, 3).astype(np.uint32)
+
+
 class _GPUMesh:
     """Vertex, index and work buffers of one mesh."""
 
@@ -123,6 +146,14 @@ class _GPUMesh:
         self.projected = ctx.buffer(reserve=max(1, n) * 48)
         self.radius = float(np.linalg.norm(mesh.positions, axis=1).max()) if n else 0.0
         self.factors = ctx.buffer(reserve=max(1, m) * 16)
+        # Compute shader (2)'s edge pass: each edge once, its two triangles share the result.
+        edges, triangle_edges = _mesh_edges(mesh.triangles, n)
+        self.n_edges = len(edges)
+        self.edges = ctx.buffer(np.ascontiguousarray(edges, dtype="u4").tobytes() or bytes(8))
+        self.triangle_edges = ctx.buffer(
+            np.ascontiguousarray(triangle_edges, dtype="u4").tobytes() or bytes(12)
+        )
+        self.edge_factors = ctx.buffer(reserve=max(1, self.n_edges) * 8)
         # The draw split written by compute shader (2): triangle lists and indirect commands.
         self.plain_list = ctx.buffer(reserve=max(1, m) * 4)
         self.tess_list = ctx.buffer(reserve=max(1, m) * 4)
@@ -262,6 +293,9 @@ class _GPUMesh:
             self.normals,
             self.projected,
             self.factors,
+            self.edges,
+            self.triangle_edges,
+            self.edge_factors,
         ):
             obj.release()
 
@@ -599,10 +633,14 @@ class Renderer:
             # exactly); the factor pass only needs to split the draw.
             mode = "off"
         project = self.programs.compute("project_vertices.comp.glsl", motion)
-        factors = self.programs.compute(
-            "tessellation_factors.comp.glsl", {**motion, "u_mode": _MODE_CODE[mode]}
-        )
-        return project, factors
+        constants = {**motion, "u_mode": _MODE_CODE[mode]}
+        factors = self.programs.compute("tessellation_factors.comp.glsl", constants)
+        edges = None
+        if mode != "off":
+            edges = self.programs.compute(
+                "tessellation_factors.comp.glsl", constants, defines=("EDGE_PASS",)
+            )
+        return project, edges, factors
 
     # -- rendering -------------------------------------------------------------------------
 
@@ -618,17 +656,23 @@ class Renderer:
         ``force`` (:meth:`project` reads their results)."""
         if self._is_direct(motion) and not force:
             return
-        project, factors = self._compute_programs(motion, mode)
+        project, edges, factors = self._compute_programs(motion, mode)
         for name, value in uniforms.items():
-            _set(project, name, value)
-            _set(factors, name, value)
+            _set((project, edges, factors), name, value)
         gm.positions.bind_to_storage_buffer(0)
         gm.projected.bind_to_storage_buffer(1)
         gm.ibo.bind_to_storage_buffer(2)
         gm.factors.bind_to_storage_buffer(3)
+        gm.edge_factors.bind_to_storage_buffer(17)
+        gm.edges.bind_to_storage_buffer(18)
+        gm.triangle_edges.bind_to_storage_buffer(19)
         _set(project, "u_count", gm.n_vertices)
         project.run(group_x=max(1, -(-gm.n_vertices // _WORKGROUP)))
         self.ctx.memory_barrier(moderngl.SHADER_STORAGE_BARRIER_BIT)
+        if edges is not None:
+            _set(edges, "u_count", gm.n_edges)
+            edges.run(group_x=max(1, -(-gm.n_edges // _WORKGROUP)))
+            self.ctx.memory_barrier(moderngl.SHADER_STORAGE_BARRIER_BIT)
         _set(factors, "u_count", gm.n_triangles)
         gm.reset_draws()
         factors.run(group_x=max(1, -(-gm.n_triangles // _WORKGROUP)))

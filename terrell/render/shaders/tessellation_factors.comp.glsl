@@ -1,6 +1,9 @@
 #version 450
 // Compute shader (2) of the paper: edge tessellation factors from the 6 points of each
-// triangle (fig. 2), eq 9-10 ("adaptive") or eq 11 ("outline").
+// triangle (fig. 2), eq 9-10 ("adaptive") or eq 11 ("outline"), in two passes: compiled with
+// EDGE_PASS, once per edge of the mesh (an edge's factor depends on the edge alone, so the two
+// triangles on it share the result: no cracks, and half the work); then once per triangle,
+// which gathers its edges, adds the inner factor and splits the draw.
 // CPU reference: terrell/physics/projection.py (triangle_tessellation_factors).
 #include "relativity.glsl"
 #include "object.glsl"
@@ -17,6 +20,14 @@ struct Projected {
 layout(std430, binding = 1) readonly buffer ProjectedVertices { Projected projected[]; };
 layout(std430, binding = 2) readonly buffer Triangles { uint triangles[]; };
 layout(std430, binding = 3) writeonly buffer Factors { vec4 factors[]; };
+// The edge pass's results: (factor, flags EDGE_*) per edge, the edges as vertex pairs, and per
+// triangle its edges opposite corners 0, 1, 2 (render/renderer.py, _mesh_edges).
+layout(std430, binding = 17) buffer EdgeFactors { vec2 edge_factors[]; };
+layout(std430, binding = 18) readonly buffer Edges { uint edges[]; };
+layout(std430, binding = 19) readonly buffer TriangleEdges { uint triangle_edges[]; };
+const uint EDGE_BEHIND = 1u;  // reaches behind the camera's image plane
+const uint EDGE_FRONT = 2u;   // reaches in front of it
+const uint EDGE_UNCONVERGED = 4u;  // an end's retarded time did not converge
 // The draw split: triangles with every factor 1 go to the plain path (their corner indices as
 // elements, with a glDrawElementsIndirect command), the others to the tessellated path (a
 // triangle list with a glDrawArraysIndirect command), split again: triangles whose
@@ -38,7 +49,7 @@ layout(std430, binding = 13) writeonly buffer WrapList { uint wrap_list[]; };
 layout(std430, binding = 14) writeonly buffer WrapFactors { vec4 wrap_factors[]; };
 layout(std430, binding = 15) buffer WrapDraw { uint wrap_draw[4]; };
 
-uniform uint u_count;          // number of triangles
+uniform uint u_count;          // number of triangles (edges in the edge pass)
 #ifdef CONST_u_mode  // a specialised program (render/programs.py): folded away
 const int u_mode = CONST_u_mode;
 #else
@@ -127,6 +138,49 @@ vec3 midpoint_offset(vec3 P, float delay_a, float delay_b) {
     return emission_offset(P, d);
 }
 
+// The factor of the edge between vertices a and b and its EDGE_* flags.
+vec2 edge_result(uint a, uint b) {
+    Projected pa = projected[a];
+    Projected pb = projected[b];
+    if (pa.extra.w == 0.0 || pb.extra.w == 0.0) {
+        return vec2(0.0, float(EDGE_UNCONVERGED));
+    }
+    vec4 ca = pa.clip;
+    vec4 cb = pb.clip;
+    bool a_front = ca.w > u_front_w;
+    bool b_front = cb.w > u_front_w;
+    vec3 dir_a = normalize(pa.rel.xyz);
+    vec3 dir_b = normalize(pb.rel.xyz);
+    vec3 k = u_behind_cap.xyz;
+    float cap = u_behind_cap.w;
+    // Every direction of the arc lies within |dir_b - dir_a| of dir_a, so k.x <= k.dir_a +
+    // that distance: when this bound stays below a cap's boundary, the arc misses that cap
+    // and its test can be skipped (exactly).
+    float spread = distance(dir_a, dir_b);
+    bool may_reach_behind = dot(k, dir_a) + spread > cap;
+    bool may_reach_front = -dot(k, dir_a) + spread > -cap;
+    vec3 P_mid = 0.5 * (positions[a].xyz + positions[b].xyz);
+    vec3 rel_mid = midpoint_offset(P_mid, pa.extra.y, pb.extra.y);
+    vec3 Qm = camera_frame(rel_mid).xyz;
+    vec4 m = clip_from_camera_frame(Qm);
+    bool m_front = m.w > u_front_w;
+    bool edge_behind = !(a_front && b_front && m_front)
+                       || (may_reach_behind && arc_reaches_cap(k, cap, dir_a, dir_b));
+    bool edge_front = a_front || b_front || m_front
+                      || (may_reach_front && arc_reaches_cap(-k, -cap, dir_a, dir_b));
+    float f;
+    if (edge_behind) {
+        vec3 Qa = camera_frame(pa.rel.xyz).xyz;
+        vec3 Qb = camera_frame(pb.rel.xyz).xyz;
+        f = edge_front ? crossing_edge_factor(Qa, Qm, Qb) : 1.0;
+    } else {
+        f = edge_factor(pixel_from_clip(ca), pixel_from_clip(m), pixel_from_clip(cb),
+                        pixel_from_clip(0.5 * (ca + cb)));
+    }
+    uint flags = (edge_behind ? EDGE_BEHIND : 0u) | (edge_front ? EDGE_FRONT : 0u);
+    return vec2(f, float(flags));
+}
+
 // The factors of triangle t: (outer for the edges opposite corners 0, 1, 2; inner);
 // all 0 when it is not drawn. ``wraps``: an edge reaches behind the camera's image plane, so
 // sub-triangles may wrap around the camera.
@@ -135,59 +189,33 @@ vec4 triangle_factors(uint t, out bool wraps) {
     if (u_mode == 0) {
         return vec4(1.0);
     }
-    uint idx[3] = uint[3](triangles[3 * t], triangles[3 * t + 1], triangles[3 * t + 2]);
-    vec4 c[3];
-    bool c_front[3];
-    for (int i = 0; i < 3; ++i) {
-        c[i] = projected[idx[i]].clip;
-        c_front[i] = c[i].w > u_front_w;
-    }
-    vec3 dir[3];
-    vec3 rel[3];
-    for (int i = 0; i < 3; ++i) {
-        if (projected[idx[i]].extra.w == 0.0) {
-            return vec4(0.0);  // a corner's retarded time did not converge: not drawn
-        }
-        rel[i] = projected[idx[i]].rel.xyz;
-        dir[i] = normalize(rel[i]);
-    }
-    vec3 k = u_behind_cap.xyz;
-    float cap = u_behind_cap.w;
-    // Every direction of the (spherical) triangle lies within the larger corner distance of
-    // corner 0, so k.x <= k.d0 + that distance: when this bound stays below a cap's boundary
-    // no point of the triangle reaches that cap and its tests can be skipped (exactly).
-    float spread = max(distance(dir[0], dir[1]), distance(dir[0], dir[2]));
-    bool may_reach_behind = dot(k, dir[0]) + spread > cap;
-    bool may_reach_front = -dot(k, dir[0]) + spread > -cap;
     vec4 f = vec4(0.0);
     bool reaches_front = false;
     bool curved_crossing = false;
     for (int e = 0; e < 3; ++e) {
         // outer[e] is the edge between corners e+1 and e+2 (GL convention).
-        int a = (e + 1) % 3;
-        int b = (e + 2) % 3;
-        vec3 P_mid = 0.5 * (positions[idx[a]].xyz + positions[idx[b]].xyz);
-        vec3 rel_mid = midpoint_offset(P_mid, projected[idx[a]].extra.y, projected[idx[b]].extra.y);
-        vec3 Qm = camera_frame(rel_mid).xyz;
-        vec4 m = clip_from_camera_frame(Qm);
-        bool m_front = m.w > u_front_w;
-        // An edge's factor depends on the edge alone, so neighbours agree (no cracks).
-        bool edge_behind = !(c_front[a] && c_front[b] && m_front)
-                           || (may_reach_behind && arc_reaches_cap(k, cap, dir[a], dir[b]));
-        bool edge_front = c_front[a] || c_front[b] || m_front
-                          || (may_reach_front && arc_reaches_cap(-k, -cap, dir[a], dir[b]));
-        reaches_front = reaches_front || edge_front;
-        wraps = wraps || edge_behind;
-        if (edge_behind) {
-            vec3 Qa = camera_frame(rel[a]).xyz;
-            vec3 Qb = camera_frame(rel[b]).xyz;
-            f[e] = edge_front ? crossing_edge_factor(Qa, Qm, Qb) : 1.0;
-            curved_crossing = curved_crossing || f[e] > 1.0;
-        } else {
-            f[e] = edge_factor(pixel_from_clip(c[a]), pixel_from_clip(m), pixel_from_clip(c[b]),
-                               pixel_from_clip(0.5 * (c[a] + c[b])));
+        vec2 edge = edge_factors[triangle_edges[3u * t + uint(e)]];
+        uint flags = uint(edge.y);
+        if ((flags & EDGE_UNCONVERGED) != 0u) {
+            return vec4(0.0);  // a corner's retarded time did not converge: not drawn
         }
+        bool edge_behind = (flags & EDGE_BEHIND) != 0u;
+        f[e] = edge.x;
+        reaches_front = reaches_front || (flags & EDGE_FRONT) != 0u;
+        wraps = wraps || edge_behind;
+        curved_crossing = curved_crossing || (edge_behind && edge.x > 1.0);
     }
+    vec3 dir[3];
+    for (int i = 0; i < 3; ++i) {
+        dir[i] = normalize(projected[triangles[3u * t + uint(i)]].rel.xyz);
+    }
+    vec3 k = u_behind_cap.xyz;
+    float cap = u_behind_cap.w;
+    // Every direction of the (spherical) triangle lies within the larger corner distance of
+    // corner 0 (as above): the interior tests below are skipped when it cannot reach a cap.
+    float spread = max(distance(dir[0], dir[1]), distance(dir[0], dir[2]));
+    bool may_reach_behind = dot(k, dir[0]) + spread > cap;
+    bool may_reach_front = -dot(k, dir[0]) + spread > -cap;
     bool surrounds_behind = may_reach_behind && contains_direction(k, dir[0], dir[1], dir[2]);
     wraps = wraps || surrounds_behind;
     reaches_front = reaches_front
@@ -226,6 +254,14 @@ shared uint s_count[4];
 shared uint s_base[4];
 shared uint s_primitives;
 
+#ifdef EDGE_PASS
+void main() {
+    uint i = gl_GlobalInvocationID.x;
+    if (i < u_count) {
+        edge_factors[i] = edge_result(edges[2u * i], edges[2u * i + 1u]);
+    }
+}
+#else
 void main() {
     uint t = gl_GlobalInvocationID.x;
     if (gl_LocalInvocationIndex < 4u) {
@@ -282,3 +318,4 @@ void main() {
         wrap_factors[s_base[2] + slot] = f;
     }
 }
+#endif
