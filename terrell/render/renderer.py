@@ -3,12 +3,15 @@
 Per object and frame (PAPER.md §3.4, fig. 6):
 
 1. compute shader (1) projects every vertex once (eq 3–7) into an SSBO;
-2. compute shader (2) computes each triangle's edge factors from its 6 points (eq 10 / 11)
-   and splits the draw into four lists with indirect commands (docs/conventions.md);
+2. compute shader (2) computes each edge's tessellation factor from its ends and midpoint
+   (eq 10 / 11), then per triangle the inner factor, and splits the draw into four lists
+   with indirect commands (docs/conventions.md);
 3. the lists are drawn: untessellated triangles directly, the others as patches (the control
    stage reads the factors, the hardware tessellator splits, the evaluation stage
    interpolates in the object frame and projects, eq 3–8);
-4. the fragment stage shades with Phong in the world frame and shifts the spectrum exactly.
+4. the fragment stage shades with Phong in the world frame and shifts the spectrum exactly —
+   or, for dense objects at rest seen by a moving camera, writes a record that a full-screen
+   deferred pass shades after the draws (:attr:`Renderer.deferred_shading`).
 
 A camera and an object both at rest skip 1–2 (the direct path). Every stage is compiled per
 combination of per-draw settings (:mod:`terrell.render.programs`). The image is rendered
