@@ -437,7 +437,7 @@ def test_api_built_scenes_are_validated_before_rendering(gl):
         gl.render(_scene([obj], Camera.uniform()))
 
 
-@pytest.mark.parametrize("samples", [1, 4])
+@pytest.mark.parametrize("samples", [1, 2, 4])  # llvmpipe allocates 4 samples for 2
 def test_deferred_shading_equals_shading_in_the_draws(gl, monkeypatch, samples):
     # Objects at rest seen by a moving camera, shaded in the deferred pass from each pixel's
     # direction, normal and material, against the same frame shaded in the draws (per pixel:

@@ -25,6 +25,7 @@ GL_DEPTH_ATTACHMENT = 0x8D00
 GL_RENDERBUFFER = 0x8D41
 GL_FRAMEBUFFER = 0x8D40
 GL_FRAMEBUFFER_COMPLETE = 0x8CD5
+GL_TEXTURE_SAMPLES = 0x9106
 
 SHADER_INCLUDES = (
     "relativity.glsl",
@@ -81,6 +82,9 @@ class GLExtras:
         self._rb_storage_ms = fn("glNamedRenderbufferStorageMultisample", None, u, i, u, i, i)
         self._fb_renderbuffer = fn("glNamedFramebufferRenderbuffer", None, u, u, u, u)
         self._fb_status = fn("glCheckNamedFramebufferStatus", u, u, u)
+        self._texture_level_parameter = fn(
+            "glGetTextureLevelParameteriv", None, u, i, u, ctypes.POINTER(ctypes.c_int)
+        )
 
     def use_reversed_depth(self) -> None:
         """Clip-space depth in [0, 1] (glClipControl), for reversed-Z with a float depth buffer."""
@@ -89,6 +93,12 @@ class GLExtras:
     def get_integer(self, pname: int) -> int:
         v = ctypes.c_int(0)
         self._get_integerv(pname, ctypes.byref(v))
+        return int(v.value)
+
+    def texture_samples(self, texture: moderngl.Texture) -> int:
+        """The samples a multisampled texture really has (a driver may give more than asked)."""
+        v = ctypes.c_int(0)
+        self._texture_level_parameter(texture.glo, 0, GL_TEXTURE_SAMPLES, ctypes.byref(v))
         return int(v.value)
 
     @property

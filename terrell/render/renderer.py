@@ -312,6 +312,9 @@ class _Target:
         self.key = (size, samples)
         self.ctx, self.gl = ctx, gl
         self.color = ctx.texture(size, 4, samples=samples, dtype="f4")
+        #: the samples the driver allocated (llvmpipe gives 4 for 2): the deferred pass reads
+        #: them all
+        self.allocated_samples = gl.texture_samples(self.color) if samples > 0 else 0
         self.depth_placeholder = ctx.depth_renderbuffer(size, samples=samples)
         self.fbo = ctx.framebuffer([self.color], self.depth_placeholder)
         self.depth = gl.attach_float_depth(self.fbo, size, samples)
@@ -962,7 +965,7 @@ class Renderer:
             self._deferred_buffer = self.ctx.buffer(reserve=max(records.nbytes, 4096))
         self._deferred_buffer.write(records.tobytes())
         self._deferred_buffer.bind_to_storage_buffer(16)
-        samples = target.key[1]
+        samples = target.allocated_samples
         prog = self.programs.program(
             "fullscreen.vert.glsl",
             "deferred.frag.glsl",

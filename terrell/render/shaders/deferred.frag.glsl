@@ -26,6 +26,8 @@ DeferredMaterial g_material;  // the material of the record being shaded (shadin
 #if CONST_SAMPLES > 0
 uniform sampler2DMS u_gbuffer;
 #define GBUFFER_SAMPLE(p, s) texelFetch(u_gbuffer, p, s)
+// the samples the driver allocated, which may be more than were asked for (llvmpipe gives 4
+// for 2): _Target.allocated_samples
 const int N_SAMPLES = CONST_SAMPLES;
 #else
 uniform sampler2D u_gbuffer;
