@@ -21,41 +21,25 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from terrell import bench  # noqa: E402
-
-
-def _size(text: str) -> tuple[int, int]:
-    w, h = (int(v) for v in text.lower().split("x"))
-    return w, h
+from terrell.cli import add_bench_arguments, run_bench  # noqa: E402
+from terrell.errors import TerrellError  # noqa: E402
 
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=" ".join(__doc__.split("\n")[:2]))
-    ap.add_argument("--size", type=_size)
-    ap.add_argument("--quick", action="store_true")
-    ap.add_argument("--json", action="store_true")
-    ap.add_argument("--frames", type=int)
-    ap.add_argument("--warmup", type=int)
-    ap.add_argument("--table", choices=("1", "2", "3", "all"), default="all")
-    ap.add_argument("--samples", type=int, choices=(1, 2, 4, 8))
-    ap.add_argument("--objects", type=lambda s: s.split(","))
-    ap.add_argument("--save-json", type=Path)
+    add_bench_arguments(ap)  # the options of terrell bench
+    ap.add_argument("--save-json", type=Path, help="also write the JSON document to this file")
     ap.add_argument("--markdown", type=Path, help="re-print the tables of a saved JSON run")
     args = ap.parse_args(argv)
     if args.markdown is not None:
         doc = json.loads(args.markdown.read_text(encoding="utf-8"))
         sys.stdout.write(bench.markdown_from_document(doc))
         return 0
-    return bench.main(
-        size=args.size,
-        quick=args.quick,
-        as_json=args.json,
-        frames=args.frames,
-        table=args.table,
-        warmup=args.warmup,
-        samples=args.samples,
-        objects=args.objects,
-        save_json=args.save_json,
-    )
+    try:
+        return run_bench(args, save_json=args.save_json)
+    except TerrellError as exc:
+        print(f"bench_tables.py: error: {exc}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":

@@ -26,6 +26,25 @@ def _size(text: str) -> tuple[int, int]:
     return w, h
 
 
+def add_bench_arguments(b: argparse.ArgumentParser) -> None:
+    """The options of ``terrell bench`` (also taken by benchmarks/bench_tables.py)."""
+    b.add_argument("--size", type=_size, help="image size WIDTHxHEIGHT (default 1280x720)")
+    b.add_argument("--quick", action="store_true", help="few frames, small size, 1-car train")
+    b.add_argument("--json", action="store_true", help="print one JSON object with the records")
+    b.add_argument("--frames", type=int, help="timed frames per row (default 5; quick 2)")
+    b.add_argument("--warmup", type=int, help="untimed frames first (default 3; quick 1)")
+    b.add_argument(
+        "--table",
+        choices=("1", "2", "3", "all"),
+        default="all",
+        help="1, 2: the paper's tables; 3: the retarded-time budget (default all)",
+    )
+    b.add_argument("--samples", type=int, choices=(1, 2, 4, 8), help="MSAA samples (default 4)")
+    b.add_argument(
+        "--objects", type=lambda s: s.split(","), help="comma-separated: cube,sphere,grid,train"
+    )
+
+
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="terrell",
@@ -77,21 +96,7 @@ def _parser() -> argparse.ArgumentParser:
     c.add_argument("-o", "--output", type=Path, help="difference image (.png)")
 
     b = sub.add_parser("bench", help="the paper's tables 1 and 2 beside a plain baseline")
-    b.add_argument("--size", type=_size, help="image size WIDTHxHEIGHT (default 1280x720)")
-    b.add_argument("--quick", action="store_true", help="few frames, small size, 1-car train")
-    b.add_argument("--json", action="store_true", help="print one JSON object with the records")
-    b.add_argument("--frames", type=int, help="timed frames per row (default 5; quick 2)")
-    b.add_argument("--warmup", type=int, help="untimed frames first (default 3; quick 1)")
-    b.add_argument(
-        "--table",
-        choices=("1", "2", "3", "all"),
-        default="all",
-        help="1, 2: the paper's tables; 3: the retarded-time budget (default all)",
-    )
-    b.add_argument("--samples", type=int, choices=(1, 2, 4, 8), help="MSAA samples (default 4)")
-    b.add_argument(
-        "--objects", type=lambda s: s.split(","), help="comma-separated: cube,sphere,grid,train"
-    )
+    add_bench_arguments(b)
     return p
 
 
@@ -246,6 +251,12 @@ def _cmd_compare(args) -> int:
 
 
 def _cmd_bench(args) -> int:
+    return run_bench(args)
+
+
+def run_bench(args: argparse.Namespace, save_json: Path | None = None) -> int:
+    """Check the options of :func:`add_bench_arguments` and run the benchmark
+    (:func:`terrell.bench.main`); ``save_json``: also write the JSON document there."""
     from .bench import TABLE1_OBJECTS
     from .bench import main as bench_main
 
@@ -265,6 +276,7 @@ def _cmd_bench(args) -> int:
         warmup=args.warmup,
         samples=args.samples,
         objects=args.objects,
+        save_json=save_json,
     )
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -138,6 +139,28 @@ def test_cli_quick_json(capsys):
 def test_cli_bad_frames(capsys):
     assert main(["bench", "--frames", "0"]) == 2
     assert "--frames" in capsys.readouterr().err
+
+
+def test_bench_tables_script_saves_and_reprints_a_run(tmp_path, capsys):
+    # benchmarks/bench_tables.py takes terrell bench's options (and checks them alike),
+    # writes the JSON document and re-prints its tables from the file.
+    import importlib.util
+
+    path = Path(__file__).resolve().parent.parent / "benchmarks" / "bench_tables.py"
+    spec = importlib.util.spec_from_file_location("bench_tables", path)
+    script = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(script)
+    assert script.main(["--frames", "0"]) == 2
+    assert "--frames" in capsys.readouterr().err
+    saved = tmp_path / "run.json"
+    args = ["--quick", "--size", "32x18", "--frames", "1", "--warmup", "0", "--table", "1"]
+    assert script.main([*args, "--objects", "cube", "--save-json", str(saved)]) == 0
+    printed = capsys.readouterr().out
+    assert len(json.loads(saved.read_text())["records"]) == 6
+    assert script.main(["--markdown", str(saved)]) == 0
+    reprinted = capsys.readouterr().out
+    assert "Table 1" in reprinted and "cube (12)" in reprinted
+    assert reprinted.split("### Table 1")[1] in printed
 
 
 def test_table3_times_each_retarded_time_strategy(renderer):
