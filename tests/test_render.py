@@ -9,6 +9,7 @@ from raycast import hit_distance_box, hit_distance_sphere, world_ray_directions
 
 from terrell.physics import spectra
 from terrell.physics.light import aberration_cos
+from terrell.physics.motion import ConstantSpin
 from terrell.physics.projection import (
     clip_to_pixels,
     project_points,
@@ -441,18 +442,27 @@ def test_api_built_scenes_are_validated_before_rendering(gl):
 def test_deferred_shading_equals_shading_in_the_draws(gl, monkeypatch, samples):
     # Objects at rest seen by a moving camera, shaded in the deferred pass from each pixel's
     # direction, normal and material, against the same frame shaded in the draws (per pixel:
-    # no corner shading). Two materials (one emits), two lights with a specular highlight,
-    # a moving object and a blinking one (both shaded in their draws) in the same frame.
+    # no corner shading). Two materials (one emits), two lights with specular highlights,
+    # an object in uniform motion (deferred too), a spinning one and a blinking one (both
+    # shaded in their draws) in the same frame.
     sphere = SceneObject.builtin("sphere", 1.2, position=(-1.2, 0.0, -5.0))
     sphere.material = Material(temperature=5000.0, specular=0.8, shininess=30.0)
     cube = SceneObject.builtin("cube", 1.0, position=(1.3, 0.2, -5.5), euler_deg=(20, 30, 0))
     cube.material = Material(temperature=8000.0, diffuse=0.5, emission=0.3)
     mover = SceneObject.builtin("sphere", 0.5, position=(0.0, -1.3, -4.0), velocity=(0.5, 0, 0))
+    mover.material = Material(temperature=7000.0, specular=0.6, shininess=20.0)
+    spinner = SceneObject.builtin(
+        "cube",
+        0.5,
+        position=(-1.5, -1.2, -4.0),
+        velocity=(0.3, 0, 0),
+        spin=ConstantSpin((0, 1, 0), 2.0),
+    )
     lamp = SceneObject.builtin("cube", 0.4, position=(0.3, 1.2, -4.5))
     lamp.material = Material(temperature=6500.0, emission=1.0, blink_period=10.0)
     lights = [SUN, Light(direction=np.array([0.1, -0.2, -1.0]), temperature=4000.0)]  # highlights
     scene = _scene(
-        [sphere, cube, mover, lamp],
+        [sphere, cube, mover, spinner, lamp],
         Camera.uniform(velocity=(0.3, 0.0, -0.8), time=0.3),
         lights,
         width=96,
@@ -466,7 +476,7 @@ def test_deferred_shading_equals_shading_in_the_draws(gl, monkeypatch, samples):
     assert gl.last_frame_deferred == 0
     monkeypatch.setattr(gl, "deferred_shading", True)
     deferred = gl.render(scene)
-    assert gl.last_frame_deferred == 2  # the sphere and the cube; not the mover, the lamp
+    assert gl.last_frame_deferred == 3  # the sphere, the cube, the mover
     # The deferred view vector is the pixel's exact one, the draws' the interpolated v_q: they
     # differ by the tessellation error, which the highlights magnify to ~1.4e-4 of the
     # brightest pixel (a wrong view vector, e.g. the camera-frame direction, differs by 0.7).
@@ -518,3 +528,24 @@ def test_auto_deferred_shading_defers_dense_objects(gl, monkeypatch):
     monkeypatch.setattr(gl, "deferred_shading", "sometimes")
     with pytest.raises(RenderError, match="deferred_shading"):
         gl.render(_scene([small], camera, [SUN]))
+
+
+def test_deferred_shading_of_a_fast_uniformly_moving_object(gl, monkeypatch):
+    # Table 2's case: a camera at rest, a sphere passing at 0.9c. Its records are shaded in
+    # its comoving frame by the deferred pass (both Doppler factors from the pixel's
+    # direction and the velocity), against the same shading in its draws.
+    sphere = SceneObject.builtin("sphere", 1.0, position=(-3.0, 0.0, -5.0), velocity=(0.9, 0, 0))
+    sphere.material = Material(temperature=6000.0, specular=0.5, shininess=25.0, emission=0.2)
+    scene = _scene([sphere], Camera.uniform(time=8.3), [SUN], width=96, height=64, samples=4)
+    monkeypatch.setattr(gl, "vertex_shading_below_px", 0.0)
+    monkeypatch.setattr(gl, "deferred_shading", False)
+    in_draws = gl.render(scene, ids=True)
+    monkeypatch.setattr(gl, "deferred_shading", True)
+    deferred = gl.render(scene)
+    assert gl.last_frame_deferred == 1
+    covered = in_draws.object_ids >= 0
+    assert covered.sum() > 300
+    luma = in_draws.image.sum(-1)[covered]
+    err = np.abs(deferred.image - in_draws.image).sum(-1)[covered] / luma
+    assert err.max() < 1e-4  # measured 5e-6
+    assert luma.max() > 0.05

@@ -66,7 +66,13 @@ _WIREFRAME_DEPTH_SCALE = 1.0005
 _GBUFFER_UNIT = 3  # texture unit of the draws' samples in the deferred pass (0-2: LUTs, motion)
 #: One material record of the deferred pass (std430 layout of DeferredMaterial).
 _DEFERRED_MATERIAL = np.dtype(
-    [("phong", "f4", 4), ("emission", "f4", 4), ("rows_reflected", "i4", MAX_LIGHTS)]
+    [
+        ("phong", "f4", 4),
+        ("emission", "f4", 4),
+        ("motion", "f4", 4),
+        ("rows_reflected", "i4", MAX_LIGHTS),
+        ("layers_reflected", "i4", MAX_LIGHTS),
+    ]
 )
 
 
@@ -858,7 +864,7 @@ class Renderer:
             uniforms = {**frame_uniforms, **obj_uniforms, **mat}
             if deferred:
                 uniforms["u_deferred_slot"] = len(deferred_materials)
-                deferred_materials.append(mat)
+                deferred_materials.append({**mat, **obj_uniforms})
             for name, value in {**uniforms, "u_depth_scale": 1.0}.items():
                 _set(prog, name, value)
             query = ctx.query(primitives=True)
@@ -930,8 +936,9 @@ class Renderer:
     ) -> bool:
         """Whether this object is shaded in the deferred pass (:attr:`deferred_shading`).
 
-        Only an object at rest seen by a moving camera, Phong-shaded and not blinking, can be:
-        its shading needs only each pixel's direction, normal and material. ``"auto"`` defers
+        Only an object at rest seen by a moving camera, or one in uniform motion without
+        spin, Phong-shaded and not blinking, can be: its shading needs only each pixel's
+        direction, normal and material (and the object's velocity). ``"auto"`` defers
         it when the pass runs anyway (``pass_runs``: an object before it was deferred) or when
         its split draws at least DEFERRED_PRIMITIVES_PER_PIXEL primitives per image pixel
         (read from compute shader (2), after :meth:`_run_compute`).
@@ -941,8 +948,13 @@ class Renderer:
             raise RenderError(
                 f"Renderer.deferred_shading: expected True, False or 'auto', got {mode!r}"
             )
-        if not mode or gouraud or motion["u_motion_kind"] != 0 or "u_beta" in motion:
-            return False  # shaded in the draws: off, Gouraud, moving, or the camera at rest
+        if not mode or gouraud:
+            return False
+        kind = motion["u_motion_kind"]
+        if kind == 0 and "u_beta" in motion:
+            return False  # camera and object at rest: the rest-frame colours (direct path)
+        if kind not in (0, 1) or motion.get("u_spin_kind", 0) != 0:
+            return False  # accelerated or spinning: the shading needs each point's delay
         if material["u_blink"][0] > 0.0:
             return False  # its clock needs each point's light-travel delay
         if mode is True or pass_runs:
@@ -955,10 +967,17 @@ class Renderer:
     ) -> None:
         """Shade the records the draws wrote (deferred.frag.glsl) into the one-sample image."""
         records = np.zeros(len(materials), dtype=_DEFERRED_MATERIAL)
+        is_moving = [int(mat["u_motion_kind"]) != 0 for mat in materials]
         for slot, mat in enumerate(materials):
             records[slot]["phong"] = mat["u_phong"]
             records[slot]["emission"] = (mat["u_emission"], mat["u_row_emission"], 0.0, 0.0)
             records[slot]["rows_reflected"] = np.frombuffer(mat["u_row_reflected"], "i4")
+            records[slot]["layers_reflected"] = np.frombuffer(mat["u_layer_reflected"], "i4")
+            if is_moving[slot]:  # uniform motion: the velocity and 1/gamma formed in float64
+                velocity = mat["u_object_velocity"]
+                records[slot]["motion"] = (*velocity, mat["u_object_inv_gamma"])
+            else:
+                records[slot]["motion"] = (0.0, 0.0, 0.0, 1.0)
         if self._deferred_buffer is None or self._deferred_buffer.size < records.nbytes:
             if self._deferred_buffer is not None:
                 self._deferred_buffer.release()
@@ -969,7 +988,13 @@ class Renderer:
         prog = self.programs.program(
             "fullscreen.vert.glsl",
             "deferred.frag.glsl",
-            constants={"u_motion_kind": 0, "u_n_lights": len(scene.lights), "SAMPLES": samples},
+            constants={
+                "u_motion_kind": 0,
+                "u_n_lights": len(scene.lights),
+                "SAMPLES": samples,
+                "DEFERRED_MOVING": int(any(is_moving)),  # the branches the records need
+                "DEFERRED_REST": int(not all(is_moving)),
+            },
             defines=("DEFERRED_RESOLVE",),
         )
         for name, value in frame_uniforms.items():

@@ -1,5 +1,6 @@
 #version 450
-// Deferred shading of objects at rest seen by a moving camera (docs/conventions.md).
+// Deferred shading of objects at rest seen by a moving camera and of objects in uniform motion
+// without spin (docs/conventions.md).
 // The draws wrote, per sample, either a shaded colour (alpha SHADED: moving objects, the
 // background, the wireframe) or a record (world-frame normal, material slot) of an object at
 // rest. An object at rest needs nothing else: the light reaching a pixel centre from the
@@ -12,7 +13,9 @@
 struct DeferredMaterial {
     vec4 phong;               // (ambient, diffuse, specular, shininess)
     vec4 emission;            // (emission, its LUT row, 0, 0)
-    int rows_reflected[8];    // LUT row of rho B(T_light) per light (MAX_LIGHTS)
+    vec4 motion;              // (velocity beta, 1/gamma): (0, 0, 0, 1) at rest
+    int rows_reflected[8];    // LUT row of rho B(T_light) per light (MAX_LIGHTS), at rest
+    int layers_reflected[8];  // 2-D LUT layer of the reflection per light, moving
 };
 layout(std430, binding = 16) readonly buffer DeferredMaterials { DeferredMaterial materials[]; };
 DeferredMaterial g_material;  // the material of the record being shaded (shading.glsl)
@@ -47,10 +50,27 @@ bool same_record(vec4 a, vec4 b) {
     return a.w == b.w && max(d.x, max(d.y, d.z)) <= u_record_merge * max(m.x, max(m.y, m.z));
 }
 
-// The shading of one record: linear sRGB, never NaN.
-vec3 shade_record(vec4 record, vec3 to_camera, float log_eta) {
+// The shading of one record: linear sRGB, never NaN. An object in uniform motion (without
+// spin) needs only its velocity besides what one at rest needs: its comoving-frame normal is
+// the record's, and the camera's Doppler factor of the pixel's light depends on the
+// direction alone (eta = doppler_factor_seen(D) for any source).
+vec3 shade_record(vec4 record, vec3 to_camera, float eta) {
     g_material = materials[max(int(record.w), 0)];  // a shaded sample is weighted 0
-    vec3 rgb = u_xyz_to_rgb * rest_surface_xyz(record.xyz, to_camera, log_eta, 0.0);
+    vec3 xyz;
+#if CONST_DEFERRED_MOVING == 0
+    xyz = rest_surface_xyz(record.xyz, to_camera, log(eta), 0.0);
+#elif CONST_DEFERRED_REST == 0
+    xyz = moving_surface_xyz(record.xyz, to_camera, eta, g_material.motion.xyz,
+                             g_material.motion.w, 1.0);
+#else
+    if (g_material.motion.w < 1.0) {
+        xyz = moving_surface_xyz(record.xyz, to_camera, eta, g_material.motion.xyz,
+                                 g_material.motion.w, 1.0);
+    } else {
+        xyz = rest_surface_xyz(record.xyz, to_camera, log(eta), 0.0);
+    }
+#endif
+    vec3 rgb = u_xyz_to_rgb * xyz;
     return any(isnan(rgb)) || any(isinf(rgb)) ? vec3(0.0) : rgb;  // NaN must not reach a pixel
 }
 
@@ -59,7 +79,7 @@ void main() {
     vec2 ndc = 2.0 * gl_FragCoord.xy / u_viewport - 1.0;  // GL rows: y up
     vec3 D = normalize(camera_frame_from_clip(vec4(ndc, 0.0, 1.0)));
     vec3 to_camera = -world_direction_seen(D);
-    float log_eta = log(doppler_factor_seen(D));
+    float eta = doppler_factor_seen(D);
     // The samples of one triangle carry the same record (the fragment stage runs once per
     // pixel). Sample 0's record is shaded with its count; the samples with other records are
     // marked in `todo` and shaded by a loop, once per distinct record. (llvmpipe runs SIMD
@@ -78,7 +98,7 @@ void main() {
         weight_first += !shaded && same ? 1.0 : 0.0;
         todo |= !shaded && !same ? 1u << uint(s) : 0u;
     }
-    sum += weight_first * shade_record(first, to_camera, log_eta);  // 0 if it is shaded
+    sum += weight_first * shade_record(first, to_camera, eta);  // 0 if it is shaded
     while (todo != 0u) {
         vec4 g = GBUFFER_SAMPLE(pixel, findLSB(todo));
         float weight = 0.0;
@@ -87,7 +107,7 @@ void main() {
             weight += same ? 1.0 : 0.0;
             todo &= same ? ~(1u << uint(t)) : ~0u;
         }
-        sum += weight * shade_record(g, to_camera, log_eta);
+        sum += weight * shade_record(g, to_camera, eta);
     }
     frag_color = vec4(sum / float(N_SAMPLES), 1.0);
 }

@@ -41,12 +41,14 @@ uniform vec2 u_blink;                       // (period, duty) of the emission, p
 #define MATERIAL_HAS_EMISSION (g_material.emission.x > 0.0)
 #define MATERIAL_ROW_REFLECTED(l) g_material.rows_reflected[l]
 #define MATERIAL_ROW_EMISSION int(g_material.emission.y)
+#define MATERIAL_LAYER_REFLECTED(l) g_material.layers_reflected[l]
 #else
 #define MATERIAL_PHONG u_phong
 #define MATERIAL_EMISSION u_emission
 #define MATERIAL_HAS_EMISSION (u_has_emission != 0 && u_emission > 0.0)
 #define MATERIAL_ROW_REFLECTED(l) u_row_reflected[l]
 #define MATERIAL_ROW_EMISSION u_row_emission
+#define MATERIAL_LAYER_REFLECTED(l) u_layer_reflected[l]
 #endif
 
 #ifdef REST_FRAME_COLOURS
@@ -149,6 +151,41 @@ vec3 rest_surface_xyz(vec3 N, vec3 to_camera, float log_eta, float d) {
     return xyz;
 }
 
+// Received XYZ of a surface point moving with velocity beta (1/gamma = inv_gamma) at its
+// emission, comoving-frame normal N (world axes), unit vector to_camera towards the camera
+// event (world frame), seen with the camera's Doppler factor eta_camera (E_camera / E_world):
+// the light's and the view's photons are boosted into the comoving frame, Phong is evaluated
+// there, and both Doppler factors are applied exactly (PAPER.md §4.3). The material comes
+// from the object's uniforms or, in the deferred pass, from the pixel's record.
+vec3 moving_surface_xyz(vec3 N, vec3 to_camera, float eta_camera, vec3 beta, float inv_gamma,
+                        float blink) {
+    vec3 n = normalize(N);
+    vec4 view = photon_in_frame(to_camera, beta, inv_gamma);
+    vec3 v = view.xyz;                              // surface -> camera, comoving frame
+    float log_eta = log(eta_camera / view.w);       // E_camera / E_object
+    if (dot(n, v) < 0.0) {
+        n = -n;
+    }
+    vec3 xyz = vec3(0.0);
+    for (int l = 0; l < u_n_lights; ++l) {
+        vec4 light = photon_in_frame(-u_light_to[l], beta, inv_gamma);
+        vec3 L = -light.xyz;                        // towards the light, comoving frame
+        float log_eta_light = log(light.w);         // E_object / E_world
+        float ndl = dot(n, L);
+        float diffuse = MATERIAL_PHONG.x + MATERIAL_PHONG.y * max(ndl, 0.0);
+        float specular = ndl > 0.0 ? phong_specular(n, L, v) : 0.0;
+        vec3 reflected = doppler_xyz_2d(MATERIAL_LAYER_REFLECTED(l), log_eta, log_eta_light);
+        // eta^5 eta_L^3 B(eta eta_L lambda') = eta_L^-2 (eta eta_L)^5 B(eta eta_L lambda')
+        vec3 mirrored = exp(-2.0 * log_eta_light)
+                        * doppler_xyz(u_row_light[l], log_eta + log_eta_light);
+        xyz += u_light_intensity[l] * (diffuse * reflected + specular * mirrored);
+    }
+    if (MATERIAL_HAS_EMISSION) {
+        xyz += MATERIAL_EMISSION * blink * doppler_xyz(MATERIAL_ROW_EMISSION, log_eta);
+    }
+    return xyz;
+}
+
 // Received XYZ of the surface point emitting at q (relative to the camera event) with delay d
 // and normal N from shading_normal, seen by the camera with Doppler factor eta_camera
 // (E_camera / E_world of the light from that point: eq 5).
@@ -158,31 +195,9 @@ vec3 surface_xyz_seen(vec3 q, vec3 N, float d, float eta_camera) {
         return rest_surface_xyz(N, to_camera, log(eta_camera), d);
     }
     MotionState m = motion_at(d);
-    vec3 n = normalize(spin_at(d, m) * N);          // comoving frame (world axes)
-    vec4 view = photon_in_frame(to_camera, m.beta, m.inv_gamma);
-    vec3 v = view.xyz;                              // surface -> camera, comoving frame
-    float log_eta = log(eta_camera / view.w);       // E_camera / E_object
-    if (dot(n, v) < 0.0) {
-        n = -n;
-    }
-    vec3 xyz = vec3(0.0);
-    for (int l = 0; l < u_n_lights; ++l) {
-        vec4 light = photon_in_frame(-u_light_to[l], m.beta, m.inv_gamma);
-        vec3 L = -light.xyz;                        // towards the light, comoving frame
-        float log_eta_light = log(light.w);         // E_object / E_world
-        float ndl = dot(n, L);
-        float diffuse = u_phong.x + u_phong.y * max(ndl, 0.0);
-        float specular = ndl > 0.0 ? phong_specular(n, L, v) : 0.0;
-        vec3 reflected = doppler_xyz_2d(u_layer_reflected[l], log_eta, log_eta_light);
-        // eta^5 eta_L^3 B(eta eta_L lambda') = eta_L^-2 (eta eta_L)^5 B(eta eta_L lambda')
-        vec3 mirrored = exp(-2.0 * log_eta_light)
-                        * doppler_xyz(u_row_light[l], log_eta + log_eta_light);
-        xyz += u_light_intensity[l] * (diffuse * reflected + specular * mirrored);
-    }
-    if (u_has_emission != 0 && u_emission > 0.0) {
-        xyz += u_emission * blink_factor(m.proper_time) * doppler_xyz(u_row_emission, log_eta);
-    }
-    return xyz;
+    vec3 n = spin_at(d, m) * N;  // comoving frame (world axes)
+    float blink = u_blink.x > 0.0 ? blink_factor(m.proper_time) : 1.0;
+    return moving_surface_xyz(n, to_camera, eta_camera, m.beta, m.inv_gamma, blink);
 }
 
 // The same at a vertex: eta from the point's apparent position (eq 4-5).

@@ -98,10 +98,13 @@ void main() {
         return;
     }
     if (u_deferred != 0) {
-        // An object at rest seen by a moving camera: its shading depends on the pixel's
-        // direction, the normal and the material only, so the deferred pass shades it once
-        // per pixel sample instead of once per covered pixel block per triangle.
-        frag_color = vec4(v_normal, float(u_deferred_slot));
+        // An object at rest seen by a moving camera, or in uniform motion without spin: its
+        // shading depends on the pixel's direction, the normal and the material (and the
+        // velocity) only, so the deferred pass shades it once per pixel record instead of
+        // once per covered pixel block per triangle. The normal in world axes (comoving
+        // frame): a moving object's fixed orientation is applied here.
+        vec3 normal = u_motion_kind == 0 ? v_normal : u_rotation * v_normal;
+        frag_color = vec4(normal, float(u_deferred_slot));
         return;
     }
     // Per pixel, an object at rest is seen with the eta of the light arriving at the pixel
