@@ -68,7 +68,8 @@ def _parser() -> argparse.ArgumentParser:
         "--deferred-shading",
         choices=("auto", "on", "off"),
         default="auto",
-        help="shade objects at rest in a pass after the draws (auto: for dense meshes)",
+        help="shade objects at rest or in uniform motion in a pass after the draws "
+        "(auto: for dense meshes)",
     )
 
     d = sub.add_parser("demo", help="render the paper's figures from the example scenes")

@@ -10,8 +10,8 @@ Per object and frame (PAPER.md §3.4, fig. 6):
    stage reads the factors, the hardware tessellator splits, the evaluation stage
    interpolates in the object frame and projects, eq 3–8);
 4. the fragment stage shades with Phong in the world frame and shifts the spectrum exactly —
-   or, for dense objects at rest seen by a moving camera, writes a record that a full-screen
-   deferred pass shades after the draws (:attr:`Renderer.deferred_shading`).
+   or, for dense objects at rest (camera moving) or in uniform motion, writes a record that a
+   full-screen deferred pass shades after the draws (:attr:`Renderer.deferred_shading`).
 
 A camera and an object both at rest skip 1–2 (the direct path). Every stage is compiled per
 combination of per-draw settings (:mod:`terrell.render.programs`). The image is rendered
@@ -425,12 +425,12 @@ class Renderer:
         #: Camera and object at rest: draw the mesh directly, projected in the vertex stage,
         #: without the compute passes (False: always through them, as when anything moves).
         self.direct_at_rest = True
-        #: Shade objects at rest seen by a moving camera (Phong, not blinking) in a deferred
-        #: pass after the draws, once per distinct record of each pixel, instead of in their
-        #: draws: True, False, or "auto" (the default): when an object's split draws many
-        #: primitives per pixel (tolerances.DEFERRED_PRIMITIVES_PER_PIXEL). The pass costs
-        #: about one full-screen shading; dense meshes cost the draws much more than that
-        #: (docs/benchmarks.md).
+        #: Shade objects at rest seen by a moving camera, and objects in uniform motion
+        #: without spin (Phong, not blinking), in a deferred pass after the draws, once per
+        #: distinct record of each pixel, instead of in their draws: True, False, or "auto"
+        #: (the default): when an object's split draws many primitives per pixel
+        #: (tolerances.DEFERRED_PRIMITIVES_PER_PIXEL). The pass costs about one full-screen
+        #: shading; dense meshes cost the draws much more than that (docs/benchmarks.md).
         self.deferred_shading: bool | str = "auto"
         register_includes(self.ctx)
         self.programs = ShaderVariants(self.ctx)
