@@ -1,12 +1,13 @@
 #version 450
 // Deferred shading of objects at rest seen by a moving camera and of objects in uniform motion
 // without spin (docs/conventions.md).
-// The draws wrote, per sample, either a shaded colour (alpha SHADED: moving objects, the
-// background, the wireframe) or a record (world-frame normal, material slot) of an object at
-// rest. An object at rest needs nothing else: the light reaching a pixel centre from the
-// surface left it in the world-frame direction world_direction_seen of the pixel's
-// camera-frame direction D, and is seen with eta = doppler_factor_seen(D); the fragment stage
-// would use the same eta and (to within the tessellation error) the same view vector.
+// The draws wrote, per sample, either a shaded colour (alpha SHADED: other moving objects, the
+// background, the wireframe) or a record (world-frame normal, material slot). Such an object
+// needs nothing else: the light reaching a pixel centre from the surface left it in the
+// world-frame direction world_direction_seen of the pixel's camera-frame direction D, and is
+// seen with eta = doppler_factor_seen(D) (E_camera / E_world, whatever moves the source); the
+// fragment stage would use the same (to within the tessellation error). A moving object's
+// velocity, the same at every emission time, comes with its material.
 // This pass shades each pixel's distinct records, then averages its samples as the MSAA
 // resolve does. CPU reference of the equations: terrell/physics/light.py
 // (doppler_factor_seen, world_direction_seen) and terrell/physics/shading.py.
@@ -42,8 +43,8 @@ out vec4 frag_color;
 uniform float u_record_merge;  // tolerances.DEFERRED_NORMAL_MERGE
 
 // Whether two samples' records shade alike: the same material and normals that agree to
-// u_record_merge of their largest component (flat faces give normals that differ only by rounding; a smooth mesh's
-// neighbouring triangles disagree by more and are shaded apart).
+// u_record_merge of their largest component (flat faces give normals that differ only by
+// rounding; a smooth mesh's neighbouring triangles disagree by more and are shaded apart).
 bool same_record(vec4 a, vec4 b) {
     vec3 d = abs(a.xyz - b.xyz);
     vec3 m = abs(b.xyz);

@@ -246,7 +246,8 @@ bool smaller_than_shading_limit(uint t) {
         }
         px[i] = pixel_from_clip(c);
     }
-    float longest = max(distance(px[0], px[1]), max(distance(px[1], px[2]), distance(px[2], px[0])));
+    float longest = max(distance(px[0], px[1]),
+                        max(distance(px[1], px[2]), distance(px[2], px[0])));
     return longest < u_vertex_shading_px;
 }
 
