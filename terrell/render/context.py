@@ -33,6 +33,7 @@ SHADER_INCLUDES = (
     "motion.glsl",
     "spectral.glsl",
     "shading.glsl",
+    "projected.glsl",
 )
 
 

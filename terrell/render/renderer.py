@@ -64,6 +64,39 @@ _MODE_CODE = {"off": 0, "adaptive": 1, "outline": 2}
 _WORKGROUP = 64
 _WIREFRAME_DEPTH_SCALE = 1.0005
 _GBUFFER_UNIT = 3  # texture unit of the draws' samples in the deferred pass (0-2: LUTs, motion)
+#: The shaders' storage-buffer bindings of a mesh's buffers (the tessellated lists are also
+#: bound to binding 8 in turn for their draws).
+STORAGE_BINDINGS = {
+    "positions": 0,
+    "projected": 1,
+    "ibo": 2,  # the triangles
+    "factors": 3,
+    "normals": 4,
+    "plain_list": 7,
+    "tess_list": 8,
+    "plain_draw": 9,
+    "tess_draw": 10,
+    "plain_elements": 11,
+    "tess_factors": 12,
+    "wrap_list": 13,
+    "wrap_factors": 14,
+    "wrap_draw": 15,
+    "edge_factors": 17,
+    "edges": 18,
+    "triangle_edges": 19,
+}
+#: The buffers compute shader (2) writes the draw split into.
+_SPLIT_BUFFERS = (
+    "plain_elements",
+    "tess_factors",
+    "plain_list",
+    "tess_list",
+    "plain_draw",
+    "tess_draw",
+    "wrap_list",
+    "wrap_factors",
+    "wrap_draw",
+)
 #: One material record of the deferred pass (std430 layout of DeferredMaterial).
 _DEFERRED_MATERIAL = np.dtype(
     [
@@ -203,21 +236,18 @@ class _GPUMesh:
     _ARRAYS_RESET = np.array([0, 1, 0, 0], dtype="u4").tobytes()
     _TESS_RESET = np.array([0, 1, 0, 0, 0], dtype="u4").tobytes()
 
+    def bind(self, *names: str) -> None:
+        """Bind these buffers to their storage-buffer bindings (STORAGE_BINDINGS)."""
+        for name in names:
+            getattr(self, name).bind_to_storage_buffer(STORAGE_BINDINGS[name])
+
     def reset_draws(self) -> None:
         """Zero the indirect commands' counts (compute shader (2) fills them)."""
         m = self.n_triangles
         self.plain_draw.write(np.array([0, 1, 0, 0, 0, 0, 1, 3 * m, 0, 0], dtype="u4").tobytes())
         self.tess_draw.write(self._TESS_RESET)
         self.wrap_draw.write(self._ARRAYS_RESET)
-        self.plain_elements.bind_to_storage_buffer(11)
-        self.tess_factors.bind_to_storage_buffer(12)
-        self.plain_list.bind_to_storage_buffer(7)
-        self.tess_list.bind_to_storage_buffer(8)
-        self.plain_draw.bind_to_storage_buffer(9)
-        self.tess_draw.bind_to_storage_buffer(10)
-        self.wrap_list.bind_to_storage_buffer(13)
-        self.wrap_factors.bind_to_storage_buffer(14)
-        self.wrap_draw.bind_to_storage_buffer(15)
+        self.bind(*_SPLIT_BUFFERS)
 
     def draw(self, programs: tuple) -> None:
         """Draw the four lists of the split (indirect draws): the plain triangles directly
@@ -227,20 +257,14 @@ class _GPUMesh:
         ``programs`` is (tessellated, plain, tessellated with the wrap check, plain shaded at
         the corners), uniforms set.
         """
-        self.positions.bind_to_storage_buffer(0)
-        self.projected.bind_to_storage_buffer(1)
-        self.ibo.bind_to_storage_buffer(2)
-        self.factors.bind_to_storage_buffer(3)
-        self.normals.bind_to_storage_buffer(4)
-        self.plain_list.bind_to_storage_buffer(7)
-        self.plain_draw.bind_to_storage_buffer(9)
+        self.bind("positions", "projected", "ibo", "factors", "normals", "plain_list", "plain_draw")
         self.vao(programs[1], "split").render_indirect(self.plain_draw, moderngl.TRIANGLES, count=1)
         self.vao(programs[3], "split").render_indirect(
             self.plain_draw, moderngl.TRIANGLES, count=1, first=1
         )
-        self.tess_list.bind_to_storage_buffer(8)
+        self.tess_list.bind_to_storage_buffer(STORAGE_BINDINGS["tess_list"])
         self._draw_patches(self.vao(programs[0], None), self.tess_draw, self.tess_factors)
-        self.wrap_list.bind_to_storage_buffer(8)
+        self.wrap_list.bind_to_storage_buffer(STORAGE_BINDINGS["tess_list"])  # its turn
         self._draw_patches(self.vao(programs[2], None), self.wrap_draw, self.wrap_factors)
 
     def draw_direct(self, programs: tuple) -> None:
@@ -671,13 +695,8 @@ class Renderer:
         project, edges, factors = self._compute_programs(motion, mode)
         for name, value in uniforms.items():
             _set((project, edges, factors), name, value)
-        gm.positions.bind_to_storage_buffer(0)
-        gm.projected.bind_to_storage_buffer(1)
-        gm.ibo.bind_to_storage_buffer(2)
-        gm.factors.bind_to_storage_buffer(3)
-        gm.edge_factors.bind_to_storage_buffer(17)
-        gm.edges.bind_to_storage_buffer(18)
-        gm.triangle_edges.bind_to_storage_buffer(19)
+        gm.bind("positions", "projected", "ibo", "factors")
+        gm.bind("edge_factors", "edges", "triangle_edges")  # compute shader (2)'s edge pass
         _set(project, "u_count", gm.n_vertices)
         project.run(group_x=max(1, -(-gm.n_vertices // _WORKGROUP)))
         self.ctx.memory_barrier(moderngl.SHADER_STORAGE_BARRIER_BIT)

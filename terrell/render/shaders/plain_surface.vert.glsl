@@ -10,11 +10,7 @@
 #include "shading.glsl"
 
 layout(std430, binding = 0) readonly buffer Positions { vec4 positions[]; };
-struct Projected {
-    vec4 clip;
-    vec4 extra;  // (eta, delay, iterations, converged)
-    vec4 rel;    // emission point relative to the camera event
-};
+#include "projected.glsl"
 layout(std430, binding = 1) readonly buffer ProjectedVertices { Projected projected[]; };
 layout(std430, binding = 4) readonly buffer Normals { vec4 normals[]; };
 

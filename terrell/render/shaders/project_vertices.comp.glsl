@@ -8,11 +8,7 @@
 layout(local_size_x = 64) in;
 
 layout(std430, binding = 0) readonly buffer Positions { vec4 positions[]; };
-struct Projected {
-    vec4 clip;   // R (eq 6); w < 0 where the retarded time did not converge
-    vec4 extra;  // (eta, delay t^ - t, iterations, converged)
-    vec4 rel;    // (h(t) - f(t^), 0): the emission point relative to the camera event
-};
+#include "projected.glsl"
 layout(std430, binding = 1) writeonly buffer ProjectedVertices { Projected projected[]; };
 layout(std430, binding = 5) buffer DelayHistory { vec2 history[]; };  // (last, before last)
 layout(std430, binding = 6) buffer Counters { uint counters[]; };  // iterations, unconverged, max

@@ -4,11 +4,7 @@
 // (Mesa's llvmpipe numbers gl_PrimitiveID wrongly in indexed patch draws, so the triangle
 // index travels with the corner). Projection happens after tessellation, in the object frame.
 layout(std430, binding = 0) readonly buffer Positions { vec4 positions[]; };
-struct Projected {
-    vec4 clip;
-    vec4 extra;  // (eta, delay, iterations, converged)
-    vec4 rel;
-};
+#include "projected.glsl"
 layout(std430, binding = 1) readonly buffer ProjectedVertices { Projected projected[]; };
 layout(std430, binding = 2) readonly buffer Triangles { uint triangles[]; };
 layout(std430, binding = 4) readonly buffer Normals { vec4 normals[]; };

@@ -12,11 +12,7 @@
 layout(local_size_x = 64) in;
 
 layout(std430, binding = 0) readonly buffer Positions { vec4 positions[]; };
-struct Projected {
-    vec4 clip;
-    vec4 extra;  // (eta, delay, iterations, converged)
-    vec4 rel;    // emission point relative to the camera event
-};
+#include "projected.glsl"
 layout(std430, binding = 1) readonly buffer ProjectedVertices { Projected projected[]; };
 layout(std430, binding = 2) readonly buffer Triangles { uint triangles[]; };
 layout(std430, binding = 3) writeonly buffer Factors { vec4 factors[]; };
