@@ -10,6 +10,8 @@ as shipped and these variants:
 - ``1 sample``: no MSAA (the benchmark's default is 4 samples);
 - ``no corner shading``: ``Renderer.vertex_shading_below_px = 0``;
 - ``compute path at rest``: ``Renderer.direct_at_rest = False``;
+- ``no view culling``: ``Renderer.view_culling = False`` (triangles of objects at rest that
+  show nothing in the view are drawn too);
 - ``deferred shading always`` / ``never``: ``Renderer.deferred_shading`` True / False
   instead of ``"auto"`` (objects at rest shaded in a full-screen pass after the draws, or in
   the draws);
@@ -101,6 +103,7 @@ def measure_row(spec: str, settings: bench.BenchSettings, frames: int) -> dict[s
         "compute path at rest": with_attr("direct_at_rest", False),
         "deferred shading always": with_attr("deferred_shading", True),
         "deferred shading never": with_attr("deferred_shading", False),
+        "no view culling": with_attr("view_culling", False),
         **{k: (lambda r=r: r.render(scene, time=t)) for k, r in ablated.items()},
         "plain": lambda: main.render_plain(scene, time=t),
         "plain, 1 sample": lambda: single.render_plain(scene, time=t, samples=1),

@@ -75,3 +75,12 @@ DEFERRED_NORMAL_MERGE = 1e-5
 #: (docs/benchmarks.md): the pass costs about one full-screen shading, the draws' shading grows
 #: with the primitives; the two paths give the same picture (to 1.4e-4, tests/test_render.py).
 DEFERRED_PRIMITIVES_PER_PIXEL = 0.1
+
+#: View culling (compute shader (2), terrell/physics/projection.py: outside_view): a triangle
+#: of an object at rest is not drawn when everything it shows lies more than this many pixels
+#: beyond one edge of the image. The margin covers the tessellation's error (eq 10 keeps it
+#: within a pixel) and a wireframe's line width.
+VIEW_CULL_MARGIN_PX = 4.0
+#: Triangles whose corner directions are farther apart than this chord (1: 60°) are never
+#: view-culled (the test takes the smaller of the two spherical triangles they bound).
+VIEW_CULL_MAX_SPREAD = 1.0

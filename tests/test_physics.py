@@ -17,7 +17,10 @@ from terrell.physics.projection import (
     FrameCamera,
     clip_to_pixels,
     edge_tessellation_factor,
+    outside_view,
+    outside_view_caps,
     project_points,
+    seen_half_space_cap,
     triangle_tessellation_factors,
 )
 from terrell.physics.worldlines import (
@@ -263,8 +266,74 @@ def test_eq10_counts_only_the_slide_the_rasterizer_does_not_draw():
         ours = edge_tessellation_factor(px[:1], px[2:], px[1:2], s_drawn=drawn)
         assert paper[0] > 1
         assert (ours[0] == 1) == want_one
-        # the triangle routine uses the drawn midpoint: edge 2 joins corners 0 and 1
-        assert triangle_tessellation_factors(tri, cam)[0, 2] == ours[0]
+        # the triangle routine uses the drawn midpoint: edge 2 joins corners 0 and 1 (at 0.9c
+        # aberration shows the triangle beside the view, hence no view culling)
+        factors = triangle_tessellation_factors(tri, cam, view_margin_px=None)
+        assert factors[0, 2] == ours[0]
+
+
+def _camera_looking(beta, forward, width=320, height=180, fov_y=60.0):
+    f = np.asarray(forward, dtype=np.float64) / np.linalg.norm(forward)
+    u = np.cross(np.cross(f, [0.0, 1.0, 0.0]), f)
+    return FrameCamera(
+        position=np.array([0.3, -0.2, 0.1]),
+        velocity=np.array([beta, 0.0, 0.0]),
+        forward=f,
+        up=u / np.linalg.norm(u),
+        fov_y=fov_y,
+        width=width,
+        height=height,
+    )
+
+
+@pytest.mark.parametrize("beta", [0.0, 0.6, 0.99, 0.9999])
+def test_seen_half_space_cap_is_the_aberrated_half_space(beta):
+    # Directions d (world frame) with k.d > c are exactly those the camera sees with Q.N > 0.
+    cam = _camera_looking(beta, (0.5, -0.3, -1.0))
+    rng = np.random.default_rng(1)
+    normal = np.array([0.4, 0.8, -0.2])
+    k, c = seen_half_space_cap(cam, normal)
+    d = rng.normal(size=(4000, 3))
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    # half of them spread evenly over the camera's sky (near c the world's are not)
+    d[::2] = world_direction_seen(d[::2], cam.velocity)
+    Q, _ = camera_frame_directions(d * 3.0, cam.velocity)
+    Q /= np.linalg.norm(Q, axis=1, keepdims=True)
+    margin = np.abs(Q @ normal) / np.linalg.norm(normal) > 1e-6  # off the boundary
+    np.testing.assert_array_equal((d @ k > c)[margin], (Q @ normal > 0)[margin])
+    assert 0.2 < np.mean(d @ k > c) < 0.8
+
+
+@pytest.mark.parametrize("beta", [0.0, 0.9, 0.99])
+def test_outside_view_culls_only_triangles_that_show_nothing_in_the_view(beta):
+    # Random small triangles around the camera: every point of a culled triangle (dense
+    # barycentric samples, projected by eq 3-7) lies behind the camera or beyond the image
+    # widened by the margin; and most triangles that show nothing are found.
+    cam = _camera_looking(beta, (0.6, -0.4, -0.7))
+    margin = 4.0
+    rng = np.random.default_rng(2)
+    m = 3000
+    centres = rng.normal(size=(m, 3)) * 6.0
+    sizes = rng.uniform(0.2, 4.0, size=(m, 1, 1))  # long edges too, whose arcs bulge
+    corners = centres[:, None, :] + rng.normal(size=(m, 3, 3)) * sizes
+    rel = corners - cam.position
+    dirs = rel / np.linalg.norm(rel, axis=2, keepdims=True)
+    culled = outside_view(dirs, outside_view_caps(cam, margin))
+    weights = rng.dirichlet([1.0, 1.0, 1.0], size=200)
+    weights = np.vstack([weights, np.eye(3), [[0.5, 0.5, 0.0], [0.0, 0.5, 0.5], [0.5, 0.0, 0.5]]])
+    points = np.einsum("bk,tkx->tbx", weights, corners).reshape(-1, 3)
+    clip, _ = project_points(points, cam)
+    front = clip[:, 3] > 0.0
+    px = np.full((len(points), 2), np.inf)
+    px[front] = clip_to_pixels(clip[front], cam.width, cam.height)
+    in_view = (
+        (np.abs(px[:, 0] - cam.width / 2) < cam.width / 2 + margin)
+        & (np.abs(px[:, 1] - cam.height / 2) < cam.height / 2 + margin)
+    ).reshape(m, -1)
+    assert not in_view[culled].any()
+    shows_nothing = ~in_view.any(axis=1)
+    assert culled.sum() > 0.8 * shows_nothing.sum() > 0
+    assert 0.05 < culled.mean() < 0.95
 
 
 def test_uniform_and_keyframed_motion():

@@ -79,12 +79,15 @@ def test_gpu_projection_stays_accurate_behind_the_camera_near_c(gl, beta):
 
 
 @pytest.mark.parametrize("mode", ["adaptive", "outline"])
-def test_gpu_tessellation_factors_match_reference(gl, mode):
+def test_gpu_tessellation_factors_match_reference(gl, monkeypatch, mode):
+    # Aberration shows this sphere 18 degrees from +x, outside the view: the factors are
+    # compared with view culling off (it is tested below).
+    monkeypatch.setattr(gl, "view_culling", False)
     sphere = SceneObject.builtin("sphere", 3.0, position=(0.0, 0.0, -5.0))
     scene = _scene([sphere], Camera.uniform(velocity=(0.95, 0.0, 0.0)), width=320, height=240)
     got = gl.project(scene, tessellation=mode)[0]["factors"]
     corners = sphere.mesh.positions[sphere.mesh.triangles].astype(np.float64) + sphere.position
-    want = triangle_tessellation_factors(corners, frame_camera(scene), mode)
+    want = triangle_tessellation_factors(corners, frame_camera(scene), mode, view_margin_px=None)
     diff = np.abs(got - want)
     # float32 vs float64 may land on either side of a ceil() boundary: differences of one step.
     assert diff[:, :3].max() <= 1.0
@@ -92,10 +95,55 @@ def test_gpu_tessellation_factors_match_reference(gl, mode):
     assert want[:, :3].max() > 2  # the case is not trivial
 
 
-def test_edge_pass_gives_both_triangles_of_an_edge_its_factor(gl):
+def _grid_passed_at(beta, **image):
+    # The benchmark's grid seen from a camera passing along +x, looking ahead and down:
+    # much of the grid is outside the view, the more so near c.
+    grid = SceneObject.builtin("grid", 0.3, position=(0.0, -2.0, 0.0))
+    forward = np.array([0.77, -0.5, -0.64]) / np.linalg.norm([0.77, -0.5, -0.64])
+    camera = Camera.uniform(velocity=(beta, 0.0, 0.0), forward=tuple(forward), fov_y=60.0)
+    return _scene([grid], camera, [SUN], **image)
+
+
+@pytest.mark.parametrize("beta", [1e-3, 0.99])
+def test_gpu_view_culling_matches_reference(gl, beta):
+    # A moving camera (at rest, the mesh is drawn directly): the triangles that compute
+    # shader (2) culls as showing nothing in the view are those of the float64 reference,
+    # outside_view, but for a few within rounding of a cap's boundary.
+    scene = _grid_passed_at(beta, width=160, height=90)
+    obj = scene.objects[0]
+    got = gl.project(scene, tessellation="adaptive")[0]["factors"]
+    corners = obj.mesh.positions[obj.mesh.triangles].astype(np.float64) + obj.position
+    cam = frame_camera(scene)
+    want = triangle_tessellation_factors(corners, cam, "adaptive")
+    unculled = triangle_tessellation_factors(corners, cam, "adaptive", view_margin_px=None)
+    got_culled = ~got.any(axis=1)
+    want_culled = ~want.any(axis=1)
+    assert np.mean(got_culled != want_culled) < 1e-3
+    culled_here = want_culled & unculled.any(axis=1)  # culled by the view, not by the camera
+    assert culled_here.mean() > 0.2  # the case is not trivial
+
+
+def test_view_culling_leaves_the_picture_unchanged(gl, monkeypatch):
+    # Near c (the benchmark's grid: 15 times fewer primitives) the culled frame equals the
+    # frame that draws every triangle: what is culled shows nothing in the view.
+    monkeypatch.setattr(gl, "deferred_shading", False)  # the same shading path in both
+    scene = _grid_passed_at(0.99, width=160, height=90, samples=4)
+    culled = gl.render(scene)
+    monkeypatch.setattr(gl, "view_culling", False)
+    full = gl.render(scene)
+    assert culled.image.max() > 0.05  # the grid is in the picture
+    assert culled.objects[0].primitives < 0.7 * full.objects[0].primitives
+    # float rounding only (the draws reach the samples in another order): 1e-5
+    compare_images("view-culling", culled.image, full.image, atol=1e-5)
+
+
+def test_edge_pass_gives_both_triangles_of_an_edge_its_factor(gl, monkeypatch):
     # Compute shader (2) finds each edge's factor once: the two triangles on an edge get the
-    # same value (no cracks), and every edge of the mesh is listed once.
+    # same value (no cracks), and every edge of the mesh is listed once. (The sphere is seen
+    # beside the view: no view culling.)
     from terrell.render.renderer import _mesh_edges
+
+    monkeypatch.setattr(gl, "view_culling", False)
 
     sphere = SceneObject.builtin("sphere", 3.0, position=(0.0, 0.0, -5.0))
     tri = sphere.mesh.triangles
@@ -219,7 +267,9 @@ def test_triangles_smaller_than_a_pixel_are_shaded_at_their_corners(gl, monkeypa
     assert corners.image.max() > 0.05
 
 
-def test_tessellation_grows_with_beta_and_outline_draws_fewer(gl):
+def test_tessellation_grows_with_beta_and_outline_draws_fewer(gl, monkeypatch):
+    # near c aberration shows the triangle beside the view: no view culling
+    monkeypatch.setattr(gl, "view_culling", False)
     tri = Mesh(
         positions=np.array([[-1, -0.8, 0], [1, -0.8, 0], [0, 0.93, 0]], "f4") * 1.5,
         normals=np.tile([0.0, 0.0, 1.0], (3, 1)).astype("f4"),
@@ -416,10 +466,12 @@ def test_unit_emitter_at_6500k_has_luminance_one(gl, tmp_path):
 def test_large_tessellated_draws_are_not_corrupted(gl, monkeypatch):
     # The grid floor passed at 0.99c with eq 10: ~3.4e5 tessellated primitives. Mesa's
     # llvmpipe mixes up patches in draws this large; the renderer draws them in batches
-    # (docs/conventions.md). Held to the same frame drawn in many small batches.
+    # (docs/conventions.md). Held to the same frame drawn in many small batches. Without view
+    # culling, which leaves about 4e4 primitives of this frame.
     import terrell.render.renderer as renderer_module
     from terrell.bench import BenchSettings, table1_scene
 
+    monkeypatch.setattr(gl, "view_culling", False)
     scene, time = table1_scene("grid", 0.99, BenchSettings(size=(640, 360)), "adaptive")
     batched = gl.render(scene, time=time, samples=1, ids=True)
     monkeypatch.setattr(renderer_module, "TESSELLATION_BATCH_PRIMITIVES", 4000)

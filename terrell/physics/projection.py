@@ -18,13 +18,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..tolerances import BEHIND_CAMERA_W
+from ..tolerances import BEHIND_CAMERA_W, VIEW_CULL_MARGIN_PX, VIEW_CULL_MAX_SPREAD
 from .light import camera_frame_directions
 from .lorentz import boost
 
 __all__ = [
     "FrameCamera",
     "behind_camera_cap",
+    "seen_half_space_cap",
+    "outside_view_caps",
+    "outside_view",
     "arc_reaches_cap",
     "contains_direction",
     "crossing_edge_factor",
@@ -97,12 +100,19 @@ class FrameCamera:
         return m
 
 
-def behind_camera_cap(cam: FrameCamera) -> tuple[np.ndarray, float]:
-    """The world-frame directions that the moving camera sees behind its image plane.
+def seen_half_space_cap(cam: FrameCamera, normal: np.ndarray) -> tuple[np.ndarray, float]:
+    """The world-frame directions that the moving camera sees in the half space Q·N > 0.
 
-    The camera-frame half space Q·F ≤ 0 is, seen from the camera's event in the world frame,
-    a spherical cap {d : k·d > c} (aberration maps circles on the direction sphere to
-    circles). Found by mapping three directions of its boundary circle back with L(−β).
+    The camera-frame half space of directions Q (towards the source) with Q·N > 0 is, seen
+    from the camera's event in the world frame, a spherical cap {d : k·d > c} (aberration maps
+    circles on the direction sphere to circles). Found by mapping three directions of its
+    boundary circle back with L(−β).
+
+    Parameters
+    ----------
+    cam : FrameCamera
+    normal : (3,) float
+        N, camera frame (not necessarily unit).
 
     Returns
     -------
@@ -111,20 +121,89 @@ def behind_camera_cap(cam: FrameCamera) -> tuple[np.ndarray, float]:
     c : float
         Its boundary, ``k·d = c``.
     """
-    f = np.asarray(cam.forward, dtype=np.float64)
-    u = np.asarray(cam.up, dtype=np.float64)
-    r = np.cross(f, u)
+    n = np.asarray(normal, dtype=np.float64)
+    n = n / np.linalg.norm(n)
+    a = np.cross(n, [1.0, 0.0, 0.0] if abs(n[0]) < 0.9 else [0.0, 1.0, 0.0])
+    a /= np.linalg.norm(a)
+    b = np.cross(n, a)
     ang = np.array([0.0, 2.0 * np.pi / 3.0, 4.0 * np.pi / 3.0])
-    ring = np.cos(ang)[:, None] * r + np.sin(ang)[:, None] * u
-    null = np.concatenate([-np.ones((4, 1)), np.vstack([ring, -f])], axis=1)
+    ring = np.cos(ang)[:, None] * a + np.sin(ang)[:, None] * b
+    null = np.concatenate([-np.ones((4, 1)), np.vstack([ring, n])], axis=1)
     world = boost(null, -np.asarray(cam.velocity, dtype=np.float64))[:, 1:]
     world /= np.linalg.norm(world, axis=1, keepdims=True)
     k = np.cross(world[1] - world[0], world[2] - world[0])
     k /= np.linalg.norm(k)
     c = float(k @ world[0])
-    if k @ world[3] < c:  # orient the cap to contain the direction straight behind the view
+    if k @ world[3] < c:  # orient the cap to contain the image of N itself
         k, c = -k, -c
     return k, c
+
+
+def behind_camera_cap(cam: FrameCamera) -> tuple[np.ndarray, float]:
+    """The world-frame directions that the moving camera sees behind its image plane.
+
+    Returns the cap (k, c) of :func:`seen_half_space_cap` for the camera-frame half space
+    Q·F ≤ 0.
+    """
+    return seen_half_space_cap(cam, -np.asarray(cam.forward, dtype=np.float64))
+
+
+def outside_view_caps(cam: FrameCamera, margin_px: float = VIEW_CULL_MARGIN_PX) -> np.ndarray:
+    """The world-frame directions seen beyond each edge of the image.
+
+    Beyond the right edge, widened by ``margin_px``, are the camera-frame directions with
+    view coordinates x·f/aspect > a·(−z), a = 1 + 2 margin/width, a half space through the
+    camera; likewise the left, top and bottom edges. Each is a cap of
+    :func:`seen_half_space_cap`.
+
+    Returns
+    -------
+    (4, 4) float
+        One row (k, c) per edge (right, left, top, bottom): the cap {d : k·d > c}.
+    """
+    f = cam.focal
+    ax = 1.0 + 2.0 * margin_px / cam.width
+    ay = 1.0 + 2.0 * margin_px / cam.height
+    normals_view = np.array(
+        [[f / cam.aspect, 0.0, ax], [-f / cam.aspect, 0.0, ax], [0.0, f, ay], [0.0, -f, ay]]
+    )
+    normals = normals_view @ cam.view_rotation()  # view -> camera frame: R^T N
+    return np.array([[*k, c] for k, c in (seen_half_space_cap(cam, n) for n in normals)])
+
+
+def outside_view(corners_dir: np.ndarray, caps: np.ndarray) -> np.ndarray:
+    """Whether flat triangles at rest show nothing inside the view.
+
+    The directions a flat triangle at rest shows (from the camera's event, world frame) form
+    the spherical triangle of its corner directions, bounded by great-circle arcs. It shows
+    nothing inside the view when, for one cap of :func:`outside_view_caps`, no arc reaches the
+    rest of the sphere (the cap's complement, a cap about −k) and the triangle does not
+    surround that complement either. Triangles wider than 60° are never culled (the test
+    picks the smaller of the two spherical triangles).
+
+    Parameters
+    ----------
+    corners_dir : (m, 3, 3) float
+        Unit directions of the corners from the camera's position, world frame.
+    caps : (4, 4) float
+        :func:`outside_view_caps`.
+
+    Returns
+    -------
+    (m,) bool
+    """
+    d = np.asarray(corners_dir, dtype=np.float64)
+    spread = np.maximum(
+        np.linalg.norm(d[:, 1] - d[:, 0], axis=1), np.linalg.norm(d[:, 2] - d[:, 0], axis=1)
+    )
+    culled = np.zeros(len(d), dtype=bool)
+    for row in np.asarray(caps, dtype=np.float64):
+        k, c = row[:3], float(row[3])
+        inside = contains_direction(-k, d)
+        for e in range(3):
+            inside |= arc_reaches_cap(-k, -c, d[:, (e + 1) % 3], d[:, (e + 2) % 3])
+        culled |= ~inside
+    return culled & (spread < VIEW_CULL_MAX_SPREAD)
 
 
 def arc_reaches_cap(k: np.ndarray, c: float, u: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -306,6 +385,7 @@ def triangle_tessellation_factors(
     cam: FrameCamera,
     mode: str = "adaptive",
     max_factor: int = 64,
+    view_margin_px: float | None = VIEW_CULL_MARGIN_PX,
 ) -> np.ndarray:
     """Outer and inner factors of triangles from their 6 points (paper fig. 2).
 
@@ -315,6 +395,9 @@ def triangle_tessellation_factors(
         Triangle corners (world frame).
     cam : FrameCamera
     mode, max_factor : see :func:`edge_tessellation_factor`.
+    view_margin_px : float or None
+        Triangles that show nothing within this many pixels of the image
+        (:func:`outside_view`) get 0 (culled); None: none are.
 
     Returns
     -------
@@ -385,4 +468,6 @@ def triangle_tessellation_factors(
     inner = np.where(curved_crossing | (largest >= max_factor), largest, out[:, :3].mean(axis=1))
     out[:, 3] = np.where(surrounds_behind & reaches_front, float(max_factor), inner)
     out[~reaches_front] = 0.0
+    if view_margin_px is not None:
+        out[outside_view(dirs, outside_view_caps(cam, view_margin_px))] = 0.0
     return out

@@ -36,6 +36,7 @@ from ..physics.projection import (
     FrameCamera,
     behind_camera_cap,
     edge_magnification,
+    outside_view_caps,
 )
 from ..scene.framing import frame_camera
 from ..scene.meshes import Mesh
@@ -49,6 +50,8 @@ from ..tolerances import (
     SPEED_EPS,
     TESSELLATION_BATCH_PRIMITIVES,
     VERTEX_SHADING_BELOW_PX,
+    VIEW_CULL_MARGIN_PX,
+    VIEW_CULL_MAX_SPREAD,
 )
 from .baseline import PlainPipeline, rest_frame_rgb
 from .context import GLExtras, create_context, gl_info, load_shader, register_includes
@@ -456,6 +459,10 @@ class Renderer:
         #: (tolerances.DEFERRED_PRIMITIVES_PER_PIXEL). The pass costs about one full-screen
         #: shading; dense meshes cost the draws much more than that (docs/benchmarks.md).
         self.deferred_shading: bool | str = "auto"
+        #: Skip the triangles of objects at rest that show nothing within
+        #: tolerances.VIEW_CULL_MARGIN_PX of the image (compute shader (2)); False: draw
+        #: them all (the picture is the same).
+        self.view_culling = True
         register_includes(self.ctx)
         self.programs = ShaderVariants(self.ctx)
         # The most common variants (an object at rest, Phong) now, so that a broken shader
@@ -547,6 +554,10 @@ class Renderer:
             inv_g2 = one_minus_beta_squared(beta)
             n, g = tuple(beta / b), 1.0 / math.sqrt(inv_g2)
         cap_axis, cap = behind_camera_cap(cam)
+        if self.view_culling:
+            outside_caps = outside_view_caps(cam, VIEW_CULL_MARGIN_PX)
+        else:
+            outside_caps = np.tile([0.0, 0.0, 0.0, 1.0], (4, 1))  # culls nothing
         return {
             "u_beta_dir": n,
             "u_beta": b,
@@ -560,6 +571,8 @@ class Renderer:
             "u_focal_px": cam.focal * cam.height / 2.0,
             "u_edge_magnification": edge_magnification(cam),
             "u_behind_cap": (*cap_axis, cap),
+            "u_outside_caps": outside_caps.astype("f4").tobytes(),
+            "u_view_cull_max_spread": VIEW_CULL_MAX_SPREAD,
             "u_vertex_shading_px": float(self.vertex_shading_below_px),
             "u_max_fragment_error": max(
                 MAX_FRAGMENT_ERROR_PX,

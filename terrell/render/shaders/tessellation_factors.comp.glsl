@@ -24,6 +24,10 @@ layout(std430, binding = 19) readonly buffer TriangleEdges { uint triangle_edges
 const uint EDGE_BEHIND = 1u;  // reaches behind the camera's image plane
 const uint EDGE_FRONT = 2u;   // reaches in front of it
 const uint EDGE_UNCONVERGED = 4u;  // an end's retarded time did not converge
+// EDGE_OUTSIDE << i: an edge of an object at rest that shows nothing inside the view, all
+// of it beyond edge i of the image (u_outside_caps[i])
+const uint EDGE_OUTSIDE = 8u;
+const uint EDGES_OUTSIDE = 15u * EDGE_OUTSIDE;
 // The draw split: triangles with every factor 1 go to the plain path (their corner indices as
 // elements, with a glDrawElementsIndirect command), the others to the tessellated path (a
 // triangle list with a glDrawArraysIndirect command), split again: triangles whose
@@ -58,6 +62,11 @@ uniform float u_edge_magnification;  // 1/cos^2 of the half-diagonal field of vi
 uniform float u_vertex_shading_px;  // tolerances.VERTEX_SHADING_BELOW_PX (0: never)
 uniform vec4 u_behind_cap;     // (k, c): world directions d with k.d > c are seen behind the
                                // camera's image plane (projection.py: behind_camera_cap)
+uniform vec4 u_outside_caps[4];  // (k, c) per edge of the image (right, left, top, bottom):
+                               // world directions seen beyond it, widened by
+                               // tolerances.VIEW_CULL_MARGIN_PX (projection.py:
+                               // outside_view_caps); (0, 0, 0, 1) culls nothing
+uniform float u_view_cull_max_spread;  // tolerances.VIEW_CULL_MAX_SPREAD
 
 // S' is where the straight edge shows the midpoint: the rasterizer interpolates
 // perspective-correctly, so that is the projection of the clip-space midpoint of the ends (the
@@ -123,6 +132,24 @@ float crossing_edge_factor(vec3 Qa, vec3 Qm, vec3 Qb) {
     return clamp(ceil(4.0 * sqrt(err * u_focal_px * u_edge_magnification)), 1.0, u_max_factor);
 }
 
+// View culling of objects at rest: the directions an edge at rest shows from the camera's
+// event are the great-circle arc between its ends' directions (world frame). Bit i is set
+// when no point of the arc lies outside cap i, i.e. the arc does not reach the cap
+// {-k.d > -c} about -k. The quick tests bound the arc by its chord spread from dir_a (as in
+// edge_result). CPU reference: terrell/physics/projection.py (outside_view).
+uint outside_bits(vec3 dir_a, vec3 dir_b, float spread) {
+    uint bits = 0u;
+    for (int i = 0; i < 4; ++i) {
+        vec3 k = u_outside_caps[i].xyz;
+        float c = u_outside_caps[i].w;
+        float kd = dot(k, dir_a);
+        bool outside = kd - spread > c
+                       || (kd + spread > c && !arc_reaches_cap(-k, -c, dir_a, dir_b));
+        bits |= outside ? (EDGE_OUTSIDE << uint(i)) : 0u;
+    }
+    return bits;
+}
+
 // The emission point of an edge midpoint, its retarded time started from its ends' mean.
 vec3 midpoint_offset(vec3 P, float delay_a, float delay_b) {
     if (u_motion_kind == 0) {
@@ -174,6 +201,9 @@ vec2 edge_result(uint a, uint b) {
                         pixel_from_clip(0.5 * (ca + cb)));
     }
     uint flags = (edge_behind ? EDGE_BEHIND : 0u) | (edge_front ? EDGE_FRONT : 0u);
+    if (u_motion_kind == 0) {
+        flags |= outside_bits(dir_a, dir_b, spread);
+    }
     return vec2(f, float(flags));
 }
 
@@ -188,6 +218,7 @@ vec4 triangle_factors(uint t, out bool wraps) {
     vec4 f = vec4(0.0);
     bool reaches_front = false;
     bool curved_crossing = false;
+    uint outside = EDGES_OUTSIDE;  // the image edges that all three edges lie beyond
     for (int e = 0; e < 3; ++e) {
         // outer[e] is the edge between corners e+1 and e+2 (GL convention).
         vec2 edge = edge_factors[triangle_edges[3u * t + uint(e)]];
@@ -197,6 +228,7 @@ vec4 triangle_factors(uint t, out bool wraps) {
         }
         bool edge_behind = (flags & EDGE_BEHIND) != 0u;
         f[e] = edge.x;
+        outside &= flags;
         reaches_front = reaches_front || (flags & EDGE_FRONT) != 0u;
         wraps = wraps || edge_behind;
         curved_crossing = curved_crossing || (edge_behind && edge.x > 1.0);
@@ -210,6 +242,16 @@ vec4 triangle_factors(uint t, out bool wraps) {
     // Every direction of the (spherical) triangle lies within the larger corner distance of
     // corner 0 (as above): the interior tests below are skipped when it cannot reach a cap.
     float spread = max(distance(dir[0], dir[1]), distance(dir[0], dir[2]));
+    // View culling: all three edges beyond one edge of the image, and the triangle (not wider
+    // than tolerances.VIEW_CULL_MAX_SPREAD) not around the view there: shows nothing in it.
+    if (outside != 0u && spread < u_view_cull_max_spread) {
+        for (int i = 0; i < 4; ++i) {
+            if ((outside & (EDGE_OUTSIDE << uint(i))) != 0u
+                && !contains_direction(-u_outside_caps[i].xyz, dir[0], dir[1], dir[2])) {
+                return vec4(0.0);
+            }
+        }
+    }
     bool may_reach_behind = dot(k, dir[0]) + spread > cap;
     bool may_reach_front = -dot(k, dir[0]) + spread > -cap;
     bool surrounds_behind = may_reach_behind && contains_direction(k, dir[0], dir[1], dir[2]);
