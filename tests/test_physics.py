@@ -304,6 +304,28 @@ def test_seen_half_space_cap_is_the_aberrated_half_space(beta):
     assert 0.2 < np.mean(d @ k > c) < 0.8
 
 
+def test_seen_half_space_cap_in_an_objects_rest_frame():
+    # The same half space in the rest frame of an object moving at 0.95c: a direction there
+    # (a past null separation boosted by the object's velocity) is in the cap exactly when
+    # the camera sees it with Q.N > 0.
+    cam = _camera_looking(0.6, (0.5, -0.3, -1.0))
+    velocity = np.array([-0.5, 0.8, 0.1]) * 0.95 / np.linalg.norm([-0.5, 0.8, 0.1])
+    normal = np.array([-0.3, 0.2, 0.9])
+    k, c = seen_half_space_cap(cam, normal, velocity)
+    rng = np.random.default_rng(4)
+    d = rng.normal(size=(4000, 3))
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    d[::2] = world_direction_seen(d[::2], cam.velocity)
+    null = np.concatenate([-np.ones((len(d), 1)), d], axis=1)  # world frame, towards the past
+    rest = boost(null, velocity)[:, 1:]
+    rest /= np.linalg.norm(rest, axis=1, keepdims=True)
+    Q, _ = camera_frame_directions(d, cam.velocity)
+    Q /= np.linalg.norm(Q, axis=1, keepdims=True)
+    off_boundary = np.abs(Q @ normal) / np.linalg.norm(normal) > 1e-6
+    np.testing.assert_array_equal((rest @ k > c)[off_boundary], (Q @ normal > 0)[off_boundary])
+    assert 0.2 < np.mean(rest @ k > c) < 0.8
+
+
 @pytest.mark.parametrize("beta", [0.0, 0.9, 0.99])
 def test_outside_view_culls_only_triangles_that_show_nothing_in_the_view(beta):
     # Random small triangles around the camera: every point of a culled triangle (dense

@@ -95,12 +95,15 @@ def test_gpu_tessellation_factors_match_reference(gl, monkeypatch, mode):
     assert want[:, :3].max() > 2  # the case is not trivial
 
 
-def _grid_passed_at(beta, **image):
-    # The benchmark's grid seen from a camera passing along +x, looking ahead and down:
-    # much of the grid is outside the view, the more so near c.
-    grid = SceneObject.builtin("grid", 0.3, position=(0.0, -2.0, 0.0))
+def _grid_passed_at(beta, moving_grid=False, **image):
+    # The benchmark's grid seen from a camera passing along +x, looking ahead and down (or
+    # from a camera at rest, the grid moving along -x): much of the grid is outside the view,
+    # the more so near c.
+    velocity = (-beta, 0.0, 0.0) if moving_grid else (0.0, 0.0, 0.0)
+    grid = SceneObject.builtin("grid", 0.3, position=(0.0, -2.0, 0.0), velocity=velocity)
     forward = np.array([0.77, -0.5, -0.64]) / np.linalg.norm([0.77, -0.5, -0.64])
-    camera = Camera.uniform(velocity=(beta, 0.0, 0.0), forward=tuple(forward), fov_y=60.0)
+    camera_velocity = (0.0, 0.0, 0.0) if moving_grid else (beta, 0.0, 0.0)
+    camera = Camera.uniform(velocity=camera_velocity, forward=tuple(forward), fov_y=60.0)
     return _scene([grid], camera, [SUN], **image)
 
 
@@ -123,18 +126,20 @@ def test_gpu_view_culling_matches_reference(gl, beta):
     assert culled_here.mean() > 0.2  # the case is not trivial
 
 
-def test_view_culling_leaves_the_picture_unchanged(gl, monkeypatch):
+@pytest.mark.parametrize("moving_grid", [False, True], ids=["camera passes", "grid passes"])
+def test_view_culling_leaves_the_picture_unchanged(gl, monkeypatch, moving_grid):
     # Near c (the benchmark's grid: 15 times fewer primitives) the culled frame equals the
-    # frame that draws every triangle: what is culled shows nothing in the view.
+    # frame that draws every triangle: what is culled shows nothing in the view. A grid in
+    # uniform motion is culled in its rest frame.
     monkeypatch.setattr(gl, "deferred_shading", False)  # the same shading path in both
-    scene = _grid_passed_at(0.99, width=160, height=90, samples=4)
-    culled = gl.render(scene)
+    scene = _grid_passed_at(0.99, moving_grid, width=160, height=90, samples=4)
+    culled = gl.render(scene, time=2.0)
     monkeypatch.setattr(gl, "view_culling", False)
-    full = gl.render(scene)
+    full = gl.render(scene, time=2.0)
     assert culled.image.max() > 0.05  # the grid is in the picture
     assert culled.objects[0].primitives < 0.7 * full.objects[0].primitives
     # float rounding only (the draws reach the samples in another order): 1e-5
-    compare_images("view-culling", culled.image, full.image, atol=1e-5)
+    compare_images(f"view-culling-{moving_grid}", culled.image, full.image, atol=1e-5)
 
 
 def test_edge_pass_gives_both_triangles_of_an_edge_its_factor(gl, monkeypatch):

@@ -100,19 +100,24 @@ class FrameCamera:
         return m
 
 
-def seen_half_space_cap(cam: FrameCamera, normal: np.ndarray) -> tuple[np.ndarray, float]:
+def seen_half_space_cap(
+    cam: FrameCamera, normal: np.ndarray, frame_velocity: np.ndarray | None = None
+) -> tuple[np.ndarray, float]:
     """The world-frame directions that the moving camera sees in the half space Q·N > 0.
 
     The camera-frame half space of directions Q (towards the source) with Q·N > 0 is, seen
     from the camera's event in the world frame, a spherical cap {d : k·d > c} (aberration maps
     circles on the direction sphere to circles). Found by mapping three directions of its
-    boundary circle back with L(−β).
+    boundary circle back with L(−β) (and on with L(β_frame) into another frame).
 
     Parameters
     ----------
     cam : FrameCamera
     normal : (3,) float
         N, camera frame (not necessarily unit).
+    frame_velocity : (3,) float, optional
+        The directions d in the frame moving with this velocity (world frame, units of c),
+        e.g. an object's rest frame, instead of the world frame.
 
     Returns
     -------
@@ -129,8 +134,10 @@ def seen_half_space_cap(cam: FrameCamera, normal: np.ndarray) -> tuple[np.ndarra
     ang = np.array([0.0, 2.0 * np.pi / 3.0, 4.0 * np.pi / 3.0])
     ring = np.cos(ang)[:, None] * a + np.sin(ang)[:, None] * b
     null = np.concatenate([-np.ones((4, 1)), np.vstack([ring, n])], axis=1)
-    world = boost(null, -np.asarray(cam.velocity, dtype=np.float64))[:, 1:]
-    world /= np.linalg.norm(world, axis=1, keepdims=True)
+    world = boost(null, -np.asarray(cam.velocity, dtype=np.float64))
+    if frame_velocity is not None:
+        world = boost(world, np.asarray(frame_velocity, dtype=np.float64))
+    world = world[:, 1:] / np.linalg.norm(world[:, 1:], axis=1, keepdims=True)
     k = np.cross(world[1] - world[0], world[2] - world[0])
     k /= np.linalg.norm(k)
     c = float(k @ world[0])
@@ -148,13 +155,17 @@ def behind_camera_cap(cam: FrameCamera) -> tuple[np.ndarray, float]:
     return seen_half_space_cap(cam, -np.asarray(cam.forward, dtype=np.float64))
 
 
-def outside_view_caps(cam: FrameCamera, margin_px: float = VIEW_CULL_MARGIN_PX) -> np.ndarray:
+def outside_view_caps(
+    cam: FrameCamera,
+    margin_px: float = VIEW_CULL_MARGIN_PX,
+    frame_velocity: np.ndarray | None = None,
+) -> np.ndarray:
     """The world-frame directions seen beyond each edge of the image.
 
     Beyond the right edge, widened by ``margin_px``, are the camera-frame directions with
     view coordinates x·f/aspect > a·(−z), a = 1 + 2 margin/width, a half space through the
     camera; likewise the left, top and bottom edges. Each is a cap of
-    :func:`seen_half_space_cap`.
+    :func:`seen_half_space_cap` (in the frame moving with ``frame_velocity`` if given).
 
     Returns
     -------
@@ -168,14 +179,16 @@ def outside_view_caps(cam: FrameCamera, margin_px: float = VIEW_CULL_MARGIN_PX) 
         [[f / cam.aspect, 0.0, ax], [-f / cam.aspect, 0.0, ax], [0.0, f, ay], [0.0, -f, ay]]
     )
     normals = normals_view @ cam.view_rotation()  # view -> camera frame: R^T N
-    return np.array([[*k, c] for k, c in (seen_half_space_cap(cam, n) for n in normals)])
+    caps = (seen_half_space_cap(cam, n, frame_velocity) for n in normals)
+    return np.array([[*k, c] for k, c in caps])
 
 
 def outside_view(corners_dir: np.ndarray, caps: np.ndarray) -> np.ndarray:
     """Whether flat triangles at rest show nothing inside the view.
 
-    The directions a flat triangle at rest shows (from the camera's event, world frame) form
-    the spherical triangle of its corner directions, bounded by great-circle arcs. It shows
+    The directions a flat triangle at rest shows (from the camera's event, world frame; for a
+    triangle in uniform motion, in its rest frame) form the spherical triangle of its corner
+    directions, bounded by great-circle arcs. It shows
     nothing inside the view when, for one cap of :func:`outside_view_caps`, no arc reaches the
     rest of the sphere (the cap's complement, a cap about −k) and the triangle does not
     surround that complement either. Triangles wider than 60° are never culled (the test

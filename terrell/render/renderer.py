@@ -554,10 +554,6 @@ class Renderer:
             inv_g2 = one_minus_beta_squared(beta)
             n, g = tuple(beta / b), 1.0 / math.sqrt(inv_g2)
         cap_axis, cap = behind_camera_cap(cam)
-        if self.view_culling:
-            outside_caps = outside_view_caps(cam, VIEW_CULL_MARGIN_PX)
-        else:
-            outside_caps = np.tile([0.0, 0.0, 0.0, 1.0], (4, 1))  # culls nothing
         return {
             "u_beta_dir": n,
             "u_beta": b,
@@ -571,7 +567,6 @@ class Renderer:
             "u_focal_px": cam.focal * cam.height / 2.0,
             "u_edge_magnification": edge_magnification(cam),
             "u_behind_cap": (*cap_axis, cap),
-            "u_outside_caps": outside_caps.astype("f4").tobytes(),
             "u_view_cull_max_spread": VIEW_CULL_MAX_SPREAD,
             "u_vertex_shading_px": float(self.vertex_shading_below_px),
             "u_max_fragment_error": max(
@@ -727,7 +722,22 @@ class Renderer:
         self, scene: Scene, obj, gm: _GPUMesh, cam: FrameCamera, advance: bool
     ) -> dict[str, object]:
         settings = getattr(scene, "retarded_time", None)
-        return self.moving.uniforms(obj, gm.n_vertices, gm.radius, cam, settings, advance)
+        uniforms = self.moving.uniforms(obj, gm.n_vertices, gm.radius, cam, settings, advance)
+        uniforms["u_outside_caps"] = self._outside_caps(cam, uniforms)
+        return uniforms
+
+    def _outside_caps(self, cam: FrameCamera, obj_uniforms: dict[str, object]) -> bytes:
+        """View culling's caps (projection.py: outside_view_caps) in the rest frame of an
+        object at rest or in uniform motion without spin; caps that cull nothing otherwise."""
+        kind = int(obj_uniforms["u_motion_kind"])
+        if self.view_culling and kind == 0:
+            caps = outside_view_caps(cam, VIEW_CULL_MARGIN_PX)
+        elif self.view_culling and kind == 1 and int(obj_uniforms["u_spin_kind"]) == 0:
+            velocity = np.asarray(obj_uniforms["u_object_velocity"], dtype=np.float64)
+            caps = outside_view_caps(cam, VIEW_CULL_MARGIN_PX, velocity)
+        else:
+            caps = np.tile([0.0, 0.0, 0.0, 1.0], (4, 1))  # culls nothing
+        return caps.astype("f4").tobytes()
 
     def _max_factor(self, scene: Scene) -> int:
         cap = scene.image.max_tessellation

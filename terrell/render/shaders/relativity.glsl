@@ -14,10 +14,10 @@ uniform mat3 u_view;         // camera frame -> view coordinates: rows right, up
 uniform vec3 u_proj;         // (f / aspect, f, near): infinite far plane, reversed depth (M_proj)
 uniform vec2 u_viewport;     // image size in pixels
 
-// Eq 4-5: spatial part Q of L(beta)(-|q|, q) for the boost with speed b along unit n, and
-// the Doppler factor eta = |Q| / |q|. The components along the motion are rewritten as
-// quotients where their sums would cancel.
-vec4 boost_null(vec3 q, vec3 n, float b) {
+// Eq 4-5: spatial part Q of L(beta)(-|q|, q) for the boost with speed b along unit n
+// (gamma and 1 - b^2 given), and the Doppler factor eta = |Q| / |q|. The components along
+// the motion are rewritten as quotients where their sums would cancel.
+vec4 boost_null_by(vec3 q, vec3 n, float b, float gamma, float inv_gamma2) {
     float r = length(q);
     if (b == 0.0) {
         return vec4(q, 1.0);
@@ -28,14 +28,19 @@ vec4 boost_null(vec3 q, vec3 n, float b) {
     float Q_par;
     float Q_len;
     if (q_par >= 0.0) {
-        Q_par = u_gamma * (q_par + b * r);
-        Q_len = u_gamma * (r + b * q_par);
+        Q_par = gamma * (q_par + b * r);
+        Q_len = gamma * (r + b * q_par);
     } else {
-        Q_par = u_gamma * (b * b * perp2 - q_par * q_par * u_inv_gamma2) / (b * r - q_par);
-        Q_len = u_gamma * (perp2 + q_par * q_par * u_inv_gamma2) / (r - b * q_par);
+        Q_par = gamma * (b * b * perp2 - q_par * q_par * inv_gamma2) / (b * r - q_par);
+        Q_len = gamma * (perp2 + q_par * q_par * inv_gamma2) / (r - b * q_par);
     }
     float eta = r > 0.0 ? Q_len / r : 1.0;
     return vec4(q_perp + Q_par * n, eta);
+}
+
+// The same with the camera's gamma (speed b along n: the camera's, or its reverse).
+vec4 boost_null(vec3 q, vec3 n, float b) {
+    return boost_null_by(q, n, b, u_gamma, u_inv_gamma2);
 }
 
 // The camera's boost (eq 4-5): the apparent position Q of the point q and its eta.

@@ -24,8 +24,8 @@ layout(std430, binding = 19) readonly buffer TriangleEdges { uint triangle_edges
 const uint EDGE_BEHIND = 1u;  // reaches behind the camera's image plane
 const uint EDGE_FRONT = 2u;   // reaches in front of it
 const uint EDGE_UNCONVERGED = 4u;  // an end's retarded time did not converge
-// EDGE_OUTSIDE << i: an edge of an object at rest that shows nothing inside the view, all
-// of it beyond edge i of the image (u_outside_caps[i])
+// EDGE_OUTSIDE << i: an edge that shows nothing inside the view, all of it beyond edge i of
+// the image (u_outside_caps[i]; objects at rest, and in uniform motion without spin)
 const uint EDGE_OUTSIDE = 8u;
 const uint EDGES_OUTSIDE = 15u * EDGE_OUTSIDE;
 // The draw split: triangles with every factor 1 go to the plain path (their corner indices as
@@ -63,8 +63,8 @@ uniform float u_vertex_shading_px;  // tolerances.VERTEX_SHADING_BELOW_PX (0: ne
 uniform vec4 u_behind_cap;     // (k, c): world directions d with k.d > c are seen behind the
                                // camera's image plane (projection.py: behind_camera_cap)
 uniform vec4 u_outside_caps[4];  // (k, c) per edge of the image (right, left, top, bottom):
-                               // world directions seen beyond it, widened by
-                               // tolerances.VIEW_CULL_MARGIN_PX (projection.py:
+                               // directions in the object's rest frame seen beyond it,
+                               // widened by tolerances.VIEW_CULL_MARGIN_PX (projection.py:
                                // outside_view_caps); (0, 0, 0, 1) culls nothing
 uniform float u_view_cull_max_spread;  // tolerances.VIEW_CULL_MAX_SPREAD
 
@@ -132,12 +132,29 @@ float crossing_edge_factor(vec3 Qa, vec3 Qm, vec3 Qb) {
     return clamp(ceil(4.0 * sqrt(err * u_focal_px * u_edge_magnification)), 1.0, u_max_factor);
 }
 
-// View culling of objects at rest: the directions an edge at rest shows from the camera's
-// event are the great-circle arc between its ends' directions (world frame). Bit i is set
-// when no point of the arc lies outside cap i, i.e. the arc does not reach the cap
-// {-k.d > -c} about -k. The quick tests bound the arc by its chord spread from dir_a (as in
-// edge_result). CPU reference: terrell/physics/projection.py (outside_view).
-uint outside_bits(vec3 dir_a, vec3 dir_b, float spread) {
+// View culling. In the rest frame of an object at rest or in uniform motion without spin,
+// the directions (towards the source) that a straight edge shows from the camera's event are
+// the great-circle arc between its ends' directions. Only those objects are culled.
+bool view_culled_kind() {
+    return u_motion_kind == 0 || (u_motion_kind == 1 && u_spin_kind == 0);
+}
+
+// The direction of the emission point (emission offset rel, a past null separation) in the
+// object's rest frame: the world frame at rest, else the boost by the object's velocity.
+vec3 rest_frame_direction(vec3 rel) {
+    float b = length(u_object_velocity);
+    if (u_motion_kind == 0 || b == 0.0) {
+        return normalize(rel);
+    }
+    float ig = u_object_inv_gamma;
+    return normalize(boost_null_by(rel, u_object_velocity / b, b, 1.0 / ig, ig * ig).xyz);
+}
+
+// Bit i is set when no point of the arc lies outside cap i, i.e. the arc does not reach the
+// cap {-k.d > -c} about -k. The quick tests bound the arc by its chord spread from dir_a (as
+// in edge_result). CPU reference: terrell/physics/projection.py (outside_view).
+uint outside_bits(vec3 dir_a, vec3 dir_b) {
+    float spread = distance(dir_a, dir_b);
     uint bits = 0u;
     for (int i = 0; i < 4; ++i) {
         vec3 k = u_outside_caps[i].xyz;
@@ -201,8 +218,8 @@ vec2 edge_result(uint a, uint b) {
                         pixel_from_clip(0.5 * (ca + cb)));
     }
     uint flags = (edge_behind ? EDGE_BEHIND : 0u) | (edge_front ? EDGE_FRONT : 0u);
-    if (u_motion_kind == 0) {
-        flags |= outside_bits(dir_a, dir_b, spread);
+    if (view_culled_kind()) {
+        flags |= outside_bits(rest_frame_direction(pa.rel.xyz), rest_frame_direction(pb.rel.xyz));
     }
     return vec2(f, float(flags));
 }
@@ -244,11 +261,19 @@ vec4 triangle_factors(uint t, out bool wraps) {
     float spread = max(distance(dir[0], dir[1]), distance(dir[0], dir[2]));
     // View culling: all three edges beyond one edge of the image, and the triangle (not wider
     // than tolerances.VIEW_CULL_MAX_SPREAD) not around the view there: shows nothing in it.
-    if (outside != 0u && spread < u_view_cull_max_spread) {
-        for (int i = 0; i < 4; ++i) {
-            if ((outside & (EDGE_OUTSIDE << uint(i))) != 0u
-                && !contains_direction(-u_outside_caps[i].xyz, dir[0], dir[1], dir[2])) {
-                return vec4(0.0);
+    if (outside != 0u) {
+        vec3 rd[3];
+        for (int i = 0; i < 3; ++i) {
+            rd[i] = u_motion_kind == 0 ? dir[i]
+                                       : rest_frame_direction(
+                                             projected[triangles[3u * t + uint(i)]].rel.xyz);
+        }
+        if (max(distance(rd[0], rd[1]), distance(rd[0], rd[2])) < u_view_cull_max_spread) {
+            for (int i = 0; i < 4; ++i) {
+                if ((outside & (EDGE_OUTSIDE << uint(i))) != 0u
+                    && !contains_direction(-u_outside_caps[i].xyz, rd[0], rd[1], rd[2])) {
+                    return vec4(0.0);
+                }
             }
         }
     }
