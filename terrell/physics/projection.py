@@ -126,24 +126,34 @@ def seen_half_space_cap(
     c : float
         Its boundary, ``k·d = c``.
     """
-    n = np.asarray(normal, dtype=np.float64)
-    n = n / np.linalg.norm(n)
-    a = np.cross(n, [1.0, 0.0, 0.0] if abs(n[0]) < 0.9 else [0.0, 1.0, 0.0])
-    a /= np.linalg.norm(a)
+    cap = _half_space_caps(cam, np.asarray(normal, dtype=np.float64)[None], frame_velocity)[0]
+    return cap[:3], float(cap[3])
+
+
+def _half_space_caps(
+    cam: FrameCamera, normals: np.ndarray, frame_velocity: np.ndarray | None
+) -> np.ndarray:
+    """:func:`seen_half_space_cap` of ``(m, 3)`` normals at once: ``(m, 4)`` rows (k, c)."""
+    n = normals / np.linalg.norm(normals, axis=1, keepdims=True)
+    helper = np.where(np.abs(n[:, :1]) < 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
+    a = np.cross(n, helper)
+    a /= np.linalg.norm(a, axis=1, keepdims=True)
     b = np.cross(n, a)
     ang = np.array([0.0, 2.0 * np.pi / 3.0, 4.0 * np.pi / 3.0])
-    ring = np.cos(ang)[:, None] * a + np.sin(ang)[:, None] * b
-    null = np.concatenate([-np.ones((4, 1)), np.vstack([ring, n])], axis=1)
+    ring = np.cos(ang)[None, :, None] * a[:, None] + np.sin(ang)[None, :, None] * b[:, None]
+    dirs = np.concatenate([ring, n[:, None]], axis=1).reshape(-1, 3)  # (4 m, 3)
+    null = np.concatenate([-np.ones((len(dirs), 1)), dirs], axis=1)
     world = boost(null, -np.asarray(cam.velocity, dtype=np.float64))
     if frame_velocity is not None:
         world = boost(world, np.asarray(frame_velocity, dtype=np.float64))
     world = world[:, 1:] / np.linalg.norm(world[:, 1:], axis=1, keepdims=True)
-    k = np.cross(world[1] - world[0], world[2] - world[0])
-    k /= np.linalg.norm(k)
-    c = float(k @ world[0])
-    if k @ world[3] < c:  # orient the cap to contain the image of N itself
-        k, c = -k, -c
-    return k, c
+    world = world.reshape(-1, 4, 3)
+    k = np.cross(world[:, 1] - world[:, 0], world[:, 2] - world[:, 0])
+    k /= np.linalg.norm(k, axis=1, keepdims=True)
+    c = np.einsum("ij,ij->i", k, world[:, 0])
+    # orient each cap to contain the image of N itself
+    flip = np.where(np.einsum("ij,ij->i", k, world[:, 3]) < c, -1.0, 1.0)
+    return np.concatenate([k * flip[:, None], (c * flip)[:, None]], axis=1)
 
 
 def behind_camera_cap(cam: FrameCamera) -> tuple[np.ndarray, float]:
@@ -179,8 +189,7 @@ def outside_view_caps(
         [[f / cam.aspect, 0.0, ax], [-f / cam.aspect, 0.0, ax], [0.0, f, ay], [0.0, -f, ay]]
     )
     normals = normals_view @ cam.view_rotation()  # view -> camera frame: R^T N
-    caps = (seen_half_space_cap(cam, n, frame_velocity) for n in normals)
-    return np.array([[*k, c] for k, c in caps])
+    return _half_space_caps(cam, normals, frame_velocity)
 
 
 def outside_view(corners_dir: np.ndarray, caps: np.ndarray) -> np.ndarray:

@@ -402,6 +402,13 @@ def _mat3(m: np.ndarray) -> bytes:
     return np.ascontiguousarray(np.asarray(m, dtype=np.float64).T, dtype="f4").tobytes()
 
 
+def _caps_bytes(caps: np.ndarray | None) -> bytes:
+    """``u_outside_caps``: the (4, 4) caps of view culling, or caps that cull nothing."""
+    if caps is None:
+        caps = np.tile([0.0, 0.0, 0.0, 1.0], (4, 1))
+    return np.asarray(caps, dtype="f4").tobytes()
+
+
 def _set(program: moderngl.Program | tuple, name: str, value) -> None:
     """Set a uniform if the linker kept it (unused uniforms are optimised away).
 
@@ -554,6 +561,7 @@ class Renderer:
             inv_g2 = one_minus_beta_squared(beta)
             n, g = tuple(beta / b), 1.0 / math.sqrt(inv_g2)
         cap_axis, cap = behind_camera_cap(cam)
+        outside_caps = outside_view_caps(cam, VIEW_CULL_MARGIN_PX) if self.view_culling else None
         return {
             "u_beta_dir": n,
             "u_beta": b,
@@ -568,6 +576,8 @@ class Renderer:
             "u_edge_magnification": edge_magnification(cam),
             "u_behind_cap": (*cap_axis, cap),
             "u_view_cull_max_spread": VIEW_CULL_MAX_SPREAD,
+            # objects at rest (the world frame's caps); _object_uniforms sets the others'
+            "u_outside_caps": _caps_bytes(outside_caps),
             "u_vertex_shading_px": float(self.vertex_shading_below_px),
             "u_max_fragment_error": max(
                 MAX_FRAGMENT_ERROR_PX,
@@ -723,21 +733,16 @@ class Renderer:
     ) -> dict[str, object]:
         settings = getattr(scene, "retarded_time", None)
         uniforms = self.moving.uniforms(obj, gm.n_vertices, gm.radius, cam, settings, advance)
-        uniforms["u_outside_caps"] = self._outside_caps(cam, uniforms)
+        if int(uniforms["u_motion_kind"]) != 0:
+            # View culling's caps in the rest frame of an object in uniform motion without
+            # spin (projection.py: outside_view_caps); none for the others
+            caps = None
+            uniform_motion = uniforms["u_motion_kind"] == 1 and uniforms["u_spin_kind"] == 0
+            if self.view_culling and uniform_motion:
+                velocity = np.asarray(uniforms["u_object_velocity"], dtype=np.float64)
+                caps = outside_view_caps(cam, VIEW_CULL_MARGIN_PX, velocity)
+            uniforms["u_outside_caps"] = _caps_bytes(caps)
         return uniforms
-
-    def _outside_caps(self, cam: FrameCamera, obj_uniforms: dict[str, object]) -> bytes:
-        """View culling's caps (projection.py: outside_view_caps) in the rest frame of an
-        object at rest or in uniform motion without spin; caps that cull nothing otherwise."""
-        kind = int(obj_uniforms["u_motion_kind"])
-        if self.view_culling and kind == 0:
-            caps = outside_view_caps(cam, VIEW_CULL_MARGIN_PX)
-        elif self.view_culling and kind == 1 and int(obj_uniforms["u_spin_kind"]) == 0:
-            velocity = np.asarray(obj_uniforms["u_object_velocity"], dtype=np.float64)
-            caps = outside_view_caps(cam, VIEW_CULL_MARGIN_PX, velocity)
-        else:
-            caps = np.tile([0.0, 0.0, 0.0, 1.0], (4, 1))  # culls nothing
-        return caps.astype("f4").tobytes()
 
     def _max_factor(self, scene: Scene) -> int:
         cap = scene.image.max_tessellation
