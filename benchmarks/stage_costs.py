@@ -15,6 +15,12 @@ as shipped and these variants:
 - ``deferred shading always`` / ``never``: ``Renderer.deferred_shading`` True / False
   instead of ``"auto"`` (objects at rest shaded in a full-screen pass after the draws, or in
   the draws);
+- ``subdivided, untessellated``: the tessellator's own share. The object's mesh split
+  uniformly, each triangle into n² (n = round(√(primitives / triangles)) of the frame as
+  shipped, so about as many triangles as the tessellator makes; n = 1 leaves the mesh
+  as it is), drawn with ``tessellation = "off"``: about as many triangles of about the same
+  size, without the tessellation stages (meaningful where the tessellation is fairly
+  uniform: the cube, the sphere);
 - ``constant colour`` and ``no light loop``: ablations — the fragment stage's shading replaced
   by a constant, or objects at rest shaded without their lights (shader text patched for a
   renderer of their own; the script stops if the text it patches has changed);
@@ -27,9 +33,12 @@ The numbers quoted in docs/benchmarks.md ("Reading against the goal") come from 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 import time
 from pathlib import Path
+
+import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
@@ -38,6 +47,7 @@ import terrell.render.context as context  # noqa: E402
 import terrell.render.programs as programs  # noqa: E402
 from terrell import bench  # noqa: E402
 from terrell.render import Renderer  # noqa: E402
+from terrell.scene.meshes import Mesh  # noqa: E402
 
 #: (file, text, replacement) of each shader ablation.
 ABLATIONS = {
@@ -77,6 +87,44 @@ def _ablated_renderer(name: str, scene, t: float) -> Renderer:
         context.load_shader, programs.load_shader = original, original
 
 
+def subdivided(mesh: Mesh, n: int) -> Mesh:
+    """``mesh`` with each triangle split uniformly into n² (barycentric lattice of step 1/n;
+    the lattice points along shared edges coincide, so the surface stays closed)."""
+    i, j = np.meshgrid(np.arange(n + 1), np.arange(n + 1), indexing="ij")
+    keep = i + j <= n
+    i, j = i[keep], j[keep]
+    bary = np.stack([i, j, n - i - j], axis=1) / n  # (p, 3), p = (n + 1)(n + 2) / 2
+    index = {(a, b): k for k, (a, b) in enumerate(zip(i.tolist(), j.tolist(), strict=True))}
+    local = [
+        (index[a, b], index[a + 1, b], index[a, b + 1]) for a in range(n) for b in range(n - a)
+    ]
+    local += [
+        (index[a + 1, b], index[a + 1, b + 1], index[a, b + 1])
+        for a in range(n)
+        for b in range(n - a - 1)
+    ]
+    corners = np.asarray(mesh.triangles)
+    positions = np.einsum("pk,tkc->tpc", bary, np.asarray(mesh.positions, float)[corners])
+    normals = np.einsum("pk,tkc->tpc", bary, np.asarray(mesh.normals, float)[corners])
+    triangles = np.asarray(local)[None] + bary.shape[0] * np.arange(len(corners))[:, None, None]
+    return Mesh(
+        positions.reshape(-1, 3).astype("f4"),
+        normals.reshape(-1, 3).astype("f4"),
+        triangles.reshape(-1, 3).astype("u4"),
+        name=f"{mesh.name}, each triangle in {n * n}",
+    )
+
+
+def subdivided_scene(scene, primitives: int):
+    """``scene`` untessellated, its object's mesh :func:`subdivided` into about ``primitives``
+    triangles."""
+    (obj,) = scene.objects
+    n = max(1, round(np.sqrt(primitives / len(obj.mesh.triangles))))
+    image = dataclasses.replace(scene.image, tessellation="off")
+    obj = dataclasses.replace(obj, mesh=subdivided(obj.mesh, n))
+    return dataclasses.replace(scene, image=image, objects=[obj])
+
+
 def measure_row(spec: str, settings: bench.BenchSettings, frames: int) -> dict[str, float]:
     name, beta, mode = spec.split(":")
     scene, t = bench.table1_scene(name, float(beta), settings, mode)
@@ -84,6 +132,7 @@ def measure_row(spec: str, settings: bench.BenchSettings, frames: int) -> dict[s
     single = Renderer()  # the 1-sample frames: a render target of their own (no reallocation)
     ablated = {k: _ablated_renderer(k, scene, t) for k in ABLATIONS}
     apparent = bench.apparent_scene(main, scene, t)
+    split = subdivided_scene(scene, main.render(scene, time=t).primitives)
 
     def with_attr(attr, value):
         def run():
@@ -104,6 +153,7 @@ def measure_row(spec: str, settings: bench.BenchSettings, frames: int) -> dict[s
         "deferred shading always": with_attr("deferred_shading", True),
         "deferred shading never": with_attr("deferred_shading", False),
         "no view culling": with_attr("view_culling", False),
+        "subdivided, untessellated": lambda: main.render(split, time=t),
         **{k: (lambda r=r: r.render(scene, time=t)) for k, r in ablated.items()},
         "plain": lambda: main.render_plain(scene, time=t),
         "plain, 1 sample": lambda: single.render_plain(scene, time=t, samples=1),
