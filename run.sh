@@ -23,12 +23,17 @@ apt_install() {
 
 have_lib() { /sbin/ldconfig -p 2>/dev/null | grep -q "$1" || ldconfig -p 2>/dev/null | grep -q "$1"; }
 
+have_swrast() {  # llvmpipe's driver, wherever Debian's multiarch put it
+    for f in /usr/lib/*/dri/swrast_dri.so /usr/lib/dri/swrast_dri.so; do [ -e "$f" ] && return 0; done
+    return 1
+}
+
 # 1. Mesa: EGL for headless contexts, llvmpipe (in libgl1-mesa-dri) where there is no GPU.
 missing=()
 have_lib 'libEGL.so.1' || missing+=(libegl1)
 have_lib 'libEGL_mesa.so.0' || missing+=(libegl-mesa0)
 have_lib 'libGL.so.1' || missing+=(libgl1)
-ls /usr/lib/*/dri/swrast_dri.so /usr/lib/dri/swrast_dri.so >/dev/null 2>&1 || missing+=(libgl1-mesa-dri)
+have_swrast || missing+=(libgl1-mesa-dri)
 [ ${#missing[@]} -eq 0 ] || apt_install "${missing[@]}"
 
 # 2. A virtual environment (Debian splits venv support into python3-venv).
