@@ -15,6 +15,8 @@ as shipped and these variants:
 - ``deferred shading always`` / ``never``: ``Renderer.deferred_shading`` True / False
   instead of ``"auto"`` (objects at rest shaded in a full-screen pass after the draws, or in
   the draws);
+- ``deferred pass alone``: the full-screen pass of the ``always`` frames by itself, bracketed
+  by ``ctx.finish()`` (not a variant: a part of the one above);
 - ``subdivided, untessellated``: the tessellator's own share. The object's mesh split
   uniformly, each triangle into n² (n = round(√(primitives / triangles)) of the frame as
   shipped, so about as many triangles as the tessellator makes; n = 1 leaves the mesh
@@ -145,12 +147,30 @@ def measure_row(spec: str, settings: bench.BenchSettings, frames: int) -> dict[s
 
         return run
 
+    pass_times: list[float] = []
+
+    def deferred_always():
+        original = main._deferred_pass
+
+        def timed(*args, **kwargs):
+            main.ctx.finish()
+            start = time.perf_counter()
+            original(*args, **kwargs)
+            main.ctx.finish()
+            pass_times.append(1e3 * (time.perf_counter() - start))
+
+        main._deferred_pass = timed
+        try:
+            with_attr("deferred_shading", True)()
+        finally:
+            del main._deferred_pass  # the instance attribute; the method again
+
     variants = {
         "as shipped": lambda: main.render(scene, time=t),
         "1 sample": lambda: single.render(scene, time=t, samples=1),
         "no corner shading": with_attr("vertex_shading_below_px", 0.0),
         "compute path at rest": with_attr("direct_at_rest", False),
-        "deferred shading always": with_attr("deferred_shading", True),
+        "deferred shading always": deferred_always,
         "deferred shading never": with_attr("deferred_shading", False),
         "no view culling": with_attr("view_culling", False),
         "subdivided, untessellated": lambda: main.render(split, time=t),
@@ -170,7 +190,12 @@ def measure_row(spec: str, settings: bench.BenchSettings, frames: int) -> dict[s
             times[key].append(1e3 * (time.perf_counter() - start))
     for r in (main, single, *ablated.values()):
         r.release()
-    return {k: min(v) for k, v in times.items()}
+    least = {k: min(v) for k, v in times.items()}
+    keys = list(least)
+    at = keys.index("deferred shading always") + 1
+    parts = [*least.items()]
+    parts.insert(at, ("deferred pass alone", min(pass_times)))
+    return dict(parts)
 
 
 def main(argv: list[str] | None = None) -> int:
