@@ -82,29 +82,25 @@ void main() {
     vec3 to_camera = -world_direction_seen(D);
     float eta = doppler_factor_seen(D);
     // The samples of one triangle carry the same record (the fragment stage runs once per
-    // pixel). Sample 0's record is shaded with its count; the samples with other records are
-    // marked in `todo` and shaded by a loop, once per distinct record. (llvmpipe runs SIMD
-    // lanes under masks and pays for both sides of an if, but leaves a loop as soon as no lane
-    // goes on: a pixel block inside one triangle never enters it. Arrays are only indexed by
-    // constants, which keeps them in registers.)
-    vec4 first = GBUFFER_SAMPLE(pixel, 0);
+    // pixel). Shaded samples are summed; those with records are marked in `todo` and shaded
+    // by a loop, once per distinct record with its count. (llvmpipe runs SIMD lanes under
+    // masks and pays for both sides of an if, but leaves a loop as soon as no lane goes on:
+    // a block of pixels without records never enters it. g_s is only indexed by constants
+    // (the loops over samples unroll), which keeps it in registers.)
+    vec4 g_s[N_SAMPLES];
     vec3 sum = vec3(0.0);
-    float weight_first = 0.0;
     uint todo = 0u;
     for (int s = 0; s < N_SAMPLES; ++s) {
-        vec4 g = s == 0 ? first : GBUFFER_SAMPLE(pixel, s);
-        bool shaded = g.w < 0.0;
-        bool same = same_record(g, first);
-        sum += shaded ? g.xyz : vec3(0.0);
-        weight_first += !shaded && same ? 1.0 : 0.0;
-        todo |= !shaded && !same ? 1u << uint(s) : 0u;
+        g_s[s] = GBUFFER_SAMPLE(pixel, s);
+        bool shaded = g_s[s].w < 0.0;
+        sum += shaded ? g_s[s].xyz : vec3(0.0);
+        todo |= shaded ? 0u : 1u << uint(s);
     }
-    sum += weight_first * shade_record(first, to_camera, eta);  // 0 if it is shaded
     while (todo != 0u) {
         vec4 g = GBUFFER_SAMPLE(pixel, findLSB(todo));
         float weight = 0.0;
-        for (int t = 1; t < N_SAMPLES; ++t) {
-            bool same = ((todo >> uint(t)) & 1u) != 0u && same_record(GBUFFER_SAMPLE(pixel, t), g);
+        for (int t = 0; t < N_SAMPLES; ++t) {
+            bool same = ((todo >> uint(t)) & 1u) != 0u && same_record(g_s[t], g);
             weight += same ? 1.0 : 0.0;
             todo &= same ? ~(1u << uint(t)) : ~0u;
         }
