@@ -16,7 +16,8 @@ as shipped and these variants:
   instead of ``"auto"`` (objects at rest shaded in a full-screen pass after the draws, or in
   the draws);
 - ``deferred pass alone``: the full-screen pass of the ``always`` frames by itself, bracketed
-  by ``ctx.finish()`` (not a variant: a part of the one above);
+  by ``ctx.finish()`` (not a variant: a part of the one above; "–" where nothing can be
+  deferred: camera and object at rest);
 - ``subdivided, untessellated``: the tessellator's own share. The object's mesh split
   uniformly, each triangle into n² (n = round(√(primitives / triangles)) of the frame as
   shipped, so about as many triangles as the tessellator makes; n = 1 leaves the mesh
@@ -194,7 +195,8 @@ def measure_row(spec: str, settings: bench.BenchSettings, frames: int) -> dict[s
     keys = list(least)
     at = keys.index("deferred shading always") + 1
     parts = [*least.items()]
-    parts.insert(at, ("deferred pass alone", min(pass_times)))
+    # no pass where nothing can be deferred (camera and object at rest)
+    parts.insert(at, ("deferred pass alone", min(pass_times, default=float("nan"))))
     return dict(parts)
 
 
@@ -216,7 +218,10 @@ def main(argv: list[str] | None = None) -> int:
     print("| variant | " + " | ".join(rows) + " |")
     print("|---|" + "---:|" * len(rows))
     for key in keys:
-        print(f"| {key} | " + " | ".join(f"{results[r][key]:.1f}" for r in rows) + " |")
+        cells = (
+            "–" if results[r][key] != results[r][key] else f"{results[r][key]:.1f}" for r in rows
+        )
+        print(f"| {key} | " + " | ".join(cells) + " |")
     return 0
 
 
