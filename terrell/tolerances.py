@@ -76,6 +76,15 @@ DEFERRED_NORMAL_MERGE = 1e-5
 #: with the primitives; the two paths give the same picture (to 1.4e-4, tests/test_render.py).
 DEFERRED_PRIMITIVES_PER_PIXEL = 0.1
 
+#: The same threshold for the primitives of the tessellated triangles of a mesh of flat faces
+#: (most triangles' three vertex normals equal to DEFERRED_NORMAL_MERGE): the records of a
+#: flat triangle's tessellated pieces merge, so the pass shades each pixel once where the
+#: draws shade the pieces' partly covered pixel blocks several times over. A smooth mesh's
+#: pieces have records of their own and the pass shades their edge pixels twice (llvmpipe: the
+#: cube and the grid at 0.99c 7-12 % faster deferred, the smooth sphere, as dense, 12-19 %
+#: slower; the grid untessellated 10 % slower; docs/benchmarks.md).
+DEFERRED_FLAT_PRIMITIVES_PER_PIXEL = 0.01
+
 #: View culling (compute shader (2), terrell/physics/projection.py: outside_view): a triangle
 #: of an object at rest is not drawn when everything it shows lies more than this many pixels
 #: beyond one edge of the image. The margin covers the tessellation's error (eq 10 keeps it

@@ -587,6 +587,45 @@ def test_auto_deferred_shading_defers_dense_objects(gl, monkeypatch):
         gl.render(_scene([small], camera, [SUN]))
 
 
+def test_auto_deferred_shading_defers_flat_faces_at_a_lower_density(gl):
+    # A mesh of flat faces is deferred once its tessellated triangles make
+    # DEFERRED_FLAT_PRIMITIVES_PER_PIXEL (a flat triangle's pieces merge into one record);
+    # the same sphere with smooth normals, as dense, is not; nor the flat one untessellated.
+    import dataclasses
+
+    from terrell import bench
+    from terrell.tolerances import (
+        DEFERRED_FLAT_PRIMITIVES_PER_PIXEL,
+        DEFERRED_PRIMITIVES_PER_PIXEL,
+    )
+
+    assert gl.deferred_shading == "auto"
+    size = (320, 180)
+    # table 1's sphere passed at 0.99c (1,520 triangles)
+    scene, t = bench.table1_scene("sphere", 0.99, bench.BenchSettings(size=size))
+    smooth = scene.objects[0]
+    corners = np.asarray(smooth.mesh.positions)[np.asarray(smooth.mesh.triangles)]
+    face = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+    flat = Mesh(
+        corners.reshape(-1, 3),
+        np.repeat(face, 3, axis=0),
+        np.arange(corners.shape[0] * 3).reshape(-1, 3),
+        name="faceted sphere",
+    )
+    faceted = dataclasses.replace(scene, objects=[dataclasses.replace(smooth, mesh=flat)])
+    pixels = size[0] * size[1]
+    result = gl.render(scene, time=t)
+    assert gl.last_frame_deferred == 0
+    assert result.primitives < DEFERRED_PRIMITIVES_PER_PIXEL * pixels
+    result = gl.render(faceted, time=t)
+    assert gl.last_frame_deferred == 1
+    # not by the general rule: as few primitives as the smooth sphere's, but tessellated ones
+    assert DEFERRED_FLAT_PRIMITIVES_PER_PIXEL * pixels < result.primitives
+    assert result.primitives < DEFERRED_PRIMITIVES_PER_PIXEL * pixels
+    gl.render(faceted, time=t, tessellation="off")
+    assert gl.last_frame_deferred == 0
+
+
 def test_deferred_shading_of_a_fast_uniformly_moving_object(gl, monkeypatch):
     # Table 2's case: a camera at rest, a sphere passing at 0.9c. Its records are shaded in
     # its comoving frame by the deferred pass (both Doppler factors from the pixel's

@@ -43,6 +43,7 @@ from ..scene.meshes import Mesh
 from ..scene.model import Scene, validate_scene
 from ..tolerances import (
     BEHIND_CAMERA_W,
+    DEFERRED_FLAT_PRIMITIVES_PER_PIXEL,
     DEFERRED_NORMAL_MERGE,
     DEFERRED_PRIMITIVES_PER_PIXEL,
     MAX_FRAGMENT_ERROR_FRACTION,
@@ -174,6 +175,17 @@ def _mesh_edges(triangles: np.ndarray, n_vertices: int) -> tuple[np.ndarray, np.
     return edges.astype(np.uint32), inverse.reshape(-1, 3).astype(np.uint32)
 
 
+def _flat_triangle_fraction(mesh: Mesh) -> float:
+    """The fraction of the mesh's triangles whose three vertex normals are equal to
+    DEFERRED_NORMAL_MERGE of their largest component (as the deferred pass merges records)."""
+    if mesh.n_triangles == 0:
+        return 0.0
+    corners = np.asarray(mesh.normals, dtype=np.float64)[np.asarray(mesh.triangles)]  # (m, 3, 3)
+    spread = np.abs(corners - corners[:, :1]).max(axis=(1, 2))
+    scale = np.abs(corners[:, 0]).max(axis=1)
+    return float(np.mean(spread <= DEFERRED_NORMAL_MERGE * scale))
+
+
 class _GPUMesh:
     """Vertex, index and work buffers of one mesh."""
 
@@ -190,6 +202,8 @@ class _GPUMesh:
         self.normals = ctx.buffer(np.hstack([nrm, np.zeros((n, 1), "f4")]).tobytes())
         self.projected = ctx.buffer(reserve=max(1, n) * 48)
         self.radius = float(np.linalg.norm(mesh.positions, axis=1).max()) if n else 0.0
+        #: most triangles are flat (deferred shading's density threshold, _is_deferred)
+        self.flat_faces = _flat_triangle_fraction(mesh) >= 0.5
         self.factors = ctx.buffer(reserve=max(1, m) * 16)
         # Compute shader (2)'s edge pass: each edge once, its two triangles share the result.
         edges, triangle_edges = _mesh_edges(mesh.triangles, n)
@@ -292,13 +306,13 @@ class _GPUMesh:
         for start, stop in zip(np.r_[0, cuts], np.r_[cuts, n], strict=True):
             patches.render(moderngl.PATCHES, vertices=3 * int(stop - start), first=3 * int(start))
 
-    def estimated_primitives(self) -> int:
-        """Primitives the last split will draw: its plain triangles and the tessellated ones'
-        estimate (compute shader (2), as :meth:`_draw_patches` estimates them; reads the GPU)."""
+    def estimated_primitives(self) -> tuple[int, int]:
+        """Primitives the last split will draw, all and those of the tessellated triangles:
+        its plain triangles and the tessellated ones' estimate (compute shader (2), as
+        :meth:`_draw_patches` estimates them; reads the GPU)."""
         plain = np.frombuffer(self.plain_draw.read(), "u4")
-        return (int(plain[0]) + int(plain[5])) // 3 + int(
-            np.frombuffer(self.tess_draw.read(), "u4")[4]
-        )
+        tessellated = int(np.frombuffer(self.tess_draw.read(), "u4")[4])
+        return (int(plain[0]) + int(plain[5])) // 3 + tessellated, tessellated
 
     def draw_counts(self) -> tuple[int, int, int, int]:
         """(plain, tessellated, tessellated that may wrap, plain shaded at the corners)
@@ -990,7 +1004,8 @@ class Renderer:
         direction, normal and material (and the object's velocity). ``"auto"`` defers
         it when the pass runs anyway (``pass_runs``: an object before it was deferred) or when
         its split draws at least DEFERRED_PRIMITIVES_PER_PIXEL primitives per image pixel
-        (read from compute shader (2), after :meth:`_run_compute`).
+        (read from compute shader (2), after :meth:`_run_compute`), or, for a mesh of flat
+        faces, once its tessellated triangles make DEFERRED_FLAT_PRIMITIVES_PER_PIXEL.
         """
         mode = self.deferred_shading
         if mode not in (True, False, "auto"):
@@ -1008,8 +1023,11 @@ class Renderer:
             return False  # its clock needs each point's light-travel delay
         if mode is True or pass_runs:
             return True
-        dense = DEFERRED_PRIMITIVES_PER_PIXEL * cam.width * cam.height
-        return gm.estimated_primitives() >= dense
+        primitives, tessellated = gm.estimated_primitives()
+        pixels = cam.width * cam.height
+        if gm.flat_faces and tessellated >= DEFERRED_FLAT_PRIMITIVES_PER_PIXEL * pixels:
+            return True  # the pieces of a flat face: one record in the pass
+        return primitives >= DEFERRED_PRIMITIVES_PER_PIXEL * pixels
 
     def _deferred_pass(
         self, scene: Scene, target: _Target, frame_uniforms: dict, materials: list[dict]
