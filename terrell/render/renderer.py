@@ -479,7 +479,8 @@ class Renderer:
         #: without spin (Phong, not blinking), in a deferred pass after the draws, once per
         #: distinct record of each pixel, instead of in their draws: True, False, or "auto"
         #: (the default): when an object's split draws many primitives per pixel
-        #: (tolerances.DEFERRED_PRIMITIVES_PER_PIXEL). The pass costs about one full-screen
+        #: (tolerances.DEFERRED_PRIMITIVES_PER_PIXEL; DEFERRED_FLAT_PRIMITIVES_PER_PIXEL
+        #: tessellated ones for a mesh of flat faces). The pass costs about one full-screen
         #: shading; dense meshes cost the draws much more than that (docs/benchmarks.md).
         self.deferred_shading: bool | str = "auto"
         #: Skip the triangles of objects at rest that show nothing within
