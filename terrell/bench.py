@@ -1123,11 +1123,11 @@ def main(
             tables, settings, objects, renderer=renderer, on_record=on_record, on_start=on_start
         )
     renderer.release()
-    elapsed = time.monotonic() - started
+    elapsed = round(time.monotonic() - started, 1)  # as saved, so a re-print reads the same
     doc = {
         "machine": machine,
         "settings": {**dataclasses.asdict(settings), "tables": list(tables)},
-        "seconds": round(elapsed, 1),
+        "seconds": elapsed,
         "records": records,
     }
     text = json.dumps(_json_clean(doc), indent=1) + "\n"
