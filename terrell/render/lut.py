@@ -1,8 +1,13 @@
-"""The spectral Doppler look-up texture: one row per rest-frame spectrum of the scene.
+"""The spectral Doppler look-up tables: one row per rest-frame spectrum of the scene.
 
 Row contents are computed by :func:`terrell.physics.spectra.doppler_lut` (ln XYZ sampled
 uniformly in ln η) and read in ``spectral.glsl`` exactly as
 :func:`terrell.physics.spectra.lookup_doppler_lut` emulates.
+
+The tables are storage buffers (``vec4`` per sample, rows one after another), not textures:
+the shaders interpolate between two samples themselves anyway, and on llvmpipe a plain
+buffer load costs less than a texel fetch (the cube at 0.99c: 80.6 → 73.3 ms a frame,
+docs/benchmarks.md). The values read are the same.
 """
 
 from __future__ import annotations
@@ -21,7 +26,13 @@ from ..tolerances import (
     DOPPLER_LUT_SAMPLES,
 )
 
+#: Storage-buffer bindings of the tables (spectral.glsl, shading.glsl).
+LUT_BINDING = 20
+LUT_2D_BINDING = 21
+
 __all__ = [
+    "LUT_BINDING",
+    "LUT_2D_BINDING",
     "SpectralLUT",
     "SpectralLUT2D",
     "lut_row",
@@ -60,13 +71,14 @@ def lut_row(key: RowKey) -> np.ndarray:
 
 
 class SpectralLUT:
-    """A float texture of Doppler tables, grown on demand."""
+    """A storage buffer of Doppler tables, grown on demand: ``(rows, DOPPLER_LUT_SAMPLES, 4)
+    float32``, ln XYZ in the first three components."""
 
     def __init__(self, ctx: moderngl.Context):
         self.ctx = ctx
         self._rows: dict[RowKey, int] = {}
         self._uploaded = 0
-        self.texture: moderngl.Texture | None = None
+        self.buffer: moderngl.Buffer | None = None
 
     def row(self, key: RowKey) -> int:
         """Texture row of a spectrum (computed when first asked for)."""
@@ -75,18 +87,17 @@ class SpectralLUT:
         return self._rows[key]
 
     def sync(self) -> None:
-        """Upload the table if rows were added since the last upload."""
-        if self.texture is not None and self._uploaded == len(self._rows):
-            return
-        n = max(1, len(self._rows))
-        data = np.zeros((n, DOPPLER_LUT_SAMPLES, 4), dtype="f4")
-        for key, r in self._rows.items():
-            data[r, :, :3] = lut_row(key)
-        if self.texture is not None:
-            self.texture.release()
-        self.texture = self.ctx.texture((DOPPLER_LUT_SAMPLES, n), 4, data.tobytes(), dtype="f4")
-        self.texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
-        self._uploaded = len(self._rows)
+        """Upload the table if rows were added since the last upload, and bind it."""
+        if self.buffer is None or self._uploaded != len(self._rows):
+            n = max(1, len(self._rows))
+            data = np.zeros((n, DOPPLER_LUT_SAMPLES, 4), dtype="f4")
+            for key, r in self._rows.items():
+                data[r, :, :3] = lut_row(key)
+            if self.buffer is not None:
+                self.buffer.release()
+            self.buffer = self.ctx.buffer(data.tobytes())
+            self._uploaded = len(self._rows)
+        self.buffer.bind_to_storage_buffer(LUT_BINDING)
 
     def uniforms(self) -> dict[str, object]:
         return {
@@ -95,9 +106,9 @@ class SpectralLUT:
         }
 
     def release(self) -> None:
-        if self.texture is not None:
-            self.texture.release()
-            self.texture = None
+        if self.buffer is not None:
+            self.buffer.release()
+            self.buffer = None
 
 
 @lru_cache(maxsize=32)
@@ -110,7 +121,8 @@ def lut_layer_2d(surface_temperature: float, light_temperature: float) -> np.nda
 
 
 class SpectralLUT2D:
-    """A texture array of 2-D Doppler tables (ln η × ln η_L), one layer per (T_s, T_L) pair.
+    """A storage buffer of 2-D Doppler tables (ln η × ln η_L), one layer per (T_s, T_L) pair:
+    ``(layers, n_eta_light, n_eta, 4) float32``, ln XYZ in the first three components.
 
     Only moving objects' reflections need them; without any, a 2×2 placeholder is bound.
     """
@@ -119,7 +131,7 @@ class SpectralLUT2D:
         self.ctx = ctx
         self._layers: dict[tuple[float, float], int] = {}
         self._uploaded = -1
-        self.texture: moderngl.TextureArray | None = None
+        self.buffer: moderngl.Buffer | None = None
 
     def layer(self, surface_temperature: float, light_temperature: float) -> int:
         key = (float(surface_temperature), float(light_temperature))
@@ -128,22 +140,20 @@ class SpectralLUT2D:
         return self._layers[key]
 
     def sync(self) -> None:
-        if self.texture is not None and self._uploaded == len(self._layers):
-            return
-        if self._layers:
-            n_eta, n_light = DOPPLER_LUT_2D_SAMPLES
-            data = np.zeros((len(self._layers), n_light, n_eta, 4), dtype="f4")
-            for key, i in self._layers.items():
-                data[i, :, :, :3] = lut_layer_2d(*key)
-            size = (n_eta, n_light, len(self._layers))
-        else:
-            data = np.zeros((1, 2, 2, 4), dtype="f4")
-            size = (2, 2, 1)
-        if self.texture is not None:
-            self.texture.release()
-        self.texture = self.ctx.texture_array(size, 4, data.tobytes(), dtype="f4")
-        self.texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
-        self._uploaded = len(self._layers)
+        """Upload the tables if layers were added since the last upload, and bind them."""
+        if self.buffer is None or self._uploaded != len(self._layers):
+            if self._layers:
+                n_eta, n_light = DOPPLER_LUT_2D_SAMPLES
+                data = np.zeros((len(self._layers), n_light, n_eta, 4), dtype="f4")
+                for key, i in self._layers.items():
+                    data[i, :, :, :3] = lut_layer_2d(*key)
+            else:
+                data = np.zeros((1, 2, 2, 4), dtype="f4")
+            if self.buffer is not None:
+                self.buffer.release()
+            self.buffer = self.ctx.buffer(data.tobytes())
+            self._uploaded = len(self._layers)
+        self.buffer.bind_to_storage_buffer(LUT_2D_BINDING)
 
     def uniforms(self) -> dict[str, object]:
         lo, hi = DOPPLER_LUT_2D_LOG_ETA_RANGE
@@ -156,6 +166,6 @@ class SpectralLUT2D:
         }
 
     def release(self) -> None:
-        if self.texture is not None:
-            self.texture.release()
-            self.texture = None
+        if self.buffer is not None:
+            self.buffer.release()
+            self.buffer = None

@@ -67,7 +67,7 @@ MAX_LIGHTS = 8
 _MODE_CODE = {"off": 0, "adaptive": 1, "outline": 2}
 _WORKGROUP = 64
 _WIREFRAME_DEPTH_SCALE = 1.0005
-_GBUFFER_UNIT = 3  # texture unit of the draws' samples in the deferred pass (0-2: LUTs, motion)
+_GBUFFER_UNIT = 3  # texture unit of the draws' samples in the deferred pass
 #: The shaders' storage-buffer bindings of a mesh's buffers (the tessellated lists are also
 #: bound to binding 8 in turn for their draws).
 STORAGE_BINDINGS = {
@@ -886,15 +886,11 @@ class Renderer:
         ctx = self.ctx
         self._begin_frame(scene, target)
         ctx.patch_vertices = 3
-        self.lut.texture.use(0)
-        self.lut2d.texture.use(2)
         frame_uniforms = {
             **cam_uniforms,
             **shading,
             **self.lut.uniforms(),
             **self.lut2d.uniforms(),
-            "u_lut": 0,
-            "u_lut2d": 2,
             "u_wireframe_color": tuple(float(c) for c in scene.image.wireframe_color),
         }
         gouraud = getattr(scene.image, "shading", "phong") == "gouraud"
