@@ -3,7 +3,7 @@
 Uniform motion with a fixed or constant spin is passed as a few uniforms and evaluated in
 closed form. Any other motion (orbits, hyperbolic motion, keyframes, Python callables, keyframed
 spins) is tabulated for each frame over the window of light-travel delays d = t̂ − t that the
-object's vertices can have, in a float texture of three rows:
+object's vertices can have, in a float32 storage buffer of three rows:
 
 - row 0: g(t̂ − d) − f(t̂) and the proper time τ(t̂ − d);
 - row 1: β(t̂ − d) and 1/γ;

@@ -22,7 +22,9 @@ __all__ = ["MovingObjects", "RetardedStats", "SOLVER_CODE", "GUESS_CODE"]
 
 SOLVER_CODE = {"closed-form": 0, "newton": 1, "fixed-point": 2}
 GUESS_CODE = {"current": 0, "previous": 1, "extrapolate": 2}
-MOTION_TABLE_UNIT = 1
+#: Storage-buffer binding of the motion table (motion.glsl; a buffer, not a texture: on
+#: llvmpipe a buffer load costs less than a texel fetch, as for the Doppler tables).
+MOTION_TABLE_BINDING = 22
 
 
 def _mat3(m: np.ndarray) -> bytes:
@@ -46,7 +48,7 @@ class _History:
     mesh: object
     buffer: moderngl.Buffer
     times: list[float] = field(default_factory=list)  # most recent first, at most two
-    table: moderngl.Texture | None = None
+    table: moderngl.Buffer | None = None  # MotionTable.data, (3, samples, 4) float32
 
     def release(self) -> None:
         self.buffer.release()
@@ -61,7 +63,7 @@ class MovingObjects:
         self.ctx = ctx
         self.counters = ctx.buffer(reserve=16)
         self._states: dict[int, tuple[object, _History]] = {}
-        self._dummy_table = ctx.texture((2, 3), 4, np.zeros((3, 2, 4), "f4").tobytes(), dtype="f4")
+        self._dummy_table = ctx.buffer(np.zeros((3, 2, 4), "f4").tobytes())
 
     def forget_history(self) -> None:
         """Drop every object's retarded-time history (the next frame starts from guess 1)."""
@@ -123,7 +125,6 @@ class MovingObjects:
             "u_motion_kind": MOTION_KIND[motion_kind],
             "u_spin_kind": SPIN_KIND[spin_kind],
             "u_rotation": _mat3(fixed_rotation(obj)),
-            "u_motion_table": MOTION_TABLE_UNIT,
         }
         spin = getattr(obj, "spin", None)
         if spin_kind == "constant":
@@ -138,7 +139,7 @@ class MovingObjects:
                 u_object_inv_gamma=1.0,
                 u_proper_time_now=float(t_hat),  # a clock at rest in the world shows t
             )
-            self._dummy_table.use(MOTION_TABLE_UNIT)
+            self._dummy_table.bind_to_storage_buffer(MOTION_TABLE_BINDING)
             return u
         motion = obj.motion
         if spin_kind == "constant":
@@ -154,16 +155,16 @@ class MovingObjects:
                 u_object_inv_gamma=float(inverse_gamma_of(beta)),
                 u_proper_time_now=float(motion.proper_time(t_hat)),
             )
-            self._dummy_table.use(MOTION_TABLE_UNIT)
+            self._dummy_table.bind_to_storage_buffer(MOTION_TABLE_BINDING)
         else:
             table = MotionTable.build(motion, spin, radius, f, t_hat)
-            if state.table is None or state.table.size != (table.samples, 3):
+            data = np.ascontiguousarray(table.data, dtype="f4").tobytes()
+            if state.table is None or state.table.size != len(data):
                 if state.table is not None:
                     state.table.release()
-                state.table = self.ctx.texture((table.samples, 3), 4, dtype="f4")
-                state.table.filter = (moderngl.NEAREST, moderngl.NEAREST)
-            state.table.write(np.ascontiguousarray(table.data, dtype="f4").tobytes())
-            state.table.use(MOTION_TABLE_UNIT)
+                state.table = self.ctx.buffer(reserve=len(data))
+            state.table.write(data)
+            state.table.bind_to_storage_buffer(MOTION_TABLE_BINDING)
             origin = np.asarray(motion.position(t_hat), dtype=np.float64) - f
             u.update(
                 u_offset=tuple(origin),

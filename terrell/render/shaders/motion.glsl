@@ -16,7 +16,9 @@ uniform dvec3 u_origin_now;       // kind 1: g(t^) - f(t^)
 uniform vec3 u_object_velocity;   // kind 1: beta
 uniform float u_object_inv_gamma; // kind 1: 1/gamma, formed in float64
 uniform double u_proper_time_now; // kind 1: the object's proper time at t^
-uniform sampler2D u_motion_table; // kind 2: rows 0 (g - f, tau), 1 (beta, 1/gamma), 2 (spin quaternion)
+// kind 2: rows 0 (g - f, tau), 1 (beta, 1/gamma), 2 (spin quaternion), one after another:
+// row r's sample i at motion_table[r * u_table_samples + i] (render/moving.py)
+layout(std430, binding = 22) readonly buffer MotionTableData { vec4 motion_table[]; };
 uniform int u_table_samples;
 uniform double u_table_start;     // delay of sample 0
 uniform double u_table_step;      // delay between samples
@@ -48,10 +50,10 @@ MotionState motion_at(double d) {
         double u = (d - u_table_start) / u_table_step;
         int i = clamp(int(floor(u)), 0, u_table_samples - 2);
         double s = u - double(i);
-        vec4 a0 = texelFetch(u_motion_table, ivec2(i, 0), 0);
-        vec4 a1 = texelFetch(u_motion_table, ivec2(i + 1, 0), 0);
-        vec4 b0 = texelFetch(u_motion_table, ivec2(i, 1), 0);
-        vec4 b1 = texelFetch(u_motion_table, ivec2(i + 1, 1), 0);
+        vec4 a0 = motion_table[i];
+        vec4 a1 = motion_table[i + 1];
+        vec4 b0 = motion_table[u_table_samples + i];
+        vec4 b1 = motion_table[u_table_samples + i + 1];
         // Cubic Hermite in d with the exact derivatives at the samples:
         // d(g - f)/dd = -beta, d(tau)/dd = -1/gamma.
         double s2 = s * s;
@@ -106,8 +108,8 @@ mat3 spin_at(double d, MotionState m) {
     if (u_spin_kind == 2) {
         double u = (d - u_table_start) / u_table_step;
         int i = clamp(int(floor(u)), 0, u_table_samples - 2);
-        vec4 q = mix(texelFetch(u_motion_table, ivec2(i, 2), 0),
-                     texelFetch(u_motion_table, ivec2(i + 1, 2), 0), float(u - double(i)));
+        vec4 q = mix(motion_table[2 * u_table_samples + i],
+                     motion_table[2 * u_table_samples + i + 1], float(u - double(i)));
         return quaternion_rotation(normalize(q));
     }
     return u_rotation;

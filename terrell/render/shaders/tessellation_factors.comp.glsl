@@ -11,16 +11,22 @@
 
 layout(local_size_x = 64) in;
 
-layout(std430, binding = 0) readonly buffer Positions { vec4 positions[]; };
+// Each pass declares only the storage blocks it uses (the triangle pass has 14, the edge pass
+// 5 with the motion table; drivers may allow as few as 16 per stage, llvmpipe does, and
+// count every block a declared function reaches, used or not).
 #include "projected.glsl"
 layout(std430, binding = 1) readonly buffer ProjectedVertices { Projected projected[]; };
-layout(std430, binding = 2) readonly buffer Triangles { uint triangles[]; };
-layout(std430, binding = 3) writeonly buffer Factors { vec4 factors[]; };
 // The edge pass's results: (factor, flags EDGE_*) per edge, the edges as vertex pairs, and per
 // triangle its edges opposite corners 0, 1, 2 (render/renderer.py, _mesh_edges).
 layout(std430, binding = 17) buffer EdgeFactors { vec2 edge_factors[]; };
+#ifdef EDGE_PASS
+layout(std430, binding = 0) readonly buffer Positions { vec4 positions[]; };
 layout(std430, binding = 18) readonly buffer Edges { uint edges[]; };
+#else
+layout(std430, binding = 2) readonly buffer Triangles { uint triangles[]; };
+layout(std430, binding = 3) writeonly buffer Factors { vec4 factors[]; };
 layout(std430, binding = 19) readonly buffer TriangleEdges { uint triangle_edges[]; };
+#endif
 const uint EDGE_BEHIND = 1u;  // reaches behind the camera's image plane
 const uint EDGE_FRONT = 2u;   // reaches in front of it
 const uint EDGE_UNCONVERGED = 4u;  // an end's retarded time did not converge
@@ -34,6 +40,7 @@ const uint EDGES_OUTSIDE = 15u * EDGE_OUTSIDE;
 // sub-triangles may wrap around the camera (an edge reaches behind its image plane) get the
 // fragment stage that discards misplaced fragments, the others one without discard, so that
 // the depth test can run before shading. The CPU zeroes the counts first.
+#ifndef EDGE_PASS
 layout(std430, binding = 7) writeonly buffer PlainList { uint plain_list[]; };
 layout(std430, binding = 8) writeonly buffer TessList { uint tess_list[]; };
 // Two DrawElementsIndirect commands: [0] the plain triangles shaded per pixel (elements from
@@ -48,6 +55,7 @@ layout(std430, binding = 10) buffer TessDraw { uint tess_draw[5]; };
 layout(std430, binding = 13) writeonly buffer WrapList { uint wrap_list[]; };
 layout(std430, binding = 14) writeonly buffer WrapFactors { vec4 wrap_factors[]; };
 layout(std430, binding = 15) buffer WrapDraw { uint wrap_draw[4]; };
+#endif
 
 uniform uint u_count;          // number of triangles (edges in the edge pass)
 #ifdef CONST_u_mode  // a specialised program (render/programs.py): folded away
@@ -167,6 +175,7 @@ uint outside_bits(vec3 dir_a, vec3 dir_b) {
     return bits;
 }
 
+#ifdef EDGE_PASS
 // The emission point of an edge midpoint, its retarded time started from its ends' mean.
 vec3 midpoint_offset(vec3 P, float delay_a, float delay_b) {
     if (u_motion_kind == 0) {
@@ -224,6 +233,13 @@ vec2 edge_result(uint a, uint b) {
     return vec2(f, float(flags));
 }
 
+void main() {
+    uint i = gl_GlobalInvocationID.x;
+    if (i < u_count) {
+        edge_factors[i] = edge_result(edges[2u * i], edges[2u * i + 1u]);
+    }
+}
+#else
 // The factors of triangle t: (outer for the edges opposite corners 0, 1, 2; inner);
 // all 0 when it is not drawn. ``wraps``: an edge reaches behind the camera's image plane, so
 // sub-triangles may wrap around the camera.
@@ -318,14 +334,6 @@ shared uint s_count[4];
 shared uint s_base[4];
 shared uint s_primitives;
 
-#ifdef EDGE_PASS
-void main() {
-    uint i = gl_GlobalInvocationID.x;
-    if (i < u_count) {
-        edge_factors[i] = edge_result(edges[2u * i], edges[2u * i + 1u]);
-    }
-}
-#else
 void main() {
     uint t = gl_GlobalInvocationID.x;
     if (gl_LocalInvocationIndex < 4u) {
