@@ -4,10 +4,12 @@ Row contents are computed by :func:`terrell.physics.spectra.doppler_lut` (ln XYZ
 uniformly in ln η) and read in ``spectral.glsl`` exactly as
 :func:`terrell.physics.spectra.lookup_doppler_lut` emulates.
 
-The tables are storage buffers (``vec4`` per sample, rows one after another), not textures:
-the shaders interpolate between two samples themselves anyway, and on llvmpipe a plain
-buffer load costs less than a texel fetch (the cube at 0.99c: 80.6 → 73.3 ms a frame,
-docs/benchmarks.md). The values read are the same.
+The 1-D tables are a storage buffer (``vec4`` per sample, rows one after another), not a
+texture: the shaders interpolate between two samples themselves anyway, and on llvmpipe a
+plain buffer load costs less than a texel fetch (the cube at 0.99c: 82.8 → 74.6 ms a frame,
+docs/benchmarks.md); the values read are the same. The 2-D tables of moving objects stay a
+texture array: at 7.9 MB a layer, a storage buffer would hold only 16 of them on llvmpipe
+(GL_MAX_SHADER_STORAGE_BLOCK_SIZE, 128 MB; OpenGL guarantees 16 MB).
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ from functools import lru_cache
 import moderngl
 import numpy as np
 
+from ..errors import RenderError
 from ..physics import spectra
 from ..tolerances import (
     DOPPLER_LUT_2D_LOG_ETA_LIGHT_RANGE,
@@ -26,13 +29,13 @@ from ..tolerances import (
     DOPPLER_LUT_SAMPLES,
 )
 
-#: Storage-buffer bindings of the tables (spectral.glsl, shading.glsl).
+#: Storage-buffer binding of the 1-D tables (spectral.glsl); texture unit of the 2-D ones.
 LUT_BINDING = 20
-LUT_2D_BINDING = 21
+LUT_2D_UNIT = 2
 
 __all__ = [
     "LUT_BINDING",
-    "LUT_2D_BINDING",
+    "LUT_2D_UNIT",
     "SpectralLUT",
     "SpectralLUT2D",
     "lut_row",
@@ -81,7 +84,7 @@ class SpectralLUT:
         self.buffer: moderngl.Buffer | None = None
 
     def row(self, key: RowKey) -> int:
-        """Texture row of a spectrum (computed when first asked for)."""
+        """Row of a spectrum in the table (computed when first asked for)."""
         if key not in self._rows:
             self._rows[key] = len(self._rows)
         return self._rows[key]
@@ -90,6 +93,13 @@ class SpectralLUT:
         """Upload the table if rows were added since the last upload, and bind it."""
         if self.buffer is None or self._uploaded != len(self._rows):
             n = max(1, len(self._rows))
+            limit = int(self.ctx.info.get("GL_MAX_SHADER_STORAGE_BLOCK_SIZE") or 1 << 24)
+            if n * DOPPLER_LUT_SAMPLES * 16 > limit:
+                raise RenderError(
+                    f"the scene needs {n} Doppler tables (one per distinct light, reflected and "
+                    f"emitted spectrum); this OpenGL driver's storage buffers hold at most "
+                    f"{limit // (DOPPLER_LUT_SAMPLES * 16)}: use fewer distinct temperatures"
+                )
             data = np.zeros((n, DOPPLER_LUT_SAMPLES, 4), dtype="f4")
             for key, r in self._rows.items():
                 data[r, :, :3] = lut_row(key)
@@ -121,8 +131,7 @@ def lut_layer_2d(surface_temperature: float, light_temperature: float) -> np.nda
 
 
 class SpectralLUT2D:
-    """A storage buffer of 2-D Doppler tables (ln η × ln η_L), one layer per (T_s, T_L) pair:
-    ``(layers, n_eta_light, n_eta, 4) float32``, ln XYZ in the first three components.
+    """A texture array of 2-D Doppler tables (ln η × ln η_L), one layer per (T_s, T_L) pair.
 
     Only moving objects' reflections need them; without any, a 2×2 placeholder is bound.
     """
@@ -131,7 +140,7 @@ class SpectralLUT2D:
         self.ctx = ctx
         self._layers: dict[tuple[float, float], int] = {}
         self._uploaded = -1
-        self.buffer: moderngl.Buffer | None = None
+        self.texture: moderngl.TextureArray | None = None
 
     def layer(self, surface_temperature: float, light_temperature: float) -> int:
         key = (float(surface_temperature), float(light_temperature))
@@ -140,20 +149,22 @@ class SpectralLUT2D:
         return self._layers[key]
 
     def sync(self) -> None:
-        """Upload the tables if layers were added since the last upload, and bind them."""
-        if self.buffer is None or self._uploaded != len(self._layers):
-            if self._layers:
-                n_eta, n_light = DOPPLER_LUT_2D_SAMPLES
-                data = np.zeros((len(self._layers), n_light, n_eta, 4), dtype="f4")
-                for key, i in self._layers.items():
-                    data[i, :, :, :3] = lut_layer_2d(*key)
-            else:
-                data = np.zeros((1, 2, 2, 4), dtype="f4")
-            if self.buffer is not None:
-                self.buffer.release()
-            self.buffer = self.ctx.buffer(data.tobytes())
-            self._uploaded = len(self._layers)
-        self.buffer.bind_to_storage_buffer(LUT_2D_BINDING)
+        if self.texture is not None and self._uploaded == len(self._layers):
+            return
+        if self._layers:
+            n_eta, n_light = DOPPLER_LUT_2D_SAMPLES
+            data = np.zeros((len(self._layers), n_light, n_eta, 4), dtype="f4")
+            for key, i in self._layers.items():
+                data[i, :, :, :3] = lut_layer_2d(*key)
+            size = (n_eta, n_light, len(self._layers))
+        else:
+            data = np.zeros((1, 2, 2, 4), dtype="f4")
+            size = (2, 2, 1)
+        if self.texture is not None:
+            self.texture.release()
+        self.texture = self.ctx.texture_array(size, 4, data.tobytes(), dtype="f4")
+        self.texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
+        self._uploaded = len(self._layers)
 
     def uniforms(self) -> dict[str, object]:
         lo, hi = DOPPLER_LUT_2D_LOG_ETA_RANGE
@@ -166,6 +177,6 @@ class SpectralLUT2D:
         }
 
     def release(self) -> None:
-        if self.buffer is not None:
-            self.buffer.release()
-            self.buffer = None
+        if self.texture is not None:
+            self.texture.release()
+            self.texture = None

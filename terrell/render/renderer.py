@@ -56,7 +56,7 @@ from ..tolerances import (
 )
 from .baseline import PlainPipeline, rest_frame_rgb
 from .context import GLExtras, create_context, gl_info, load_shader, register_includes
-from .lut import SpectralLUT, SpectralLUT2D
+from .lut import LUT_2D_UNIT, SpectralLUT, SpectralLUT2D
 from .motion_table import classify_motion
 from .moving import MovingObjects, RetardedStats
 from .programs import ShaderVariants
@@ -67,7 +67,7 @@ MAX_LIGHTS = 8
 _MODE_CODE = {"off": 0, "adaptive": 1, "outline": 2}
 _WORKGROUP = 64
 _WIREFRAME_DEPTH_SCALE = 1.0005
-_GBUFFER_UNIT = 3  # texture unit of the draws' samples in the deferred pass
+_GBUFFER_UNIT = 3  # texture unit of the draws' samples in the deferred pass (2: the 2-D LUT)
 #: The shaders' storage-buffer bindings of a mesh's buffers (the tessellated lists are also
 #: bound to binding 8 in turn for their draws).
 STORAGE_BINDINGS = {
@@ -886,11 +886,13 @@ class Renderer:
         ctx = self.ctx
         self._begin_frame(scene, target)
         ctx.patch_vertices = 3
+        self.lut2d.texture.use(LUT_2D_UNIT)
         frame_uniforms = {
             **cam_uniforms,
             **shading,
             **self.lut.uniforms(),
             **self.lut2d.uniforms(),
+            "u_lut2d": LUT_2D_UNIT,
             "u_wireframe_color": tuple(float(c) for c in scene.image.wireframe_color),
         }
         gouraud = getattr(scene.image, "shading", "phong") == "gouraud"

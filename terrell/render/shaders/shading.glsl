@@ -68,9 +68,9 @@ uniform vec3 u_rest_emission_rgb;
 #define STATIC_EMISSION_XYZ(log_eta) doppler_xyz(MATERIAL_ROW_EMISSION, log_eta)
 #endif
 
-// ln XYZ over (ln eta, ln eta_light), spectra.doppler_lut_2d: layer l's sample (i, j) at
-// doppler_lut_2d[(l * n_eta_light + j) * n_eta + i] (render/lut.py)
-layout(std430, binding = 21) readonly buffer DopplerLUT2D { vec4 doppler_lut_2d[]; };
+// ln XYZ over (ln eta, ln eta_light), spectra.doppler_lut_2d (a texture array: its 7.9 MB
+// layers would fill a storage buffer's guaranteed size after a few; render/lut.py)
+uniform sampler2DArray u_lut2d;
 uniform vec4 u_lut2d_range;      // (ln eta lo, hi, ln eta_light lo, hi)
 uniform ivec2 u_lut2d_samples;   // (n_eta, n_eta_light)
 
@@ -80,11 +80,10 @@ vec3 doppler_xyz_2d(int layer, float log_eta, float log_eta_light) {
              * vec2(u_lut2d_samples - 1);
     ivec2 i = clamp(ivec2(floor(u)), ivec2(0), u_lut2d_samples - 2);
     vec2 f = u - vec2(i);  // outside [0, 1] beyond the table: linear extrapolation
-    int k = (layer * u_lut2d_samples.y + i.y) * u_lut2d_samples.x + i.x;
-    vec3 a = doppler_lut_2d[k].xyz;
-    vec3 b = doppler_lut_2d[k + 1].xyz;
-    vec3 c = doppler_lut_2d[k + u_lut2d_samples.x].xyz;
-    vec3 e = doppler_lut_2d[k + u_lut2d_samples.x + 1].xyz;
+    vec3 a = texelFetch(u_lut2d, ivec3(i.x, i.y, layer), 0).xyz;
+    vec3 b = texelFetch(u_lut2d, ivec3(i.x + 1, i.y, layer), 0).xyz;
+    vec3 c = texelFetch(u_lut2d, ivec3(i.x, i.y + 1, layer), 0).xyz;
+    vec3 e = texelFetch(u_lut2d, ivec3(i.x + 1, i.y + 1, layer), 0).xyz;
     return exp(min(mix(mix(a, b, f.x), mix(c, e, f.x), f.y), vec3(80.0)));
 }
 
