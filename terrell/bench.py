@@ -676,9 +676,9 @@ def apparent_scene(renderer, scene: Scene, t: float) -> Scene:
     return scene.replace(camera=camera, objects=objects)
 
 
-def _timed(ctx, call: Callable[[], Any], probe: _Probe | None = None):
-    """(result, wall ms, GL timer ms or None, Python-side ms or None) of one frame."""
-    query = ctx.query(time=True)
+def _timed(ctx, query, call: Callable[[], Any], probe: _Probe | None = None):
+    """(result, wall ms, GL timer ms or None, Python-side ms or None) of one frame, timed with
+    the reusable timer ``query`` (moderngl cannot delete one)."""
     ctx.finish()
     t0 = time.perf_counter()
     with query:
@@ -744,6 +744,7 @@ def measure(renderer, case: Case, settings: BenchSettings) -> dict[str, Any]:
     result = base = app = None
     k = 0
     with ctx:
+        timer = ctx.query(time=True)
         for i in range(settings.warmup):
             t = case.start_time + k * step
             if i == 0:  # driver variants, mesh uploads, both pipelines
@@ -757,14 +758,14 @@ def measure(renderer, case: Case, settings: BenchSettings) -> dict[str, Any]:
             k += 1
         for _ in range(settings.frames):
             t = case.start_time + k * step
-            result, wall, gpu, py = _timed(ctx, lambda t=t: rel(t), light)
+            result, wall, gpu, py = _timed(ctx, timer, lambda t=t: rel(t), light)
             walls.append(wall)
             gpus.append(gpu)
             pys.append(py)
-            base, wall, gpu, _ = _timed(ctx, lambda t=t: plain(t))
+            base, wall, gpu, _ = _timed(ctx, timer, lambda t=t: plain(t))
             base_walls.append(wall)
             base_gpus.append(gpu)
-            app, wall, _, _ = _timed(ctx, plain_apparent)
+            app, wall, _, _ = _timed(ctx, timer, plain_apparent)
             app_walls.append(wall)
             k += 1
         last = case.start_time + (k - 1) * step

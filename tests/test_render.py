@@ -664,3 +664,49 @@ def test_doppler_table_larger_than_a_storage_buffer_is_refused():
         lut.row(("light", temperature))
     with pytest.raises(RenderError, match="needs 3 Doppler tables.*at most 2"):
         lut.sync()
+
+
+def _live_gl_queries(ctx) -> int:
+    """How many query objects the GL driver holds (names are probed up to the next free one)."""
+    import ctypes
+
+    load = ctx.mglo._context.load
+    uint_p = ctypes.POINTER(ctypes.c_uint)
+    gen = ctypes.CFUNCTYPE(None, ctypes.c_int, uint_p)(load("glGenQueries"))
+    delete = ctypes.CFUNCTYPE(None, ctypes.c_int, uint_p)(load("glDeleteQueries"))
+    is_query = ctypes.CFUNCTYPE(ctypes.c_ubyte, ctypes.c_uint)(load("glIsQuery"))
+    name = ctypes.c_uint(0)
+    gen(1, ctypes.byref(name))
+    delete(1, ctypes.byref(name))
+    return sum(bool(is_query(n)) for n in range(1, name.value + 64))
+
+
+def test_frames_reuse_their_primitive_queries(gl):
+    # moderngl cannot delete a query object: a query made per draw would pile up in the driver
+    # over a long video. The renderer reuses one per object (both pipelines), and the counts
+    # it reports are still each object's own.
+    from terrell.render import Renderer
+
+    objects = [
+        SceneObject.builtin("sphere", 1.0, position=(0.0, 0.0, -4.0)),
+        SceneObject.builtin("cube", 2.0, position=(1.5, 0.0, -3.0)),
+    ]
+    camera = Camera.uniform(velocity=(0.6, 0.0, -0.6))
+    scene = _scene(objects, camera, width=32, height=24)
+    alone = [
+        gl.render(_scene([obj], camera, width=32, height=24)).objects[0].primitives
+        for obj in objects
+    ]
+    renderer = Renderer(gl.ctx)
+    try:
+        renderer.render(scene)
+        renderer.render_plain(scene)
+        before = _live_gl_queries(gl.ctx)
+        for _ in range(5):
+            result = renderer.render(scene)
+            plain = renderer.render_plain(scene)
+        assert _live_gl_queries(gl.ctx) == before
+        assert [o.primitives for o in result.objects] == alone
+        assert [o.primitives for o in plain.objects] == [1520, 12]
+    finally:
+        renderer.release()

@@ -466,6 +466,11 @@ class Renderer:
     def __init__(self, ctx: moderngl.Context | None = None):
         self.ctx = ctx if ctx is not None else create_context()
         self._owns_ctx = ctx is None
+        self._setup()
+
+    @_current
+    def _setup(self) -> None:
+        """GL state, programs and tables (the context current: it may be another's)."""
         self.gl = GLExtras(self.ctx)
         self.gl.use_reversed_depth()
         self.max_tessellation_level = self.gl.max_tessellation_level
@@ -503,6 +508,10 @@ class Renderer:
         self._plain: PlainPipeline | None = None
         self._deferred_buffer: moderngl.Buffer | None = None
         self._fullscreen_vaos: dict[int, moderngl.VertexArray] = {}  # by program
+        # Primitives-generated queries, one per object of a frame, reused from frame to frame:
+        # moderngl cannot delete a query, so one made per draw would stay allocated in the
+        # driver for the context's lifetime.
+        self._queries: list[moderngl.Query] = []
         #: Number of objects the last frame shaded in the deferred pass.
         self.last_frame_deferred = 0
 
@@ -514,6 +523,12 @@ class Renderer:
             gm = _GPUMesh(self.ctx, mesh)
             self._meshes[id(mesh)] = gm
         return gm
+
+    def _primitives_query(self, index: int) -> moderngl.Query:
+        """The reusable primitives-generated query of a frame's ``index``-th draw."""
+        while len(self._queries) <= index:
+            self._queries.append(self.ctx.query(primitives=True))
+        return self._queries[index]
 
     def _render_target(self, size: tuple[int, int], samples: int) -> _Target:
         samples = min(samples, self.ctx.max_samples) if samples > 1 else 0
@@ -896,7 +911,7 @@ class Renderer:
             "u_wireframe_color": tuple(float(c) for c in scene.image.wireframe_color),
         }
         gouraud = getattr(scene.image, "shading", "phong") == "gouraud"
-        stats = []
+        drawn = []  # (object, triangles, retarded-time stats) in the order of the queries
         deferred_materials: list[dict[str, object]] = []  # by slot
         for obj, mat in zip(scene.objects, materials, strict=True):
             gm = self._gpu_mesh(obj.mesh)
@@ -929,10 +944,9 @@ class Renderer:
                 deferred_materials.append({**mat, **obj_uniforms})
             for name, value in {**uniforms, "u_depth_scale": 1.0}.items():
                 _set(prog, name, value)
-            query = ctx.query(primitives=True)
-            with query:
+            with self._primitives_query(len(drawn)):
                 draw(prog)
-            stats.append(ObjectStats(obj.name, gm.n_triangles, int(query.primitives), retarded))
+            drawn.append((obj, gm.n_triangles, retarded))
             if wire:
                 constants = self._draw_constants(motion, False, False, "wireframe", direct)
                 prog = self._draw_programs(constants, ())
@@ -946,6 +960,11 @@ class Renderer:
         if deferred_materials:
             self._deferred_pass(scene, target, frame_uniforms, deferred_materials)
         self.last_frame_deferred = len(deferred_materials)
+        # read after every draw is queued: reading a query waits for its draw
+        stats = [
+            ObjectStats(obj.name, triangles, int(self._primitives_query(i).primitives), retarded)
+            for i, (obj, triangles, retarded) in enumerate(drawn)
+        ]
         result = RenderResult(
             image=self._read(target, shaded=bool(deferred_materials)),
             camera=cam,
@@ -1106,14 +1125,17 @@ class Renderer:
         plain = self._plain
         self._begin_frame(scene, target)
         plain.set_lights(scene)
-        stats = []
-        for obj in scene.objects:
+        triangles = []
+        for index, obj in enumerate(scene.objects):
             gm = self._gpu_mesh(obj.mesh)
             plain.set_object(scene, obj, cam)
-            query = self.ctx.query(primitives=True)
-            with query:
+            with self._primitives_query(index):
                 plain.vao(gm).render(moderngl.TRIANGLES)
-            stats.append(ObjectStats(obj.name, gm.n_triangles, int(query.primitives)))
+            triangles.append(gm.n_triangles)
+        stats = [
+            ObjectStats(obj.name, n, int(self._primitives_query(i).primitives))
+            for i, (obj, n) in enumerate(zip(scene.objects, triangles, strict=True))
+        ]
         return RenderResult(image=self._read(target), camera=cam, tessellation="off", objects=stats)
 
     @_current
