@@ -314,6 +314,35 @@ def test_moving_object_shading_is_finite_and_gouraud_is_close_to_phong(gl, shadi
     assert np.median(rel) < (1e-6 if shading == "phong" else 0.1)
 
 
+def test_delay_window_holds_every_vertex_delay_and_is_tight():
+    # The motion table's window (motion_table.delay_window, regula falsi) against a plain
+    # bisection of d = |g(t^ - d) + P - f| for points P within the radius: every delay inside,
+    # and the window's ends are the fixed points of d -> |g(t^ - d) - f| -/+ radius.
+    from terrell.physics.motion import HyperbolicMotion
+    from terrell.render.motion_table import delay_window
+
+    rng = np.random.default_rng(5)
+    radius, f, t_hat = 2.0, np.array([0.5, 0.0, 1.0]), 10.0
+    for motion in (
+        CircularOrbit((0.0, 0.0, -30.0), 10.0, 0.9),
+        HyperbolicMotion((-5.0, 0.0, -20.0), (0.9, 0.0, 0.0), (-0.2, 0.0, 0.0)),
+        CircularOrbit((0.0, 0.0, -3.0), 2.5, 0.99),  # the camera inside the window's sphere
+    ):
+        d_min, d_max = delay_window(motion, radius, f, t_hat)
+        for d, offset in ((d_min, -radius), (d_max, radius)):
+            if d > 0.0:
+                phi = np.linalg.norm(motion.position(t_hat - d) - f) + offset
+                assert abs(d - phi) <= 1e-9 * (1.0 + d)
+        points = rng.normal(size=(200, 3))
+        points *= radius * rng.uniform(0.0, 1.0, (200, 1)) / np.linalg.norm(points, axis=1)[:, None]
+        lo, hi = np.zeros(200), np.full(200, 1e4)
+        for _ in range(200):
+            mid = 0.5 * (lo + hi)
+            excess = mid - np.linalg.norm(motion.position(t_hat - mid) + points - f, axis=1)
+            lo, hi = np.where(excess < 0.0, mid, lo), np.where(excess < 0.0, hi, mid)
+        assert np.all(d_min <= lo) and np.all(hi <= d_max)
+
+
 def test_motion_table_interpolation_error_is_small():
     # The GPU's table (CPU emulation in motion_table.py) for a 0.9c orbit and a braking
     # rocket, against the exact motion: the bound stated in docs/retarded-time.md.

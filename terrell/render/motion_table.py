@@ -63,33 +63,61 @@ def fixed_rotation(obj) -> np.ndarray:
     return np.asarray(obj.rotation, dtype=np.float64)
 
 
+def _increasing_root(fun, lo: float, hi: float, f_lo: float, f_hi: float, tol: float):
+    """A bracket ``(lo, hi)`` of the root of an increasing function, at most ``tol`` wide.
+
+    ``fun(lo) = f_lo < 0 <= f_hi = fun(hi)`` on entry and on return. Regula falsi with the
+    Illinois rule (the value kept at an end that stays is halved, so both ends move): about
+    ten evaluations for a smooth function, where bisection took eighty; a bisection step
+    wherever the secant leaves the bracket, and bisection after 100 steps.
+    """
+    kept = 0  # +1: hi stayed last time, -1: lo stayed
+    for step in range(300):
+        if hi - lo <= tol:
+            break
+        x = hi - f_hi * (hi - lo) / (f_hi - f_lo) if step < 100 else 0.5 * (lo + hi)
+        if not lo < x < hi:
+            x = 0.5 * (lo + hi)
+        fx = fun(x)
+        if fx < 0.0:
+            lo, f_lo = x, fx
+            f_hi = 0.5 * f_hi if kept == 1 else f_hi
+            kept = 1
+        else:
+            hi, f_hi = x, fx
+            f_lo = 0.5 * f_lo if kept == -1 else f_lo
+            kept = -1
+    return lo, hi
+
+
 def delay_window(motion, radius: float, camera_position: np.ndarray, t_hat: float):
     """Delays [d_min, d_max] that any point within ``radius`` of the origin can have.
 
     A vertex's delay solves d = |h(t̂ − d) − f| with |h − g| <= radius (eq 13 only
     contracts), so it lies between the fixed points of d ↦ |g(t̂ − d) − f| ∓ radius; the map
-    has Lipschitz constant |v| < 1, so each fixed point is found by bisection on d − φ(d),
-    which increases monotonically.
+    has Lipschitz constant |v| < 1, so d − φ(d) increases monotonically and each fixed point is
+    bracketed (:func:`_increasing_root`, to 1e-10 (1 + d)). The window is the outer ends of
+    the two brackets, so it holds them however wide the brackets are.
     """
     f = np.asarray(camera_position, dtype=np.float64)
 
-    def fixed_point(offset: float) -> float:
+    def bracket(offset: float) -> tuple[float, float]:
         def excess(d: float) -> float:
             return d - max(0.0, float(np.linalg.norm(motion.position(t_hat - d) - f)) + offset)
 
         lo, hi = 0.0, 1.0
-        while excess(hi) < 0.0:
-            lo, hi = hi, hi * 2.0
+        f_lo, f_hi = excess(lo), excess(hi)
+        if f_lo >= 0.0:
+            return lo, lo
+        while f_hi < 0.0:
+            lo, f_lo = hi, f_hi
+            hi *= 2.0
             if hi > 1e12:
                 raise ValueError("no retarded time: the object is out of reach of the camera")
-        if excess(lo) >= 0.0:
-            return lo
-        for _ in range(80):
-            mid = 0.5 * (lo + hi)
-            lo, hi = (mid, hi) if excess(mid) < 0.0 else (lo, mid)
-        return hi
+            f_hi = excess(hi)
+        return _increasing_root(excess, lo, hi, f_lo, f_hi, 1e-10 * (1.0 + hi))
 
-    return max(0.0, fixed_point(-radius)), fixed_point(radius)
+    return max(0.0, bracket(-radius)[0]), bracket(radius)[1]
 
 
 @dataclass
