@@ -205,9 +205,10 @@ class MovingObjects:
         beta = np.asarray(motion.velocity(t_hat), dtype=np.float64)
         tau = float(motion.proper_time(t_hat))
         omega = spin.rate * float(inverse_gamma_of(beta)) * np.asarray(spin.axis)
-        pts = np.asarray(obj.mesh.positions, dtype=np.float64)
+        pts = obj.mesh.positions
         if len(pts) > 4096:
-            pts = pts[:: len(pts) // 4096]
+            pts = pts[:: len(pts) // 4096]  # before the float64 copy: it ran over every vertex
+        pts = np.asarray(pts, dtype=np.float64)
         lo, hi = obj.mesh.bounds
         corners = np.array(
             [
