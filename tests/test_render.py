@@ -675,10 +675,11 @@ def _live_gl_queries(ctx) -> int:
     gen = ctypes.CFUNCTYPE(None, ctypes.c_int, uint_p)(load("glGenQueries"))
     delete = ctypes.CFUNCTYPE(None, ctypes.c_int, uint_p)(load("glDeleteQueries"))
     is_query = ctypes.CFUNCTYPE(ctypes.c_ubyte, ctypes.c_uint)(load("glIsQuery"))
-    name = ctypes.c_uint(0)
-    gen(1, ctypes.byref(name))
-    delete(1, ctypes.byref(name))
-    return sum(bool(is_query(n)) for n in range(1, name.value + 64))
+    with ctx:
+        name = ctypes.c_uint(0)
+        gen(1, ctypes.byref(name))
+        delete(1, ctypes.byref(name))
+        return sum(bool(is_query(n)) for n in range(1, name.value + 64))
 
 
 def test_frames_reuse_their_primitive_queries(gl):
@@ -702,6 +703,7 @@ def test_frames_reuse_their_primitive_queries(gl):
         renderer.render(scene)
         renderer.render_plain(scene)
         before = _live_gl_queries(gl.ctx)
+        assert before >= 2  # the renderer's own two
         for _ in range(5):
             result = renderer.render(scene)
             plain = renderer.render_plain(scene)
@@ -710,3 +712,43 @@ def test_frames_reuse_their_primitive_queries(gl):
         assert [o.primitives for o in plain.objects] == [1520, 12]
     finally:
         renderer.release()
+
+
+def test_set_uniform_skips_only_unchanged_values(gl):
+    # programs.set_uniform remembers what it wrote to each program: an unchanged value is not
+    # written again, a changed one is, and each program keeps its own record.
+    from terrell.render.programs import set_uniform
+
+    with gl.ctx:
+        src = """#version 450
+        uniform vec3 u_colour;
+        uniform float u_scale[2];
+        layout(local_size_x = 1) in;
+        layout(std430, binding = 0) buffer Out { vec4 result; };
+        void main() { result = vec4(u_colour * u_scale[0], u_scale[1]); }
+        """
+        progs = [gl.ctx.compute_shader(src) for _ in range(2)]
+        out = gl.ctx.buffer(reserve=16)
+        out.bind_to_storage_buffer(0)
+
+        def run(prog):
+            prog.run(1)
+            gl.ctx.memory_barrier()
+            return np.frombuffer(out.read(), "f4").tolist()
+
+        scale = np.array([2.0, 5.0], "f4").tobytes()
+        set_uniform(progs[0], "u_colour", (1.0, 2.0, 3.0))
+        set_uniform(progs[0], "u_scale", scale)
+        assert run(progs[0]) == [2.0, 4.0, 6.0, 5.0]
+        progs[0]["u_colour"].value = (0.0, 0.0, 0.0)  # behind its back: the record is now stale
+        set_uniform(progs[0], "u_colour", (1.0, 2.0, 3.0))
+        assert run(progs[0]) == [0.0, 0.0, 0.0, 5.0]  # so this write was skipped
+        set_uniform(progs[0], "u_colour", (1.0, 0.0, 0.0))
+        assert run(progs[0]) == [2.0, 0.0, 0.0, 5.0]
+        set_uniform(progs[1], "u_colour", (1.0, 2.0, 3.0))  # the other program's own record
+        set_uniform(progs[1], "u_scale", np.array([1.0, 7.0], "f4").tobytes())
+        assert run(progs[1]) == [1.0, 2.0, 3.0, 7.0]
+        set_uniform(progs[1], "u_missing", 1.0)  # optimised away or absent: ignored
+        for prog in progs:
+            prog.release()
+        out.release()

@@ -87,7 +87,7 @@ class FrameCamera:
         """(3, 3) float: rows right, up, back — camera frame → view coordinates (M_view)."""
         f = np.asarray(self.forward, dtype=np.float64)
         u = np.asarray(self.up, dtype=np.float64)
-        return np.stack([np.cross(f, u), u, -f])
+        return np.stack([_cross(f, u), u, -f])
 
     def projection_matrix(self) -> np.ndarray:
         """(4, 4) float M_proj: infinite far plane, reversed depth, depth range [0, 1]."""
@@ -98,6 +98,14 @@ class FrameCamera:
         m[2, 3] = self.near
         m[3, 2] = -1.0
         return m
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``np.cross`` of ``(..., 3)`` arrays, the same values without its axis bookkeeping
+    (which cost most of a frame's camera set-up: it runs several times per frame)."""
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
 
 
 def seen_half_space_cap(
@@ -136,9 +144,9 @@ def _half_space_caps(
     """:func:`seen_half_space_cap` of ``(m, 3)`` normals at once: ``(m, 4)`` rows (k, c)."""
     n = normals / np.linalg.norm(normals, axis=1, keepdims=True)
     helper = np.where(np.abs(n[:, :1]) < 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
-    a = np.cross(n, helper)
+    a = _cross(n, helper)
     a /= np.linalg.norm(a, axis=1, keepdims=True)
-    b = np.cross(n, a)
+    b = _cross(n, a)
     ang = np.array([0.0, 2.0 * np.pi / 3.0, 4.0 * np.pi / 3.0])
     ring = np.cos(ang)[None, :, None] * a[:, None] + np.sin(ang)[None, :, None] * b[:, None]
     dirs = np.concatenate([ring, n[:, None]], axis=1).reshape(-1, 3)  # (4 m, 3)
@@ -148,7 +156,7 @@ def _half_space_caps(
         world = boost(world, np.asarray(frame_velocity, dtype=np.float64))
     world = world[:, 1:] / np.linalg.norm(world[:, 1:], axis=1, keepdims=True)
     world = world.reshape(-1, 4, 3)
-    k = np.cross(world[:, 1] - world[:, 0], world[:, 2] - world[:, 0])
+    k = _cross(world[:, 1] - world[:, 0], world[:, 2] - world[:, 0])
     k /= np.linalg.norm(k, axis=1, keepdims=True)
     c = np.einsum("ij,ij->i", k, world[:, 0])
     # orient each cap to contain the image of N itself

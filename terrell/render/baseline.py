@@ -16,7 +16,7 @@ import numpy as np
 from ..physics import spectra
 from ..physics.projection import FrameCamera
 from .lut import rest_frame_xyz
-from .programs import specialize
+from .programs import set_uniform, specialize
 
 __all__ = ["PlainPipeline", "rest_frame_rgb"]
 
@@ -81,13 +81,7 @@ class PlainPipeline:
         self._programs.clear()
 
     def set_uniform(self, name: str, value) -> None:
-        uniform = self.program.get(name, None)
-        if uniform is None:
-            return
-        if isinstance(value, bytes):
-            uniform.write(value[: uniform.array_length * uniform.element_size])
-        else:
-            uniform.value = value
+        set_uniform(self.program, name, value)
 
     def set_lights(self, scene) -> None:
         n = len(scene.lights)

@@ -23,6 +23,7 @@ uniform that is a constant in a variant is absent from it, so setting it is skip
 
 from __future__ import annotations
 
+import weakref
 from collections.abc import Mapping
 
 import moderngl
@@ -30,7 +31,7 @@ import moderngl
 from ..errors import RenderError
 from .context import load_shader
 
-__all__ = ["ShaderVariants", "specialize"]
+__all__ = ["ShaderVariants", "set_uniform", "specialize"]
 
 Constants = Mapping[str, int | float]
 
@@ -66,6 +67,39 @@ def specialize(source: str, constants: Constants = (), defines: tuple[str, ...] 
     ]
     lines += [f"#define {name}" for name in sorted(defines)]
     return "\n".join([first, *lines, rest])
+
+
+#: The values last written to each program's uniforms (a program keeps its uniforms' values
+#: between draws, so an unchanged one need not be written again; most of a frame's uniforms
+#: are: material, lights, tables).
+_WRITTEN: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+_CACHED_TYPES = (bytes, int, float, bool, tuple, str)
+
+
+def set_uniform(program: moderngl.Program | moderngl.ComputeShader, name: str, value) -> None:
+    """Set a uniform if the linker kept it (unused uniforms are optimised away), unless it
+    already holds ``value``.
+
+    ``bytes`` are an array's data: an array the linker shortened (a specialised program uses
+    fewer elements) takes the leading elements.
+    """
+    uniform = program.get(name, None)
+    if uniform is None:
+        return
+    written = _WRITTEN.get(program)
+    if written is None:
+        written = _WRITTEN[program] = {}
+    cacheable = isinstance(value, _CACHED_TYPES)
+    if cacheable and name in written and written[name] == value:
+        return
+    if isinstance(value, bytes):
+        uniform.write(value[: uniform.array_length * uniform.element_size])
+    else:
+        uniform.value = value
+    if cacheable:
+        written[name] = value
+    else:
+        written.pop(name, None)
 
 
 def _key(stages: tuple[str | None, ...], constants: Constants, defines: tuple[str, ...]):

@@ -59,7 +59,7 @@ from .context import GLExtras, create_context, gl_info, load_shader, register_in
 from .lut import LUT_2D_UNIT, SpectralLUT, SpectralLUT2D
 from .motion_table import classify_motion
 from .moving import MovingObjects, RetardedStats
-from .programs import ShaderVariants
+from .programs import ShaderVariants, set_uniform
 
 __all__ = ["Renderer", "RenderResult", "ObjectStats", "MAX_LIGHTS"]
 
@@ -426,24 +426,14 @@ def _caps_bytes(caps: np.ndarray | None) -> bytes:
 
 
 def _set(program: moderngl.Program | tuple, name: str, value) -> None:
-    """Set a uniform if the linker kept it (unused uniforms are optimised away).
-
-    ``program`` may be a tuple of programs that share the uniform.
-    """
+    """:func:`programs.set_uniform`; ``program`` may be a tuple of programs that share the
+    uniform."""
     if isinstance(program, tuple):
         for p in program:
             if p is not None:
                 _set(p, name, value)
         return
-    uniform = program.get(name, None)
-    if uniform is None:
-        return
-    if isinstance(value, bytes):
-        # an array the linker shortened (a specialised program uses fewer elements) takes the
-        # leading elements
-        uniform.write(value[: uniform.array_length * uniform.element_size])
-    else:
-        uniform.value = value
+    set_uniform(program, name, value)
 
 
 class Renderer:
