@@ -502,6 +502,7 @@ class Renderer:
         # moderngl cannot delete a query, so one made per draw would stay allocated in the
         # driver for the context's lifetime.
         self._queries: list[moderngl.Query] = []
+        self._caps: tuple[FrameCamera | None, dict[str, object]] = (None, {})  # _camera_caps
         #: Number of objects the last frame shaded in the deferred pass.
         self.last_frame_deferred = 0
 
@@ -582,8 +583,6 @@ class Renderer:
         else:
             inv_g2 = one_minus_beta_squared(beta)
             n, g = tuple(beta / b), 1.0 / math.sqrt(inv_g2)
-        cap_axis, cap = behind_camera_cap(cam)
-        outside_caps = outside_view_caps(cam, VIEW_CULL_MARGIN_PX) if self.view_culling else None
         return {
             "u_beta_dir": n,
             "u_beta": b,
@@ -596,16 +595,25 @@ class Renderer:
             "u_front_w": cam.near * (1.0 + BEHIND_CAMERA_W),
             "u_focal_px": cam.focal * cam.height / 2.0,
             "u_edge_magnification": edge_magnification(cam),
-            "u_behind_cap": (*cap_axis, cap),
             "u_view_cull_max_spread": VIEW_CULL_MAX_SPREAD,
-            # objects at rest (the world frame's caps); _object_uniforms sets the others'
-            "u_outside_caps": _caps_bytes(outside_caps),
             "u_vertex_shading_px": float(self.vertex_shading_below_px),
             "u_max_fragment_error": max(
                 MAX_FRAGMENT_ERROR_PX,
                 MAX_FRAGMENT_ERROR_FRACTION * math.hypot(cam.width, cam.height),
             ),
         }
+
+    def _camera_caps(self, cam: FrameCamera) -> dict[str, object]:
+        """Compute shader (2)'s caps of the camera ``cam``: the directions seen behind it and
+        (objects at rest: the world frame's) beyond each image edge; _object_uniforms sets a
+        moving object's own. Computed when an object first needs them in a frame (the direct
+        path at rest does not), kept for the rest of it."""
+        if self._caps[0] is not cam:
+            cap_axis, cap = behind_camera_cap(cam)
+            outside = outside_view_caps(cam, VIEW_CULL_MARGIN_PX) if self.view_culling else None
+            caps = {"u_behind_cap": (*cap_axis, cap), "u_outside_caps": _caps_bytes(outside)}
+            self._caps = (cam, caps)
+        return self._caps[1]
 
     # -- specialised programs (render/programs.py) -------------------------------------------
 
@@ -726,6 +734,7 @@ class Renderer:
         uniforms: dict[str, object],
         mode: str,
         motion: dict,
+        cam: FrameCamera,
         force: bool = False,
     ) -> None:
         """Compute shaders (1) and (2) for one object; nothing for the direct path unless
@@ -733,7 +742,7 @@ class Renderer:
         if self._is_direct(motion) and not force:
             return
         project, edges, factors = self._compute_programs(motion, mode)
-        for name, value in uniforms.items():
+        for name, value in {**self._camera_caps(cam), **uniforms}.items():
             _set((project, edges, factors), name, value)
         gm.bind("positions", "projected", "ibo", "factors")
         gm.bind("edge_factors", "edges", "triangle_edges")  # compute shader (2)'s edge pass
@@ -907,7 +916,7 @@ class Renderer:
             gm = self._gpu_mesh(obj.mesh)
             obj_uniforms = self._object_uniforms(scene, obj, gm, cam, advance=True)
             motion = self._motion_constants(obj_uniforms, cam_uniforms)
-            self._run_compute(gm, {**cam_uniforms, **obj_uniforms}, mode, motion)
+            self._run_compute(gm, {**cam_uniforms, **obj_uniforms}, mode, motion, cam)
             retarded = None
             if obj_uniforms["u_motion_kind"] != 0:
                 settings = getattr(scene, "retarded_time", None)
@@ -977,7 +986,7 @@ class Renderer:
             gm = self._gpu_mesh(obj.mesh)
             obj_uniforms = self._object_uniforms(scene, obj, gm, cam, advance=False)
             motion = self._motion_constants(obj_uniforms, cam_uniforms)
-            self._run_compute(gm, {**cam_uniforms, **obj_uniforms}, mode, motion)
+            self._run_compute(gm, {**cam_uniforms, **obj_uniforms}, mode, motion, cam)
             direct = self._is_direct(motion)
             constants = self._draw_constants(motion, False, False, "ids", direct)
             prog = self._draw_programs(constants, ())
@@ -1160,7 +1169,7 @@ class Renderer:
             gm = self._gpu_mesh(obj.mesh)
             obj_uniforms = self._object_uniforms(scene, obj, gm, cam, advance=advance)
             motion = self._motion_constants(obj_uniforms, cam_uniforms)
-            self._run_compute(gm, {**cam_uniforms, **obj_uniforms}, mode, motion, force=True)
+            self._run_compute(gm, {**cam_uniforms, **obj_uniforms}, mode, motion, cam, force=True)
             proj = np.frombuffer(gm.projected.read(), "f4").reshape(-1, 12)[: gm.n_vertices]
             fac = np.frombuffer(gm.factors.read(), "f4").reshape(-1, 4)[: gm.n_triangles]
             out.append(
