@@ -491,8 +491,9 @@ def test_api_built_scenes_are_validated_before_rendering(gl):
 
     obj = SceneObject.builtin("cube", 1.0, position=(0.0, 0.0, -5.0))
     obj.position = np.array([np.nan, 0.0, 0.0])
-    with pytest.raises(SceneError, match=r"objects\[0\]\.position"):
-        gl.render(_scene([obj], Camera.uniform()))
+    for render in (gl.render, gl.render_plain):  # the baseline pipeline too
+        with pytest.raises(SceneError, match=r"objects\[0\]\.position"):
+            render(_scene([obj], Camera.uniform()))
 
 
 @pytest.mark.parametrize("samples", [1, 2, 4])  # llvmpipe allocates 4 samples for 2

@@ -1113,6 +1113,7 @@ class Renderer:
         The camera's velocity is ignored: ordinary perspective from f(t̂), RGB Phong with the
         rest-frame colours, no tessellation. At β = 0 it equals :meth:`render`.
         """
+        validate_scene(scene)  # as render() does
         cam = frame_camera(scene, time, size)
         target = self._render_target(
             (cam.width, cam.height), scene.image.samples if samples is None else samples
