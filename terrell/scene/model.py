@@ -714,6 +714,8 @@ def describe(value: Any) -> str:
 
 
 def _is_real(value: Any) -> bool:
+    if type(value) is float or type(value) is int:  # the common case, without the ABC check
+        return True
     return isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
 
 
@@ -833,6 +835,11 @@ def check_vector(
     if isinstance(value, np.ndarray):
         if value.shape != (3,) or value.dtype.kind not in "iuf":
             raise SceneError(f"{expected}, got {describe(value)} ({value.dtype})", field_name)
+        if value.dtype.kind == "f":  # every element a real number: the checks below at once
+            arr = value.astype(np.float64)
+            if not math.isfinite(arr[0] + arr[1] + arr[2]) and not np.all(np.isfinite(arr)):
+                raise SceneError(f"must be finite, got {_fmt_vec(arr)}", field_name)
+            return _check_vector_bounds(arr, field_name, nonnegative, nonzero)
         items = [v.item() for v in value]
     elif isinstance(value, (list, tuple)):
         if len(value) != 3:
@@ -846,6 +853,12 @@ def check_vector(
     arr = np.array([_as_float(v) for v in items], dtype=np.float64)
     if not np.all(np.isfinite(arr)):
         raise SceneError(f"must be finite, got {_fmt_vec(arr)}", field_name)
+    return _check_vector_bounds(arr, field_name, nonnegative, nonzero)
+
+
+def _check_vector_bounds(
+    arr: np.ndarray, field_name: str, nonnegative: bool, nonzero: bool
+) -> np.ndarray:
     if nonnegative and np.any(arr < 0):
         raise SceneError(f"components must be >= 0, got {_fmt_vec(arr)}", field_name)
     if nonzero and not np.any(arr != 0):
