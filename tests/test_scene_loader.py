@@ -752,3 +752,33 @@ def test_the_examples_in_the_format_docs_load(tmp_path):
             text += OBJ
         scene = loads_scene(text, path="doc.toml", base_dir=tmp_path)
         validate_scene(scene)
+
+
+@pytest.mark.parametrize("kind", ["list", "float64", "float32", "int"])
+def test_check_vector_gives_the_same_answers_for_lists_and_arrays(kind):
+    # check_vector takes float arrays by a shorter path: the same values and the same errors.
+    from terrell.scene.model import check_vector
+
+    def as_kind(values):
+        if kind == "list":
+            return list(values)
+        if kind == "int":
+            return np.asarray(values).astype(np.int64)
+        return np.asarray(values, dtype=kind)
+
+    got = check_vector(as_kind([1.0, -2.0, 3.0]), "v")
+    assert got.dtype == np.float64 and got.tolist() == [1.0, -2.0, 3.0]
+    if kind != "int":  # the largest finite values pass, without overflow warnings
+        huge = float(np.finfo(np.float32 if kind == "float32" else np.float64).max)
+        with np.errstate(all="raise"):
+            assert np.all(np.isfinite(check_vector(as_kind([huge, huge, -huge]), "v")))
+    with pytest.raises(SceneError, match="v: components must be >= 0"):
+        check_vector(as_kind([1.0, -2.0, 3.0]), "v", nonnegative=True)
+    with pytest.raises(SceneError, match="v: must not be the zero vector"):
+        check_vector(as_kind([0.0, 0.0, 0.0]), "v", nonzero=True)
+    if kind != "int":
+        for bad in (math.nan, math.inf):
+            with pytest.raises(
+                SceneError, match=r"v: must be finite, got \[1\.0, (nan|inf), 3\.0\]"
+            ):
+                check_vector(as_kind([1.0, bad, 3.0]), "v")

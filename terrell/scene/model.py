@@ -837,7 +837,8 @@ def check_vector(
             raise SceneError(f"{expected}, got {describe(value)} ({value.dtype})", field_name)
         if value.dtype.kind == "f":  # every element a real number: the checks below at once
             arr = value.astype(np.float64)
-            if not math.isfinite(arr[0] + arr[1] + arr[2]) and not np.all(np.isfinite(arr)):
+            x, y, z = arr.tolist()
+            if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z)):
                 raise SceneError(f"must be finite, got {_fmt_vec(arr)}", field_name)
             return _check_vector_bounds(arr, field_name, nonnegative, nonzero)
         items = [v.item() for v in value]
