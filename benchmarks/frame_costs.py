@@ -6,9 +6,10 @@ Times, least of ``--repeat`` calls each (``ctx.finish()`` inside the timing), th
 frame of both pipelines pays on the renderer's own render target (``terrell.render``'s
 ``_Target``): the clear of the multisampled float colour and depth buffers, the resolve into
 the one-sample image, the read-back of RGB into NumPy and the row flip, the finite check, the
-whole read as ``Renderer`` does it (resolve, read-back, flip, finite check), and for
-comparison that read as it was before commit e103334 (RGBA read back, alpha dropped and rows
-flipped by one strided NumPy copy). Last, a plain frame that draws nothing (table 1's cube
+whole read as ``Renderer`` does it (resolve, read-back into a buffer kept between frames,
+flip, finite check), and for comparison that read as it was before: reading into a new
+buffer each frame, and before commit e103334 also RGBA read back, alpha dropped and rows
+flipped by one strided NumPy copy. Last, a plain frame that draws nothing (table 1's cube
 seen by the plain pipeline at 0.99c, where it is behind the camera).
 
 docs/benchmarks.md ("The frame's fixed costs", "What made it faster") quotes this script.
@@ -64,9 +65,14 @@ def main(argv: list[str] | None = None) -> int:
             ctx.copy_framebuffer(target.resolved, target.fbo)
             ctx.finish()
 
-        def read_rgb():
+        def read_rgb():  # _Target.read without the resolve
+            return target.read(shaded=target.resolved is not None)
+
+        def read_new_buffer():  # Renderer._read from e103334 until dcb653d
+            if target.resolved is not None:
+                ctx.copy_framebuffer(target.resolved, target.fbo)
             data = np.frombuffer(source.read(components=3, dtype="f4"), "f4")
-            return data.reshape(h, w, 3)[::-1].copy()
+            return np.all(np.isfinite(data.reshape(h, w, 3)[::-1].copy()))
 
         def read_before():  # Renderer._read before e103334
             if target.resolved is not None:
@@ -81,6 +87,7 @@ def main(argv: list[str] | None = None) -> int:
             "read-back of RGB and row flip": read_rgb,
             "finite check": lambda: np.all(np.isfinite(image)),
             "the whole read (Renderer._read)": lambda: renderer._read(target),
+            "the whole read into a new buffer each frame (e103334 until dcb653d)": read_new_buffer,
             "the whole read before e103334 (RGBA, alpha dropped by a strided copy)": read_before,
         }
         if target.resolved is None:  # no MSAA: nothing to resolve
