@@ -230,10 +230,11 @@ def test_direct_path_at_rest_equals_the_compute_path(gl, monkeypatch):
     monkeypatch.setattr(renderer_module._GPUMesh, "draw_direct", counted)
     scene = _demo_like_scene(tessellation="adaptive", wireframe=True)
     direct = gl.render(scene, ids=True)
-    assert len(calls) == 3 * len(scene.objects)  # colour, wireframe and ID passes
+    # colour, wireframe (one-sample and multisampled) and ID passes
+    assert len(calls) == 4 * len(scene.objects)
     monkeypatch.setattr(gl, "direct_at_rest", False)
     split = gl.render(scene, ids=True)
-    assert len(calls) == 3 * len(scene.objects)
+    assert len(calls) == 4 * len(scene.objects)
     assert direct.primitives == split.primitives == scene_triangles(scene)
     np.testing.assert_array_equal(direct.object_ids, split.object_ids)
     # The grid's crossing strips overlap in one plane: at those depth ties the triangle drawn
@@ -555,12 +556,39 @@ def test_deferred_pass_is_skipped_without_objects_to_defer(gl, monkeypatch):
     assert gl.last_frame_deferred == 0
     gl.render(_scene([sphere], moving_camera, [SUN]))
     assert gl.last_frame_deferred == 1
-    # The wireframe overlay is drawn as shaded samples over the records.
+    # The wireframe overlay is drawn as shaded samples over the records (the tolerance of
+    # test_deferred_shading_equals_shading_in_the_draws: the view vectors differ by the
+    # tessellation error; without the overlay this frame differs by 4e-5 of its maximum).
     wired = _scene([sphere], moving_camera, [SUN], samples=4, wireframe=True)
     deferred = gl.render(wired).image
     monkeypatch.setattr(gl, "deferred_shading", False)
     monkeypatch.setattr(gl, "vertex_shading_below_px", 0.0)
-    compare_images("deferred-wireframe", deferred, gl.render(wired).image, 2e-5 * deferred.max())
+    compare_images("deferred-wireframe", deferred, gl.render(wired).image, 3e-4 * deferred.max())
+
+
+@pytest.mark.parametrize("velocity", [(0.0, 0.0, 0.0), (0.6, 0.0, 0.0)])
+def test_wireframe_lines_cover_whole_pixels_with_msaa(gl, velocity):
+    # With 4 samples the overlay is also rasterised as with one (GL_MULTISAMPLE off), so its
+    # pixels are the line colour itself, not a resolve of a sample or two of it: on a bright
+    # surface the tone map would all but erase such a mix, and the lines looked dotted (15-24 %
+    # of the line pixels were pure line colour; 89-94 % now).
+    cube = SceneObject.builtin("cube", 2.0, position=(0.0, 0.0, -5.0), euler_deg=(20, 30, 0))
+    image = {"width": 160, "height": 120, "tessellation": "adaptive"}
+    scene = _scene(
+        [cube],
+        Camera.uniform(velocity=velocity),
+        [SUN],
+        samples=4,
+        wireframe=True,
+        wireframe_color=(0.0, 0.0, 0.0),
+        **image,
+    )
+    wired = gl.render(scene).image.max(axis=-1)
+    one_sample = gl.render(scene, samples=1).image.max(axis=-1)
+    surface = gl.render(scene, samples=1, wireframe=False).image.max(axis=-1)
+    lines = (one_sample == 0.0) & (surface > 0.0)
+    assert lines.sum() > 100
+    assert np.mean(wired[lines] == 0.0) > 0.75
 
 
 def test_auto_deferred_shading_defers_dense_objects(gl, monkeypatch):

@@ -20,6 +20,7 @@ __all__ = ["create_context", "GLExtras", "load_shader", "register_includes", "gl
 GL_LOWER_LEFT = 0x8CA1
 GL_ZERO_TO_ONE = 0x935F
 GL_MAX_TESS_GEN_LEVEL = 0x8E7E
+GL_MULTISAMPLE = 0x809D
 GL_DEPTH_COMPONENT32F = 0x8CAC
 GL_DEPTH_ATTACHMENT = 0x8D00
 GL_RENDERBUFFER = 0x8D41
@@ -77,6 +78,8 @@ class GLExtras:
 
         u, i, p = ctypes.c_uint, ctypes.c_int, ctypes.POINTER(ctypes.c_uint)
         self._clip_control = fn("glClipControl", None, u, u)
+        self._enable = fn("glEnable", None, u)
+        self._disable = fn("glDisable", None, u)
         self._get_integerv = fn("glGetIntegerv", None, u, ctypes.POINTER(ctypes.c_int))
         self._create_renderbuffers = fn("glCreateRenderbuffers", None, i, p)
         self._delete_renderbuffers = fn("glDeleteRenderbuffers", None, i, p)
@@ -86,6 +89,11 @@ class GLExtras:
         self._texture_level_parameter = fn(
             "glGetTextureLevelParameteriv", None, u, i, u, ctypes.POINTER(ctypes.c_int)
         )
+
+    def multisample(self, on: bool) -> None:
+        """GL_MULTISAMPLE on or off: off, a multisampled target is rasterised as with one
+        sample at the pixel centre, and each fragment covers all of its pixel's samples."""
+        (self._enable if on else self._disable)(GL_MULTISAMPLE)
 
     def use_reversed_depth(self) -> None:
         """Clip-space depth in [0, 1] (glClipControl), for reversed-Z with a float depth buffer."""

@@ -955,8 +955,18 @@ class Renderer:
                 prog = self._draw_programs(constants, ())
                 for name, value in {**uniforms, "u_depth_scale": _WIREFRAME_DEPTH_SCALE}.items():
                     _set(prog, name, value)
+                # Twice: as with one sample, where each line pixel covers all its samples,
+                # then multisampled. The second alone leaves a pixel a resolve of a sample or
+                # two of the line, which the tone map all but erases on a bright surface
+                # (Reinhard compresses 75 % and 100 % of a bright radiance to nearly the
+                # same grey): the overlay looked dotted; the first alone drops the segments
+                # shorter than a pixel (the diamond-exit rule), which dense tessellations
+                # are made of.
                 ctx.wireframe = True
                 ctx.depth_func = ">="
+                self.gl.multisample(False)
+                draw(prog)
+                self.gl.multisample(True)
                 draw(prog)
                 ctx.wireframe = False
                 ctx.depth_func = ">"
