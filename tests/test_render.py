@@ -781,3 +781,28 @@ def test_set_uniform_skips_only_unchanged_values(gl):
         for prog in progs:
             prog.release()
         out.release()
+
+
+def test_frames_with_ids_keep_both_render_targets(gl, monkeypatch):
+    # A frame with ids=True draws into its multisampled target, then the one-sample ID target:
+    # both stay allocated for the next frame instead of replacing each other (74 MB at
+    # 1280x720 with 4 samples, re-made twice a frame before).
+    import terrell.render.renderer as renderer_module
+
+    made = []
+    target = renderer_module._Target
+
+    def counted(*args, **kwargs):
+        made.append(args[2:])
+        return target(*args, **kwargs)
+
+    monkeypatch.setattr(renderer_module, "_Target", counted)
+    sphere = SceneObject.builtin("sphere", 1.0, position=(0.0, 0.0, -4.0))
+    scene = _scene([sphere], Camera.uniform(velocity=(0.5, 0.0, 0.0)), [SUN], samples=4)
+    first = gl.render(scene, ids=True)
+    made.clear()
+    for _ in range(3):
+        again = gl.render(scene, ids=True)
+    assert made == []
+    np.testing.assert_array_equal(again.object_ids, first.object_ids)
+    np.testing.assert_array_equal(again.image, first.image)

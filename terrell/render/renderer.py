@@ -67,6 +67,7 @@ MAX_LIGHTS = 8
 _MODE_CODE = {"off": 0, "adaptive": 1, "outline": 2}
 _WORKGROUP = 64
 _WIREFRAME_DEPTH_SCALE = 1.0005
+_KEPT_TARGETS = 2  # render targets kept between frames (_render_target)
 _GBUFFER_UNIT = 3  # texture unit of the draws' samples in the deferred pass (2: the 2-D LUT)
 #: The shaders' storage-buffer bindings of a mesh's buffers (the tessellated lists are also
 #: bound to binding 8 in turn for their draws).
@@ -498,7 +499,8 @@ class Renderer:
         self.moving = MovingObjects(self.ctx)
         self.lut2d.sync()
         self._meshes: dict[int, _GPUMesh] = {}
-        self._target: _Target | None = None
+        self._targets: dict[tuple, _Target] = {}  # by (size, samples), least recent first
+        self._target: _Target | None = None  # the one used last
         self._plain: PlainPipeline | None = None
         self._deferred_buffer: moderngl.Buffer | None = None
         self._fullscreen_vaos: dict[int, moderngl.VertexArray] = {}  # by program
@@ -526,14 +528,20 @@ class Renderer:
         return self._queries[index]
 
     def _render_target(self, size: tuple[int, int], samples: int) -> _Target:
+        """The render target of this size and sample count, the last two kept (a frame with
+        ``ids=True`` uses two: its multisampled colour and the one-sample ID pass)."""
         samples = min(samples, self.ctx.max_samples) if samples > 1 else 0
-        if self._target is None or self._target.key != (size, samples):
-            old, self._target = self._target, _Target(self.ctx, self.gl, size, samples)
-            if old is not None:
-                # moderngl rebinds the framebuffer bound before; never leave a deleted one bound
-                self._target.fbo.use()
-                old.release()
-        return self._target
+        key = (size, samples)
+        target = self._targets.pop(key, None)
+        if target is None:
+            target = _Target(self.ctx, self.gl, size, samples)
+            # moderngl rebinds the framebuffer bound before; never leave a deleted one bound
+            target.fbo.use()
+            while len(self._targets) >= _KEPT_TARGETS:
+                self._targets.pop(next(iter(self._targets))).release()  # least recently used
+        self._targets[key] = target  # most recently used last
+        self._target = target
+        return target
 
     def forget_history(self) -> None:
         """Forget the retarded-time history of moving objects (initial guesses 2 and 3)."""
@@ -556,9 +564,10 @@ class Renderer:
 
     def _release_resources(self) -> None:
         self.forget_meshes()
-        if self._target is not None:
-            self._target.release()
-            self._target = None
+        for target in self._targets.values():
+            target.release()
+        self._targets.clear()
+        self._target = None
         self.lut.release()
         self.lut2d.release()
         self.moving.release()
