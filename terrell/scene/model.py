@@ -835,31 +835,18 @@ def check_vector(
     if isinstance(value, np.ndarray):
         if value.shape != (3,) or value.dtype.kind not in "iuf":
             raise SceneError(f"{expected}, got {describe(value)} ({value.dtype})", field_name)
-        if value.dtype.kind == "f":  # every element a real number: the checks below at once
-            arr = value.astype(np.float64)
-            x, y, z = arr.tolist()
-            if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z)):
-                raise SceneError(f"must be finite, got {_fmt_vec(arr)}", field_name)
-            return _check_vector_bounds(arr, field_name, nonnegative, nonzero)
-        items = [v.item() for v in value]
+        arr = value.astype(np.float64)  # every element a real number: nothing to check each
     elif isinstance(value, (list, tuple)):
         if len(value) != 3:
             raise SceneError(f"{expected}, got {describe(value)}", field_name)
-        items = list(value)
+        for i, item in enumerate(value):
+            if not _is_real(item):
+                raise SceneError(f"{expected}, element {i} is {describe(item)}", field_name)
+        arr = np.array([_as_float(v) for v in value], dtype=np.float64)
     else:
         raise SceneError(f"{expected}, got {describe(value)}", field_name)
-    for i, item in enumerate(items):
-        if not _is_real(item):
-            raise SceneError(f"{expected}, element {i} is {describe(item)}", field_name)
-    arr = np.array([_as_float(v) for v in items], dtype=np.float64)
     if not np.all(np.isfinite(arr)):
         raise SceneError(f"must be finite, got {_fmt_vec(arr)}", field_name)
-    return _check_vector_bounds(arr, field_name, nonnegative, nonzero)
-
-
-def _check_vector_bounds(
-    arr: np.ndarray, field_name: str, nonnegative: bool, nonzero: bool
-) -> np.ndarray:
     if nonnegative and np.any(arr < 0):
         raise SceneError(f"components must be >= 0, got {_fmt_vec(arr)}", field_name)
     if nonzero and not np.any(arr != 0):
