@@ -51,9 +51,9 @@ def main(argv: list[str] | None = None) -> int:
     scene, t = bench.table1_scene("cube", 0.99, settings, "off")
     renderer = Renderer()
     renderer.render_plain(scene, time=t)  # allocates the render target
-    target = renderer._target
     ctx = renderer.ctx
     with ctx:
+        target = renderer._render_target((w, h), args.samples)  # the one it used
         image = target.read()
         source = target.fbo if target.resolved is None else target.resolved  # no MSAA: as is
 

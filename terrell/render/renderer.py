@@ -500,7 +500,6 @@ class Renderer:
         self.lut2d.sync()
         self._meshes: dict[int, _GPUMesh] = {}
         self._targets: dict[tuple, _Target] = {}  # by (size, samples), least recent first
-        self._target: _Target | None = None  # the one used last
         self._plain: PlainPipeline | None = None
         self._deferred_buffer: moderngl.Buffer | None = None
         self._fullscreen_vaos: dict[int, moderngl.VertexArray] = {}  # by program
@@ -540,7 +539,6 @@ class Renderer:
             while len(self._targets) >= _KEPT_TARGETS:
                 self._targets.pop(next(iter(self._targets))).release()  # least recently used
         self._targets[key] = target  # most recently used last
-        self._target = target
         return target
 
     def forget_history(self) -> None:
@@ -567,7 +565,6 @@ class Renderer:
         for target in self._targets.values():
             target.release()
         self._targets.clear()
-        self._target = None
         self.lut.release()
         self.lut2d.release()
         self.moving.release()
