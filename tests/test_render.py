@@ -556,14 +556,15 @@ def test_deferred_pass_is_skipped_without_objects_to_defer(gl, monkeypatch):
     assert gl.last_frame_deferred == 0
     gl.render(_scene([sphere], moving_camera, [SUN]))
     assert gl.last_frame_deferred == 1
-    # The wireframe overlay is drawn as shaded samples over the records (the tolerance of
-    # test_deferred_shading_equals_shading_in_the_draws: the view vectors differ by the
-    # tessellation error; without the overlay this frame differs by 4e-5 of its maximum).
+    # The wireframe overlay is drawn as shaded samples over the records. Without the overlay
+    # this frame's two shadings differ by up to 4.1e-5 of its maximum (the view vectors differ
+    # by the tessellation error, as in test_deferred_shading_equals_shading_in_the_draws); an
+    # earlier 2e-5 held only while the lines happened to cover those pixels (2.5e-5 now).
     wired = _scene([sphere], moving_camera, [SUN], samples=4, wireframe=True)
     deferred = gl.render(wired).image
     monkeypatch.setattr(gl, "deferred_shading", False)
     monkeypatch.setattr(gl, "vertex_shading_below_px", 0.0)
-    compare_images("deferred-wireframe", deferred, gl.render(wired).image, 3e-4 * deferred.max())
+    compare_images("deferred-wireframe", deferred, gl.render(wired).image, 1e-4 * deferred.max())
 
 
 @pytest.mark.parametrize("velocity", [(0.0, 0.0, 0.0), (0.6, 0.0, 0.0)])
