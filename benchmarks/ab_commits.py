@@ -1,0 +1,135 @@
+"""Two commits of terrell timed against each other, frame by frame, on the same rows.
+
+    .venv/bin/python benchmarks/ab_commits.py REV_A REV_B [--rows cube:0.99:adaptive,...]
+        [--frames 6] [--size 1280x720] [--ids]
+
+Each revision is exported (``git archive``) to a temporary folder and imported by a worker
+process of its own; the two workers render alternately, one frame each in turn, so a slow
+stretch of the machine falls on both (llvmpipe's timings wander by ±20 % from minute to
+minute). Reported: the least of ``--frames`` frames per row and revision, after one warm-up
+frame, in ms (``ctx.finish()`` inside the timing), and whether the last two images are equal
+byte for byte (where the compute path's draw order, which comes from atomics, decides depth
+ties, as on the grid's crossing strips, "no" can also mean that).
+
+A row is ``name:beta:mode`` (:func:`terrell.bench.table1_scene`),
+``t2:name:motion:shading`` (:func:`terrell.bench.table2_scene`) or the path of a scene file;
+``--ids`` renders with the identification pass. The "interleaved A/B" numbers in
+docs/benchmarks.md ("What made it faster") come from this script.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+import tarfile
+import tempfile
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+
+# The worker: imports the exported revision, then renders one row per line it reads.
+WORKER = r"""
+import hashlib, json, sys, time
+sys.path.insert(0, sys.argv[1])
+from terrell import bench
+from terrell.render import Renderer
+from terrell.scene.loader import load_scene
+w, h = (int(v) for v in sys.argv[2].split("x"))
+ids = sys.argv[3] == "1"
+settings = bench.BenchSettings(size=(w, h))
+renderer = Renderer()
+scenes = {}
+
+def scene_of(row):
+    if row not in scenes:
+        parts = row.split(":")
+        if row.endswith(".toml"):
+            scenes[row] = (load_scene(row), None)
+        elif parts[0] == "t2":
+            scenes[row] = tuple(bench.table2_scene(parts[1], parts[2], parts[3], settings)[:2])
+        else:
+            scenes[row] = tuple(bench.table1_scene(parts[0], float(parts[1]), settings, parts[2]))
+    return scenes[row]
+
+for line in sys.stdin:
+    scene, t = scene_of(line.strip())
+    renderer.ctx.finish()
+    start = time.perf_counter()
+    result = renderer.render(scene, time=t, ids=ids)
+    renderer.ctx.finish()
+    ms = 1e3 * (time.perf_counter() - start)
+    digest = hashlib.sha1(result.image.tobytes()).hexdigest()
+    print(json.dumps({"ms": ms, "image": digest}), flush=True)
+"""
+
+
+def export(rev: str, into: Path) -> Path:
+    """The ``terrell`` package of ``rev`` unpacked under ``into`` (returned: its parent)."""
+    into.mkdir(parents=True)
+    archive = into / "src.tar"
+    with open(archive, "wb") as fh:
+        subprocess.run(["git", "-C", str(ROOT), "archive", rev, "terrell"], stdout=fh, check=True)
+    with tarfile.open(archive) as tar:
+        tar.extractall(into, filter="data")
+    return into
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("rev_a")
+    ap.add_argument("rev_b")
+    ap.add_argument("--rows", default="cube:0.99:adaptive,sphere:0.99:adaptive")
+    ap.add_argument("--frames", type=int, default=6)
+    ap.add_argument("--size", default="1280x720")
+    ap.add_argument("--ids", action="store_true", help="render with ids=True")
+    args = ap.parse_args(argv)
+    rows = [r.strip() for r in args.rows.split(",") if r.strip()]
+    with tempfile.TemporaryDirectory() as tmp:
+        workers = []
+        for rev in (args.rev_a, args.rev_b):
+            path = export(rev, Path(tmp) / rev.replace("/", "_"))
+            workers.append(
+                subprocess.Popen(
+                    [sys.executable, "-c", WORKER, str(path), args.size, str(int(args.ids))],
+                    stdin=subprocess.PIPE,
+                    stdout=subprocess.PIPE,
+                    text=True,
+                    cwd=ROOT,
+                )
+            )
+
+        def frame(worker, row: str) -> dict:
+            worker.stdin.write(row + "\n")
+            worker.stdin.flush()
+            line = worker.stdout.readline()
+            if not line:
+                raise SystemExit(f"ab_commits.py: a worker stopped on row {row!r}")
+            return json.loads(line)
+
+        print(f"{args.size}, least of {args.frames} frames after one warm-up, ms")
+        print()
+        print(f"| row | {args.rev_a} | {args.rev_b} | same image |")
+        print("|---|---:|---:|---|")
+        try:
+            for row in rows:
+                times: list[list[float]] = [[], []]
+                last = [None, None]
+                for k in range(args.frames + 1):
+                    for i, worker in enumerate(workers):
+                        out = frame(worker, row)
+                        last[i] = out["image"]
+                        if k:
+                            times[i].append(out["ms"])
+                same = "yes" if last[0] == last[1] else "no"
+                print(f"| {row} | {min(times[0]):.1f} | {min(times[1]):.1f} | {same} |", flush=True)
+        finally:
+            for worker in workers:
+                worker.stdin.close()
+                worker.wait()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
