@@ -328,7 +328,15 @@ def test_delay_window_holds_every_vertex_delay_and_is_tight():
         HyperbolicMotion((-5.0, 0.0, -20.0), (0.9, 0.0, 0.0), (-0.2, 0.0, 0.0)),
         CircularOrbit((0.0, 0.0, -3.0), 2.5, 0.99),  # the camera inside the window's sphere
     ):
-        d_min, d_max = delay_window(motion, radius, f, t_hat)
+        evaluations = []
+
+        class Counted:  # the motion, counting delay_window's evaluations
+            def position(self, t, motion=motion):
+                evaluations.append(t)
+                return motion.position(t)
+
+        d_min, d_max = delay_window(Counted(), radius, f, t_hat)
+        assert len(evaluations) <= 50  # regula falsi; 80 bisection steps a bound took ~170
         for d, offset in ((d_min, -radius), (d_max, radius)):
             if d > 0.0:
                 phi = np.linalg.norm(motion.position(t_hat - d) - f) + offset
