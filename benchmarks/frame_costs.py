@@ -9,8 +9,10 @@ the one-sample image, the read-back of RGB into NumPy and the row flip, the fini
 whole read as ``Renderer`` does it (resolve, read-back into a buffer kept between frames,
 flip, finite check), and for comparison that read as it was before: reading into a new
 buffer each frame, and before commit e103334 also RGBA read back, alpha dropped and rows
-flipped by one strided NumPy copy. Last, a plain frame that draws nothing (table 1's cube
-seen by the plain pipeline at 0.99c, where it is behind the camera).
+flipped by one strided NumPy copy. Then a plain frame that draws nothing (table 1's cube
+seen by the plain pipeline at 0.99c, where it is behind the camera), and last the scene check
+both pipelines make every frame (``validate_scene``) for that scene and for
+``examples/moving_camera_and_objects.toml`` (least of ten times ``--repeat`` calls).
 
 docs/benchmarks.md ("The frame's fixed costs", "What made it faster") quotes this script.
 """
@@ -29,6 +31,8 @@ sys.path.insert(0, str(ROOT))
 
 from terrell import bench  # noqa: E402
 from terrell.render import Renderer  # noqa: E402
+from terrell.scene import load_scene  # noqa: E402
+from terrell.scene.model import validate_scene  # noqa: E402
 
 
 def least_ms(call, repeat: int) -> float:
@@ -96,13 +100,19 @@ def main(argv: list[str] | None = None) -> int:
     results["plain frame that draws nothing"] = least_ms(
         lambda: renderer.render_plain(scene, time=t), args.repeat
     )
+    # the scene check both pipelines make every frame (scenes are mutable: nothing cached)
+    moving = load_scene(ROOT / "examples" / "moving_camera_and_objects.toml")
+    for label, checked in (("table 1's cube", scene), ("moving_camera_and_objects.toml", moving)):
+        results[f"scene check (validate_scene), {label}"] = least_ms(
+            lambda checked=checked: validate_scene(checked), 10 * args.repeat
+        )
     renderer.release()
     print(f"{w}x{h}, {args.samples} MSAA samples; least of {args.repeat}, ms")
     print()
     print("| piece | ms |")
     print("|---|---:|")
     for key, ms in results.items():
-        print(f"| {key} | {ms:.1f} |")
+        print(f"| {key} | {ms:.2f} |" if ms < 1.0 else f"| {key} | {ms:.1f} |")
     return 0
 
 
