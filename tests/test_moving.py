@@ -331,7 +331,7 @@ def test_delay_window_holds_every_vertex_delay_and_is_tight():
         evaluations = []
 
         class Counted:  # the motion, counting delay_window's evaluations
-            def position(self, t, motion=motion):
+            def position(self, t, motion=motion, evaluations=evaluations):
                 evaluations.append(t)
                 return motion.position(t)
 
