@@ -34,7 +34,7 @@ WORKER = r"""
 import hashlib, json, sys, time
 sys.path.insert(0, sys.argv[1])
 from terrell import bench
-from terrell.render import Renderer
+from terrell.rasterizer import Renderer
 from terrell.scene.loader import load_scene
 w, h = (int(v) for v in sys.argv[2].split("x"))
 ids = sys.argv[3] == "1"

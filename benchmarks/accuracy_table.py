@@ -255,7 +255,7 @@ def main(argv: list[str] | None = None) -> int:
     betas = [float(b) for b in args.betas.split(",")]
     scenes = [s.strip() for s in args.scenes.split(",")]
 
-    from terrell.render import Renderer
+    from terrell.rasterizer import Renderer
 
     renderer = Renderer()
     info = renderer.info()

@@ -3,7 +3,7 @@
     .venv/bin/python benchmarks/frame_costs.py [--size 1280x720] [--samples 4] [--repeat 15]
 
 Times, least of ``--repeat`` calls each (``ctx.finish()`` inside the timing), the pieces every
-frame of both pipelines pays on the renderer's own render target (``terrell.render``'s
+frame of both pipelines pays on the renderer's own render target (``terrell.rasterizer``'s
 ``_Target``): the clear of the multisampled float colour and depth buffers, the resolve into
 the one-sample image, the read-back of RGB into NumPy and the row flip, the finite check, the
 whole read as ``Renderer`` does it (resolve, read-back into a buffer kept between frames,
@@ -30,7 +30,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from terrell import bench  # noqa: E402
-from terrell.render import Renderer  # noqa: E402
+from terrell.rasterizer import Renderer  # noqa: E402
 from terrell.scene import load_scene  # noqa: E402
 from terrell.scene.model import validate_scene  # noqa: E402
 

@@ -46,10 +46,10 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-import terrell.render.context as context  # noqa: E402
-import terrell.render.programs as programs  # noqa: E402
+import terrell.rasterizer.context as context  # noqa: E402
+import terrell.rasterizer.programs as programs  # noqa: E402
 from terrell import bench  # noqa: E402
-from terrell.render import Renderer  # noqa: E402
+from terrell.rasterizer import Renderer  # noqa: E402
 from terrell.scene.meshes import Mesh  # noqa: E402
 
 #: (file, text, replacement) of each shader ablation.

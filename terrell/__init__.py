@@ -13,14 +13,15 @@ The high-level API::
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+import os
+from typing import TYPE_CHECKING, BinaryIO
 
 __version__ = "0.1.0"
 
 if TYPE_CHECKING:
     import numpy as np
 
-    from .render import Renderer
+    from .rasterizer import Renderer, RenderResult
     from .scene import Scene
 
 __all__ = ["__version__", "load_scene", "render", "write_image", "Renderer", "Scene"]
@@ -44,36 +45,64 @@ def load_scene(path) -> Scene:
 def render(scene: Scene, **options) -> np.ndarray:
     """Render one frame of ``scene`` with a shared headless renderer.
 
+    Works any number of times in a process; the renderer is made on the first call and kept
+    (its retarded-time history makes consecutive frames of one scene cheaper).
+
     Parameters
     ----------
     scene : Scene
     **options
         ``time``, ``size`` ((width, height)), ``tessellation``, ``wireframe``, ``samples``:
-        see :meth:`terrell.render.Renderer.render`.
+        see :meth:`terrell.rasterizer.Renderer.render`.
 
     Returns
     -------
     (height, width, 3) float32
         Linear scene-referred RGB; the radiance unit is the luminance of a 6500 K blackbody.
+        For the frame's statistics as well, use :meth:`Renderer.render`, which returns a
+        :class:`~terrell.rasterizer.RenderResult`.
     """
     global _default_renderer
     if _default_renderer is None:
-        from .render import Renderer as _Renderer
+        from .rasterizer import Renderer as _Renderer
 
         _default_renderer = _Renderer()
     return _default_renderer.render(scene, **options).image
 
 
-def write_image(path, image: np.ndarray, exposure_ev: float = 0.0) -> None:
-    """Write ``.npy`` (linear float32) or tone-mapped ``.png``/``.jpg`` (see docs/colour.md)."""
+def write_image(
+    path: str | os.PathLike[str] | BinaryIO,
+    image: np.ndarray | RenderResult,
+    exposure_ev: float | None = None,
+    format: str | None = None,
+) -> None:
+    """Write ``.npy`` (linear float32) or tone-mapped ``.png``/``.jpg`` (see docs/colour.md).
+
+    Parameters
+    ----------
+    path : str, PathLike or binary file object
+        The format comes from the extension, or from ``format`` (needed for a file object
+        without a ``name``).
+    image : (h, w, 3) float array or RenderResult
+        Linear RGB, or a rendered frame.
+    exposure_ev : float, optional
+        Exposure in EV stops for 8-bit formats. Default: the frame's scene ``image.exposure``
+        for a :class:`~terrell.rasterizer.RenderResult` (so the API writes the same PNG as
+        ``terrell render``), 0 for an array.
+    format : {"png", "jpeg", "npy"}, optional
+    """
     from .image import write_image as _write
 
-    _write(path, image, exposure_ev=exposure_ev)
+    if hasattr(image, "image") and hasattr(image, "camera"):  # a RenderResult
+        if exposure_ev is None:
+            exposure_ev = image.exposure
+        image = image.image
+    _write(path, image, exposure_ev=0.0 if exposure_ev is None else exposure_ev, format=format)
 
 
 def __getattr__(name: str):
     if name == "Renderer":
-        from .render import Renderer as _Renderer
+        from .rasterizer import Renderer as _Renderer
 
         return _Renderer
     if name == "Scene":

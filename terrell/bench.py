@@ -878,7 +878,7 @@ def run_bench(
     on_record, on_start : callable, optional
         Called with each finished record / before each row (index, case).
     """
-    from .render import Renderer
+    from .rasterizer import Renderer
 
     settings = settings or BenchSettings()
     own = renderer is None
@@ -1087,7 +1087,7 @@ def main(
     tables = (1, 2, 3) if table == "all" else (int(table),)
     n_rows = len(cases(tables, settings, objects))
 
-    from .render import Renderer
+    from .rasterizer import Renderer
 
     renderer = Renderer()
     machine = machine_info(renderer)

@@ -125,7 +125,7 @@ def _write(path: Path, image, exposure: float) -> None:
 
 
 def _cmd_render(args) -> int:
-    from .render import Renderer
+    from .rasterizer import Renderer
     from .scene import load_scene
 
     _check_output(args.output)
@@ -183,7 +183,7 @@ def _report_retarded(result) -> None:
 
 def _cmd_demo(args) -> int:
     from .demo import DEMO_FRAMES, examples_dir
-    from .render import Renderer
+    from .rasterizer import Renderer
     from .scene import load_scene
 
     out = args.output
@@ -215,7 +215,7 @@ def _cmd_demo(args) -> int:
 def _cmd_info(args) -> int:
     import numpy as np
 
-    from .render import Renderer
+    from .rasterizer import Renderer
 
     renderer = Renderer()
     info = renderer.info()

@@ -503,7 +503,7 @@ def compare(
     """
     own = renderer is None
     if own:
-        from .render import Renderer
+        from .rasterizer import Renderer
 
         renderer = Renderer()
     try:

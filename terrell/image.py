@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
+from typing import BinaryIO
 
 import numpy as np
 from PIL import Image
@@ -127,24 +128,34 @@ def to_uint8(encoded01: np.ndarray) -> np.ndarray:
     return np.rint(v * 255.0).astype(np.uint8)
 
 
+_FORMATS = {".npy": "npy", ".png": "png", ".jpg": "jpeg", ".jpeg": "jpeg"}
+
+
 def write_image(
-    path: str | os.PathLike[str], linear_rgb: np.ndarray, exposure_ev: float = 0.0
+    path: str | os.PathLike[str] | BinaryIO,
+    linear_rgb: np.ndarray,
+    exposure_ev: float = 0.0,
+    format: str | None = None,
 ) -> None:
     """Write a rendered image.
 
-    * ``.npy``: the linear scene-referred RGB as float32 (h, w, 3), unchanged
+    * ``npy``: the linear scene-referred RGB as float32 (h, w, 3), unchanged
       (``exposure_ev`` is not applied).
-    * ``.png``, ``.jpg`` / ``.jpeg``: ``to_uint8(srgb_encode(tone_map(rgb, exposure_ev)))``,
-      8-bit RGB (JPEG at quality 95).
+    * ``png``, ``jpeg``: ``to_uint8(srgb_encode(tone_map(rgb, exposure_ev)))``, 8-bit RGB
+      (JPEG at quality 95).
 
     Parameters
     ----------
-    path : str or PathLike
-        Output file; the format is chosen by its extension (case-insensitive).
+    path : str, PathLike or binary file object
+        Output file. For a path the format is chosen by its extension (case-insensitive)
+        unless ``format`` is given; a file object (anything with ``write``) needs ``format``
+        or a ``name`` attribute with an extension.
     linear_rgb : (h, w, 3) float
         Scene-referred linear sRGB, finite.
     exposure_ev : float, optional
         Exposure in stops for the 8-bit formats.
+    format : {"png", "jpeg", "jpg", "npy"}, optional
+        Overrides the extension.
 
     Raises
     ------
@@ -152,21 +163,28 @@ def write_image(
         ``"<path>: unsupported image format '<ext>' (use .png, .jpg or .npy)"`` for any other
         extension; also for a wrong shape or non-finite values.
     """
-    path = Path(path)
-    ext = path.suffix.lower()
-    if ext not in (".npy", ".png", ".jpg", ".jpeg"):
+    is_file = hasattr(path, "write")
+    label = getattr(path, "name", "<file object>") if is_file else str(path)
+    if format is not None:
+        key = "." + format.lower().lstrip(".")
+    else:
+        key = Path(str(label)).suffix.lower()
+    kind = _FORMATS.get(key)
+    if kind is None:
         raise ValueError(
-            f"{path}: unsupported image format '{path.suffix}' (use .png, .jpg or .npy)"
+            f"{label}: unsupported image format '{key if format else Path(str(label)).suffix}' "
+            "(use .png, .jpg or .npy)"
         )
     rgb = _as_rgb_image(linear_rgb)
     if not np.all(np.isfinite(rgb)):
-        raise ValueError(f"{path}: image has non-finite (NaN or inf) values")
-    if ext == ".npy":
-        np.save(path, rgb.astype(np.float32))
+        raise ValueError(f"{label}: image has non-finite (NaN or inf) values")
+    target = path if is_file else Path(path)
+    if kind == "npy":
+        np.save(target, rgb.astype(np.float32))
         return
     pixels = to_uint8(srgb_encode(tone_map(rgb, exposure_ev)))
     image = Image.fromarray(pixels)
-    if ext == ".png":
-        image.save(path, format="PNG")
+    if kind == "png":
+        image.save(target, format="PNG")
     else:
-        image.save(path, format="JPEG", quality=_JPEG_QUALITY)
+        image.save(target, format="JPEG", quality=_JPEG_QUALITY)

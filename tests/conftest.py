@@ -14,7 +14,7 @@ OUTPUT = ROOT / "test-output"
 @pytest.fixture(scope="session")
 def renderer():
     """A Renderer on a session-wide standalone (EGL) context."""
-    from terrell.render import Renderer
+    from terrell.rasterizer import Renderer
 
     r = Renderer()
     yield r

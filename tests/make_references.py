@@ -18,7 +18,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from test_examples import REFERENCE_DIR, SIZE, example_scenes, render_example  # noqa: E402
 
 from terrell.image import write_image  # noqa: E402
-from terrell.render import Renderer  # noqa: E402
+from terrell.rasterizer import Renderer  # noqa: E402
 
 
 def main() -> None:

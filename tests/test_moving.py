@@ -319,7 +319,7 @@ def test_delay_window_holds_every_vertex_delay_and_is_tight():
     # bisection of d = |g(t^ - d) + P - f| for points P within the radius: every delay inside,
     # and the window's ends are the fixed points of d -> |g(t^ - d) - f| -/+ radius.
     from terrell.physics.motion import HyperbolicMotion
-    from terrell.render.motion_table import delay_window
+    from terrell.rasterizer.motion_table import delay_window
 
     rng = np.random.default_rng(5)
     radius, f, t_hat = 2.0, np.array([0.5, 0.0, 1.0]), 10.0
@@ -355,7 +355,7 @@ def test_motion_table_interpolation_error_is_small():
     # The GPU's table (CPU emulation in motion_table.py) for a 0.9c orbit and a braking
     # rocket, against the exact motion: the bound stated in docs/retarded-time.md.
     from terrell.physics.motion import HyperbolicMotion
-    from terrell.render.motion_table import MotionTable
+    from terrell.rasterizer.motion_table import MotionTable
 
     for motion in (
         CircularOrbit((0.0, 0.0, -30.0), 10.0, 0.9),

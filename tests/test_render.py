@@ -146,7 +146,7 @@ def test_edge_pass_gives_both_triangles_of_an_edge_its_factor(gl, monkeypatch):
     # Compute shader (2) finds each edge's factor once: the two triangles on an edge get the
     # same value (no cracks), and every edge of the mesh is listed once. (The sphere is seen
     # beside the view: no view culling.)
-    from terrell.render.renderer import _mesh_edges
+    from terrell.rasterizer.renderer import _mesh_edges
 
     monkeypatch.setattr(gl, "view_culling", False)
 
@@ -218,7 +218,7 @@ def test_camera_at_rest_program_agrees_with_the_doppler_table_path(gl):
 def test_direct_path_at_rest_equals_the_compute_path(gl, monkeypatch):
     # Camera and objects at rest: the mesh is drawn directly, projected in the vertex stage,
     # without compute passes. It must give the picture and IDs of the compute-shader path.
-    import terrell.render.renderer as renderer_module
+    import terrell.rasterizer.renderer as renderer_module
 
     calls = []
     draw_direct = renderer_module._GPUMesh.draw_direct
@@ -474,7 +474,7 @@ def test_large_tessellated_draws_are_not_corrupted(gl, monkeypatch):
     # llvmpipe mixes up patches in draws this large; the renderer draws them in batches
     # (docs/conventions.md). Held to the same frame drawn in many small batches. Without view
     # culling, which leaves about 4e4 primitives of this frame.
-    import terrell.render.renderer as renderer_module
+    import terrell.rasterizer.renderer as renderer_module
     from terrell.bench import BenchSettings, table1_scene
 
     monkeypatch.setattr(gl, "view_culling", False)
@@ -684,7 +684,7 @@ def test_doppler_table_larger_than_a_storage_buffer_is_refused():
     from types import SimpleNamespace
 
     from terrell.errors import RenderError
-    from terrell.render.lut import SpectralLUT
+    from terrell.rasterizer.lut import SpectralLUT
     from terrell.tolerances import DOPPLER_LUT_SAMPLES
 
     lut = SpectralLUT(
@@ -716,7 +716,7 @@ def test_frames_reuse_their_primitive_queries(gl):
     # moderngl cannot delete a query object: a query made per draw would pile up in the driver
     # over a long video. The renderer reuses one per object (both pipelines), and the counts
     # it reports are still each object's own.
-    from terrell.render import Renderer
+    from terrell.rasterizer import Renderer
 
     objects = [
         SceneObject.builtin("sphere", 1.0, position=(0.0, 0.0, -4.0)),
@@ -747,7 +747,7 @@ def test_frames_reuse_their_primitive_queries(gl):
 def test_set_uniform_skips_only_unchanged_values(gl):
     # programs.set_uniform remembers what it wrote to each program: an unchanged value is not
     # written again, a changed one is, and each program keeps its own record.
-    from terrell.render.programs import set_uniform
+    from terrell.rasterizer.programs import set_uniform
 
     with gl.ctx:
         src = """#version 450
@@ -788,7 +788,7 @@ def test_frames_with_ids_keep_both_render_targets(gl, monkeypatch):
     # A frame with ids=True draws into its multisampled target, then the one-sample ID target:
     # both stay allocated for the next frame instead of replacing each other (74 MB at
     # 1280x720 with 4 samples, re-made twice a frame before).
-    import terrell.render.renderer as renderer_module
+    import terrell.rasterizer.renderer as renderer_module
 
     made = []
     target = renderer_module._Target

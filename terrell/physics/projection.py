@@ -1,6 +1,6 @@
 """Relativistic perspective projection (PAPER.md §3, eq 3–8) and tessellation factors (eq 9–11).
 
-This module is the float64 CPU reference of the GPU shaders in ``terrell/render/shaders``;
+This module is the float64 CPU reference of the GPU shaders in ``terrell/rasterizer/shaders``;
 the tests hold the GPU to it.
 
 Conventions. The camera's orthonormal basis in its own frame is right = F × U, up = U and

@@ -14,7 +14,7 @@ Per object and frame (PAPER.md §3.4, fig. 6):
    full-screen deferred pass shades after the draws (:attr:`Renderer.deferred_shading`).
 
 A camera and an object both at rest skip 1–2 (the direct path). Every stage is compiled per
-combination of per-draw settings (:mod:`terrell.render.programs`). The image is rendered
+combination of per-draw settings (:mod:`terrell.rasterizer.programs`). The image is rendered
 into a float framebuffer (linear scene-referred RGB) with a 32-bit float reversed-Z depth
 buffer and optional MSAA, then read back.
 """
@@ -135,6 +135,9 @@ class RenderResult:
     camera : FrameCamera
     tessellation : str
     objects : list of ObjectStats
+    exposure : float
+        The scene's ``image.exposure`` (EV stops), used when the frame is written as an 8-bit
+        image (:func:`terrell.write_image`) or shown inline (``_repr_png_``).
     """
 
     image: np.ndarray
@@ -143,6 +146,25 @@ class RenderResult:
     objects: list[ObjectStats] = field(default_factory=list)
     object_ids: np.ndarray | None = None
     triangle_ids: np.ndarray | None = None
+    exposure: float = 0.0
+
+    def __repr__(self) -> str:
+        h, w = self.image.shape[:2]
+        return (
+            f"RenderResult({w}x{h}, t={self.camera.time:g}, tessellation={self.tessellation!r}, "
+            f"objects={len(self.objects)}, triangles={self.triangles}, "
+            f"primitives={self.primitives})"
+        )
+
+    def _repr_png_(self) -> bytes:
+        """The tone-mapped sRGB PNG of the frame (Jupyter shows it inline)."""
+        import io
+
+        from ..image import write_image
+
+        buffer = io.BytesIO()
+        write_image(buffer, self.image, exposure_ev=self.exposure, format="png")
+        return buffer.getvalue()
 
     @property
     def primitives(self) -> int:
@@ -989,6 +1011,7 @@ class Renderer:
             camera=cam,
             tessellation=mode,
             objects=stats,
+            exposure=scene.image.exposure,
         )
         if ids:
             result.object_ids, result.triangle_ids = self._render_ids(scene, cam, mode)
@@ -1128,7 +1151,7 @@ class Renderer:
         size: tuple[int, int] | None = None,
         samples: int | None = None,
     ) -> RenderResult:
-        """Render with the plain non-relativistic pipeline (:mod:`terrell.render.baseline`).
+        """Render with the plain non-relativistic pipeline (:mod:`terrell.rasterizer.baseline`).
 
         The camera's velocity is ignored: ordinary perspective from f(t̂), RGB Phong with the
         rest-frame colours, no tessellation. At β = 0 it equals :meth:`render`.
@@ -1156,7 +1179,13 @@ class Renderer:
             ObjectStats(obj.name, n, int(self._primitives_query(i).primitives))
             for i, (obj, n) in enumerate(zip(scene.objects, triangles, strict=True))
         ]
-        return RenderResult(image=self._read(target), camera=cam, tessellation="off", objects=stats)
+        return RenderResult(
+            image=self._read(target),
+            camera=cam,
+            tessellation="off",
+            objects=stats,
+            exposure=scene.image.exposure,
+        )
 
     @_current
     def project(

@@ -1,6 +1,6 @@
 """OpenGL context creation, shader loading and the few GL calls moderngl does not wrap.
 
-This package (``terrell.render``) is the only place that imports moderngl.
+This package (``terrell.rasterizer``) is the only place that imports moderngl.
 """
 
 from __future__ import annotations
@@ -132,7 +132,7 @@ class GLExtras:
 
 @cache
 def load_shader(name: str) -> str:
-    """Source text of a packaged shader file in ``terrell/render/shaders``."""
+    """Source text of a packaged shader file in ``terrell/rasterizer/shaders``."""
     return resources.files(__package__).joinpath("shaders", name).read_text(encoding="utf-8")
 
 

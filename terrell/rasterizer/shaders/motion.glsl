@@ -5,7 +5,7 @@
 // an object approaching nearly head-on near c has delays of thousands with F'(d) ~ 1 - v,
 // where float32 rounding, amplified by 1/F', would keep eq 15 from ever being met.
 // CPU reference: terrell/physics/motion.py, terrell/physics/retarded.py and
-// terrell/render/motion_table.py (the table layout and its interpolation).
+// terrell/rasterizer/motion_table.py (the table layout and its interpolation).
 
 #ifdef CONST_u_motion_kind  // a specialised program (render/programs.py): folded away
 const int u_motion_kind = CONST_u_motion_kind;
