@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # terrell's one-step set-up and runner for a fresh Debian/Ubuntu machine with python3.
 #   ./run.sh demo [terrell demo options]   render the paper's figures into demo-output/
-#   ./run.sh test [pytest options]         lint and run the test suite
+#   ./run.sh test [pytest options]         lint and run the test suite (docs build included)
+#   ./run.sh docs [sphinx options]         build the documentation into docs/_build/html/
 # It installs what is missing: Mesa's EGL/OpenGL drivers (apt-get, as root or via sudo), a
 # virtual environment in .venv and terrell with its dependencies (pip, editable).
 set -euo pipefail
@@ -51,7 +52,7 @@ fi
 stamp=.venv/.terrell-installed
 if [ ! -f "$stamp" ] || [ pyproject.toml -nt "$stamp" ]; then
     .venv/bin/python -m pip install -q --disable-pip-version-check --upgrade pip >/dev/null
-    .venv/bin/python -m pip install -q --disable-pip-version-check -e '.[test,video]'
+    .venv/bin/python -m pip install -q --disable-pip-version-check -e '.[test,video,docs]'
     touch "$stamp"
 fi
 
@@ -64,6 +65,9 @@ case "$cmd" in
         .venv/bin/ruff check .
         .venv/bin/ruff format --check .
         exec .venv/bin/python -m pytest -q "$@" ;;
+    docs)
+        .venv/bin/python -m sphinx -W --keep-going -q -b html docs docs/_build/html "$@"
+        echo "run.sh: documentation in docs/_build/html/index.html" ;;
     *)
-        die "usage: ./run.sh demo|test [options]" ;;
+        die "usage: ./run.sh demo|test|docs [options]" ;;
 esac

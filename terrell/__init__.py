@@ -59,8 +59,8 @@ def render(scene: Scene, **options) -> np.ndarray:
     -------
     (height, width, 3) float32
         Linear scene-referred RGB; the radiance unit is the luminance of a 6500 K blackbody.
-        For the frame's statistics as well, use :meth:`Renderer.render`, which returns a
-        :class:`~terrell.rasterizer.RenderResult`.
+        For the frame's statistics as well, use :meth:`terrell.rasterizer.Renderer.render`,
+        which returns a :class:`~terrell.rasterizer.RenderResult`.
     """
     global _default_renderer
     if _default_renderer is None:

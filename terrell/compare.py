@@ -275,7 +275,7 @@ def refine_misplacement(
     :func:`misplacement` finds the nearest *sample* of the true region; a feature thinner than
     the fine spacing (a far grid line) can lie between samples, which overstates the error.
     Here pixels with an error above ``threshold`` are re-examined, largest first, on local
-    squares of (2·samples + 1)² rays (:func:`_local_distance`): the error becomes the
+    squares of (2·samples + 1)² rays (``_local_distance``): the error becomes the
     distance to the nearest of those rays that truly shows the rasterizer's object, refined
     (at most ``rounds`` times) while that shrinks it by more than 10 %. It stops when the
     largest error not yet re-examined is no larger than the largest re-examined one (the max

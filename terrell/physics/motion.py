@@ -388,7 +388,8 @@ class ObjectMotion(Protocol):
     (result ``(n, 3)`` or ``(n,)``).
     """
 
-    #: True only for :class:`AtRest` and :class:`UniformVelocity` (g linear in t).
+    #: True only for :class:`~terrell.physics.motion.AtRest` and
+    #: :class:`~terrell.physics.motion.UniformVelocity` (g linear in t).
     is_uniform: bool
 
     def position(self, t: float | np.ndarray) -> np.ndarray:
@@ -427,14 +428,17 @@ class UniformVelocity:
         self._inv_gamma = float(inverse_gamma_of(self.constant_velocity))
 
     def position(self, t: float | np.ndarray) -> np.ndarray:
+        """g(t), world frame: ``(3,)`` for a scalar ``t``, ``(n, 3)`` for ``(n,)``."""
         tt, scalar = _as_times(t)
         return _shape_out(self.origin + tt[:, None] * self.constant_velocity, scalar)
 
     def velocity(self, t: float | np.ndarray) -> np.ndarray:
+        """dg/dt (units of c, |v| < 1): ``(3,)`` or ``(n, 3)``."""
         tt, scalar = _as_times(t)
         return _shape_out(np.broadcast_to(self.constant_velocity, (tt.size, 3)).copy(), scalar)
 
     def acceleration(self, t: float | np.ndarray) -> np.ndarray:
+        """d²g/dt² (units of c per unit time): ``(3,)`` or ``(n, 3)``."""
         tt, scalar = _as_times(t)
         return _shape_out(np.zeros((tt.size, 3)), scalar)
 
@@ -518,17 +522,20 @@ class CircularOrbit:
         return self.phase + self.angular_speed * t
 
     def position(self, t: float | np.ndarray) -> np.ndarray:
+        """g(t), world frame: ``(3,)`` for a scalar ``t``, ``(n, 3)`` for ``(n,)``."""
         tt, scalar = _as_times(t)
         th = self._angle(tt)[:, None]
         g = self.centre + self.radius * (np.cos(th) * self.e1 + np.sin(th) * self.e2)
         return _shape_out(g, scalar)
 
     def velocity(self, t: float | np.ndarray) -> np.ndarray:
+        """dg/dt (units of c, |v| < 1): ``(3,)`` or ``(n, 3)``."""
         tt, scalar = _as_times(t)
         th = self._angle(tt)[:, None]
         return _shape_out(self.speed * (-np.sin(th) * self.e1 + np.cos(th) * self.e2), scalar)
 
     def acceleration(self, t: float | np.ndarray) -> np.ndarray:
+        """d²g/dt² (units of c per unit time): ``(3,)`` or ``(n, 3)``."""
         tt, scalar = _as_times(t)
         th = self._angle(tt)[:, None]
         a = -self.speed * self.angular_speed * (np.cos(th) * self.e1 + np.sin(th) * self.e2)
@@ -559,7 +566,7 @@ class HyperbolicMotion:
         τ = (asinh u − asinh u₀) / α,
 
     each written without cancellation (τ through asinh(u√(1+u₀²) − u₀√(1+u²)) when u and u₀
-    have the same sign); α = 0 is uniform motion. Note that :meth:`acceleration` is the
+    have the same sign); α = 0 is uniform motion. Note that ``acceleration(t)`` is the
     coordinate acceleration, α/γ³ â, not the proper acceleration.
 
     Parameters
@@ -611,22 +618,26 @@ class HyperbolicMotion:
         return u, np.sqrt(1.0 + u * u)
 
     def position(self, t: float | np.ndarray) -> np.ndarray:
+        """g(t), world frame: ``(3,)`` for a scalar ``t``, ``(n, 3)`` for ``(n,)``."""
         tt, scalar = _as_times(t)
         u, g = self._u(tt)
         x = tt * (u + self.u0) / (g + self._g0)
         return _shape_out(self.origin + x[:, None] * self.direction, scalar)
 
     def velocity(self, t: float | np.ndarray) -> np.ndarray:
+        """dg/dt (units of c, |v| < 1): ``(3,)`` or ``(n, 3)``."""
         tt, scalar = _as_times(t)
         u, g = self._u(tt)
         return _shape_out((u / g)[:, None] * self.direction, scalar)
 
     def acceleration(self, t: float | np.ndarray) -> np.ndarray:
+        """d²g/dt² (units of c per unit time): ``(3,)`` or ``(n, 3)``."""
         tt, scalar = _as_times(t)
         _, g = self._u(tt)
         return _shape_out((self.alpha / g**3)[:, None] * self.direction, scalar)
 
     def proper_time(self, t: float | np.ndarray) -> np.ndarray:
+        """τ(t) = ∫₀ᵗ dt'/γ(t'), τ(0) = 0: ``()`` or ``(n,)``."""
         tt, scalar = _as_times(t)
         if self.alpha == 0.0:
             return _shape_out(tt / self._g0, scalar)
@@ -649,7 +660,7 @@ class KeyframedObjectMotion:
     """Keyframed trajectory: C1 cubic Hermite between keyframes, uniform outside.
 
     The keyframes are validated (and missing velocities estimated) by
-    :class:`~terrell.physics.worldlines.KeyframedMotion`, kept as :attr:`keyframes`; this class
+    :class:`~terrell.physics.worldlines.KeyframedMotion`, kept as ``keyframes``; this class
     evaluates the same Hermite polynomials vectorised. The acceleration is the second derivative
     of the cubic (piecewise linear in t, discontinuous at keyframes; zero outside). The proper
     time is integrated once at construction by adaptive 8-point Gauss–Legendre quadrature of
@@ -723,6 +734,7 @@ class KeyframedObjectMotion:
         return total
 
     def position(self, t: float | np.ndarray) -> np.ndarray:
+        """g(t), world frame: ``(3,)`` for a scalar ``t``, ``(n, 3)`` for ``(n,)``."""
         tt, scalar = _as_times(t)
         g = self._hermite(tt, 0)
         before, after = tt < self.times[0], tt > self.times[-1]
@@ -731,6 +743,7 @@ class KeyframedObjectMotion:
         return _shape_out(g, scalar)
 
     def velocity(self, t: float | np.ndarray) -> np.ndarray:
+        """dg/dt (units of c, |v| < 1): ``(3,)`` or ``(n, 3)``."""
         tt, scalar = _as_times(t)
         v = self._hermite(tt, 1)
         v[tt < self.times[0]] = self.velocities[0]
@@ -738,12 +751,14 @@ class KeyframedObjectMotion:
         return _shape_out(v, scalar)
 
     def acceleration(self, t: float | np.ndarray) -> np.ndarray:
+        """d²g/dt² (units of c per unit time): ``(3,)`` or ``(n, 3)``."""
         tt, scalar = _as_times(t)
         a = self._hermite(tt, 2)
         a[(tt < self.times[0]) | (tt > self.times[-1])] = 0.0
         return _shape_out(a, scalar)
 
     def proper_time(self, t: float | np.ndarray) -> np.ndarray:
+        """τ(t) = ∫₀ᵗ dt'/γ(t'), τ(0) = 0: ``()`` or ``(n,)``."""
         tt, scalar = _as_times(t)
         return _shape_out(self._cumulative(tt) - self._tau_zero, scalar)
 
@@ -791,6 +806,7 @@ class CallableObjectMotion:
         return np.array([as_vector3(fun(float(x)), what) for x in t]).reshape(t.size, 3)
 
     def position(self, t: float | np.ndarray) -> np.ndarray:
+        """g(t), world frame: ``(3,)`` for a scalar ``t``, ``(n, 3)`` for ``(n,)``."""
         tt, scalar = _as_times(t)
         return _shape_out(self._eval(self._f, tt, "f(t)"), scalar)
 
@@ -806,10 +822,12 @@ class CallableObjectMotion:
         return v
 
     def velocity(self, t: float | np.ndarray) -> np.ndarray:
+        """dg/dt (units of c, |v| < 1): ``(3,)`` or ``(n, 3)``."""
         tt, scalar = _as_times(t)
         return _shape_out(self._velocity(tt), scalar)
 
     def acceleration(self, t: float | np.ndarray) -> np.ndarray:
+        """d²g/dt² (units of c per unit time): ``(3,)`` or ``(n, 3)``."""
         tt, scalar = _as_times(t)
         if self._df is not None:
             h = self._h
@@ -826,6 +844,7 @@ class CallableObjectMotion:
         return _shape_out(a, scalar)
 
     def proper_time(self, t: float | np.ndarray) -> np.ndarray:
+        """τ(t) = ∫₀ᵗ dt'/γ(t'), τ(0) = 0: ``()`` or ``(n,)``."""
         tt, scalar = _as_times(t)
         knots = np.unique(np.concatenate([tt, [0.0]]))
         tau = np.zeros(knots.size)
@@ -888,10 +907,12 @@ class FixedOrientation:
         self.matrix = _check_rotation(rotation, "rotation").copy()
 
     def rotation(self, tau: float | np.ndarray) -> np.ndarray:
+        """R(τ): ``(3, 3)`` or ``(n, 3, 3)``, object axes -> world axes."""
         tt, scalar = _as_times(tau)
         return _shape_out(np.broadcast_to(self.matrix, (tt.size, 3, 3)).copy(), scalar)
 
     def angular_velocity(self, tau: float | np.ndarray) -> np.ndarray:
+        """ω with dR/dτ = [ω]× R: ``(3,)`` or ``(n, 3)``, rad per unit proper time."""
         tt, scalar = _as_times(tau)
         return _shape_out(np.zeros((tt.size, 3)), scalar)
 
@@ -924,10 +945,12 @@ class ConstantSpin:
         self.is_fixed = self.rate == 0.0
 
     def rotation(self, tau: float | np.ndarray) -> np.ndarray:
+        """R(τ): ``(3, 3)`` or ``(n, 3, 3)``, object axes -> world axes."""
         tt, scalar = _as_times(tau)
         return _shape_out(rotation_matrix(self.axis, self.rate * tt) @ self.initial, scalar)
 
     def angular_velocity(self, tau: float | np.ndarray) -> np.ndarray:
+        """ω with dR/dτ = [ω]× R: ``(3,)`` or ``(n, 3)``, rad per unit proper time."""
         tt, scalar = _as_times(tau)
         return _shape_out(np.broadcast_to(self.rate * self.axis, (tt.size, 3)).copy(), scalar)
 
@@ -971,6 +994,7 @@ class KeyframedSpin:
         return i, inside, tt
 
     def rotation(self, tau: float | np.ndarray) -> np.ndarray:
+        """R(τ): ``(3, 3)`` or ``(n, 3, 3)``, object axes -> world axes."""
         tt, scalar = _as_times(tau)
         if self.times.size == 1:
             q = np.broadcast_to(self.quaternions[0], (tt.size, 4))
@@ -981,6 +1005,7 @@ class KeyframedSpin:
         return _shape_out(quaternion_to_matrix(q), scalar)
 
     def angular_velocity(self, tau: float | np.ndarray) -> np.ndarray:
+        """ω with dR/dτ = [ω]× R: ``(3,)`` or ``(n, 3)``, rad per unit proper time."""
         tt, scalar = _as_times(tau)
         w = np.zeros((tt.size, 3))
         if self.times.size > 1:

@@ -76,6 +76,7 @@ class FrameCamera:
 
     @property
     def aspect(self) -> float:
+        """Width / height of the image (square pixels)."""
         return self.width / self.height
 
     @property

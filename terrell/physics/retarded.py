@@ -327,7 +327,7 @@ def initial_guess(
     Parameters
     ----------
     strategy : str
-        One of :data:`INITIAL_GUESSES`.
+        One of ``INITIAL_GUESSES``.
     t_hat : float
         This frame's camera time.
     previous, before_previous : (n,) float, optional
@@ -389,7 +389,7 @@ def solve_retarded_times(
         Camera position at t̂.
     t_hat : float
     solver : str
-        One of :data:`SOLVERS`. ``"closed-form"`` needs ``motion.is_uniform`` and a spin that
+        One of ``SOLVERS``. ``"closed-form"`` needs ``motion.is_uniform`` and a spin that
         does not turn (``spin.is_fixed``, e.g. :class:`~terrell.physics.motion.FixedOrientation`),
         the only case in which the vertex worldlines are straight.
     t0 : float or (n,) float, optional

@@ -441,9 +441,10 @@ def received_phong_xyz_fast(
 
     With x = ln η, y = ln η_L and default tables (``terrell.tolerances``):
 
-    * emission: E · T_emission(T_s)[x] (1-D table, :func:`spectra.doppler_lut`);
+    * emission: E · T_emission(T_s)[x] (1-D table, :func:`~terrell.physics.spectra.doppler_lut`);
     * diffuse/ambient of light l: I diffuse_l · T2(T_s, T_L)[x, y]
-      (:func:`spectra.doppler_lut_2d`, read by :func:`spectra.lookup_doppler_lut_2d`);
+      (:func:`~terrell.physics.spectra.doppler_lut_2d`, read by
+      :func:`~terrell.physics.spectra.lookup_doppler_lut_2d`);
     * specular of light l: I specular_l · η_L⁻² · T_light(T_L)[x + y] (1-D table), because
       η⁵ η_L³ B(η_L η λ') = η_L⁻² (η_L η)⁵ B((η_L η) λ').
 

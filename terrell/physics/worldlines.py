@@ -77,9 +77,11 @@ class UniformMotion:
         _check_speed(self.constant_velocity, "velocity")
 
     def position(self, t: float) -> np.ndarray:
+        """Position ``(3,) float`` at world time ``t``."""
         return self.origin + self.constant_velocity * float(t)
 
     def velocity(self, t: float) -> np.ndarray:
+        """Velocity ``(3,) float`` (units of c, |v| < 1) at world time ``t``."""
         return self.constant_velocity.copy()
 
     def __repr__(self) -> str:
@@ -168,6 +170,7 @@ class KeyframedMotion:
         return i, (t - self.times[i]) / h, h
 
     def position(self, t: float) -> np.ndarray:
+        """Position ``(3,) float`` at world time ``t``."""
         t = float(t)
         if t <= self.times[0]:
             return self.positions[0] + self.velocities[0] * (t - self.times[0])
@@ -183,6 +186,7 @@ class KeyframedMotion:
         return h00 * p0 + h10 * m0 + h01 * p1 + h11 * m1
 
     def velocity(self, t: float) -> np.ndarray:
+        """Velocity ``(3,) float`` (units of c, |v| < 1) at world time ``t``."""
         t = float(t)
         if t <= self.times[0]:
             return self.velocities[0].copy()
@@ -217,9 +221,11 @@ class CallableMotion:
         self._h = float(h)
 
     def position(self, t: float) -> np.ndarray:
+        """Position ``(3,) float`` at world time ``t``."""
         return as_vector3(self._f(float(t)), "f(t)")
 
     def velocity(self, t: float) -> np.ndarray:
+        """Velocity ``(3,) float`` (units of c, |v| < 1) at world time ``t``."""
         t = float(t)
         if self._df is not None:
             v = as_vector3(self._df(t), "df/dt(t)")
@@ -308,9 +314,11 @@ class KeyframedOrientation:
         return _quaternion_to_matrix(q)
 
     def forward(self, t: float) -> np.ndarray:
+        """Unit view direction ``(3,)``, camera frame, at world time ``t``."""
         return -self._basis(t)[:, 2]
 
     def up(self, t: float) -> np.ndarray:
+        """Unit up vector ``(3,)``, orthogonal to forward, at world time ``t``."""
         return self._basis(t)[:, 1]
 
 

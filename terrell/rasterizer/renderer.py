@@ -168,10 +168,12 @@ class RenderResult:
 
     @property
     def primitives(self) -> int:
+        """Triangles rasterized after tessellation, summed over the objects."""
         return sum(o.primitives for o in self.objects)
 
     @property
     def triangles(self) -> int:
+        """Mesh triangles, summed over the objects."""
         return sum(o.triangles for o in self.objects)
 
 
@@ -1151,7 +1153,7 @@ class Renderer:
         size: tuple[int, int] | None = None,
         samples: int | None = None,
     ) -> RenderResult:
-        """Render with the plain non-relativistic pipeline (:mod:`terrell.rasterizer.baseline`).
+        """Render with the plain non-relativistic pipeline (``terrell.rasterizer.baseline``).
 
         The camera's velocity is ignored: ordinary perspective from f(t̂), RGB Phong with the
         rest-frame colours, no tessellation. At β = 0 it equals :meth:`render`.

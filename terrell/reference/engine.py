@@ -49,6 +49,7 @@ class Hits:
 
     @classmethod
     def empty(cls, k: int) -> Hits:
+        """``k`` rays that hit nothing (t = inf, triangle −1)."""
         return cls(np.full(k, np.inf), np.full(k, -1, np.int64), np.zeros(k), np.zeros(k))
 
     @property

@@ -577,9 +577,10 @@ def trace_rays(
     cam : FrameCamera
         The camera of the frame (``terrell.scene.framing.frame_camera``).
     rays : CameraRays
-        From :func:`.camera.camera_rays` or :func:`.camera.world_rays` (any directions).
+        From :func:`~terrell.reference.camera_rays` or :func:`~terrell.reference.world_rays`
+        (any directions).
     backend : {"embree", "numpy"}
-        Ray engine (:mod:`.engine`).
+        Ray engine (``terrell.reference.engine``).
     kinds : dict, optional
         Force the method of some objects by index (``"curved"`` for a uniformly moving one,
         to cross-check the two methods).
@@ -674,7 +675,7 @@ def trace(
     size : (int, int), optional
         (width, height), overriding the scene's image size.
     backend : {"embree", "numpy"}
-        Ray engine (:mod:`.engine`); ``"numpy"`` is brute force, for tiny meshes.
+        Ray engine (``terrell.reference.engine``); ``"numpy"`` is brute force, for tiny meshes.
     shade : bool
         Compute colours (default); without, only IDs, depth and η (``image`` is the
         background).

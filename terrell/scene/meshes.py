@@ -69,7 +69,7 @@ class MeshError(TerrellError, ValueError):
     """A mesh (file or arrays) cannot be used.
 
     ``str(err)`` is a one-line reason such as ``"cannot read mesh: file not found"``; the file,
-    when there is one, is kept in :attr:`path` so that callers can prefix it.
+    when there is one, is kept in ``err.path`` so that callers can prefix it.
 
     Parameters
     ----------
