@@ -45,20 +45,96 @@ def add_bench_arguments(b: argparse.ArgumentParser) -> None:
     )
 
 
+EPILOG_MAIN = """\
+examples:
+  terrell render examples/fig09_sphere_grid.toml -o sphere.png
+  terrell demo                      # the paper's figures into demo-output/
+  terrell COMMAND --help            # the options and examples of one command
+
+Scene files: docs/scene-format.md; the documentation site: ./run.sh docs.
+"""
+
+EPILOG_RENDER = """\
+examples:
+  terrell render examples/fig09_sphere_grid.toml -o sphere.png
+  terrell render examples/fig07_huge_cube.toml -o cube.png --time 40 --size 320x240
+  terrell render examples/fig03_triangle_beta099.toml -o tri.png --tessellation outline --wireframe
+  terrell render examples/fig14_train_circling.toml -o ring.npy   # linear float32 RGB
+
+.png/.jpg are tone mapped and sRGB encoded (--exposure brightens by EV stops); .npy is the
+linear (height, width, 3) float32 image. A bad scene file prints one line and exits with 2.
+"""
+
+EPILOG_DEMO = """\
+examples:
+  terrell demo                      # into demo-output/
+  terrell demo -o figs --size 320x240
+"""
+
+EPILOG_INFO = """\
+examples:
+  terrell info                      # e.g. 'renderer: llvmpipe (LLVM 15.0.6, 256 bits)'
+"""
+
+EPILOG_EXPERIMENT = """\
+examples:
+  terrell experiment retarded-time -o experiment-output
+  terrell experiment retarded-time --betas 0.9 0.99 --duration 10 --fps 60
+
+It writes the iteration-count plots of the paper's figures 11 and 12 and prints a summary.
+"""
+
+EPILOG_COMPARE = """\
+examples:
+  terrell compare examples/fig07_huge_cube.toml --size 320x240 -o diff.png
+  terrell compare examples/fig09_sphere_grid.toml --size 160x120 --modes adaptive --json
+
+Rows: triangles drawn, edge error in pixels, mismatched pixels, colour error, per mode.
+The difference image: red only the rasterizer covers a pixel, blue only the ray tracer,
+yellow different objects, green the colour error.
+"""
+
+EPILOG_BENCH = """\
+examples:
+  terrell bench --quick             # 256x144, a few frames: about 15 s on llvmpipe
+  terrell bench                     # the full tables at 1280x720: minutes
+  terrell bench --table 2 --objects cube,sphere --frames 10 --size 640x360
+  terrell bench --json > run.json
+
+What each column means: docs/benchmarks.md.
+"""
+
+
+def _subparser(sub, name: str, help: str, epilog: str) -> argparse.ArgumentParser:
+    return sub.add_parser(
+        name,
+        help=help,
+        description=help[0].upper() + help[1:] + ".",
+        epilog=epilog,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+
+
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="terrell",
         description="Render what the world looks like near the speed of light.",
+        epilog=EPILOG_MAIN,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("--version", action="version", version=f"terrell {__version__}")
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
-    r = sub.add_parser("render", help="render a scene file to an image")
+    r = _subparser(sub, "render", "render a scene file to an image", EPILOG_RENDER)
     r.add_argument("scene", type=Path, help="scene file (TOML, see docs/scene-format.md)")
     r.add_argument("-o", "--output", type=Path, required=True, help="OUT.png, OUT.jpg or OUT.npy")
     r.add_argument("--time", type=float, help="world time t̂ of the frame (default camera.time)")
     r.add_argument("--size", type=_size, help="image size WIDTHxHEIGHT")
-    r.add_argument("--tessellation", choices=TESSELLATION_MODES)
+    r.add_argument(
+        "--tessellation",
+        choices=TESSELLATION_MODES,
+        help="adaptive (eq 10), outline (eq 11) or off (default image.tessellation)",
+    )
     r.add_argument("--wireframe", action="store_true", help="overlay the tessellated triangles")
     r.add_argument(
         "--exposure", type=float, help="PNG exposure in EV stops (default image.exposure)"
@@ -72,13 +148,13 @@ def _parser() -> argparse.ArgumentParser:
         "(auto: for dense meshes)",
     )
 
-    d = sub.add_parser("demo", help="render the paper's figures from the example scenes")
+    d = _subparser(sub, "demo", "render the paper's figures from the example scenes", EPILOG_DEMO)
     d.add_argument("-o", "--output", type=Path, default=Path("demo-output"), help="folder")
     d.add_argument("--size", type=_size, help="override every image size WIDTHxHEIGHT")
 
-    sub.add_parser("info", help="print the OpenGL renderer, version and limits")
+    _subparser(sub, "info", "print the OpenGL renderer, version and limits", EPILOG_INFO)
 
-    e = sub.add_parser("experiment", help="the paper's experiments")
+    e = _subparser(sub, "experiment", "run one of the paper's experiments", EPILOG_EXPERIMENT)
     e.add_argument("name", choices=("retarded-time",), help="retarded-time: paper figs. 11, 12")
     e.add_argument("-o", "--output", type=Path, default=Path("experiment-output"), help="folder")
     e.add_argument("--betas", type=float, nargs="+", default=[0.5, 0.99], help="cube speeds")
@@ -87,16 +163,24 @@ def _parser() -> argparse.ArgumentParser:
     )
     e.add_argument("--fps", type=float, default=30.0, help="frames per unit time")
 
-    c = sub.add_parser("compare", help="rasterizer against the reference ray tracer")
-    c.add_argument("scene", type=Path)
+    c = _subparser(
+        sub, "compare", "measure the rasterizer against the reference ray tracer", EPILOG_COMPARE
+    )
+    c.add_argument("scene", type=Path, help="scene file (TOML)")
     c.add_argument("--size", type=_size, help="image size WIDTHxHEIGHT (default: the scene's)")
     c.add_argument(
-        "--modes", nargs="+", choices=TESSELLATION_MODES, default=list(TESSELLATION_MODES)
+        "--modes",
+        nargs="+",
+        choices=TESSELLATION_MODES,
+        default=list(TESSELLATION_MODES),
+        help="tessellation modes to measure (default all)",
     )
     c.add_argument("--json", action="store_true", help="print JSON records")
     c.add_argument("-o", "--output", type=Path, help="difference image (.png)")
 
-    b = sub.add_parser("bench", help="the paper's tables 1 and 2 beside a plain baseline")
+    b = _subparser(
+        sub, "bench", "time the paper's tables 1 and 2 beside a plain baseline", EPILOG_BENCH
+    )
     add_bench_arguments(b)
     return p
 
