@@ -14,7 +14,7 @@ ties, as on the grid's crossing strips, "no" can also mean that).
 A row is ``name:beta:mode`` (:func:`terrell.bench.table1_scene`),
 ``t2:name:motion:shading`` (:func:`terrell.bench.table2_scene`) or the path of a scene file;
 ``--ids`` renders with the identification pass. The "interleaved A/B" numbers in
-docs/benchmarks.md ("What made it faster") come from this script.
+CHANGELOG.md ("Speed") come from this script.
 """
 
 from __future__ import annotations

@@ -14,7 +14,7 @@ seen by the plain pipeline at 0.99c, where it is behind the camera), and last th
 both pipelines make every frame (``validate_scene``) for that scene and for
 ``examples/moving_camera_and_objects.toml`` (least of ten times ``--repeat`` calls).
 
-docs/benchmarks.md ("The frame's fixed costs", "What made it faster") quotes this script.
+docs/benchmarks.md ("benchmarks/frame_costs.py: the fixed costs of a frame") quotes this script.
 """
 
 from __future__ import annotations

@@ -30,7 +30,8 @@ as shipped and these variants:
 - ``plain`` and ``plain, apparent``: the two baselines of ``terrell bench`` (the latter also
   with 1 sample).
 
-The numbers quoted in docs/benchmarks.md ("Reading against the goal") come from this script.
+The numbers quoted in docs/benchmarks.md ("benchmarks/stage_costs.py: where a frame's time
+goes") come from this script.
 """
 
 from __future__ import annotations

@@ -50,7 +50,8 @@ numpydoc_validation_checks: set[str] = set()
 
 html_theme = "furo"
 html_title = f"terrell {release}"
-html_static_path: list[str] = []
+html_static_path = ["_static"]
+html_css_files = ["terrell.css"]
 html_show_sourcelink = False
 
 terrell_scene_size = "320x180"

@@ -123,6 +123,7 @@ class TerrellScene(SphinxDirective):
         "caption": directives.unchanged,
         "hide-source": directives.flag,
         "alt": directives.unchanged,
+        "class": directives.class_option,
     }
 
     def run(self) -> list[nodes.Node]:
@@ -154,7 +155,7 @@ class TerrellScene(SphinxDirective):
         srcdir = Path(self.env.srcdir)
         image_uri = "/" + os.path.relpath(png, srcdir)
         image = nodes.image(uri=image_uri, alt=self.options.get("alt", scene_path.name))
-        figure = nodes.figure("", image, classes=["terrell-scene"])
+        figure = nodes.figure("", image, classes=["terrell-scene", *self.options.get("class", [])])
         caption = self.options.get("caption")
         if caption:
             parsed, _ = self.state.inline_text(caption, self.lineno)
@@ -216,6 +217,7 @@ file. Render one yourself:
 ```
 
 {grid}
+
 ```{{toctree}}
 :hidden:
 
@@ -224,9 +226,9 @@ file. Render one yourself:
 """
 
 _GALLERY_PAGE = """\
-# {title}
+# {name}
 
-{description}
+**{title}.** {description}
 
 ```{{terrell-scene}} /examples/{name}
 :size: {size}
@@ -283,12 +285,12 @@ def write_gallery(app) -> None:
         entries.append(scene.stem)
         cells.append(
             f"```{{terrell-scene}} /examples/{scene.name}\n:size: {size}\n:hide-source:\n"
-            f":alt: {title}\n:caption: [{title}]({scene.stem}.md)\n```\n"
+            f":alt: {title}\n:class: terrell-thumb\n:caption: [{scene.name}]({scene.stem}.md)\n```"
         )
     for stale in out.glob("*.md"):
         if stale.stem != "index" and stale.stem not in entries:
             stale.unlink()
-    index = _GALLERY_INDEX.format(size=size, grid="\n".join(cells), entries="\n".join(entries))
+    index = _GALLERY_INDEX.format(size=size, grid="\n\n".join(cells), entries="\n".join(entries))
     _write_if_changed(out / "index.md", index)
 
 
