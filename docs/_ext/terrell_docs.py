@@ -193,14 +193,16 @@ class TerrellCli(SphinxDirective):
         parser = _parser()
         sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
         helps = {a.dest: a.help for a in sub._choices_actions}
-        out: list[nodes.Node] = [nodes.literal_block(text := _help_text(parser), text)]
+        out: list[nodes.Node] = [
+            nodes.literal_block(text := _help_text(parser), text, language="text")
+        ]
         for name, subparser in sub.choices.items():
             section = nodes.section(ids=[f"terrell-{name}"], names=[f"terrell {name}"])
             section += nodes.title(f"terrell {name}", f"terrell {name}")
             if helps.get(name):
                 section += nodes.paragraph(text=helps[name][0].upper() + helps[name][1:] + ".")
             text = _help_text(subparser)
-            section += nodes.literal_block(text, text)
+            section += nodes.literal_block(text, text, language="text")
             out.append(section)
         return out
 
