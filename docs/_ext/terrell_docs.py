@@ -296,6 +296,69 @@ def write_gallery(app) -> None:
     _write_if_changed(out / "index.md", index)
 
 
+_OPTIONAL = re.compile(r"^%optional (\S+)[ \t]*\n", re.M)
+_TOCTREE = re.compile(r"^```\{toctree\}[^\n]*\n(.*?)^```", re.S | re.M)
+_PAGES_WITH_TOCTREES = ("index", "tutorial/index", "howto/index", "physics/index")
+
+
+def _page_exists(srcdir: Path, entry: str) -> bool:
+    return (srcdir / (entry.lstrip("/") + ".md")).is_file()
+
+
+def resolve_optional_entries(srcdir: Path, text: str) -> str:
+    """Keep a toctree line ``%optional /name`` as ``/name`` where docs/name.md exists.
+
+    The pages that other parts of terrell bring with them (the animation and viewer guides,
+    for instance) join the tutorial and the how-to guides as soon as they are there.
+    """
+    return _OPTIONAL.sub(
+        lambda m: m.group(1) + "\n" if _page_exists(srcdir, m.group(1)) else "", text
+    )
+
+
+def unlisted_pages(srcdir: Path) -> list[str]:
+    """Top-level pages that no toctree lists (they go into the index's "More" section)."""
+    listed = set()
+    for page in srcdir.rglob("*.md"):
+        rel = page.relative_to(srcdir)
+        if rel.parts[0] in ("_build", "_ext"):
+            continue
+        parent = rel.parent.as_posix()
+        text = resolve_optional_entries(srcdir, page.read_text(encoding="utf-8"))
+        for block in _TOCTREE.findall(text):
+            for line in block.splitlines():
+                line = line.strip()
+                if not line or line.startswith(":"):
+                    continue
+                if line.startswith("/"):
+                    listed.add(line.lstrip("/"))
+                else:
+                    listed.add(line if parent == "." else f"{parent}/{line}")
+    out = []
+    for page in sorted(srcdir.glob("*.md")):
+        text = page.read_text(encoding="utf-8")
+        if page.stem != "index" and page.stem not in listed and not text.startswith("---\norphan"):
+            out.append(page.stem)
+    return out
+
+
+def fill_toctrees(app, docname: str, source: list[str]) -> None:
+    """Resolve ``%optional`` toctree entries; list unlisted top-level pages on the index."""
+    srcdir = Path(app.srcdir)
+    text = resolve_optional_entries(srcdir, source[0])
+    if docname == app.config.root_doc:
+        more = unlisted_pages(srcdir)
+        if more:
+            text += "\n```{toctree}\n:caption: More\n:maxdepth: 1\n\n" + "\n".join(more)
+            text += "\n```\n"
+    source[0] = text
+
+
+def reread_toctree_pages(app, env, added, changed, removed) -> list[str]:
+    """The pages whose toctrees depend on which other pages exist are read every build."""
+    return [d for d in _PAGES_WITH_TOCTREES if d in env.found_docs]
+
+
 _LITERAL = re.compile(r"(``.*?``|:\w+:`.*?`|`.*?`)")
 
 
@@ -321,5 +384,7 @@ def setup(app):
     app.add_directive("terrell-cli", TerrellCli)
     app.connect("builder-inited", write_gallery)
     app.connect("autodoc-process-docstring", escape_bars)
+    app.connect("source-read", fill_toctrees)
+    app.connect("env-get-outdated", reread_toctree_pages)
     app.connect("build-finished", _release_renderer)
     return {"version": "1", "parallel_read_safe": False, "parallel_write_safe": True}
