@@ -32,6 +32,17 @@ _default_renderer: Renderer | None = None
 def load_scene(path) -> Scene:
     """Load and validate a TOML scene file (see docs/scene-format.md).
 
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The scene file. Mesh paths in it are relative to its folder.
+
+    Returns
+    -------
+    Scene
+        Plain data (:class:`terrell.scene.Scene`); change it freely, the renderer checks it
+        again.
+
     Raises
     ------
     terrell.errors.SceneError

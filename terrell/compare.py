@@ -391,6 +391,18 @@ def delta_e76(rgb_a: np.ndarray, rgb_b: np.ndarray, exposure_ev: float = 0.0) ->
 
     Both ``(h, w, 3)`` linear sRGB images are tone mapped (:func:`terrell.image.tone_map`)
     and compared in CIELAB with the display white (D65, Y = 1).
+
+    Parameters
+    ----------
+    rgb_a, rgb_b : (h, w, 3) float
+        Linear scene-referred sRGB.
+    exposure_ev : float
+        The exposure both are tone mapped with, in EV stops.
+
+    Returns
+    -------
+    (h, w) float64
+        ΔE*ab per pixel; about 1 is a just-noticeable difference.
     """
     la = _lab(tone_map(np.asarray(rgb_a, dtype=np.float64), exposure_ev))
     lb = _lab(tone_map(np.asarray(rgb_b, dtype=np.float64), exposure_ev))
@@ -592,7 +604,19 @@ def _fmt(value: Any, digits: int = 3) -> str:
 
 
 def format_table(records: Sequence[dict[str, Any]]) -> str:
-    """A plain-text table of :func:`compare` records (one row per mode)."""
+    """A plain-text table of :func:`compare` records (one row per mode).
+
+    Parameters
+    ----------
+    records : sequence of dict
+        As returned by :func:`compare`.
+
+    Returns
+    -------
+    str
+        Aligned columns: mode, triangles, drawn, max and mean edge px, mismatch %, colour
+        rel, ΔE.
+    """
     heads = (
         "mode",
         "triangles",

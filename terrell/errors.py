@@ -14,6 +14,15 @@ class SceneError(TerrellError, ValueError):
 
     ``str(err)`` is a single line ``"<file>: <field>: <reason>"``; the CLI prints it and
     exits with status 2.
+
+    Parameters
+    ----------
+    reason : str
+        What is wrong, one line (``"must be >= 0, got -0.5"``).
+    field : str, optional
+        The path of the offending value (``"objects[1].material.diffuse"``).
+    file : str or Path, optional
+        The scene file.
     """
 
     def __init__(self, reason: str, field: str | None = None, file: str | Path | None = None):

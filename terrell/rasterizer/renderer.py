@@ -116,7 +116,20 @@ _DEFERRED_MATERIAL = np.dtype(
 
 @dataclass
 class ObjectStats:
-    """What the GPU did for one object in one frame."""
+    """What the GPU did for one object in one frame.
+
+    Attributes
+    ----------
+    name : str
+        The object's name (``SceneObject.name``).
+    triangles : int
+        Triangles of its mesh.
+    primitives : int
+        Triangles rasterized after tessellation and view culling (GL_PRIMITIVES_GENERATED).
+    retarded : RetardedStats or None
+        For a moving object, the retarded-time work: solver, initial guess, vertices, mean
+        and largest iterations per vertex, vertices that did not converge (not drawn).
+    """
 
     name: str
     triangles: int
@@ -133,8 +146,14 @@ class RenderResult:
     image : (height, width, 3) float32
         Linear scene-referred RGB (radiance unit: the 6500 K blackbody's luminance).
     camera : FrameCamera
+        The frame's camera: position, velocity, orientation, image size and time t̂.
     tessellation : str
+        The mode the frame was drawn with: ``"adaptive"``, ``"outline"`` or ``"off"``.
     objects : list of ObjectStats
+        One per scene object, in scene order.
+    object_ids, triangle_ids : (height, width) int32 or None
+        With ``render(..., ids=True)``: the object index and the mesh triangle seen at each
+        pixel centre, -1 for none. None otherwise.
     exposure : float
         The scene's ``image.exposure`` (EV stops), used when the frame is written as an 8-bit
         image (:func:`terrell.write_image`) or shown inline (``_repr_png_``).
@@ -1156,7 +1175,24 @@ class Renderer:
         """Render with the plain non-relativistic pipeline (``terrell.rasterizer.baseline``).
 
         The camera's velocity is ignored: ordinary perspective from f(t̂), RGB Phong with the
-        rest-frame colours, no tessellation. At β = 0 it equals :meth:`render`.
+        rest-frame colours, no tessellation. At β = 0 it equals :meth:`render`. It is the
+        baseline of ``terrell bench`` (docs/benchmarks.md).
+
+        Parameters
+        ----------
+        scene : Scene
+        time : float, optional
+            World time t̂ of the frame (default ``scene.camera.time``).
+        size : (int, int), optional
+            (width, height) in pixels overriding the scene's image size.
+        samples : int, optional
+            MSAA samples (default ``scene.image.samples``).
+
+        Returns
+        -------
+        RenderResult
+            ``.image`` is ``(height, width, 3) float32`` linear RGB; ``.tessellation`` is
+            ``"off"``.
         """
         validate_scene(scene)  # as render() does
         cam = frame_camera(scene, time, size)
@@ -1202,6 +1238,13 @@ class Renderer:
 
         Parameters
         ----------
+        scene : Scene
+        time : float, optional
+            World time t̂ (default ``scene.camera.time``).
+        size : (int, int), optional
+            (width, height) in pixels (default the scene's).
+        tessellation : {"adaptive", "outline", "off"}, optional
+            Default ``scene.image.tessellation``.
         advance : bool
             Count this as a new frame for the retarded-time history (initial guesses 2, 3).
 
