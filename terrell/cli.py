@@ -1,4 +1,4 @@
-"""The ``terrell`` command line: render, demo, info."""
+"""The ``terrell`` command line: render, demo, info, experiment, compare and bench."""
 
 from __future__ import annotations
 
