@@ -744,8 +744,8 @@ def test_the_examples_in_the_format_docs_load(tmp_path):
     doc = Path(__file__).parents[1] / "docs" / "scene-format.md"
     blocks = doc.read_text(encoding="utf-8").split("```toml\n")[1:]
     assert len(blocks) >= 3
-    (tmp_path / "models").mkdir()
-    (tmp_path / "models" / "teapot.obj").write_text(TRIANGLE_OBJ)
+    (tmp_path / "howto").mkdir()  # the complete example's mesh, docs/howto/pyramid.obj
+    (tmp_path / "howto" / "pyramid.obj").write_text(TRIANGLE_OBJ)
     for block in blocks:
         text = block.split("```")[0]
         if "[[objects]]" not in text:
