@@ -37,6 +37,8 @@ from docutils.parsers.rst import directives
 from sphinx.util import logging
 from sphinx.util.docutils import SphinxDirective
 
+from terrell.errors import TerrellError
+
 try:
     import tomllib
 except ImportError:  # Python 3.10
@@ -146,10 +148,14 @@ class TerrellScene(SphinxDirective):
         if not png.is_file():
             logger.info(f"terrell-scene: rendering {scene_path.name} at {size}")
             tmp = png.with_suffix(".tmp.png")
-            problem = render_scene_png(scene_path, tmp, options)
+            try:
+                problem = render_scene_png(scene_path, tmp, options)
+                problem = problem and f"{scene_path}: {problem}"
+            except TerrellError as exc:  # a bad scene file: its one-line message
+                problem = str(exc)
             if problem:
                 tmp.unlink(missing_ok=True)
-                logger.warning(f"{scene_path}: {problem}", location=self.get_location())
+                logger.warning(problem, location=self.get_location())
                 return []
             tmp.replace(png)
         srcdir = Path(self.env.srcdir)
