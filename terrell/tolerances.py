@@ -82,7 +82,7 @@ DEFERRED_PRIMITIVES_PER_PIXEL = 0.1
 #: draws shade the pieces' partly covered pixel blocks several times over. A smooth mesh's
 #: pieces have records of their own and the pass shades their edge pixels twice (llvmpipe: the
 #: cube and the grid at 0.99c 7-12 % faster deferred, the smooth sphere, as dense, 12-19 %
-#: slower; the grid untessellated 10 % slower; docs/benchmarks.md).
+#: slower; the grid untessellated 10 % slower; commit 59d76e6, CHANGELOG.md).
 DEFERRED_FLAT_PRIMITIVES_PER_PIXEL = 0.01
 
 #: View culling (compute shader (2), terrell/physics/projection.py: outside_view): a triangle

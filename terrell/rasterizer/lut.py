@@ -7,7 +7,7 @@ uniformly in ln η) and read in ``spectral.glsl`` exactly as
 The 1-D tables are a storage buffer (``vec4`` per sample, rows one after another), not a
 texture: the shaders interpolate between two samples themselves anyway, and on llvmpipe a
 plain buffer load costs less than a texel fetch (the cube at 0.99c: 80.8 → 72.9 ms a frame,
-docs/benchmarks.md); the values read are the same. The 2-D tables of moving objects stay a
+CHANGELOG.md); the values read are the same. The 2-D tables of moving objects stay a
 texture array: at 7.9 MB a layer, a storage buffer would hold only 16 of them on llvmpipe
 (GL_MAX_SHADER_STORAGE_BLOCK_SIZE, 128 MB; OpenGL guarantees 16 MB).
 """

@@ -4,7 +4,7 @@ The shaders branch on per-draw uniforms (the object's motion kind, Phong or Gour
 tessellated path, colour or identification output, ...). A GPU would take one side of such a
 branch for the whole draw, but Mesa's llvmpipe runs shaders as SIMD code under execution
 masks and pays for both sides: the moving-object code made the fragment stage of an object at
-rest about twice as expensive as the plain pipeline's (docs/benchmarks.md). So every such
+rest about twice as expensive as the plain pipeline's (CHANGELOG.md). So every such
 uniform is declared with the pattern
 
 .. code-block:: glsl
