@@ -84,7 +84,7 @@ def render(scene: Scene, **options) -> np.ndarray:
 def write_image(
     path: str | os.PathLike[str] | BinaryIO,
     image: np.ndarray | RenderResult,
-    exposure_ev: float | None = None,
+    exposure_ev: float | str | None = None,
     format: str | None = None,
 ) -> None:
     """Write ``.npy`` (linear float32) or tone-mapped ``.png``/``.jpg`` (see docs/colour.md).
@@ -96,19 +96,23 @@ def write_image(
         without a ``name``).
     image : (h, w, 3) float array or RenderResult
         Linear RGB, or a rendered frame.
-    exposure_ev : float, optional
+    exposure_ev : float or "auto", optional
         Exposure in EV stops for 8-bit formats. Default: the frame's scene ``image.exposure``
         for a :class:`~terrell.rasterizer.RenderResult` (so the API writes the same PNG as
-        ``terrell render``), 0 for an array.
+        ``terrell render``), ``"auto"`` for an array (the key-value exposure of
+        :func:`terrell.image.auto_exposure`).
     format : {"png", "jpeg", "npy"}, optional
     """
     from .image import write_image as _write
 
+    background = None
     if hasattr(image, "image") and hasattr(image, "camera"):  # a RenderResult
         if exposure_ev is None:
             exposure_ev = image.exposure
+        background = getattr(image, "background", None)
         image = image.image
-    _write(path, image, exposure_ev=0.0 if exposure_ev is None else exposure_ev, format=format)
+    exposure_ev = "auto" if exposure_ev is None else exposure_ev
+    _write(path, image, exposure_ev=exposure_ev, format=format, background=background)
 
 
 def __getattr__(name: str):

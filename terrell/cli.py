@@ -26,6 +26,18 @@ def _size(text: str) -> tuple[int, int]:
     return w, h
 
 
+def _exposure(text: str) -> float | str:
+    if text.strip().lower() == "auto":
+        return "auto"
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected EV stops or 'auto', got {text!r}") from None
+    if value != value or abs(value) == float("inf"):
+        raise argparse.ArgumentTypeError(f"expected a finite number of EV stops, got {text!r}")
+    return value
+
+
 def add_bench_arguments(b: argparse.ArgumentParser) -> None:
     """The options of ``terrell bench`` (also taken by benchmarks/bench_tables.py)."""
     b.add_argument("--size", type=_size, help="image size WIDTHxHEIGHT (default 1280x720)")
@@ -137,7 +149,10 @@ def _parser() -> argparse.ArgumentParser:
     )
     r.add_argument("--wireframe", action="store_true", help="overlay the tessellated triangles")
     r.add_argument(
-        "--exposure", type=float, help="PNG exposure in EV stops (default image.exposure)"
+        "--exposure",
+        type=_exposure,
+        help="PNG exposure in EV stops, or 'auto' (the key-value exposure of the frame; "
+        "default image.exposure, which is auto unless the scene sets it)",
     )
     r.add_argument("--samples", type=int, choices=(1, 2, 4, 8), help="MSAA samples")
     r.add_argument(
@@ -199,11 +214,11 @@ def _check_output(path: Path) -> None:
         raise TerrellError(f"{path}: output folder {path.parent} does not exist")
 
 
-def _write(path: Path, image, exposure: float) -> None:
+def _write(path: Path, image, exposure: float | str, background=None) -> None:
     from .image import write_image
 
     try:
-        write_image(path, image, exposure_ev=exposure)
+        write_image(path, image, exposure_ev=exposure, background=background)
     except OSError as exc:
         raise TerrellError(f"{path}: cannot write image: {exc.strerror or exc}") from None
 
@@ -235,7 +250,7 @@ def _cmd_render(args) -> int:
         progress.advance()
         progress.step("writing")
         exposure = scene.image.exposure if args.exposure is None else args.exposure
-        _write(args.output, result.image, exposure)
+        _write(args.output, result.image, exposure, scene.image.background)
         progress.advance()
     renderer.release()
     print(
@@ -285,7 +300,7 @@ def _cmd_demo(args) -> int:
                 scene, size=args.size, tessellation=frame.tessellation, wireframe=frame.wireframe
             )
             path = out / frame.output
-            _write(path, result.image, scene.image.exposure)
+            _write(path, result.image, scene.image.exposure, scene.image.background)
             written.append((path, frame, result))
             renderer.forget_history()
             progress.advance()

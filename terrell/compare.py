@@ -49,7 +49,7 @@ from typing import Any
 
 import numpy as np
 
-from .image import srgb_encode, to_uint8, tone_map
+from .image import resolve_exposure, srgb_encode, to_uint8, tone_map
 from .physics import spectra
 from .reference import ReferenceImage, trace
 
@@ -533,7 +533,8 @@ def compare(
                 "triangles": int(res.triangles),
                 "primitives": int(res.primitives),
             }
-            rec.update(compare_images(res, ref, fine, k, float(scene.image.exposure), scene))
+            exposure = resolve_exposure(scene.image.exposure, ref.image, scene.image.background)
+            rec.update(compare_images(res, ref, fine, k, exposure, scene))
             if keep:
                 rec["raster"], rec["reference"] = res, ref
             out.append(rec)
@@ -705,9 +706,11 @@ def run_compare_cli(
     records = compare(scene, modes=modes, size=size, keep=diff_path is not None)
     if diff_path is not None:
         for rec, path in zip(records, _diff_paths(Path(diff_path), modes), strict=True):
-            write_difference_image(
-                path, rec["raster"], rec["reference"], exposure_ev=float(scene.image.exposure)
+            reference = rec["reference"]
+            exposure = resolve_exposure(
+                scene.image.exposure, reference.image, scene.image.background
             )
+            write_difference_image(path, rec["raster"], reference, exposure_ev=exposure)
     plain = [{k: v for k, v in r.items() if k not in ("raster", "reference")} for r in records]
     if as_json:
         text = json.dumps([{k: _json_value(v) for k, v in r.items()} for r in plain], indent=2)

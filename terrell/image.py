@@ -17,9 +17,15 @@ from PIL import Image
 from terrell.physics.spectra import LINEAR_SRGB_TO_XYZ
 
 __all__ = [
+    "AUTO",
+    "AutoExposure",
     "LUMINANCE_WEIGHTS",
+    "auto_exposure",
+    "log_average_luminance",
+    "resolve_exposure",
     "srgb_encode",
     "to_uint8",
+    "tone_curve",
     "tone_map",
     "write_image",
 ]
@@ -39,20 +45,217 @@ def _as_rgb_image(linear_rgb: np.ndarray) -> np.ndarray:
     return rgb
 
 
-def tone_map(linear_rgb: np.ndarray, exposure_ev: float = 0.0) -> np.ndarray:
+#: The exposure setting that picks the exposure from the image (:func:`auto_exposure`).
+AUTO = "auto"
+#: Reinhard's key value: the log-average luminance of the non-background pixels is mapped to
+#: this scene-referred luminance (E. Reinhard et al., *Photographic tone reproduction for
+#: digital images*, SIGGRAPH 2002, eq 1-2).
+AUTO_KEY = 0.18
+#: Pixels darker than this fraction of the 99th-percentile luminance count at that floor in
+#: the log-average (17 stops: they are black on any display), so that physically black
+#: pixels (a receding side at 0.99c, Y ~ 1e-21) do not pull the key down without bound.
+AUTO_FLOOR = 2.0**-17
+#: Auto exposure shows the brightest percent of the picture at least at this scene luminance
+#: (display luminance 0.48 on the default curve, sRGB 185 of 255).
+AUTO_WHITE = 2.0
+#: Auto exposure is kept within this range of EV stops.
+AUTO_RANGE_EV = (-40.0, 80.0)
+
+#: The tone curve's contrast: the slope p of display luminance against scene luminance in
+#: log-log space at the dark end, and of the logistic in ln L (Reinhard's curve is p = 1).
+CONTRAST = 0.6
+#: Mid-grey anchor: scene luminance 0.18 (the auto key) is shown at display luminance 0.18
+#: (sRGB 118 of 255), whatever the contrast.
+MID_GREY = 0.18
+
+TONE_CURVES = ("log-logistic", "reinhard")
+
+
+def _curve_scale(contrast: float) -> float:
+    """s of Y_d = L**p / (L**p + s) putting MID_GREY on itself: s = m**p (1 - m) / m."""
+    return MID_GREY**contrast * (1.0 - MID_GREY) / MID_GREY
+
+
+def tone_curve(luminance: np.ndarray, curve: str = "log-logistic") -> np.ndarray:
+    """Display luminance ``Y_d`` in [0, 1) of exposed scene luminance ``L`` >= 0.
+
+    * ``"log-logistic"`` (default): Y_d = L**p / (L**p + s) with p = :data:`CONTRAST` and
+      s = 0.18**p * 0.82 / 0.18, i.e. the logistic function of p ln L: a filmic S-curve in
+      log luminance with a toe and a shoulder, symmetric about mid grey (0.18 -> 0.18).
+      Each decade of scene luminance takes the same share of the display range near mid grey,
+      so three decades below and above the key both stay visible.
+    * ``"reinhard"``: Y_d = L / (1 + L).
+
+    Both are strictly increasing, 0 at 0 and below 1.
+    """
+    y = np.maximum(np.asarray(luminance, dtype=np.float64), 0.0)
+    if curve == "reinhard":
+        return y / (1.0 + y)
+    if curve != "log-logistic":
+        raise ValueError(
+            f"unknown tone curve {curve!r} (expected one of: {', '.join(TONE_CURVES)})"
+        )
+    with np.errstate(divide="ignore", under="ignore"):
+        lp = np.where(y > 0.0, np.exp(CONTRAST * np.log(np.where(y > 0.0, y, 1.0))), 0.0)
+    return lp / (lp + _curve_scale(CONTRAST))
+
+
+def background_mask(linear_rgb: np.ndarray, background=None) -> np.ndarray:
+    """``(h, w)`` bool: the pixels exactly equal to ``background`` (float32 linear RGB, the
+    colour the renderer clears to); all False without a background."""
+    rgb = _as_rgb_image(linear_rgb)
+    if background is None:
+        return np.zeros(rgb.shape[:2], dtype=bool)
+    bg = np.asarray(background, dtype=np.float32).astype(np.float64)
+    return np.all(rgb.astype(np.float32).astype(np.float64) == bg, axis=-1)
+
+
+def _key_luminances(linear_rgb: np.ndarray, background=None) -> np.ndarray | None:
+    """The luminances the auto exposure counts: those > 0 of the pixels not equal to
+    ``background`` (all pixels when no other is lit), clamped below at AUTO_FLOOR times
+    their 99th percentile; None when no pixel is lit."""
+    rgb = _as_rgb_image(linear_rgb)
+    y = rgb @ LUMINANCE_WEIGHTS
+    keep = ~background_mask(rgb, background)
+    if not np.any(keep & (y > 0.0)):
+        keep = np.ones_like(keep)
+    y = y[keep]
+    y = y[y > 0.0]
+    if y.size == 0:
+        return None
+    return np.maximum(y, AUTO_FLOOR * float(np.percentile(y, 99.0)))
+
+
+def log_average_luminance(linear_rgb: np.ndarray, background=None) -> float | None:
+    """Reinhard's log-average luminance exp(mean ln Y) of the lit, non-background pixels.
+
+    Pixels equal to ``background`` are left out (when any other pixel is lit); luminances
+    are clamped below at :data:`AUTO_FLOOR` times the 99th percentile. ``None`` when no pixel
+    has Y > 0.
+    """
+    y = _key_luminances(linear_rgb, background)
+    return None if y is None else float(np.exp(np.mean(np.log(y))))
+
+
+def auto_exposure(linear_rgb: np.ndarray, background=None, key: float = AUTO_KEY) -> float:
+    """The key-value exposure of an image in EV stops (0 for a black image):
+
+        EV = max(log2(key / Ȳ), log2(AUTO_WHITE / Y_99)),
+
+    Ȳ the :func:`log_average_luminance` and Y_99 the 99th percentile of the luminance of the
+    lit non-background pixels. The first term is Reinhard's key value; the second keeps a
+    picture of low dynamic range (one uniformly bright emitter) from being shown as a dull
+    mid grey: its brightest percent is shown at scene luminance at least AUTO_WHITE.
+
+    Parameters
+    ----------
+    linear_rgb : (h, w, 3) float
+        Scene-referred linear sRGB.
+    background : (3,) float, optional
+        The scene's background colour; pixels exactly equal to it are not counted.
+    key : float
+        The scene-referred luminance the log-average is mapped to.
+
+    Returns
+    -------
+    float
+        EV stops, within :data:`AUTO_RANGE_EV`.
+    """
+    y = _key_luminances(linear_rgb, background)
+    if y is None:
+        return 0.0
+    by_key = np.log2(key) - np.mean(np.log2(y))
+    by_white = np.log2(AUTO_WHITE / float(np.percentile(y, 99.0)))
+    lo, hi = AUTO_RANGE_EV
+    return float(np.clip(max(by_key, by_white), lo, hi))
+
+
+def resolve_exposure(exposure, linear_rgb: np.ndarray, background=None) -> float:
+    """EV stops of an exposure setting: a number as it is, ``"auto"`` by
+    :func:`auto_exposure` of the image (``None`` is ``"auto"``)."""
+    if exposure is None or (isinstance(exposure, str) and exposure == AUTO):
+        return auto_exposure(linear_rgb, background)
+    if isinstance(exposure, str):
+        raise ValueError(f"exposure must be a number of EV stops or 'auto', got {exposure!r}")
+    return float(exposure)
+
+
+class AutoExposure:
+    """Auto exposure for a sequence of frames, adapting smoothly (no flicker).
+
+    Each frame's target is :func:`auto_exposure`; the exposure follows it by exponential
+    smoothing in log space (EV) with time constant ``time_constant`` frames,
+
+        ev_k = ev_(k-1) + clip((1 - exp(-1/time_constant)) (target_k - ev_(k-1)),
+                               -max_step, max_step),
+
+    so it changes by at most ``max_step`` stops per frame. The first frame takes its target.
+    ``fixed``: a constant exposure (EV) instead (``update`` then returns it every frame).
+
+    Examples
+    --------
+    >>> auto = AutoExposure()                          # doctest: +SKIP
+    >>> for t in times:                                # doctest: +SKIP
+    ...     result = renderer.render(scene, time=t)
+    ...     write_image(f"f{t}.png", result.image, exposure_ev=auto.update(result.image))
+    """
+
+    def __init__(
+        self,
+        time_constant: float = 8.0,
+        max_step: float = 0.25,
+        fixed: float | None = None,
+        key: float = AUTO_KEY,
+    ):
+        if not time_constant > 0.0 or not max_step > 0.0:
+            raise ValueError("AutoExposure: time_constant and max_step must be > 0")
+        self.time_constant = float(time_constant)
+        self.max_step = float(max_step)
+        self.fixed = None if fixed is None else float(fixed)
+        self.key = float(key)
+        self.ev: float | None = None
+
+    def reset(self) -> None:
+        """Forget the history: the next frame takes its own target."""
+        self.ev = None
+
+    def update(self, linear_rgb: np.ndarray, background=None) -> float:
+        """The exposure (EV stops) of the next frame ``(h, w, 3)`` (pixels equal to
+        ``background`` left out of its key)."""
+        if self.fixed is not None:
+            self.ev = self.fixed
+            return self.fixed
+        target = auto_exposure(linear_rgb, background, self.key)
+        if self.ev is None:
+            self.ev = target
+        else:
+            gain = 1.0 - np.exp(-1.0 / self.time_constant)
+            step = float(np.clip(gain * (target - self.ev), -self.max_step, self.max_step))
+            self.ev += step
+        return self.ev
+
+
+def tone_map(
+    linear_rgb: np.ndarray,
+    exposure_ev: float | str = 0.0,
+    background=None,
+    curve: str = "log-logistic",
+) -> np.ndarray:
     """Map scene-referred linear sRGB to display-referred linear sRGB in [0, 1].
 
-    Hue-preserving Reinhard compression on luminance. Per pixel, with luminance weights
+    Hue-preserving compression of luminance. Per pixel, with luminance weights
     w = (0.2126, 0.7152, 0.0722) (:data:`LUMINANCE_WEIGHTS`):
 
-    1. Exposure: c = 2**exposure_ev * rgb, Y = w . c.
+    1. Exposure: c = 2**exposure_ev * rgb, Y = w . c (``"auto"``: :func:`auto_exposure`,
+       leaving out the pixels equal to ``background``).
     2. Gamut: if a channel is negative, desaturate towards grey of the same luminance,
        c <- Y + s (c - Y) with the largest s in [0, 1] that makes every channel >= 0
        (s = min over negative channels of Y / (Y - c_k)). Y is unchanged. A pixel with
        Y <= 0 becomes black.
-    3. Luminance compression: c <- c * Y_d / Y with Y_d = Y / (1 + Y). Chromaticity (the
-       ratios of the channels) is unchanged; Y_d < 1 and is strictly increasing in Y, linear
-       (Y_d ~ Y) for dark pixels.
+    3. Luminance compression: c <- c * Y_d / Y with Y_d = :func:`tone_curve` (Y) (default:
+       the log-logistic curve Y_d = Y**p / (Y**p + s), p = 0.6, mid grey 0.18 kept).
+       Chromaticity (the ratios of the channels) is unchanged; Y_d < 1 and is strictly
+       increasing in Y.
     4. Display range: if max(c) > 1, c <- c / max(c) (hue and saturation kept, only the
        brightness of very bright saturated colours is lowered).
 
@@ -65,15 +268,20 @@ def tone_map(linear_rgb: np.ndarray, exposure_ev: float = 0.0) -> np.ndarray:
     ----------
     linear_rgb : (h, w, 3) float
         Scene-referred linear sRGB (project radiance units), finite.
-    exposure_ev : float, optional
+    exposure_ev : float or "auto", optional
         Exposure in stops; the input is scaled by 2**exposure_ev first.
+    background : (3,) float, optional
+        For ``"auto"``: the background colour, whose pixels the key leaves out.
+    curve : {"log-logistic", "reinhard"}
+        The luminance compression of step 3.
 
     Returns
     -------
     (h, w, 3) float
         Display-referred linear sRGB in [0, 1] (encode with :func:`srgb_encode`).
     """
-    c = _as_rgb_image(linear_rgb) * (2.0 ** float(exposure_ev))
+    rgb = _as_rgb_image(linear_rgb)
+    c = rgb * (2.0 ** resolve_exposure(exposure_ev, rgb, background))
     y = c @ LUMINANCE_WEIGHTS
     lit = y > 0.0
     y_safe = np.where(lit, y, 1.0)
@@ -82,8 +290,8 @@ def tone_map(linear_rgb: np.ndarray, exposure_ev: float = 0.0) -> np.ndarray:
     denom = np.where(neg, y_safe[..., None] - c, 1.0)  # > Y > 0 where the channel is negative
     s = np.min(np.where(neg, y_safe[..., None] / denom, 1.0), axis=-1)
     c = y_safe[..., None] + s[..., None] * (c - y_safe[..., None])
-    # Step 3: Reinhard on luminance, applied as a common scale factor.
-    scale = 1.0 / (1.0 + y_safe)  # = Y_d / Y
+    # Step 3: the tone curve on luminance, applied as a common scale factor.
+    scale = tone_curve(y_safe, curve) / y_safe  # = Y_d / Y
     c = c * scale[..., None]
     # Step 4: bring channels above 1 back into range keeping the ratios.
     peak = np.max(c, axis=-1)
@@ -134,15 +342,16 @@ _FORMATS = {".npy": "npy", ".png": "png", ".jpg": "jpeg", ".jpeg": "jpeg"}
 def write_image(
     path: str | os.PathLike[str] | BinaryIO,
     linear_rgb: np.ndarray,
-    exposure_ev: float = 0.0,
+    exposure_ev: float | str = AUTO,
     format: str | None = None,
+    background=None,
 ) -> None:
     """Write a rendered image.
 
     * ``npy``: the linear scene-referred RGB as float32 (h, w, 3), unchanged
       (``exposure_ev`` is not applied).
-    * ``png``, ``jpeg``: ``to_uint8(srgb_encode(tone_map(rgb, exposure_ev)))``, 8-bit RGB
-      (JPEG at quality 95).
+    * ``png``, ``jpeg``: ``to_uint8(srgb_encode(tone_map(rgb, exposure_ev, background)))``,
+      8-bit RGB (JPEG at quality 95).
 
     Parameters
     ----------
@@ -152,10 +361,13 @@ def write_image(
         or a ``name`` attribute with an extension.
     linear_rgb : (h, w, 3) float
         Scene-referred linear sRGB, finite.
-    exposure_ev : float, optional
-        Exposure in stops for the 8-bit formats.
+    exposure_ev : float or "auto", optional
+        Exposure in stops for the 8-bit formats; ``"auto"`` (the default):
+        :func:`auto_exposure` of the image.
     format : {"png", "jpeg", "jpg", "npy"}, optional
         Overrides the extension.
+    background : (3,) float, optional
+        The scene's background colour, left out of the auto exposure's key.
 
     Raises
     ------
@@ -182,7 +394,7 @@ def write_image(
     if kind == "npy":
         np.save(target, rgb.astype(np.float32))
         return
-    pixels = to_uint8(srgb_encode(tone_map(rgb, exposure_ev)))
+    pixels = to_uint8(srgb_encode(tone_map(rgb, exposure_ev, background)))
     image = Image.fromarray(pixels)
     if kind == "png":
         image.save(target, format="PNG")

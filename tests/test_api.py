@@ -52,7 +52,7 @@ def test_write_image_to_a_file_object_uses_the_scene_exposure(gl, tmp_path):
     buffer = io.BytesIO()
     terrell.write_image(buffer, result, format="png")
     terrell.write_image(tmp_path / "a.png", result.image, exposure_ev=1.5)
-    terrell.write_image(tmp_path / "b.png", result.image)
+    terrell.write_image(tmp_path / "b.png", result.image, exposure_ev=0.0)
     from_buffer = np.asarray(Image.open(io.BytesIO(buffer.getvalue())))
     same = np.asarray(Image.open(tmp_path / "a.png"))
     darker = np.asarray(Image.open(tmp_path / "b.png"))

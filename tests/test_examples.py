@@ -33,7 +33,10 @@ def example_scenes() -> list[Path]:
 def render_example(renderer, path: Path) -> tuple[np.ndarray, float]:
     scene = load_scene(path)
     result = renderer.render(scene, size=SIZE, samples=1)
-    return result.image, scene.image.exposure
+    # "auto" (the default) lifts fig07's dim parts by 12 stops, below the float16 references'
+    # resolution: those scenes are compared at 0 EV
+    exposure = scene.image.exposure
+    return result.image, 0.0 if exposure == "auto" else exposure
 
 
 @pytest.mark.parametrize("path", example_scenes(), ids=lambda p: p.stem)

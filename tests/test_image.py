@@ -43,33 +43,58 @@ def test_tone_map_range_and_finite():
     assert np.all(im.tone_map(np.zeros((2, 3, 3))) == 0.0)
 
 
-def test_tone_map_grey_is_reinhard():
+def _log_logistic(y):
+    """The default curve written out: Y^0.6 / (Y^0.6 + 0.18^0.6 * 0.82 / 0.18)."""
+    return y**0.6 / (y**0.6 + 0.18**0.6 * 0.82 / 0.18)
+
+
+def test_tone_map_grey_is_reinhard_on_request():
     # Grey of luminance Y maps to Y / (1 + Y) on every channel.
     for y in (1e-4, 0.18, 1.0, 9.0, 1e4):
-        out = im.tone_map(np.full((1, 1, 3), y))
+        out = im.tone_map(np.full((1, 1, 3), y), curve="reinhard")
         np.testing.assert_allclose(out, y / (1.0 + y), rtol=1e-12)
 
 
-def test_tone_map_preserves_hue_in_gamut():
+def test_tone_map_grey_is_log_logistic():
+    # The default curve on grey, mid grey kept: 0.18 -> 0.18.
+    for y in (1e-4, 0.18, 1.0, 9.0, 1e4):
+        out = im.tone_map(np.full((1, 1, 3), y))
+        np.testing.assert_allclose(out, _log_logistic(y), rtol=1e-12)
+    assert im.tone_map(np.full((1, 1, 3), 0.18))[0, 0, 0] == pytest.approx(0.18, rel=1e-12)
+
+
+def test_tone_curve_spans_six_decades():
+    # Three decades below and above mid grey both stay visibly apart from black and white
+    # (8-bit sRGB), the property chosen for the 0.9c pictures (docs/colour.md).
+    levels = im.to_uint8(im.srgb_encode(im.tone_curve(0.18 * 10.0 ** np.arange(-3.0, 3.5, 1.0))))
+    assert levels[0] >= 8 and levels[-1] <= 250
+    assert np.all(np.diff(levels.astype(int)) >= 15)
+    with pytest.raises(ValueError, match="unknown tone curve"):
+        im.tone_curve(np.ones(2), "aces")
+
+
+@pytest.mark.parametrize("curve", im.TONE_CURVES)
+def test_tone_map_preserves_hue_in_gamut(curve):
     rng = np.random.default_rng(3)
     rgb = rng.uniform(0.0, 1.0, size=(8, 8, 3)) * 10.0 ** rng.uniform(-4, 4, size=(8, 8, 1))
-    out = im.tone_map(rgb)
+    out = im.tone_map(rgb, curve=curve)
     # Output is a positive multiple of the input: channel ratios are unchanged.
     k = out.max(axis=-1, keepdims=True) / rgb.max(axis=-1, keepdims=True)
     np.testing.assert_allclose(out, k * rgb, rtol=1e-12, atol=1e-15)
 
 
+@pytest.mark.parametrize("curve", im.TONE_CURVES)
 @pytest.mark.parametrize(
     "colour",
     [(1.0, 1.0, 1.0), (0.3, 0.45, 1.0), (1.0, 0.35, 0.04), (1.0, -0.1, -0.01), (0.1, 1.0, 0.0)],
 )
-def test_tone_map_monotone_in_luminance(colour):
+def test_tone_map_monotone_in_luminance(colour, curve):
     scales = np.logspace(-6, 6, 400)
     rgb = scales[:, None, None] * np.array(colour)[None, None, :]
-    out_y = _lum(im.tone_map(rgb))[:, 0]
+    out_y = _lum(im.tone_map(rgb, curve=curve))[:, 0]
     assert np.all(np.diff(out_y) >= -1e-15)
     # Strictly increasing while no channel has reached 1.
-    below = im.tone_map(rgb)[:, 0].max(axis=-1) < 0.999
+    below = im.tone_map(rgb, curve=curve)[:, 0].max(axis=-1) < 0.999
     assert np.all(np.diff(out_y[below]) > 0.0)
 
 
@@ -90,7 +115,7 @@ def test_dark_red_stays_dark_red():
     red = sp.xyz_to_linear_srgb(sp.blackbody_xyz(6500.0, 0.5))
     red = red / (red @ im.LUMINANCE_WEIGHTS) * 0.01
     out = im.tone_map(red[None, None, :])[0, 0]
-    np.testing.assert_allclose(out, red / 1.01, rtol=1e-12)
+    np.testing.assert_allclose(out, red * _log_logistic(0.01) / 0.01, rtol=1e-12)
     pixel = im.to_uint8(im.srgb_encode(out))
     assert pixel[0] >= 30 and pixel[0] > pixel[1] > pixel[2]
 
@@ -100,7 +125,7 @@ def test_tone_map_desaturates_negative_channels():
     out = im.tone_map(rgb)
     y_in = _lum(rgb)
     # Luminance kept (then compressed), the most negative channel lands exactly on 0.
-    np.testing.assert_allclose(_lum(out), y_in / (1.0 + y_in), rtol=1e-12)
+    np.testing.assert_allclose(_lum(out), _log_logistic(y_in), rtol=1e-12)
     np.testing.assert_allclose(out.min(axis=-1), 0.0, atol=1e-15)
     # Desaturation moves towards grey: the chromaticity lies between input and grey.
     assert out[0, 0, 0] / _lum(out)[0, 0] < rgb[0, 0, 0] / y_in[0, 0]
@@ -162,12 +187,13 @@ def test_write_png(tmp_path, name):
 def test_write_jpg(tmp_path):
     rgb = np.full((8, 8, 3), 1.0)
     path = tmp_path / "frame.jpg"
-    im.write_image(path, rgb)
+    im.write_image(path, rgb, exposure_ev=0.0)
     with Image.open(path) as img:
         assert img.format == "JPEG" and img.size == (8, 8)
         pixels = np.asarray(img).astype(int)
-    # Grey Y = 1 -> 0.5 linear -> 188 in sRGB (JPEG may be off by a few levels).
-    assert np.all(np.abs(pixels - 188) <= 3)
+    # Grey Y = 1 -> 1 / (1 + 0.18^0.6 * 0.82 / 0.18) = 0.3804 linear -> 166 in sRGB (JPEG may
+    # be off by a few levels).
+    assert np.all(np.abs(pixels - 166) <= 3)
 
 
 def test_write_bad_extension(tmp_path):

@@ -154,9 +154,11 @@ class RenderResult:
     object_ids, triangle_ids : (height, width) int32 or None
         With ``render(..., ids=True)``: the object index and the mesh triangle seen at each
         pixel centre, -1 for none. None otherwise.
-    exposure : float
+    exposure : float or "auto"
         The scene's ``image.exposure`` (EV stops), used when the frame is written as an 8-bit
         image (:func:`terrell.write_image`) or shown inline (``_repr_png_``).
+    background : tuple of 3 float
+        The scene's ``image.background`` (left out of the auto exposure's key).
     """
 
     image: np.ndarray
@@ -165,7 +167,8 @@ class RenderResult:
     objects: list[ObjectStats] = field(default_factory=list)
     object_ids: np.ndarray | None = None
     triangle_ids: np.ndarray | None = None
-    exposure: float = 0.0
+    exposure: float | str = "auto"
+    background: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
     def __repr__(self) -> str:
         h, w = self.image.shape[:2]
@@ -182,7 +185,7 @@ class RenderResult:
         from ..image import write_image
 
         buffer = io.BytesIO()
-        write_image(buffer, self.image, exposure_ev=self.exposure, format="png")
+        write_image(buffer, self.image, self.exposure, format="png", background=self.background)
         return buffer.getvalue()
 
     @property
@@ -1033,6 +1036,7 @@ class Renderer:
             tessellation=mode,
             objects=stats,
             exposure=scene.image.exposure,
+            background=scene.image.background,
         )
         if ids:
             result.object_ids, result.triangle_ids = self._render_ids(scene, cam, mode)
@@ -1223,6 +1227,7 @@ class Renderer:
             tessellation="off",
             objects=stats,
             exposure=scene.image.exposure,
+            background=scene.image.background,
         )
 
     @_current

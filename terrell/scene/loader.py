@@ -49,6 +49,7 @@ from .model import (
     _wrap,
     check_bool,
     check_choice,
+    check_exposure,
     check_int,
     check_name,
     check_real,
@@ -384,7 +385,7 @@ def _image(value: Any) -> ImageSettings:
         background=_get(t, "background", w, d.background, _color),
         tessellation=_get(t, "tessellation", w, d.tessellation, _mode),
         samples=_get(t, "samples", w, d.samples, _samples),
-        exposure=_get(t, "exposure", w, d.exposure, _real()),
+        exposure=_get(t, "exposure", w, d.exposure, check_exposure),
         wireframe=_get(t, "wireframe", w, d.wireframe, check_bool),
         wireframe_color=_get(t, "wireframe_color", w, d.wireframe_color, _color),
         max_tessellation=_get(

@@ -111,8 +111,10 @@ class ImageSettings:
         ``"off"``.
     samples : int
         MSAA samples per pixel: 1, 2, 4 or 8.
-    exposure : float
-        Tone-mapping exposure in EV stops for PNG output (radiance is scaled by 2**exposure).
+    exposure : float or "auto"
+        Tone-mapping exposure in EV stops for PNG output (radiance is scaled by 2**exposure);
+        ``"auto"`` (the default): the key-value exposure of each frame
+        (:func:`terrell.image.auto_exposure`, docs/colour.md).
     wireframe : bool
         Overlay the tessellated triangles as lines.
     wireframe_color : tuple of 3 float
@@ -131,7 +133,7 @@ class ImageSettings:
     background: tuple[float, float, float] = (0.0, 0.0, 0.0)
     tessellation: str = "adaptive"
     samples: int = 4
-    exposure: float = 0.0
+    exposure: float | str = "auto"
     wireframe: bool = False
     wireframe_color: tuple[float, float, float] = (0.0, 1.0, 0.3)
     max_tessellation: int | None = None
@@ -789,6 +791,15 @@ def check_int(value: Any, field_name: str, *, low: int = 1, high: int | None = N
     return n
 
 
+def check_exposure(value: Any, field_name: str) -> float | str:
+    """An exposure setting: a finite number of EV stops, or ``"auto"``."""
+    if isinstance(value, str):
+        if value != "auto":
+            raise SceneError(f'must be a number of EV stops or "auto", got {value!r}', field_name)
+        return value
+    return check_real(value, field_name)
+
+
 def check_bool(value: Any, field_name: str) -> bool:
     """Check a boolean (``true`` or ``false``)."""
     if not isinstance(value, (bool, np.bool_)):
@@ -1120,7 +1131,7 @@ def _validate_image(im: ImageSettings) -> None:
             f"must be one of {', '.join(map(str, MSAA_SAMPLES))}, got {describe(im.samples)}",
             "image.samples",
         )
-    check_real(im.exposure, "image.exposure")
+    check_exposure(im.exposure, "image.exposure")
     check_bool(im.wireframe, "image.wireframe")
     check_vector(im.wireframe_color, "image.wireframe_color", nonnegative=True)
     if im.max_tessellation is not None:
