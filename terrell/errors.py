@@ -44,3 +44,9 @@ class SceneError(TerrellError, ValueError):
 
 class RenderError(TerrellError, RuntimeError):
     """The GPU pipeline could not be created or run (no OpenGL 4.5, shader error...)."""
+
+
+class SceneWarning(UserWarning):
+    """A frame renders, but not as its author probably meant: nothing lights the objects, or
+    no object is in view. ``str(warning)`` is one line naming the cause; ``terrell render``
+    prints it as ``terrell: warning: <cause>``."""

@@ -28,6 +28,7 @@ from dataclasses import dataclass, field
 import moderngl
 import numpy as np
 
+from ..diagnostics import warn_frame
 from ..errors import RenderError
 from ..physics import spectra
 from ..physics.lorentz import one_minus_beta_squared
@@ -135,6 +136,7 @@ class ObjectStats:
     triangles: int
     primitives: int  # triangles rasterized after tessellation (GL_PRIMITIVES_GENERATED)
     retarded: RetardedStats | None = None  # moving objects: the retarded-time work
+    visible: bool = True  # some sample of it passed the depth test (an occlusion query)
 
 
 @dataclass
@@ -569,7 +571,7 @@ class Renderer:
     def _primitives_query(self, index: int) -> moderngl.Query:
         """The reusable primitives-generated query of a frame's ``index``-th draw."""
         while len(self._queries) <= index:
-            self._queries.append(self.ctx.query(primitives=True))
+            self._queries.append(self.ctx.query(primitives=True, samples=True))
         return self._queries[index]
 
     def _render_target(self, size: tuple[int, int], samples: int) -> _Target:
@@ -1026,9 +1028,10 @@ class Renderer:
             self._deferred_pass(scene, target, frame_uniforms, deferred_materials)
         self.last_frame_deferred = len(deferred_materials)
         # read after every draw is queued: reading a query waits for its draw
+        queries = [self._primitives_query(i) for i in range(len(drawn))]
         stats = [
-            ObjectStats(obj.name, triangles, int(self._primitives_query(i).primitives), retarded)
-            for i, (obj, triangles, retarded) in enumerate(drawn)
+            ObjectStats(obj.name, triangles, int(q.primitives), retarded, q.samples > 0)
+            for q, (obj, triangles, retarded) in zip(queries, drawn, strict=True)
         ]
         result = RenderResult(
             image=self._read(target, shaded=bool(deferred_materials)),
@@ -1040,6 +1043,7 @@ class Renderer:
         )
         if ids:
             result.object_ids, result.triangle_ids = self._render_ids(scene, cam, mode)
+        warn_frame(scene, result)
         return result
 
     def _render_ids(self, scene: Scene, cam: FrameCamera, mode: str):
