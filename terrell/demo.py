@@ -76,4 +76,9 @@ DEMO_FRAMES: tuple[DemoFrame, ...] = (
         "moving_camera_and_objects.toml",
         "Camera and objects moving together, each with its own motion",
     ),
+    DemoFrame(
+        "starbow.png",
+        "starbow.toml",
+        "A star field from a ship at 0.9c: stars crowd ahead and turn blue (docs/sky.md)",
+    ),
 )

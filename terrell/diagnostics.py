@@ -39,9 +39,12 @@ def scene_warnings(scene: Any) -> list[str]:
 def frame_warnings(scene: Any, result: Any) -> list[str]:
     """:func:`scene_warnings` and the problems of one rendered frame: no object in view
     (no object left a sample in the image, by the renderer's occlusion queries,
-    ``ObjectStats.visible``)."""
+    ``ObjectStats.visible``) and no sky either."""
     lines = scene_warnings(scene)
     stats = list(getattr(result, "objects", []) or [])
+    sky = getattr(scene, "sky", None)
+    if sky is not None and sky.visible:
+        return lines  # the sky shows: not a black picture
     if stats and not any(getattr(s, "visible", True) for s in stats):
         cam = result.camera
         lines.append(

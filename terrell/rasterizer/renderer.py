@@ -61,6 +61,7 @@ from .lut import LUT_2D_UNIT, SpectralLUT, SpectralLUT2D
 from .motion_table import classify_motion
 from .moving import MovingObjects, RetardedStats
 from .programs import ShaderVariants, set_uniform
+from .sky import SkyPass
 
 __all__ = ["Renderer", "RenderResult", "ObjectStats", "MAX_LIGHTS"]
 
@@ -545,6 +546,7 @@ class Renderer:
         self.lut = SpectralLUT(self.ctx)
         self.lut2d = SpectralLUT2D(self.ctx)
         self.moving = MovingObjects(self.ctx)
+        self.sky = SkyPass(self.ctx, self.gl, self.programs, self.lut)
         self.lut2d.sync()
         self._meshes: dict[int, _GPUMesh] = {}
         self._targets: dict[tuple, _Target] = {}  # by (size, samples), least recent first
@@ -616,6 +618,7 @@ class Renderer:
         self.lut.release()
         self.lut2d.release()
         self.moving.release()
+        self.sky.release()
         if self._plain is not None:
             self._plain.release()
         for vao in self._fullscreen_vaos.values():
@@ -1024,6 +1027,7 @@ class Renderer:
                 draw(prog)
                 ctx.wireframe = False
                 ctx.depth_func = ">"
+        self.sky.draw(scene, target.fbo, frame_uniforms)  # behind the objects (rasterizer/sky.py)
         if deferred_materials:
             self._deferred_pass(scene, target, frame_uniforms, deferred_materials)
         self.last_frame_deferred = len(deferred_materials)

@@ -25,9 +25,12 @@ from .model import (
     euler_rotation,
     validate_scene,
 )
+from .sky import Sky, read_sky_map
 
 __all__ = [
     "SceneError",
+    "Sky",
+    "read_sky_map",
     "load_scene",
     "loads_scene",
     "scene_from_dict",

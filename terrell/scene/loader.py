@@ -63,6 +63,7 @@ from .model import (
     sized_mesh,
     validate_scene,
 )
+from .sky import sky_from_table
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -74,7 +75,7 @@ __all__ = ["load_scene", "loads_scene", "scene_from_dict"]
 T = TypeVar("T")
 
 #: The fields each table accepts, in the order docs/scene-format.md lists them.
-TOP_FIELDS = ("image", "camera", "lights", "objects", "retarded_time")
+TOP_FIELDS = ("image", "camera", "lights", "objects", "retarded_time", "sky")
 IMAGE_FIELDS = (
     "width",
     "height",
@@ -349,8 +350,14 @@ def _scene(data: Any, base: Path) -> Scene:
     if not items:
         raise SceneError("at least one object is required", "objects")
     objects = [_object(item, f"objects[{i}]", i, base) for i, item in enumerate(items)]
+    sky = sky_from_table(top["sky"], base) if "sky" in top else None
     return Scene(
-        image=image, camera=camera, lights=lights, objects=objects, retarded_time=retarded_time
+        image=image,
+        camera=camera,
+        lights=lights,
+        objects=objects,
+        retarded_time=retarded_time,
+        sky=sky,
     )
 
 

@@ -586,6 +586,8 @@ class Scene:
         The scene file the scene was loaded from, if any (used to name it in messages).
     retarded_time : RetardedTimeSettings
         How the vertices' emission times are found.
+    sky : terrell.scene.sky.Sky or None
+        Stars and/or an environment map behind everything (docs/sky.md).
     """
 
     image: ImageSettings = field(default_factory=ImageSettings)
@@ -594,6 +596,7 @@ class Scene:
     objects: list[SceneObject] = field(default_factory=list)
     path: Path | None = None
     retarded_time: RetardedTimeSettings = field(default_factory=RetardedTimeSettings)
+    sky: Any = None  # terrell.scene.sky.Sky
 
     def replace(self, **changes: Any) -> Scene:
         """Return a shallow copy with the given fields replaced (``dataclasses.replace``)."""
@@ -1119,6 +1122,10 @@ def _validate(scene: Scene) -> None:
             "retarded_time",
         )
     _validate_retarded_time(scene.retarded_time, scene.objects)
+    if getattr(scene, "sky", None) is not None:
+        from .sky import validate_sky
+
+        validate_sky(scene.sky)
 
 
 def _validate_image(im: ImageSettings) -> None:
