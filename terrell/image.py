@@ -56,7 +56,7 @@ AUTO_KEY = 0.18
 #: pixels (a receding side at 0.99c, Y ~ 1e-21) do not pull the key down without bound.
 AUTO_FLOOR = 2.0**-17
 #: Auto exposure shows the brightest percent of the picture at least at this scene luminance
-#: (display luminance 0.48 on the default curve, sRGB 185 of 255).
+#: (display luminance 0.48 on the default curve, sRGB 184 of 255).
 AUTO_WHITE = 2.0
 #: Auto exposure is kept within this range of EV stops.
 AUTO_RANGE_EV = (-40.0, 80.0)

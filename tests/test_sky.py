@@ -294,3 +294,12 @@ def test_sky_fields_in_the_scene_file(tmp_path):
             loads_scene(base + "[sky]\n" + text + "\n")
         assert field in str(err.value) and reason in str(err.value)
         assert "\n" not in str(err.value)
+
+
+def test_exr_map_with_openexr(tmp_path):
+    openexr = pytest.importorskip("OpenEXR")  # optional: reading .exr needs it
+    rgb = np.random.default_rng(0).uniform(0.0, 5.0, (6, 10, 3)).astype(np.float32)
+    header = {"compression": openexr.ZIP_COMPRESSION, "type": openexr.scanlineimage}
+    with openexr.File(header, {"RGB": rgb}) as exr:
+        exr.write(str(tmp_path / "sky.exr"))
+    np.testing.assert_array_equal(read_sky_map(tmp_path / "sky.exr"), rgb)
