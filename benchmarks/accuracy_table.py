@@ -44,7 +44,7 @@ import numpy as np
 ROOT = Path(__file__).absolute().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from terrell.compare import RECORD_KEYS, compare, compare_images  # noqa: E402
+from terrell.compare import RECORD_KEYS, compare, compare_images, metric_exposure  # noqa: E402
 from terrell.physics.light import camera_frame_directions  # noqa: E402
 from terrell.reference import trace  # noqa: E402
 from terrell.scene import load_scene  # noqa: E402
@@ -294,7 +294,7 @@ def main(argv: list[str] | None = None) -> int:
                 res.object_ids = ids
                 extra = {"mode": "adaptive (chunked)", "triangles": recs[-1]["triangles"]}
                 extra["primitives"] = recs[-1]["primitives"]
-                exposure = float(scene.image.exposure)
+                exposure = metric_exposure(scene)
                 extra.update(compare_images(res, ref, fine, 5, exposure, scene))
                 extra["colour_error_rel"] = extra["delta_e"] = float("nan")
                 recs.append(extra)

@@ -72,6 +72,12 @@ def render(scene: Scene, **options) -> np.ndarray:
         Linear scene-referred RGB; the radiance unit is the luminance of a 6500 K blackbody.
         For the frame's statistics as well, use :meth:`terrell.rasterizer.Renderer.render`,
         which returns a :class:`~terrell.rasterizer.RenderResult`.
+
+    Warns
+    -----
+    terrell.errors.SceneWarning
+        The scene has no light and no emitting object, or no object (and no sky) is in view:
+        the picture is black for a reason the warning names.
     """
     global _default_renderer
     if _default_renderer is None:

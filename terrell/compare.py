@@ -30,10 +30,12 @@ pixel centres, and measures per tessellation mode:
 * ``colour_error_rel`` — the mean over pixels where both images show the same object (and
   the reference colour is defined and not black, |rgb| > 1e-30) of
   |rgb_raster − rgb_reference| / |rgb_reference| (linear sRGB, Euclidean norms).
-* ``delta_e`` — the mean CIE76 ΔE*ab over the same pixels, of the **displayed** colours:
-  both images tone mapped as the PNG output is (:func:`terrell.image.tone_map`, the scene's
-  exposure), then linear sRGB → XYZ → CIELAB with the display white, D65 at Y = 1 (linear
-  sRGB (1, 1, 1)). ΔE ≈ 1 is a just-noticeable difference.
+* ``delta_e`` — the mean CIE76 ΔE*ab over the same pixels, of the **displayed** colours
+  on a fixed display, so that the numbers stay comparable: both images tone mapped with
+  Reinhard's curve (:func:`terrell.image.tone_map` with ``curve="reinhard"``) at the
+  scene's exposure (0 EV for ``"auto"``, :func:`metric_exposure`), then linear sRGB → XYZ →
+  CIELAB with the display white, D65 at Y = 1 (linear sRGB (1, 1, 1)). ΔE ≈ 1 is a
+  just-noticeable difference.
 * ``triangles``, ``primitives`` — mesh triangles and triangles rasterized after
   tessellation.
 """
@@ -49,12 +51,13 @@ from typing import Any
 
 import numpy as np
 
-from .image import resolve_exposure, srgb_encode, to_uint8, tone_map
+from .image import srgb_encode, to_uint8, tone_map
 from .physics import spectra
 from .reference import ReferenceImage, trace
 
 __all__ = [
     "compare",
+    "metric_exposure",
     "compare_images",
     "misplacement",
     "refine_misplacement",
@@ -386,11 +389,19 @@ def _lab(display_rgb: np.ndarray) -> np.ndarray:
     return np.stack([L, 500.0 * (f[..., 0] - f[..., 1]), 200.0 * (f[..., 1] - f[..., 2])], -1)
 
 
+def metric_exposure(scene: Any) -> float:
+    """The exposure (EV) ΔE is measured at: the scene's ``image.exposure``, 0 for ``"auto"``
+    (a fixed display, independent of each image's auto exposure)."""
+    exposure = scene.image.exposure
+    return 0.0 if isinstance(exposure, str) else float(exposure)
+
+
 def delta_e76(rgb_a: np.ndarray, rgb_b: np.ndarray, exposure_ev: float = 0.0) -> np.ndarray:
     """CIE76 ΔE*ab ``(h, w)`` between two scene-referred images as displayed.
 
-    Both ``(h, w, 3)`` linear sRGB images are tone mapped (:func:`terrell.image.tone_map`)
-    and compared in CIELAB with the display white (D65, Y = 1).
+    Both ``(h, w, 3)`` linear sRGB images are tone mapped (:func:`terrell.image.tone_map`,
+    Reinhard's curve: the metric's fixed display) and compared in CIELAB with the display
+    white (D65, Y = 1).
 
     Parameters
     ----------
@@ -404,8 +415,8 @@ def delta_e76(rgb_a: np.ndarray, rgb_b: np.ndarray, exposure_ev: float = 0.0) ->
     (h, w) float64
         ΔE*ab per pixel; about 1 is a just-noticeable difference.
     """
-    la = _lab(tone_map(np.asarray(rgb_a, dtype=np.float64), exposure_ev))
-    lb = _lab(tone_map(np.asarray(rgb_b, dtype=np.float64), exposure_ev))
+    la = _lab(tone_map(np.asarray(rgb_a, dtype=np.float64), exposure_ev, curve="reinhard"))
+    lb = _lab(tone_map(np.asarray(rgb_b, dtype=np.float64), exposure_ev, curve="reinhard"))
     return np.linalg.norm(la - lb, axis=-1)
 
 
@@ -533,8 +544,7 @@ def compare(
                 "triangles": int(res.triangles),
                 "primitives": int(res.primitives),
             }
-            exposure = resolve_exposure(scene.image.exposure, ref.image, scene.image.background)
-            rec.update(compare_images(res, ref, fine, k, exposure, scene))
+            rec.update(compare_images(res, ref, fine, k, metric_exposure(scene), scene))
             if keep:
                 rec["raster"], rec["reference"] = res, ref
             out.append(rec)
@@ -706,11 +716,9 @@ def run_compare_cli(
     records = compare(scene, modes=modes, size=size, keep=diff_path is not None)
     if diff_path is not None:
         for rec, path in zip(records, _diff_paths(Path(diff_path), modes), strict=True):
-            reference = rec["reference"]
-            exposure = resolve_exposure(
-                scene.image.exposure, reference.image, scene.image.background
+            write_difference_image(
+                path, rec["raster"], rec["reference"], exposure_ev=metric_exposure(scene)
             )
-            write_difference_image(path, rec["raster"], reference, exposure_ev=exposure)
     plain = [{k: v for k, v in r.items() if k not in ("raster", "reference")} for r in records]
     if as_json:
         text = json.dumps([{k: _json_value(v) for k, v in r.items()} for r in plain], indent=2)

@@ -935,6 +935,11 @@ class Renderer:
         -------
         RenderResult
             ``.image`` is ``(height, width, 3) float32`` linear RGB, finite.
+
+        Warns
+        -----
+        terrell.errors.SceneWarning
+            No light and no emission, or nothing in view (:mod:`terrell.diagnostics`).
         """
         validate_scene(scene)  # scenes built in Python get the loader's checks and messages
         mode = tessellation or scene.image.tessellation
