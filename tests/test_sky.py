@@ -303,3 +303,12 @@ def test_exr_map_with_openexr(tmp_path):
     with openexr.File(header, {"RGB": rgb}) as exr:
         exr.write(str(tmp_path / "sky.exr"))
     np.testing.assert_array_equal(read_sky_map(tmp_path / "sky.exr"), rgb)
+
+
+def test_plain_pipeline_shows_the_sky_at_rest(gl):
+    # render_plain ignores the camera's velocity: its sky is the one seen at rest.
+    sky = "stars = true\nstar_count = 3000"
+    moving = gl.render_plain(_scene(sky, "velocity = [0, 0, -0.9]", obj="position = [0, 0, -4]"))
+    at_rest = _render(gl, _scene(sky, "", obj="position = [0, 0, -4]"))
+    assert np.count_nonzero(at_rest.image.max(axis=-1)) > 100
+    np.testing.assert_allclose(moving.image, at_rest.image, rtol=1e-6, atol=1e-7)

@@ -21,6 +21,7 @@ buffer and optional MSAA, then read back.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 from dataclasses import dataclass, field
@@ -1192,7 +1193,8 @@ class Renderer:
         """Render with the plain non-relativistic pipeline (``terrell.rasterizer.baseline``).
 
         The camera's velocity is ignored: ordinary perspective from f(t̂), RGB Phong with the
-        rest-frame colours, no tessellation. At β = 0 it equals :meth:`render`. It is the
+        rest-frame colours, no tessellation; a sky as seen at rest. At β = 0 it equals
+        :meth:`render`. It is the
         baseline of ``terrell bench`` (docs/benchmarks.md).
 
         Parameters
@@ -1230,6 +1232,9 @@ class Renderer:
             with self._primitives_query(index):
                 plain.vao(gm).render(moderngl.TRIANGLES)
             triangles.append(gm.n_triangles)
+        rest = dataclasses.replace(cam, velocity=np.zeros(3))  # the sky unshifted, unaberrated
+        sky = {**self._camera_uniforms(rest, 1), **self._shading_uniforms(scene)}
+        self.sky.draw(scene, target.fbo, {**sky, **self.lut.uniforms()})
         stats = [
             ObjectStats(obj.name, n, int(self._primitives_query(i).primitives))
             for i, (obj, n) in enumerate(zip(scene.objects, triangles, strict=True))
