@@ -282,6 +282,7 @@ def test_sky_fields_in_the_scene_file(tmp_path):
 
     sky = load_scene(tmp_path / "s.toml").sky
     assert sky.map == "sky.hdr" and sky.map_image.shape == (4, 8, 3) and sky.seed == 3
+    assert Sky(map=str(tmp_path / "sky.hdr")).map_image.shape == (4, 8, 3)  # from Python
     for text, field, reason in [
         ("star_count = -1", "sky.star_count", "must be"),
         ("seed = 1.5", "sky.seed", "must be"),

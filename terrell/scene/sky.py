@@ -45,6 +45,8 @@ class Sky:
         Scale of every star's flux (1: the faintest has FAINTEST_FLUX).
     map : str or None
         The environment map's file as given (for messages); its pixels are ``map_image``.
+        Built in Python with ``map`` and no ``map_image``, the file is read (relative to the
+        working directory).
     map_image : (h, w, 3) float32 or None
         Equirectangular linear RGB radiance (project units), row 0 the zenith (+y), the
         middle column towards −z (:func:`terrell.physics.sky.equirectangular_uv`).
@@ -59,6 +61,10 @@ class Sky:
     map: str | None = None
     map_image: np.ndarray | None = None
     map_brightness: float = 1.0
+
+    def __post_init__(self) -> None:
+        if self.map is not None and self.map_image is None:
+            self.map_image = read_sky_map(Path(self.map), str(self.map), "sky.map")
 
     @property
     def visible(self) -> bool:
