@@ -1194,8 +1194,7 @@ class Renderer:
 
         The camera's velocity is ignored: ordinary perspective from f(t̂), RGB Phong with the
         rest-frame colours, no tessellation; a sky as seen at rest. At β = 0 it equals
-        :meth:`render`. It is the
-        baseline of ``terrell bench`` (docs/benchmarks.md).
+        :meth:`render`. It is the baseline of ``terrell bench`` (docs/benchmarks.md).
 
         Parameters
         ----------
