@@ -79,7 +79,7 @@ def _curve_scale(contrast: float) -> float:
 def tone_curve(luminance: np.ndarray, curve: str = "log-logistic") -> np.ndarray:
     """Display luminance ``Y_d`` in [0, 1) of exposed scene luminance ``L`` >= 0.
 
-    * ``"log-logistic"`` (default): Y_d = L**p / (L**p + s) with p = :data:`CONTRAST` and
+    * ``"log-logistic"`` (default): Y_d = L**p / (L**p + s) with p = ``CONTRAST`` and
       s = 0.18**p * 0.82 / 0.18, i.e. the logistic function of p ln L: a filmic S-curve in
       log luminance with a toe and a shoulder, symmetric about mid grey (0.18 -> 0.18).
       Each decade of scene luminance takes the same share of the display range near mid grey,
@@ -130,7 +130,7 @@ def log_average_luminance(linear_rgb: np.ndarray, background=None) -> float | No
     """Reinhard's log-average luminance exp(mean ln Y) of the lit, non-background pixels.
 
     Pixels equal to ``background`` are left out (when any other pixel is lit); luminances
-    are clamped below at :data:`AUTO_FLOOR` times the 99th percentile. ``None`` when no pixel
+    are clamped below at ``AUTO_FLOOR`` times the 99th percentile. ``None`` when no pixel
     has Y > 0.
     """
     y = _key_luminances(linear_rgb, background)
@@ -159,7 +159,7 @@ def auto_exposure(linear_rgb: np.ndarray, background=None, key: float = AUTO_KEY
     Returns
     -------
     float
-        EV stops, within :data:`AUTO_RANGE_EV`.
+        EV stops, within ``AUTO_RANGE_EV``.
     """
     y = _key_luminances(linear_rgb, background)
     if y is None:

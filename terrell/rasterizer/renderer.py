@@ -940,7 +940,7 @@ class Renderer:
         Warns
         -----
         terrell.errors.SceneWarning
-            No light and no emission, or nothing in view (:mod:`terrell.diagnostics`).
+            No light and no emission, or nothing in view (``terrell.diagnostics``).
         """
         validate_scene(scene)  # scenes built in Python get the loader's checks and messages
         mode = tessellation or scene.image.tessellation

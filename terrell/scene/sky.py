@@ -1,8 +1,8 @@
 """The ``[sky]`` of a scene: a procedural star field and/or an equirectangular environment map,
 infinitely far away and at rest in the world frame (docs/sky.md).
 
-Plain data and file reading; the GPU pass is :mod:`terrell.rasterizer.sky`, its CPU reference
-:mod:`terrell.physics.sky`.
+Plain data and file reading; the GPU pass is ``terrell.rasterizer.sky``, its CPU reference
+``terrell.physics.sky``.
 """
 
 from __future__ import annotations
@@ -36,7 +36,7 @@ class Sky:
     Attributes
     ----------
     stars : bool
-        Draw a procedural star field (:func:`terrell.physics.sky.star_field`).
+        Draw a procedural star field (``terrell.physics.sky.star_field``).
     star_count : int
         Number of stars over the whole sphere.
     seed : int
@@ -49,7 +49,7 @@ class Sky:
         working directory).
     map_image : (h, w, 3) float32 or None
         Equirectangular linear RGB radiance (project units), row 0 the zenith (+y), the
-        middle column towards −z (:func:`terrell.physics.sky.equirectangular_uv`).
+        middle column towards −z (``terrell.physics.sky.equirectangular_uv``).
     map_brightness : float
         Scale of the map's radiance.
     """
