@@ -93,3 +93,9 @@ VIEW_CULL_MARGIN_PX = 4.0
 #: Triangles whose corner directions are farther apart than this chord (1: 60°) are never
 #: view-culled (the test takes the smaller of the two spherical triangles they bound).
 VIEW_CULL_MAX_SPREAD = 1.0
+
+#: The flown camera's speed cap (terrell/physics/flight.py), as a rapidity: tanh 10 =
+#: 1 − 4.1e-9, γ = cosh 10 = 11013. Seen from it an object at rest ahead has Doppler factor
+#: e^10, the end of the Doppler tables' range (DOPPLER_LUT_2D_LOG_ETA_RANGE); beyond ln η ≈ 19
+#: float64 cannot tell β from 1.
+MAX_FLIGHT_RAPIDITY = 10.0
