@@ -1,4 +1,4 @@
-"""The ``terrell`` command line: render, demo, info, experiment, compare and bench."""
+"""The ``terrell`` command line: render, demo, info, experiment, compare, bench and view."""
 
 from __future__ import annotations
 
@@ -198,6 +198,11 @@ def _parser() -> argparse.ArgumentParser:
         sub, "bench", "time the paper's tables 1 and 2 beside a plain baseline", EPILOG_BENCH
     )
     add_bench_arguments(b)
+
+    from .viewer import add_view_arguments
+
+    v = sub.add_parser("view", help="fly through a scene in a window (docs/viewer.md)")
+    add_view_arguments(v, _size)
     return p
 
 
@@ -365,6 +370,12 @@ def _cmd_compare(args) -> int:
     return run_compare_cli(args.scene, args.size, tuple(args.modes), args.json, args.output)
 
 
+def _cmd_view(args) -> int:
+    from .viewer.app import run_viewer
+
+    return run_viewer(args)
+
+
 def _cmd_bench(args) -> int:
     return run_bench(args)
 
@@ -406,6 +417,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             "experiment": _cmd_experiment,
             "compare": _cmd_compare,
             "bench": _cmd_bench,
+            "view": _cmd_view,
         }
         return commands[args.command](args)
     except TerrellError as exc:

@@ -69,9 +69,12 @@ class GLExtras:
     def __init__(self, ctx: moderngl.Context):
         self.ctx = ctx
         loader = ctx.mglo._context
+        # glcontext's loaders (standalone contexts) have load(); moderngl's DefaultLoader (a
+        # window's context, e.g. moderngl-window's) has load_opengl_function()
+        load = getattr(loader, "load", None) or loader.load_opengl_function
 
         def fn(name: str, restype, *argtypes):
-            ptr = loader.load(name)
+            ptr = load(name)
             if not ptr:
                 raise RenderError(f"the OpenGL driver lacks {name} (OpenGL 4.5 is required)")
             return ctypes.CFUNCTYPE(restype, *argtypes)(ptr)

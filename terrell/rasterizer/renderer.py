@@ -163,9 +163,13 @@ class RenderResult:
         image (:func:`terrell.write_image`) or shown inline (``_repr_png_``).
     background : tuple of 3 float
         The scene's ``image.background`` (left out of the auto exposure's key).
+    texture : moderngl.Texture or None
+        ``render(..., read=False)``: the image left on the GPU (``image`` is None), a
+        (width, height) RGBA float32 texture, bottom row first, valid until the renderer's
+        next frame.
     """
 
-    image: np.ndarray
+    image: np.ndarray | None
     camera: FrameCamera
     tessellation: str
     objects: list[ObjectStats] = field(default_factory=list)
@@ -173,9 +177,10 @@ class RenderResult:
     triangle_ids: np.ndarray | None = None
     exposure: float | str = "auto"
     background: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    texture: moderngl.Texture | None = None
 
     def __repr__(self) -> str:
-        h, w = self.image.shape[:2]
+        w, h = self.camera.width, self.camera.height
         return (
             f"RenderResult({w}x{h}, t={self.camera.time:g}, tessellation={self.tessellation!r}, "
             f"objects={len(self.objects)}, triangles={self.triangles}, "
@@ -422,7 +427,7 @@ class _Target:
             self._make_resolved()
 
     def _make_resolved(self) -> None:
-        self.resolved_color = self.ctx.renderbuffer(self.key[0], 4, dtype="f4")
+        self.resolved_color = self.ctx.texture(self.key[0], 4, dtype="f4")
         self.resolved = self.ctx.framebuffer([self.resolved_color])
 
     def shaded_output(self) -> moderngl.Framebuffer:
@@ -431,16 +436,20 @@ class _Target:
             self._make_resolved()
         return self.resolved
 
-    def read(self, shaded: bool = False) -> np.ndarray:
-        """The image: resolved from the multisampled colour, or (``shaded``) as the deferred
-        pass wrote it."""
-        w, h = self.key[0]
-        src = self.fbo
+    def resolve(self, shaded: bool = False) -> tuple[moderngl.Framebuffer, moderngl.Texture]:
+        """The one-sample image and its texture: resolved from the multisampled colour, or
+        (``shaded``) as the deferred pass wrote it."""
         if shaded:
-            src = self.resolved
-        elif self.key[1] > 0:
+            return self.resolved, self.resolved_color
+        if self.key[1] > 0:
             self.ctx.copy_framebuffer(self.resolved, self.fbo)
-            src = self.resolved
+            return self.resolved, self.resolved_color
+        return self.fbo, self.color
+
+    def read(self, shaded: bool = False) -> np.ndarray:
+        """The image (:meth:`resolve`) read back, top row first."""
+        w, h = self.key[0]
+        src, _ = self.resolve(shaded)
         # RGB only, so that the flip below copies whole rows (4.7 ms less a 1280x720 frame
         # on llvmpipe than dropping alpha here), into a buffer kept for the next frame (a new
         # 11 MB one each frame cost 2.3 ms more: the allocation's page faults)
@@ -911,6 +920,7 @@ class Renderer:
         wireframe: bool | None = None,
         samples: int | None = None,
         ids: bool = False,
+        read: bool = True,
     ) -> RenderResult:
         """Render one frame.
 
@@ -931,6 +941,9 @@ class Renderer:
             Also render an identification pass (one sample per pixel, no wireframe):
             ``.object_ids`` and ``.triangle_ids``, ``(height, width) int32``, -1 where no object
             covers the pixel centre.
+        read : bool
+            Read the image back (default). False: leave it on the GPU, ``.texture`` (for a
+            window that displays it; ``.image`` is None).
 
         Returns
         -------
@@ -1043,13 +1056,15 @@ class Renderer:
             ObjectStats(obj.name, triangles, int(q.primitives), retarded, q.samples > 0)
             for q, (obj, triangles, retarded) in zip(queries, drawn, strict=True)
         ]
+        shaded = bool(deferred_materials)
         result = RenderResult(
-            image=self._read(target, shaded=bool(deferred_materials)),
+            image=self._read(target, shaded) if read else None,
             camera=cam,
             tessellation=mode,
             objects=stats,
             exposure=scene.image.exposure,
             background=scene.image.background,
+            texture=None if read else target.resolve(shaded)[1],
         )
         if ids:
             result.object_ids, result.triangle_ids = self._render_ids(scene, cam, mode)

@@ -1,0 +1,159 @@
+"""Showing rendered frames in a window: tone mapping on the GPU, overlays, screenshots.
+
+The interactive viewer (:mod:`terrell.viewer`) renders with ``Renderer.render(...,
+read=False)`` and shows the frame's texture with :meth:`Display.show`: one full-screen pass
+that scales the image to the window (bilinear when it was rendered smaller), tone maps and
+sRGB-encodes it exactly as :func:`terrell.image.tone_map` and :func:`~terrell.image.srgb_encode`
+do for a PNG — nothing is read back to the CPU. Text (the viewer's HUD) is drawn by Pillow into
+an RGBA image and blended over with :meth:`Display.overlay`.
+"""
+
+from __future__ import annotations
+
+import functools
+
+import moderngl
+import numpy as np
+
+from ..image import LUMINANCE_WEIGHTS
+from .context import load_shader
+from .programs import set_uniform
+
+__all__ = ["Display"]
+
+_NON_FINITE_BINDING = 20  # display.frag.glsl's counter of non-finite texels
+_IMAGE_UNIT = 0
+_OVERLAY_UNIT = 1
+
+
+def _current(method):
+    """Run a Display method with its context current."""
+
+    @functools.wraps(method)
+    def wrapper(self, *args, **kwargs):
+        with self.ctx:
+            return method(self, *args, **kwargs)
+
+    return wrapper
+
+
+class Display:
+    """Draws frames and overlays into a framebuffer of ``ctx`` (a window's, usually).
+
+    Parameters
+    ----------
+    ctx : moderngl.Context
+        The context the frames were rendered in (the window's, shared with the Renderer).
+    """
+
+    def __init__(self, ctx: moderngl.Context):
+        self.ctx = ctx
+        self._setup()
+
+    @_current
+    def _setup(self) -> None:
+        ctx = self.ctx
+        self._tone = ctx.program(
+            vertex_shader=load_shader("fullscreen.vert.glsl"),
+            fragment_shader=load_shader("display.frag.glsl"),
+        )
+        self._overlay = ctx.program(
+            vertex_shader=load_shader("overlay.vert.glsl"),
+            fragment_shader=load_shader("overlay.frag.glsl"),
+        )
+        self._tone_vao = ctx.vertex_array(self._tone, [])
+        self._overlay_vao = ctx.vertex_array(self._overlay, [])
+        self._counter = ctx.buffer(bytes(16))
+        self._textures: dict[str, moderngl.Texture] = {}
+        set_uniform(self._tone, "u_luminance", tuple(float(w) for w in LUMINANCE_WEIGHTS))
+        set_uniform(self._tone, "u_image", _IMAGE_UNIT)
+        set_uniform(self._overlay, "u_overlay", _OVERLAY_UNIT)
+
+    @_current
+    def show(
+        self,
+        texture: moderngl.Texture,
+        framebuffer: moderngl.Framebuffer,
+        exposure: float = 0.0,
+    ) -> None:
+        """Draw ``texture`` (linear RGB, e.g. ``RenderResult.texture``) over all of
+        ``framebuffer``, tone mapped with ``exposure`` (EV stops) and sRGB encoded."""
+        ctx = self.ctx
+        width, height = framebuffer.size
+        framebuffer.use()
+        ctx.viewport = (0, 0, width, height)
+        ctx.disable(moderngl.DEPTH_TEST | moderngl.BLEND | moderngl.CULL_FACE)
+        smooth = texture.size != (width, height)
+        texture.filter = (
+            (moderngl.LINEAR, moderngl.LINEAR) if smooth else (moderngl.NEAREST, moderngl.NEAREST)
+        )
+        texture.repeat_x = texture.repeat_y = False
+        texture.use(_IMAGE_UNIT)
+        self._counter.bind_to_storage_buffer(_NON_FINITE_BINDING)
+        set_uniform(self._tone, "u_viewport_origin", (0.0, 0.0))
+        set_uniform(self._tone, "u_viewport_size", (float(width), float(height)))
+        set_uniform(self._tone, "u_exposure_scale", float(2.0 ** float(exposure)))
+        self._tone_vao.render(moderngl.TRIANGLES, vertices=3)
+
+    @_current
+    def overlay(
+        self,
+        name: str,
+        rgba: np.ndarray | None,
+        framebuffer: moderngl.Framebuffer,
+        position: tuple[int, int],
+    ) -> None:
+        """Blend an 8-bit sRGB RGBA image (``(h, w, 4) uint8``, first row at the top) over
+        ``framebuffer`` with its top-left corner at ``position`` (pixels from the top left).
+
+        The image is uploaded when ``rgba`` is given and kept under ``name``; ``rgba`` None
+        draws the kept one again.
+        """
+        ctx = self.ctx
+        tex = self._textures.get(name)
+        if rgba is not None:
+            rgba = np.ascontiguousarray(rgba, dtype=np.uint8)
+            h, w = rgba.shape[:2]
+            if tex is None or tex.size != (w, h):
+                if tex is not None:
+                    tex.release()
+                tex = self._textures[name] = ctx.texture((w, h), 4)
+                tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
+            tex.write(rgba[::-1].tobytes())  # GL rows start at the bottom
+        if tex is None:
+            return
+        width, height = framebuffer.size
+        w, h = tex.size
+        x, y = position
+        framebuffer.use()
+        ctx.viewport = (0, 0, width, height)
+        ctx.enable(moderngl.BLEND)
+        ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA
+        tex.use(_OVERLAY_UNIT)
+        set_uniform(self._overlay, "u_rect", (float(x), float(height - y - h), float(w), float(h)))
+        set_uniform(self._overlay, "u_window", (float(width), float(height)))
+        self._overlay_vao.render(moderngl.TRIANGLE_STRIP, vertices=4)
+        ctx.disable(moderngl.BLEND)
+
+    @_current
+    def non_finite_texels(self) -> int:
+        """Texels found NaN or infinite (and shown black) since the last call; reads 4 bytes."""
+        count = int(np.frombuffer(self._counter.read(4), "u4")[0])
+        if count:
+            self._counter.write(bytes(4))
+        return count
+
+    @_current
+    def screenshot(self, framebuffer: moderngl.Framebuffer) -> np.ndarray:
+        """The framebuffer's pixels, ``(h, w, 3) uint8``, first row at the top."""
+        width, height = framebuffer.size
+        data = framebuffer.read(components=3, alignment=1)
+        return np.frombuffer(data, np.uint8).reshape(height, width, 3)[::-1].copy()
+
+    @_current
+    def release(self) -> None:
+        for obj in (self._tone_vao, self._overlay_vao, self._tone, self._overlay, self._counter):
+            obj.release()
+        for tex in self._textures.values():
+            tex.release()
+        self._textures.clear()
