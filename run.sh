@@ -36,6 +36,11 @@ have_lib 'libEGL_mesa.so.0' || missing+=(libegl-mesa0)
 have_lib 'libGL.so.1' || missing+=(libgl1)
 have_swrast || missing+=(libgl1-mesa-dri)
 [ ${#missing[@]} -eq 0 ] || apt_install "${missing[@]}"
+# The viewer's tests: an X server of their own and key events (terrell view, docs/viewer.md).
+missing=()
+command -v Xvfb >/dev/null || missing+=(xvfb)
+command -v xdotool >/dev/null || missing+=(xdotool)
+[ ${#missing[@]} -eq 0 ] || apt_install "${missing[@]}"
 
 # 2. A virtual environment (Debian splits venv support into python3-venv).
 PY=${PYTHON:-python3}
@@ -52,7 +57,7 @@ fi
 stamp=.venv/.terrell-installed
 if [ ! -f "$stamp" ] || [ pyproject.toml -nt "$stamp" ]; then
     .venv/bin/python -m pip install -q --disable-pip-version-check --upgrade pip >/dev/null
-    .venv/bin/python -m pip install -q --disable-pip-version-check -e '.[test,video,docs]'
+    .venv/bin/python -m pip install -q --disable-pip-version-check -e '.[test,video,docs,viewer]'
     touch "$stamp"
 fi
 

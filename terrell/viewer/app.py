@@ -270,6 +270,9 @@ def _loop(window, renderer, display, scene, source, replay, args) -> int:
                 file=sys.stderr,
             )
         window.swap_buffers()
+        if frames == 1:
+            w, h = window.buffer_size
+            print(f"terrell view: {source.name} in a {w}x{h} window; H shows the keys", flush=True)
         if final:
             break
         if not need:
