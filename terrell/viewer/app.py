@@ -25,7 +25,7 @@ from ..physics.worldlines import Orientation
 from ..scene import load_scene
 from ..scene.model import Camera, Scene
 from .controls import BINDINGS, EFFECT_SWITCHES, Pilot, ReplayPath
-from .hud import HudStats, draw_text, help_lines, hud_lines
+from .hud import HudStats, draw_table, draw_text, help_rows, hud_lines
 from .recording import Recorder
 from .resolution import DynamicResolution
 
@@ -127,7 +127,7 @@ def _key_map(window) -> dict[int, str]:
     return mapping
 
 
-def _state_record(pilot: Pilot, stats: HudStats, frames: int, hud: list[str]) -> dict:
+def _state_record(pilot: Pilot, stats: HudStats, frames: int, hud: list[str], log) -> dict:
     f = pilot.flight
     return {
         "frames": frames,
@@ -151,6 +151,10 @@ def _state_record(pilot: Pilot, stats: HudStats, frames: int, hud: list[str]) ->
         "render_size": list(stats.render_size),
         "primitives": stats.primitives,
         "hud": hud,
+        # per frame: wall seconds of the loop, of the render (0: not rendered), render size
+        "frame_seconds": log["frame"],
+        "render_seconds": log["render"],
+        "render_sizes": log["size"],
     }
 
 
@@ -217,10 +221,14 @@ def _loop(window, renderer, display, scene, source, replay, args) -> int:
     warned_non_finite = False
     hud: list[str] = []
     final = False
+    log = {"frame": [], "render": [], "size": []}  # for --state-out (benchmarks)
     while not window.is_closing and not pilot.quit:
         now = _time.perf_counter()
+        if frames:
+            log["frame"].append(now - last)
         wall = fixed_step if fixed_step is not None else now - last
         last = now
+        hud_stale = pilot.dirty  # a key changed something the HUD shows
         pilot.tick(wall)
         if recorder is not None and not pilot.paused:
             recorder.add(pilot.flight, wall)
@@ -228,7 +236,10 @@ def _loop(window, renderer, display, scene, source, replay, args) -> int:
         changing = pilot.changing(static)
         full = tuple(window.buffer_size)
         need = changing or pilot.dirty or texture is None or stats.render_size != full or final
-        if need:
+        if not need:
+            log["render"].append(0.0)
+            log["size"].append(list(stats.render_size))
+        else:
             if final or not pilot.dynamic_resolution:
                 render_size = full
             else:
@@ -243,7 +254,10 @@ def _loop(window, renderer, display, scene, source, replay, args) -> int:
                 read=False,
             )
             window.ctx.finish()
-            dynres.record(render_size, _time.perf_counter() - start)
+            seconds = _time.perf_counter() - start
+            dynres.record(render_size, seconds)
+            log["render"].append(seconds)
+            log["size"].append(list(render_size))
             texture = result.texture
             pilot.dirty = False
             stats.render_size, stats.primitives = render_size, result.primitives
@@ -253,9 +267,12 @@ def _loop(window, renderer, display, scene, source, replay, args) -> int:
             stats.fps = (len(render_times) - 1) / span if span > 0 else 0.0
         display.show(texture, window.fbo, pilot.exposure)
         if pilot.show_hud or pilot.show_help:
-            if need or now - hud_drawn > _HUD_REFRESH or hud_image is None:
+            if hud_stale or now - hud_drawn > _HUD_REFRESH or hud_image is None:
                 hud = hud_lines(pilot, stats, scene, renderer)
-                hud_image = draw_text(help_lines() if pilot.show_help else hud)
+                if pilot.show_help:
+                    hud_image = draw_table(help_rows(), max_height=window.buffer_size[1] - 8)
+                else:
+                    hud_image = draw_text(hud)
                 hud_drawn = now
                 display.overlay("hud", hud_image, window.fbo, (4, 4))
             else:
@@ -280,7 +297,16 @@ def _loop(window, renderer, display, scene, source, replay, args) -> int:
     hud = hud_lines(pilot, stats, scene, renderer)
     written = []
     if args.screenshot:
-        if not final and texture is not None:  # quit by a key: the last frame once more
+        if not final and texture is not None:  # quit by a key: the last view at full size
+            if stats.render_size != tuple(window.buffer_size):
+                frame_scene = scene.replace(camera=_flown_camera(scene, pilot))
+                texture = renderer.render(
+                    frame_scene,
+                    size=tuple(window.buffer_size),
+                    tessellation=pilot.tessellation,
+                    wireframe=pilot.wireframe,
+                    read=False,
+                ).texture
             display.show(texture, window.fbo, pilot.exposure)
             if pilot.show_hud or pilot.show_help:
                 display.overlay("hud", None, window.fbo, (4, 4))
@@ -290,7 +316,7 @@ def _loop(window, renderer, display, scene, source, replay, args) -> int:
         recorder.write(args.record)
         written.append(f"{args.record} ({len(recorder.keyframes)} keyframes)")
     if args.state_out:
-        record = _state_record(pilot, stats, frames, hud)
+        record = _state_record(pilot, stats, frames, hud, log)
         try:
             args.state_out.write_text(json.dumps(record, indent=1), encoding="utf-8")
         except OSError as exc:

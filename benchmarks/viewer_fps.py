@@ -1,0 +1,144 @@
+"""The frame rate ``terrell view`` holds, with and without dynamic resolution, against
+``Renderer.render`` at the same size.
+
+    .venv/bin/python benchmarks/viewer_fps.py [--size 640x360] [--frames 40] [--fps 30]
+
+For each scene (figs. 7 and 9, examples/moving_camera_and_objects.toml; the camera moves in
+all three, so the view changes every frame) it runs the viewer in a window on an X server
+of its own (Xvfb) for ``--frames`` frames, HUD on, and reads its per-frame timings
+(``--state-out``): the median wall time of a frame after the first ten (shader compiles),
+the render time within it, and the render sizes dynamic resolution chose. Then it times
+``Renderer.render`` (read back, headless EGL) of the same scene at the full size, median of
+the same number of frames. The viewer's overhead is its full-size frame against that render.
+docs/benchmarks.md ("The viewer") quotes this script.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from collections import Counter
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from terrell.rasterizer import Renderer  # noqa: E402
+from terrell.scene import load_scene  # noqa: E402
+
+SCENES = ("fig07_huge_cube.toml", "fig09_sphere_grid.toml", "moving_camera_and_objects.toml")
+SKIP = 10  # first frames left out (shader compiles, first allocations)
+
+
+def start_xvfb() -> tuple[subprocess.Popen, str]:
+    binary = shutil.which("Xvfb")
+    if binary is None:
+        sys.exit("viewer_fps.py: Xvfb is not installed (./run.sh installs it)")
+    read_end, write_end = os.pipe()
+    proc = subprocess.Popen(
+        [binary, "-displayfd", str(write_end), "-screen", "0", "1280x720x24", "-nolisten", "tcp"],
+        pass_fds=(write_end,),
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    os.close(write_end)
+    with os.fdopen(read_end) as f:
+        return proc, f":{f.readline().strip()}"
+
+
+def view(scene: Path, size: str, frames: int, fps: float, dynamic: bool, display: str) -> dict:
+    with tempfile.TemporaryDirectory() as tmp:
+        state = Path(tmp) / "state.json"
+        cmd = [
+            sys.executable,
+            "-m",
+            "terrell",
+            "view",
+            str(scene),
+            "--size",
+            size,
+            "--exit-after-frames",
+            str(frames),
+            "--fps",
+            str(fps),
+            "--state-out",
+            str(state),
+        ]
+        if not dynamic:
+            cmd.append("--no-dynamic-resolution")
+        env = {**os.environ, "DISPLAY": display}
+        subprocess.run(cmd, check=True, env=env, stdout=subprocess.DEVNULL)
+        return json.loads(state.read_text())
+
+
+def render_ms(renderer: Renderer, scene_path: Path, size: tuple[int, int], frames: int) -> float:
+    scene = load_scene(scene_path)
+    t0 = scene.camera.time
+    times = []
+    for i in range(frames):
+        start = time.perf_counter()
+        renderer.render(scene, time=t0 + i / 30.0, size=size)
+        times.append(time.perf_counter() - start)
+    return 1e3 * float(np.median(times[SKIP // 2 :]))
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--size", default="640x360")
+    p.add_argument("--frames", type=int, default=40)
+    p.add_argument("--fps", type=float, default=30.0)
+    args = p.parse_args()
+    size = tuple(int(v) for v in args.size.split("x"))
+    xvfb, display = start_xvfb()
+    renderer = Renderer()
+    rows = []
+    try:
+        for name in SCENES:
+            path = ROOT / "examples" / name
+            row = {"scene": name, "render_ms": render_ms(renderer, path, size, args.frames)}
+            for dynamic in (False, True):
+                state = view(path, args.size, args.frames, args.fps, dynamic, display)
+                frame = np.array(state["frame_seconds"][SKIP:])
+                rendered = np.array(state["render_seconds"][SKIP : SKIP + frame.size])
+                sizes = Counter(f"{w}x{h}" for w, h in state["render_sizes"][SKIP:])
+                key = "dynamic" if dynamic else "full"
+                row[key] = {
+                    "frame_ms": 1e3 * float(np.median(frame)),
+                    "fps": 1.0 / float(np.median(frame)),
+                    "render_ms": 1e3 * float(np.median(rendered)),
+                    "sizes": dict(sizes.most_common()),
+                }
+            row["overhead"] = row["full"]["frame_ms"] / row["render_ms"] - 1.0
+            rows.append(row)
+            print(json.dumps(row), flush=True)
+    finally:
+        renderer.release()
+        xvfb.send_signal(signal.SIGTERM)
+        xvfb.wait()
+    print()
+    print(
+        f"| scene | Renderer.render {args.size} | view, full size | view, dynamic (target "
+        f"{args.fps:g} fps) | sizes chosen | overhead at full size |"
+    )
+    print("|---|---|---|---|---|---|")
+    for r in rows:
+        f, d = r["full"], r["dynamic"]
+        sizes = ", ".join(f"{k} ×{v}" for k, v in d["sizes"].items())
+        print(
+            f"| {r['scene']} | {r['render_ms']:.0f} ms | {f['frame_ms']:.0f} ms "
+            f"({f['fps']:.1f} fps) | {d['frame_ms']:.0f} ms ({d['fps']:.1f} fps) | {sizes} "
+            f"| {100 * r['overhead']:+.0f} % |"
+        )
+
+
+if __name__ == "__main__":
+    main()
