@@ -317,3 +317,60 @@ def test_toml_writer_round_trips_scene_data():
     assert scene.image.width == 64 and scene.image.background[2] == 1e-5
     assert scene.camera.worldline.times[1] == 1.0 / 3.0  # floats read back exactly
     assert scene.objects[0].name == 'a "cube"' and scene.objects[0].material.temperature == 5e3
+
+
+def test_dynamic_resolution_shrinks_only_where_it_helps():
+    """Fill-bound frames (time ∝ pixels): the largest size that fits the budget. Geometry-bound
+    frames (a fixed cost over the budget): no smaller than buys 15 %. Still: full size."""
+    from terrell.viewer.resolution import SCALES, DynamicResolution
+
+    full = (640, 360)
+    fill = DynamicResolution(full, fps=30.0)
+    per_pixel = 0.1 / (640 * 360)  # 100 ms at full size: 3x over the budget
+    for _ in range(30):
+        size = fill.choose(changing=True)
+        fill.record(size, per_pixel * size[0] * size[1])
+    w, h = fill.choose(changing=True)
+    assert per_pixel * w * h <= 0.9 / 30.0
+    bigger = fill.size_at(max(fill.level - 1, 0))
+    assert per_pixel * bigger[0] * bigger[1] > 0.9 / 30.0 * 0.85  # no larger size fits well
+    assert fill.choose(changing=False) == full
+
+    geometry = DynamicResolution(full, fps=30.0)
+    for _ in range(30):
+        size = geometry.choose(changing=True)
+        geometry.record(size, 0.2 + 0.01 * (size[0] * size[1]) / (640 * 360))
+    assert geometry.choose(changing=True) == full  # 210 ms vs 200.6 ms: not worth it
+    assert SCALES[0] == 1.0
+
+
+def test_pilot_keys_and_clock():
+    """Throttle steps and their thrust, hold and stop, the time rate, and a replay ignoring
+    the flight keys; world time advances by γ dτ."""
+    import math
+
+    from terrell.viewer.controls import THROTTLE_STEPS, Pilot, ReplayPath
+
+    scene = loads_scene(SCENE)
+    flight = FlightState.from_camera(0.0, (0, 0, 0), (0.6, 0, 0), (1, 0, 0), (0, 1, 0))
+    pilot = Pilot(flight=flight, acceleration=0.8)
+    pilot.tick(0.5)  # coasting at 0.6c: t̂ advances by γ dτ = 1.25 * 0.5
+    assert pilot.flight.time == pytest.approx(0.625) and pilot.flight.proper_time == 0.5
+    for _ in range(THROTTLE_STEPS + 2):
+        pilot.act("throttle_up")
+    assert pilot.throttle == THROTTLE_STEPS and pilot.thrust == 0.8
+    pilot.act("faster")
+    pilot.tick(0.25)  # 0.5 of proper time at full thrust along the motion
+    assert pilot.flight.rapidity == pytest.approx(math.atanh(0.6) + 0.4, rel=1e-12)
+    pilot.act("hold_velocity")
+    assert pilot.thrust == 0.0
+    pilot.act("stop")
+    assert pilot.flight.beta == 0.0
+    pilot.act("pause")
+    before = pilot.flight
+    pilot.tick(1.0)
+    assert pilot.flight is before and not pilot.changing(scene_static=False)
+    replaying = Pilot(flight=flight, replay=ReplayPath(scene.camera))
+    replaying.act("throttle_up")
+    replaying.act("stop")
+    assert replaying.throttle == 0 and replaying.flight is flight
