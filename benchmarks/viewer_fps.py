@@ -9,8 +9,12 @@ of its own (Xvfb) for ``--frames`` frames, HUD on, and reads its per-frame timin
 (``--state-out``): the median wall time of a frame after the first ten (shader compiles),
 the render time within it, and the render sizes dynamic resolution chose. Then it times
 ``Renderer.render`` (read back, headless EGL) of the same scene at the full size, median of
-the same number of frames. The viewer's overhead is its full-size frame against that render.
-docs/benchmarks.md ("The viewer") quotes this script.
+the same number of frames. The viewer's overhead is measured two ways: within its own run,
+frame by frame, the loop's time outside the render (display pass, HUD, buffer swap, Python)
+against the render (interleaved, so robust to the machine's load); and its full-size frame
+against the headless ``Renderer.render`` (separate runs). Last, what limits a scene: the
+headless render interleaved at 100 %, 50 % and 25 % of the size and untessellated, least of
+``--frames`` / 4 each. docs/benchmarks.md ("The viewer") quotes this script.
 """
 
 from __future__ import annotations
@@ -91,6 +95,27 @@ def render_ms(renderer: Renderer, scene_path: Path, size: tuple[int, int], frame
     return 1e3 * float(np.median(times[SKIP // 2 :]))
 
 
+def limits(renderer: Renderer, scene_path: Path, size: tuple[int, int], repeat: int) -> dict:
+    """Least render time (ms) at fractions of ``size`` and untessellated, interleaved."""
+    scene = load_scene(scene_path)
+    w, h = size
+    variants = {
+        "100 %": ((w, h), None),
+        "50 %": ((w // 2, h // 2), None),
+        "25 %": ((w // 4, h // 4), None),
+        "100 %, tessellation off": ((w, h), "off"),
+    }
+    best = dict.fromkeys(variants, float("inf"))
+    primitives = {}
+    for _ in range(repeat + 1):  # the first round warms up
+        for name, (sz, mode) in variants.items():
+            start = time.perf_counter()
+            result = renderer.render(scene, size=sz, tessellation=mode)
+            best[name] = min(best[name], 1e3 * (time.perf_counter() - start))
+            primitives[name] = result.primitives
+    return {k: {"ms": best[k], "primitives": primitives[k]} for k in variants}
+
+
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--size", default="640x360")
@@ -111,13 +136,16 @@ def main() -> None:
                 rendered = np.array(state["render_seconds"][SKIP : SKIP + frame.size])
                 sizes = Counter(f"{w}x{h}" for w, h in state["render_sizes"][SKIP:])
                 key = "dynamic" if dynamic else "full"
+                outside = frame - rendered
                 row[key] = {
+                    "loop_overhead": float(np.median(outside) / np.median(rendered)),
                     "frame_ms": 1e3 * float(np.median(frame)),
                     "fps": 1.0 / float(np.median(frame)),
                     "render_ms": 1e3 * float(np.median(rendered)),
                     "sizes": dict(sizes.most_common()),
                 }
             row["overhead"] = row["full"]["frame_ms"] / row["render_ms"] - 1.0
+            row["limits"] = limits(renderer, path, size, max(args.frames // 4, 3))
             rows.append(row)
             print(json.dumps(row), flush=True)
     finally:
@@ -127,17 +155,26 @@ def main() -> None:
     print()
     print(
         f"| scene | Renderer.render {args.size} | view, full size | view, dynamic (target "
-        f"{args.fps:g} fps) | sizes chosen | overhead at full size |"
+        f"{args.fps:g} fps) | sizes chosen | loop outside the render, full / dynamic | "
+        "full-size frame vs Renderer.render |"
     )
-    print("|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|")
     for r in rows:
         f, d = r["full"], r["dynamic"]
         sizes = ", ".join(f"{k} ×{v}" for k, v in d["sizes"].items())
         print(
             f"| {r['scene']} | {r['render_ms']:.0f} ms | {f['frame_ms']:.0f} ms "
             f"({f['fps']:.1f} fps) | {d['frame_ms']:.0f} ms ({d['fps']:.1f} fps) | {sizes} "
+            f"| {100 * f['loop_overhead']:+.0f} % / {100 * d['loop_overhead']:+.0f} % "
             f"| {100 * r['overhead']:+.0f} % |"
         )
+    print()
+    names = list(rows[0]["limits"])
+    print("| scene | " + " | ".join(names) + " |")
+    print("|---|" + "---|" * len(names))
+    for r in rows:
+        cells = [f"{v['ms']:.0f} ms ({v['primitives']} prim.)" for v in r["limits"].values()]
+        print(f"| {r['scene']} | " + " | ".join(cells) + " |")
 
 
 if __name__ == "__main__":
