@@ -22,7 +22,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import shutil
 import signal
 import subprocess
 import sys
@@ -38,25 +37,10 @@ sys.path.insert(0, str(ROOT))
 
 from terrell.rasterizer import Renderer  # noqa: E402
 from terrell.scene import load_scene  # noqa: E402
+from terrell.viewer.xvfb import start_xvfb  # noqa: E402
 
 SCENES = ("fig07_huge_cube.toml", "fig09_sphere_grid.toml", "moving_camera_and_objects.toml")
 SKIP = 10  # first frames left out (shader compiles, first allocations)
-
-
-def start_xvfb() -> tuple[subprocess.Popen, str]:
-    binary = shutil.which("Xvfb")
-    if binary is None:
-        sys.exit("viewer_fps.py: Xvfb is not installed (./run.sh installs it)")
-    read_end, write_end = os.pipe()
-    proc = subprocess.Popen(
-        [binary, "-displayfd", str(write_end), "-screen", "0", "1280x720x24", "-nolisten", "tcp"],
-        pass_fds=(write_end,),
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL,
-    )
-    os.close(write_end)
-    with os.fdopen(read_end) as f:
-        return proc, f":{f.readline().strip()}"
 
 
 def view(scene: Path, size: str, frames: int, fps: float, dynamic: bool, display: str) -> dict:

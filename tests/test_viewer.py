@@ -80,24 +80,16 @@ def _check(proc: subprocess.CompletedProcess) -> subprocess.CompletedProcess:
 @pytest.fixture(scope="module")
 def xvfb():
     """An X server of our own: Xvfb picks a free display number and reports it (-displayfd)."""
-    binary = shutil.which("Xvfb")
-    if binary is None:
-        pytest.fail("Xvfb is not installed: ./run.sh installs it (Debian package xvfb)")
-    read_end, write_end = os.pipe()
-    proc = subprocess.Popen(
-        [binary, "-displayfd", str(write_end), "-screen", "0", "640x480x24", "-nolisten", "tcp"],
-        pass_fds=(write_end,),
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL,
-    )
-    os.close(write_end)
+    from terrell.errors import TerrellError
+    from terrell.viewer.xvfb import start_xvfb
+
     try:
-        with os.fdopen(read_end) as f:
-            number = f.readline().strip()
-        if not number:
-            pytest.fail(f"Xvfb did not start (exit status {proc.poll()})")
-        env = {k: v for k, v in os.environ.items() if k != "WAYLAND_DISPLAY"}
-        env["DISPLAY"] = f":{number}"
+        proc, display = start_xvfb("640x480x24")
+    except TerrellError as exc:
+        pytest.fail(str(exc))
+    env = {k: v for k, v in os.environ.items() if k != "WAYLAND_DISPLAY"}
+    env["DISPLAY"] = display
+    try:
         yield env
     finally:
         proc.send_signal(signal.SIGTERM)

@@ -10,31 +10,19 @@ an RGBA image and blended over with :meth:`Display.overlay`.
 
 from __future__ import annotations
 
-import functools
-
 import moderngl
 import numpy as np
 
 from ..image import LUMINANCE_WEIGHTS
 from .context import load_shader
 from .programs import set_uniform
+from .renderer import _current  # run a method with its context current
 
 __all__ = ["Display"]
 
 _NON_FINITE_BINDING = 20  # display.frag.glsl's counter of non-finite texels
 _IMAGE_UNIT = 0
 _OVERLAY_UNIT = 1
-
-
-def _current(method):
-    """Run a Display method with its context current."""
-
-    @functools.wraps(method)
-    def wrapper(self, *args, **kwargs):
-        with self.ctx:
-            return method(self, *args, **kwargs)
-
-    return wrapper
 
 
 class Display:
