@@ -222,78 +222,83 @@ def _loop(window, renderer, display, scene, source, replay, args) -> int:
     hud: list[str] = []
     final = False
     log = {"frame": [], "render": [], "size": []}  # for --state-out (benchmarks)
-    while not window.is_closing and not pilot.quit:
-        now = _time.perf_counter()
-        if frames:
-            log["frame"].append(now - last)
-        wall = fixed_step if fixed_step is not None else now - last
-        last = now
-        hud_stale = pilot.dirty  # a key changed something the HUD shows
-        pilot.tick(wall)
-        if recorder is not None and not pilot.paused:
-            recorder.add(pilot.flight, wall)
-        final = args.exit_after_frames is not None and frames + 1 >= args.exit_after_frames
-        changing = pilot.changing(static)
-        full = tuple(window.buffer_size)
-        need = changing or pilot.dirty or texture is None or stats.render_size != full or final
-        if not need:
-            log["render"].append(0.0)
-            log["size"].append(list(stats.render_size))
-        else:
-            if final or not pilot.dynamic_resolution:
-                render_size = full
+    try:
+        while not window.is_closing and not pilot.quit:
+            now = _time.perf_counter()
+            if frames:
+                log["frame"].append(now - last)
+            wall = fixed_step if fixed_step is not None else now - last
+            last = now
+            hud_stale = pilot.dirty  # a key changed something the HUD shows
+            pilot.tick(wall)
+            if recorder is not None and not pilot.paused:
+                recorder.add(pilot.flight, wall)
+            final = args.exit_after_frames is not None and frames + 1 >= args.exit_after_frames
+            changing = pilot.changing(static)
+            full = tuple(window.buffer_size)
+            need = changing or pilot.dirty or texture is None or stats.render_size != full or final
+            if not need:
+                log["render"].append(0.0)
+                log["size"].append(list(stats.render_size))
             else:
-                render_size = dynres.choose(changing)
-            frame_scene = scene.replace(camera=_flown_camera(scene, pilot))
-            start = _time.perf_counter()
-            result = renderer.render(
-                frame_scene,
-                size=render_size,
-                tessellation=pilot.tessellation,
-                wireframe=pilot.wireframe,
-                read=False,
-            )
-            window.ctx.finish()
-            seconds = _time.perf_counter() - start
-            dynres.record(render_size, seconds)
-            log["render"].append(seconds)
-            log["size"].append(list(render_size))
-            texture = result.texture
-            pilot.dirty = False
-            stats.render_size, stats.primitives = render_size, result.primitives
-            stats.still = not changing
-            render_times = [t for t in render_times if now - t < 1.0] + [now]
-            span = now - render_times[0]
-            stats.fps = (len(render_times) - 1) / span if span > 0 else 0.0
-        display.show(texture, window.fbo, pilot.exposure)
-        if pilot.show_hud or pilot.show_help:
-            if hud_stale or now - hud_drawn > _HUD_REFRESH or hud_image is None:
-                hud = hud_lines(pilot, stats, scene, renderer)
-                if pilot.show_help:
-                    hud_image = draw_table(help_rows(), max_height=window.buffer_size[1] - 8)
+                if final or not pilot.dynamic_resolution:
+                    render_size = full
                 else:
-                    hud_image = draw_text(hud)
-                hud_drawn = now
-                display.overlay("hud", hud_image, window.fbo, (4, 4))
-            else:
-                display.overlay("hud", None, window.fbo, (4, 4))
-        frames += 1
-        if final and args.screenshot:
-            _save_screenshot(args.screenshot, display.screenshot(window.fbo))
-        if frames % 30 == 0 and not warned_non_finite and display.non_finite_texels():
-            warned_non_finite = True
-            print(
-                "terrell: warning: the renderer produced NaN or infinite pixels (shown black)",
-                file=sys.stderr,
-            )
-        window.swap_buffers()
-        if frames == 1:
-            w, h = window.buffer_size
-            print(f"terrell view: {source.name} in a {w}x{h} window; H shows the keys", flush=True)
-        if final:
-            break
-        if not need:
-            _time.sleep(_IDLE_SLEEP)
+                    render_size = dynres.choose(changing)
+                frame_scene = scene.replace(camera=_flown_camera(scene, pilot))
+                start = _time.perf_counter()
+                result = renderer.render(
+                    frame_scene,
+                    size=render_size,
+                    tessellation=pilot.tessellation,
+                    wireframe=pilot.wireframe,
+                    read=False,
+                )
+                window.ctx.finish()
+                seconds = _time.perf_counter() - start
+                dynres.record(render_size, seconds)
+                log["render"].append(seconds)
+                log["size"].append(list(render_size))
+                texture = result.texture
+                pilot.dirty = False
+                stats.render_size, stats.primitives = render_size, result.primitives
+                stats.still = not changing
+                render_times = [t for t in render_times if now - t < 1.0] + [now]
+                span = now - render_times[0]
+                stats.fps = (len(render_times) - 1) / span if span > 0 else 0.0
+            display.show(texture, window.fbo, pilot.exposure)
+            if pilot.show_hud or pilot.show_help:
+                if hud_stale or now - hud_drawn > _HUD_REFRESH or hud_image is None:
+                    hud = hud_lines(pilot, stats, scene, renderer)
+                    if pilot.show_help:
+                        hud_image = draw_table(help_rows(), max_height=window.buffer_size[1] - 8)
+                    else:
+                        hud_image = draw_text(hud)
+                    hud_drawn = now
+                    display.overlay("hud", hud_image, window.fbo, (4, 4))
+                else:
+                    display.overlay("hud", None, window.fbo, (4, 4))
+            frames += 1
+            if final and args.screenshot:
+                _save_screenshot(args.screenshot, display.screenshot(window.fbo))
+            if frames % 30 == 0 and not warned_non_finite and display.non_finite_texels():
+                warned_non_finite = True
+                print(
+                    "terrell: warning: the renderer produced NaN or infinite pixels (shown black)",
+                    file=sys.stderr,
+                )
+            window.swap_buffers()
+            if frames == 1:
+                w, h = window.buffer_size
+                print(
+                    f"terrell view: {source.name} in a {w}x{h} window; H shows the keys", flush=True
+                )
+            if final:
+                break
+            if not need:
+                _time.sleep(_IDLE_SLEEP)
+    except KeyboardInterrupt:  # Ctrl-C in the terminal: end as with Escape
+        pass
     hud = hud_lines(pilot, stats, scene, renderer)
     written = []
     if args.screenshot:
@@ -313,6 +318,7 @@ def _loop(window, renderer, display, scene, source, replay, args) -> int:
             _save_screenshot(args.screenshot, display.screenshot(window.fbo))
         written.append(str(args.screenshot))
     if recorder is not None:
+        recorder.image_size = tuple(window.buffer_size)
         recorder.write(args.record)
         written.append(f"{args.record} ({len(recorder.keyframes)} keyframes)")
     if args.state_out:

@@ -6,8 +6,9 @@ velocity, forward, up — the flight's exact state at that frame). Between keyfr
 loader's cubic Hermite curve through the positions and velocities reproduces the flight far
 below a pixel (hyperbolic motion: error ~ h⁴α³/384 per frame step h), so ``terrell render
 --time t̂`` and ``terrell animate`` show the flight as flown. Mesh paths are rewritten
-relative to the new file. When the loader knows an ``[animation]`` table, it is set to the
-recorded world times and to a speed that plays the flight in the wall-clock time it took.
+relative to the new file, and the image size is the window's. When the loader knows an
+``[animation]`` table, it is set to the recorded world times and to a speed that plays the
+flight in the wall-clock time it took.
 """
 
 from __future__ import annotations
@@ -49,6 +50,9 @@ class Recorder:
         self.fov_y, self.near = float(fov_y), float(near)
         self.keyframes: list[dict[str, Any]] = []
         self.wall_seconds = 0.0
+        #: (width, height) of the window flown in: the recording's image size, so that it
+        #: renders the picture seen (None: keep the scene's)
+        self.image_size: tuple[int, int] | None = None
 
     def add(self, state: FlightState, wall_seconds: float = 0.0) -> None:
         """Record the state of a frame (skipped unless its world time is later than the
@@ -86,6 +90,9 @@ class Recorder:
                     obj["mesh"] = os.path.relpath(path, Path(out).resolve().parent)
                 except ValueError:  # another drive (Windows)
                     obj["mesh"] = str(path)
+        if self.image_size is not None:
+            image = data.setdefault("image", {})
+            image["width"], image["height"] = (int(v) for v in self.image_size)
         data["camera"] = {
             "time": self.keyframes[0]["time"],
             "fov_y": self.fov_y,
