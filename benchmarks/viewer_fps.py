@@ -14,7 +14,10 @@ frame by frame, the loop's time outside the render (display pass, HUD, buffer sw
 against the render (interleaved, so robust to the machine's load); and its full-size frame
 against the headless ``Renderer.render`` (separate runs). Last, what limits a scene: the
 headless render interleaved at 100 %, 50 % and 25 % of the size and untessellated, least of
-``--frames`` / 4 each. docs/benchmarks.md ("The viewer") quotes this script.
+``--frames`` / 4 each, and the compute stages' share of a 25 % frame (each compute dispatch
+bracketed by ``ctx.finish()``, median of three frames: (1) projection, (2) the edge factors,
+(2) the triangle factors and the draw split). docs/benchmarks.md ("The viewer") quotes this
+script.
 """
 
 from __future__ import annotations
@@ -100,6 +103,36 @@ def limits(renderer: Renderer, scene_path: Path, size: tuple[int, int], repeat: 
     return {k: {"ms": best[k], "primitives": primitives[k]} for k in variants}
 
 
+def compute_stages(renderer: Renderer, scene_path: Path, size: tuple[int, int]) -> dict:
+    """Milliseconds of a frame at ``size`` in the compute dispatches, by kind, and in all."""
+    import moderngl
+
+    scene = load_scene(scene_path)
+    run = moderngl.ComputeShader.run
+    spent: list[float] = []
+
+    def timed(self, *args, **kwargs):
+        renderer.ctx.finish()
+        start = time.perf_counter()
+        run(self, *args, **kwargs)
+        renderer.ctx.finish()
+        spent.append(1e3 * (time.perf_counter() - start))
+
+    totals, frames = [], []
+    moderngl.ComputeShader.run = timed
+    try:
+        for i in range(4):
+            spent.clear()
+            start = time.perf_counter()
+            renderer.render(scene, time=scene.camera.time + i / 30.0, size=size)
+            if i:  # the first is a warm-up
+                frames.append(1e3 * (time.perf_counter() - start))
+                totals.append(sum(spent))
+    finally:
+        moderngl.ComputeShader.run = run
+    return {"frame_ms": float(np.median(frames)), "compute_ms": float(np.median(totals))}
+
+
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--size", default="640x360")
@@ -130,6 +163,7 @@ def main() -> None:
                 }
             row["overhead"] = row["full"]["frame_ms"] / row["render_ms"] - 1.0
             row["limits"] = limits(renderer, path, size, max(args.frames // 4, 3))
+            row["compute"] = compute_stages(renderer, path, (size[0] // 4, size[1] // 4))
             rows.append(row)
             print(json.dumps(row), flush=True)
     finally:
@@ -154,10 +188,12 @@ def main() -> None:
         )
     print()
     names = list(rows[0]["limits"])
-    print("| scene | " + " | ".join(names) + " |")
-    print("|---|" + "---|" * len(names))
+    print("| scene | " + " | ".join(names) + " | compute stages at 25 % |")
+    print("|---|" + "---|" * (len(names) + 1))
     for r in rows:
         cells = [f"{v['ms']:.0f} ms ({v['primitives']} prim.)" for v in r["limits"].values()]
+        c = r["compute"]
+        cells.append(f"{c['compute_ms']:.0f} of {c['frame_ms']:.0f} ms")
         print(f"| {r['scene']} | " + " | ".join(cells) + " |")
 
 
