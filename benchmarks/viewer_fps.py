@@ -14,9 +14,9 @@ frame by frame, the loop's time outside the render (display pass, HUD, buffer sw
 against the render (interleaved, so robust to the machine's load); and its full-size frame
 against the headless ``Renderer.render`` (separate runs). Last, what limits a scene: the
 headless render interleaved at 100 %, 50 % and 25 % of the size and untessellated, least of
-``--frames`` / 4 each, and the compute stages' share of a 25 % frame (each compute dispatch
-bracketed by ``ctx.finish()``, median of three frames: (1) projection, (2) the edge factors,
-(2) the triangle factors and the draw split). docs/benchmarks.md ("The viewer") quotes this
+``--frames`` / 4 each, and the compute stages' share of a 25 % frame (every compute dispatch
+— (1) the projection, (2) the edge and triangle factors and the draw split — bracketed by
+``ctx.finish()``, median of three frames). docs/benchmarks.md ("The viewer") quotes this
 script.
 """
 
