@@ -87,6 +87,9 @@ def _flown_camera(scene: Scene, pilot: Pilot) -> Camera:
 def _load(args) -> tuple[Scene, Path, ReplayPath | None]:
     if args.scene is None and args.replay is None:
         raise TerrellError("view: give a SCENE file, or --replay FLIGHT")
+    for out in (args.record, args.screenshot, args.state_out):
+        if out is not None and not Path(out).parent.exists():  # before the flight, not after
+            raise TerrellError(f"{out}: output folder {Path(out).parent} does not exist")
     source = args.scene if args.scene is not None else args.replay
     scene = load_scene(source)
     replay = None
