@@ -190,6 +190,12 @@ def test_recorded_flight_is_the_exact_flight_and_a_valid_scene(flight, scene_fil
     np.testing.assert_allclose(scene.camera.forward_at(want.time), want.forward, atol=1e-12)
     assert state["beta"] == pytest.approx(np.tanh(ACCELERATION * FRAMES / FPS), rel=1e-12)
     assert [o.name for o in scene.objects] == ["cube", "sphere"]
+    assert (scene.image.width, scene.image.height) == (160, 90)  # the window's size
+    from terrell.scene import loader
+
+    if "animation" in loader.TOP_FIELDS:  # terrell animate renders the flight as flown
+        times = scene.camera.worldline.times
+        assert scene.animation.start == times[0] and scene.animation.end == times[-1]
 
 
 def test_replay_reproduces_the_recorded_path(flight, xvfb, tmp_path):
