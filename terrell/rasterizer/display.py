@@ -3,9 +3,11 @@
 The interactive viewer (:mod:`terrell.viewer`) renders with ``Renderer.render(...,
 read=False)`` and shows the frame's texture with :meth:`Display.show`: one full-screen pass
 that scales the image to the window (bilinear when it was rendered smaller), tone maps and
-sRGB-encodes it exactly as :func:`terrell.image.tone_map` and :func:`~terrell.image.srgb_encode`
-do for a PNG — nothing is read back to the CPU. Text (the viewer's HUD) is drawn by Pillow into
-an RGBA image and blended over with :meth:`Display.overlay`.
+sRGB-encodes it as :func:`terrell.image.tone_map` and :func:`~terrell.image.srgb_encode` do
+for a PNG — nothing is read back to the CPU. The tone curve comes from ``tone_map`` itself:
+a table of the display luminance of grey pixels, in ln Y (:data:`CURVE_LOG_RANGE`), which
+the shader interpolates linearly (error below 1e-4 of the display range). Text (the viewer's
+HUD) is drawn into an RGBA image and blended over with :meth:`Display.overlay`.
 """
 
 from __future__ import annotations
@@ -13,7 +15,7 @@ from __future__ import annotations
 import moderngl
 import numpy as np
 
-from ..image import LUMINANCE_WEIGHTS
+from ..image import LUMINANCE_WEIGHTS, tone_map
 from .context import load_shader
 from .programs import set_uniform
 from .renderer import _current  # run a method with its context current
@@ -23,6 +25,19 @@ __all__ = ["Display"]
 _NON_FINITE_BINDING = 20  # display.frag.glsl's counter of non-finite texels
 _IMAGE_UNIT = 0
 _OVERLAY_UNIT = 1
+_CURVE_UNIT = 2
+#: ln Y range and samples of the tone-curve table (Y_d of Y, scene luminance after exposure).
+CURVE_LOG_RANGE = (-25.0, 25.0)
+CURVE_SAMPLES = 4096
+
+
+def tone_curve_table() -> np.ndarray:
+    """Display luminance of grey pixels of luminance exp(ln Y) on CURVE_LOG_RANGE,
+    ``(CURVE_SAMPLES,) float32``: :func:`terrell.image.tone_map` at exposure 0 (a grey pixel
+    keeps its ratios, so each channel is the curve's Y_d)."""
+    log_y = np.linspace(*CURVE_LOG_RANGE, CURVE_SAMPLES)
+    grey = np.repeat(np.exp(log_y)[None, :, None], 3, axis=-1)
+    return tone_map(grey, 0.0)[0, :, 1].astype(np.float32)
 
 
 class Display:
@@ -53,6 +68,12 @@ class Display:
         self._overlay_vao = ctx.vertex_array(self._overlay, [])
         self._counter = ctx.buffer(bytes(16))
         self._textures: dict[str, moderngl.Texture] = {}
+        self._curve = ctx.texture((CURVE_SAMPLES, 1), 1, tone_curve_table().tobytes(), dtype="f4")
+        self._curve.filter = (moderngl.NEAREST, moderngl.NEAREST)
+        lo, hi = CURVE_LOG_RANGE
+        step = (hi - lo) / (CURVE_SAMPLES - 1)
+        set_uniform(self._tone, "u_curve", _CURVE_UNIT)
+        set_uniform(self._tone, "u_curve_range", (lo, step, float(CURVE_SAMPLES - 1)))
         set_uniform(self._tone, "u_luminance", tuple(float(w) for w in LUMINANCE_WEIGHTS))
         set_uniform(self._tone, "u_image", _IMAGE_UNIT)
         set_uniform(self._overlay, "u_overlay", _OVERLAY_UNIT)
@@ -77,6 +98,7 @@ class Display:
         )
         texture.repeat_x = texture.repeat_y = False
         texture.use(_IMAGE_UNIT)
+        self._curve.use(_CURVE_UNIT)
         self._counter.bind_to_storage_buffer(_NON_FINITE_BINDING)
         set_uniform(self._tone, "u_viewport_origin", (0.0, 0.0))
         set_uniform(self._tone, "u_viewport_size", (float(width), float(height)))
@@ -140,7 +162,14 @@ class Display:
 
     @_current
     def release(self) -> None:
-        for obj in (self._tone_vao, self._overlay_vao, self._tone, self._overlay, self._counter):
+        for obj in (
+            self._tone_vao,
+            self._overlay_vao,
+            self._tone,
+            self._overlay,
+            self._counter,
+            self._curve,
+        ):
             obj.release()
         for tex in self._textures.values():
             tex.release()

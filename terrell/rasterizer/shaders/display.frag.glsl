@@ -1,16 +1,33 @@
 #version 450
 // The viewer's display pass: a rendered frame (linear scene-referred sRGB) tone mapped and
-// sRGB encoded into the window. The CPU twin is terrell.image.tone_map and srgb_encode
-// (hue-preserving Reinhard on luminance; tests/test_viewer.py holds this shader to it).
+// sRGB encoded into the window. The CPU twin is terrell.image.tone_map and srgb_encode (a
+// hue-preserving curve on luminance; tests/test_viewer.py holds this shader to it). The
+// curve itself, display luminance Y_d of scene luminance Y, is a table made from
+// terrell.image.tone_map of grey pixels (terrell/rasterizer/display.py), in ln Y.
 uniform sampler2D u_image;
 uniform vec2 u_viewport_origin;  // window pixels of the image's lower-left corner
 uniform vec2 u_viewport_size;    // window pixels the image covers
 uniform float u_exposure_scale;  // 2^exposure
 uniform vec3 u_luminance;        // terrell.image.LUMINANCE_WEIGHTS
+uniform sampler2D u_curve;       // (n, 1) R32F: Y_d at ln Y = u_curve_range.x + i * step
+uniform vec3 u_curve_range;      // ln Y of the first sample, step, n - 1
 
 layout(std430, binding = 20) buffer NonFinite { uint non_finite; };
 
 out vec4 frag_color;
+
+float tone_curve(float y) {
+    float x = (log(y) - u_curve_range.x) / u_curve_range.y;
+    if (x <= 0.0) {  // below the table: proportional to Y (black on any display there)
+        return texelFetch(u_curve, ivec2(0, 0), 0).r * y / exp(u_curve_range.x);
+    }
+    float last = u_curve_range.z;
+    if (x >= last) return texelFetch(u_curve, ivec2(int(last), 0), 0).r;
+    int i = int(floor(x));
+    float a = texelFetch(u_curve, ivec2(i, 0), 0).r;
+    float b = texelFetch(u_curve, ivec2(i + 1, 0), 0).r;
+    return mix(a, b, x - float(i));
+}
 
 vec3 tone_map(vec3 c) {
     float y = dot(c, u_luminance);
@@ -21,7 +38,7 @@ vec3 tone_map(vec3 c) {
         if (c[k] < 0.0) s = min(s, y / (y - c[k]));
     }
     c = y + s * (c - y);
-    c *= 1.0 / (1.0 + y);                         // Reinhard on luminance
+    c *= tone_curve(y) / y;                       // the curve on luminance
     c /= max(max(c.r, max(c.g, c.b)), 1.0);       // display range, ratios kept
     return clamp(c, 0.0, 1.0);
 }
