@@ -160,6 +160,28 @@ def test_display_pass_is_the_cpu_tone_map(gl):
     assert np.abs(got - want).max() <= SCREENSHOT_TOLERANCE
 
 
+def test_small_image_for_auto_exposure_is_the_box_average(gl):
+    """Display.small_image: the frame halved on the GPU (mipmaps) until it fits, read back."""
+    from terrell.rasterizer.display import Display
+
+    rng = np.random.default_rng(5)
+    image = rng.uniform(0.0, 4.0, (64, 128, 3)).astype(np.float32)
+    with gl.ctx:
+        texture = gl.ctx.texture((128, 64), 4, dtype="f4")
+        rgba = np.concatenate([image, np.ones((64, 128, 1), np.float32)], axis=-1)
+        texture.write(rgba[::-1].tobytes())
+    display = Display(gl.ctx)
+    try:
+        small = display.small_image(texture, max_width=32)
+    finally:
+        display.release()
+        with gl.ctx:
+            texture.release()
+    want = image.reshape(16, 4, 32, 4, 3).mean(axis=(1, 3))
+    assert small.shape == (16, 32, 3)
+    np.testing.assert_allclose(small, want, rtol=1e-5)
+
+
 def test_render_to_texture_is_the_read_image(gl, scene_file):
     """Renderer.render(read=False) leaves on the GPU the image read=True returns."""
     scene = load_scene(scene_file)
@@ -368,6 +390,13 @@ def test_pilot_keys_and_clock():
     before = pilot.flight
     pilot.tick(1.0)
     assert pilot.flight is before and not pilot.changing(scene_static=False)
+    pilot.act("exposure_auto")  # only where terrell.image has an auto-exposure rule
+    assert not pilot.auto_exposure
+    pilot.can_auto_expose = True
+    pilot.act("exposure_auto")
+    assert pilot.auto_exposure
+    pilot.act("exposure_up")
+    assert not pilot.auto_exposure
     replaying = Pilot(flight=flight, replay=ReplayPath(scene.camera))
     replaying.act("throttle_up")
     replaying.act("stop")

@@ -146,6 +146,20 @@ class Display:
         ctx.disable(moderngl.BLEND)
 
     @_current
+    def small_image(self, texture: moderngl.Texture, max_width: int = 160) -> np.ndarray:
+        """The frame in ``texture`` reduced on the GPU (mipmaps: box-filtered halvings) to at
+        most ``max_width`` pixels wide and read back, ``(h, w, 3) float32``, top row first:
+        what the viewer's automatic exposure looks at (a few hundred kB, twice a second)."""
+        width, height = texture.size
+        level = 0
+        while (width >> level) > max_width and (height >> level) > 1:
+            level += 1
+        texture.build_mipmaps(0, level)
+        w, h = max(width >> level, 1), max(height >> level, 1)
+        data = np.frombuffer(texture.read(level=level), np.float32).reshape(h, w, 4)
+        return data[::-1, :, :3].copy()
+
+    @_current
     def non_finite_texels(self) -> int:
         """Texels found NaN or infinite (and shown black) since the last call; reads 4 bytes."""
         count = int(np.frombuffer(self._counter.read(4), "u4")[0])

@@ -34,6 +34,7 @@ __all__ = ["run_viewer", "NO_DISPLAY"]
 NO_DISPLAY = "no display: set DISPLAY, or use terrell animate"
 _HUD_REFRESH = 0.25  # seconds between HUD redraws
 _IDLE_SLEEP = 1.0 / 120.0  # the loop's pause when nothing needs rendering
+_AUTO_EXPOSURE_PERIOD = 0.5  # seconds between automatic exposure updates
 
 
 def _open_window(title: str, size: tuple[int, int]):
@@ -100,8 +101,18 @@ def _load(args) -> tuple[Scene, Path, ReplayPath | None]:
     return scene, Path(source), replay
 
 
+def _exposure_rule():
+    """terrell.image.auto_exposure, where terrell.image has one (None otherwise)."""
+    from .. import image
+
+    return getattr(image, "auto_exposure", None)
+
+
 def _pilot(scene: Scene, args, replay: ReplayPath | None) -> Pilot:
     cam = scene.camera
+    exposure = scene.image.exposure
+    fixed = isinstance(exposure, (int, float)) and not isinstance(exposure, bool)
+    can_auto = _exposure_rule() is not None
     t = float(cam.time)
     flight = FlightState.from_camera(
         t, cam.position_at(t), cam.velocity_at(t), cam.forward_at(t), cam.up_at(t)
@@ -115,8 +126,10 @@ def _pilot(scene: Scene, args, replay: ReplayPath | None) -> Pilot:
         replay=replay,
         tessellation=scene.image.tessellation,
         wireframe=scene.image.wireframe,
-        exposure=scene.image.exposure,
-        scene_exposure=scene.image.exposure,
+        exposure=float(exposure) if fixed else 0.0,
+        scene_exposure=float(exposure) if fixed else 0.0,
+        auto_exposure=can_auto and not fixed,
+        can_auto_expose=can_auto,
         show_hud=not args.no_hud,
         dynamic_resolution=not args.no_dynamic_resolution,
     )
@@ -225,6 +238,7 @@ def _loop(window, renderer, display, scene, source, replay, args) -> int:
     hud: list[str] = []
     final = False
     log = {"frame": [], "render": [], "size": []}  # for --state-out (benchmarks)
+    rule, exposed = _exposure_rule(), -math.inf  # automatic exposure: the rule, last time
     try:
         while not window.is_closing and not pilot.quit:
             now = _time.perf_counter()
@@ -269,6 +283,11 @@ def _loop(window, renderer, display, scene, source, replay, args) -> int:
                 render_times = [t for t in render_times if now - t < 1.0] + [now]
                 span = now - render_times[0]
                 stats.fps = (len(render_times) - 1) / span if span > 0 else 0.0
+            due = now - exposed > _AUTO_EXPOSURE_PERIOD or not changing  # or a still frame
+            if pilot.auto_exposure and need and due:
+                small = display.small_image(texture)
+                pilot.exposure = float(rule(small, scene.image.background))
+                exposed = now
             display.show(texture, window.fbo, pilot.exposure)
             if pilot.show_hud or pilot.show_help:
                 if hud_stale or now - hud_drawn > _HUD_REFRESH or hud_image is None:

@@ -57,6 +57,7 @@ BINDINGS: tuple[tuple[str, str, str], ...] = (
     ("MINUS", "exposure_down", "exposure down half a stop"),
     ("EQUAL", "exposure_up", "exposure up half a stop"),
     ("NUMBER_0", "exposure_reset", "exposure back to the scene's"),
+    ("A", "exposure_auto", "automatic exposure on / off"),
     ("R", "dynamic_resolution", "dynamic resolution on / off"),
     ("I", "hud", "HUD on / off"),
     ("H", "help", "this help"),
@@ -154,6 +155,9 @@ class Pilot:
     wireframe: bool = False
     exposure: float = 0.0
     scene_exposure: float = 0.0
+    #: exposure chosen from the picture (terrell.image.auto_exposure), when it exists
+    auto_exposure: bool = False
+    can_auto_expose: bool = False
     show_hud: bool = True
     show_help: bool = False
     dynamic_resolution: bool = True
@@ -193,10 +197,15 @@ class Pilot:
             self.wireframe = not self.wireframe
         elif action == "exposure_up":
             self.exposure += EXPOSURE_STEP
+            self.auto_exposure = False
         elif action == "exposure_down":
             self.exposure -= EXPOSURE_STEP
+            self.auto_exposure = False
         elif action == "exposure_reset":
             self.exposure = self.scene_exposure
+            self.auto_exposure = False
+        elif action == "exposure_auto":
+            self.auto_exposure = self.can_auto_expose and not self.auto_exposure
         elif action == "dynamic_resolution":
             self.dynamic_resolution = not self.dynamic_resolution
         elif action == "hud":

@@ -63,7 +63,7 @@ def hud_lines(pilot: Pilot, stats: HudStats, scene=None, renderer=None) -> list[
         f"fps {stats.fps:.1f}   render {res}",
         f"triangles drawn {stats.primitives}",
         f"tessellation {pilot.tessellation}   wireframe {'on' if pilot.wireframe else 'off'}"
-        f"   exposure {pilot.exposure:+.1f} EV",
+        f"   exposure {pilot.exposure:+.1f} EV" + (" (auto)" if pilot.auto_exposure else ""),
     ]
     if EFFECT_SWITCHES and scene is not None:
         lines.append(
