@@ -68,6 +68,8 @@ class Display:
         self._overlay_vao = ctx.vertex_array(self._overlay, [])
         self._counter = ctx.buffer(bytes(16))
         self._textures: dict[str, moderngl.Texture] = {}
+        self._scaled: dict[tuple[int, int], moderngl.Texture] = {}  # show(): a smaller frame
+        self._scaled_fbo: moderngl.Framebuffer | None = None
         self._curve = ctx.texture((CURVE_SAMPLES, 1), 1, tone_curve_table().tobytes(), dtype="f4")
         self._curve.filter = (moderngl.NEAREST, moderngl.NEAREST)
         lo, hi = CURVE_LOG_RANGE
@@ -86,16 +88,40 @@ class Display:
         exposure: float = 0.0,
     ) -> None:
         """Draw ``texture`` (linear RGB, e.g. ``RenderResult.texture``) over all of
-        ``framebuffer``, tone mapped with ``exposure`` (EV stops) and sRGB encoded."""
+        ``framebuffer``, tone mapped with ``exposure`` (EV stops) and sRGB encoded.
+
+        A texture smaller than the framebuffer (dynamic resolution) is tone mapped at its own
+        size into an 8-bit image, which is then scaled up (bilinear): the pass costs in
+        proportion to the pixels rendered, not to the window's.
+        """
+        ctx = self.ctx
+        ctx.disable(moderngl.DEPTH_TEST | moderngl.BLEND | moderngl.CULL_FACE)
+        if texture.size == framebuffer.size:
+            self._tone_map(texture, framebuffer, exposure)
+            return
+        small = self._scaled.get(texture.size)
+        if small is None:
+            for old in self._scaled.values():  # one size at a time
+                old.release()
+            if self._scaled_fbo is not None:
+                self._scaled_fbo.release()
+            self._scaled = {texture.size: ctx.texture(texture.size, 4)}
+            small = self._scaled[texture.size]
+            small.filter = (moderngl.LINEAR, moderngl.LINEAR)
+            small.repeat_x = small.repeat_y = False
+            self._scaled_fbo = ctx.framebuffer([small])
+        self._tone_map(texture, self._scaled_fbo, exposure)
+        width, height = framebuffer.size
+        self._draw_rect(small, framebuffer, (0.0, 0.0, float(width), float(height)))
+
+    def _tone_map(
+        self, texture: moderngl.Texture, framebuffer: moderngl.Framebuffer, exposure: float
+    ) -> None:
         ctx = self.ctx
         width, height = framebuffer.size
         framebuffer.use()
         ctx.viewport = (0, 0, width, height)
-        ctx.disable(moderngl.DEPTH_TEST | moderngl.BLEND | moderngl.CULL_FACE)
-        smooth = texture.size != (width, height)
-        texture.filter = (
-            (moderngl.LINEAR, moderngl.LINEAR) if smooth else (moderngl.NEAREST, moderngl.NEAREST)
-        )
+        texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
         texture.repeat_x = texture.repeat_y = False
         texture.use(_IMAGE_UNIT)
         self._curve.use(_CURVE_UNIT)
@@ -132,18 +158,28 @@ class Display:
             tex.write(rgba[::-1].tobytes())  # GL rows start at the bottom
         if tex is None:
             return
-        width, height = framebuffer.size
+        height = framebuffer.size[1]
         w, h = tex.size
         x, y = position
-        framebuffer.use()
-        ctx.viewport = (0, 0, width, height)
         ctx.enable(moderngl.BLEND)
         ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA
+        self._draw_rect(tex, framebuffer, (float(x), float(height - y - h), float(w), float(h)))
+        ctx.disable(moderngl.BLEND)
+
+    def _draw_rect(
+        self,
+        tex: moderngl.Texture,
+        framebuffer: moderngl.Framebuffer,
+        rect: tuple[float, float, float, float],
+    ) -> None:
+        """Draw ``tex`` into ``rect`` (x, y from the bottom left, width, height; pixels)."""
+        width, height = framebuffer.size
+        framebuffer.use()
+        self.ctx.viewport = (0, 0, width, height)
         tex.use(_OVERLAY_UNIT)
-        set_uniform(self._overlay, "u_rect", (float(x), float(height - y - h), float(w), float(h)))
+        set_uniform(self._overlay, "u_rect", rect)
         set_uniform(self._overlay, "u_window", (float(width), float(height)))
         self._overlay_vao.render(moderngl.TRIANGLE_STRIP, vertices=4)
-        ctx.disable(moderngl.BLEND)
 
     @_current
     def small_image(self, texture: moderngl.Texture, max_width: int = 160) -> np.ndarray:
@@ -185,6 +221,9 @@ class Display:
             self._curve,
         ):
             obj.release()
-        for tex in self._textures.values():
+        for tex in (*self._textures.values(), *self._scaled.values()):
             tex.release()
         self._textures.clear()
+        self._scaled.clear()
+        if self._scaled_fbo is not None:
+            self._scaled_fbo.release()
