@@ -117,6 +117,17 @@ examples:
 What each column means: docs/benchmarks.md.
 """
 
+EPILOG_VIEW = """\
+examples:
+  terrell view examples/fig09_sphere_grid.toml           # W/S throttle, drag to look, H: keys
+  terrell view examples/fig07_huge_cube.toml --size 640x360 --record flight.toml
+  terrell view --replay flight.toml                      # fly a recorded path again
+  terrell view SCENE --exit-after-frames 30 --screenshot shot.png   # (under Xvfb, say)
+
+Needs a display (the viewer extra: moderngl-window, glfw). Keys, HUD, record and replay:
+docs/viewer.md.
+"""
+
 
 def _subparser(sub, name: str, help: str, epilog: str) -> argparse.ArgumentParser:
     return sub.add_parser(
@@ -201,7 +212,7 @@ def _parser() -> argparse.ArgumentParser:
 
     from .viewer import add_view_arguments
 
-    v = sub.add_parser("view", help="fly through a scene in a window (docs/viewer.md)")
+    v = _subparser(sub, "view", "fly through a scene in a window", EPILOG_VIEW)
     add_view_arguments(v, _size)
     return p
 
