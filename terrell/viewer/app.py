@@ -130,6 +130,7 @@ def _pilot(scene: Scene, args, replay: ReplayPath | None) -> Pilot:
         scene_exposure=float(exposure) if fixed else 0.0,
         auto_exposure=can_auto and not fixed,
         can_auto_expose=can_auto,
+        scene_auto_exposure=not fixed,
         show_hud=not args.no_hud,
         dynamic_resolution=not args.no_dynamic_resolution,
     )

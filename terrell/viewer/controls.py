@@ -158,6 +158,7 @@ class Pilot:
     #: exposure chosen from the picture (terrell.image.auto_exposure), when it exists
     auto_exposure: bool = False
     can_auto_expose: bool = False
+    scene_auto_exposure: bool = False  # the scene's exposure is "auto"
     show_hud: bool = True
     show_help: bool = False
     dynamic_resolution: bool = True
@@ -203,7 +204,7 @@ class Pilot:
             self.auto_exposure = False
         elif action == "exposure_reset":
             self.exposure = self.scene_exposure
-            self.auto_exposure = False
+            self.auto_exposure = self.scene_auto_exposure and self.can_auto_expose
         elif action == "exposure_auto":
             self.auto_exposure = self.can_auto_expose and not self.auto_exposure
         elif action == "dynamic_resolution":
