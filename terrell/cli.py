@@ -1,10 +1,12 @@
-"""The ``terrell`` command line: render, demo, info, experiment, compare, bench and view."""
+"""The ``terrell`` command line: render, animate, demo, info, experiment, compare, bench and
+view."""
 
 from __future__ import annotations
 
 import argparse
 import platform
 import sys
+import time
 import warnings
 from collections.abc import Sequence
 from pathlib import Path
@@ -76,6 +78,17 @@ examples:
 
 .png/.jpg are tone mapped and sRGB encoded (--exposure brightens by EV stops); .npy is the
 linear (height, width, 3) float32 image. A bad scene file prints one line and exits with 2.
+"""
+
+EPILOG_ANIMATE = """\
+examples:
+  terrell animate examples/fig09_sphere_grid.toml -o sphere.mp4   # its [animation] table
+  terrell animate examples/fig07_huge_cube.toml -o cube.gif --size 480x270 --fps 15
+  terrell animate examples/fig07_huge_cube.toml -o frames --start 0 --end 80 --speed 20
+
+Frame i is at world time t = start + speed * i / fps, the same picture as terrell render
+--time t (a folder gets frame_0000.png ...; --linear: .npy). Ctrl-C leaves a shorter file
+that plays. Defaults: the scene's [animation] table (docs/animation.md).
 """
 
 EPILOG_DEMO = """\
@@ -175,6 +188,8 @@ def _parser() -> argparse.ArgumentParser:
         "(auto: for dense meshes)",
     )
 
+    add_animate_parser(sub)
+
     d = _subparser(sub, "demo", "render the paper's figures from the example scenes", EPILOG_DEMO)
     d.add_argument("-o", "--output", type=Path, default=Path("demo-output"), help="folder")
     d.add_argument("--size", type=_size, help="override every image size WIDTHxHEIGHT")
@@ -215,6 +230,33 @@ def _parser() -> argparse.ArgumentParser:
     v = _subparser(sub, "view", "fly through a scene in a window", EPILOG_VIEW)
     add_view_arguments(v, _size)
     return p
+
+
+def add_animate_parser(sub) -> None:
+    """The ``terrell animate`` subcommand (:mod:`terrell.animation`)."""
+    a = _subparser(
+        sub,
+        "animate",
+        "render a scene at successive world times to OUT.mp4, OUT.gif or a folder of PNGs",
+        EPILOG_ANIMATE,
+    )
+    a.add_argument("scene", type=Path, help="scene file (TOML, see docs/scene-format.md)")
+    a.add_argument(
+        "-o", "--output", type=Path, required=True, help="OUT.mp4, OUT.gif or a folder OUT"
+    )
+    a.add_argument("--start", type=float, help="world time of the first frame (default: scene)")
+    length = a.add_mutually_exclusive_group()
+    length.add_argument("--end", type=float, help="world time the animation ends (exclusive)")
+    length.add_argument("--duration", type=float, help="length in seconds of video")
+    a.add_argument("--fps", type=float, help="frames per second of video (default 30)")
+    a.add_argument("--speed", type=float, help="world time per second of video (default 1)")
+    a.add_argument("--size", type=_size, help="image size WIDTHxHEIGHT")
+    a.add_argument("--exposure", type=float, help="exposure in EV stops (default image.exposure)")
+    a.add_argument("--tessellation", choices=TESSELLATION_MODES)
+    a.add_argument("--samples", type=int, choices=(1, 2, 4, 8), help="MSAA samples")
+    a.add_argument(
+        "--linear", action="store_true", help="write linear float32 OUT/frame_NNNN.npy files"
+    )
 
 
 def _error(msg: str) -> int:
@@ -309,6 +351,55 @@ def _report_retarded(result) -> None:
                 "converge and are not drawn (raise retarded_time.max_iterations or use Newton)",
                 file=sys.stderr,
             )
+
+
+def _cmd_animate(args) -> int:
+    from .animation import animate, frame_times, output_kind
+    from .scene import load_scene
+
+    output_kind(args.output, args.linear)  # a bad output fails before the scene loads
+    scene = load_scene(args.scene)
+    total = len(frame_times(scene, args.start, args.end, args.duration, args.fps, args.speed))
+    with Progress(total, "animate") as progress:
+        begin = time.monotonic()
+
+        def on_frame(stats, total: int) -> None:
+            done = stats.index + 1
+            rate = done / max(time.monotonic() - begin, 1e-9)
+            progress.step(f"{rate:.2f} frames/s, {(total - done) / rate:.0f} s left")
+            progress.advance()
+
+        result = animate(
+            scene,
+            args.output,
+            start=args.start,
+            end=args.end,
+            duration=args.duration,
+            fps=args.fps,
+            speed=args.speed,
+            size=args.size,
+            exposure=args.exposure,
+            tessellation=args.tessellation,
+            samples=args.samples,
+            linear=args.linear,
+            on_frame=on_frame,
+        )
+    t = result.times
+    w, h = result.size
+    last = t[len(result.frames) - 1] if result.frames else t.start
+    print(
+        f"{result.path}: {len(result.frames)} frames {w}x{h} at {t.fps:g} fps, "
+        f"t = {t.start:g} .. {last:g} ({t.speed:g} world time per second of video); "
+        f"{result.frames_per_second:.2f} frames/s, {result.encoding_share:.0%} writing"
+    )
+    if result.interrupted:
+        print(
+            f"terrell: interrupted: {result.path} holds the first {len(result.frames)} of "
+            f"{len(t)} frames",
+            file=sys.stderr,
+        )
+        return 130
+    return 0
 
 
 def _cmd_demo(args) -> int:
@@ -423,6 +514,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         commands = {
             "render": _cmd_render,
+            "animate": _cmd_animate,
             "demo": _cmd_demo,
             "info": _cmd_info,
             "experiment": _cmd_experiment,

@@ -37,6 +37,7 @@ from .model import (
     RETARDED_TIME_SOLVERS,
     SHADING_MODES,
     TESSELLATION_MODES,
+    AnimationSettings,
     Camera,
     ImageSettings,
     Light,
@@ -75,7 +76,7 @@ __all__ = ["load_scene", "loads_scene", "scene_from_dict"]
 T = TypeVar("T")
 
 #: The fields each table accepts, in the order docs/scene-format.md lists them.
-TOP_FIELDS = ("image", "camera", "lights", "objects", "retarded_time", "sky")
+TOP_FIELDS = ("image", "camera", "lights", "objects", "retarded_time", "sky", "animation")
 IMAGE_FIELDS = (
     "width",
     "height",
@@ -89,6 +90,7 @@ IMAGE_FIELDS = (
     "shading",
 )
 RETARDED_TIME_FIELDS = ("solver", "initial_guess", "tolerance", "max_iterations")
+ANIMATION_FIELDS = ("start", "end", "fps", "speed")
 CAMERA_FIELDS = ("time", "position", "velocity", "forward", "up", "fov_y", "near", "keyframes")
 KEYFRAME_FIELDS = ("time", "position", "velocity", "forward", "up")
 LIGHT_FIELDS = ("direction", "temperature", "intensity")
@@ -358,6 +360,7 @@ def _scene(data: Any, base: Path) -> Scene:
         objects=objects,
         retarded_time=retarded_time,
         sky=sky,
+        animation=_animation(top.get("animation", {})),
     )
 
 
@@ -420,6 +423,19 @@ def _retarded_time(value: Any) -> RetardedTimeSettings:
         max_iterations=_get(
             t, "max_iterations", w, d.max_iterations, lambda v, f: check_int(v, f, low=1)
         ),
+    )
+
+
+def _animation(value: Any) -> AnimationSettings:
+    """``[animation]``: the defaults of ``terrell animate`` (end > start: validate_scene)."""
+    w = "animation"
+    t = _table(value, w, ANIMATION_FIELDS)
+    d = AnimationSettings()
+    return AnimationSettings(
+        start=_get(t, "start", w, d.start, _real()),
+        end=_get(t, "end", w, d.end, _real()),
+        fps=_get(t, "fps", w, d.fps, _real(low=0.0, low_open=True, high=1000.0)),
+        speed=_get(t, "speed", w, d.speed, _real(low=0.0, low_open=True)),
     )
 
 

@@ -50,6 +50,7 @@ from ..tolerances import (
 from .meshes import BUILTIN_SHAPES, Mesh, builtin_mesh, load_mesh
 
 __all__ = [
+    "AnimationSettings",
     "ImageSettings",
     "Camera",
     "Light",
@@ -60,6 +61,7 @@ __all__ = [
     "ObjectMotion",
     "Spin",
     "validate_scene",
+    "validate_animation",
     "euler_rotation",
     "TESSELLATION_MODES",
     "SHADING_MODES",
@@ -138,6 +140,32 @@ class ImageSettings:
     wireframe_color: tuple[float, float, float] = (0.0, 1.0, 0.3)
     max_tessellation: int | None = None
     shading: str = "phong"
+
+
+@dataclass
+class AnimationSettings:
+    """Defaults of ``terrell animate`` for the scene (its optional ``[animation]`` table).
+
+    Frame i of an animation is at world time t̂_i = start + speed * i / fps, i = 0 … N−1, for
+    the frames with t̂_i < end (``terrell.animation.frame_times``).
+
+    Attributes
+    ----------
+    start : float or None
+        World time t̂ of the first frame; None: ``camera.time``.
+    end : float or None
+        World time at which the animation ends (exclusive), > start; None: the length must
+        be given when animating (``end`` or ``duration``).
+    fps : float
+        Frames per second of video, > 0.
+    speed : float
+        World time per second of video (units of the scene's time per second), > 0.
+    """
+
+    start: float | None = None
+    end: float | None = None
+    fps: float = 30.0
+    speed: float = 1.0
 
 
 @dataclass
@@ -588,6 +616,8 @@ class Scene:
         How the vertices' emission times are found.
     sky : terrell.scene.sky.Sky or None
         Stars and/or an environment map behind everything (docs/sky.md).
+    animation : AnimationSettings
+        Defaults of ``terrell animate`` (frame times, frame rate, speed).
     """
 
     image: ImageSettings = field(default_factory=ImageSettings)
@@ -597,6 +627,7 @@ class Scene:
     path: Path | None = None
     retarded_time: RetardedTimeSettings = field(default_factory=RetardedTimeSettings)
     sky: Any = None  # terrell.scene.sky.Sky
+    animation: AnimationSettings = field(default_factory=AnimationSettings)
 
     def replace(self, **changes: Any) -> Scene:
         """Return a shallow copy with the given fields replaced (``dataclasses.replace``)."""
@@ -1126,6 +1157,26 @@ def _validate(scene: Scene) -> None:
         from .sky import validate_sky
 
         validate_sky(scene.sky)
+    validate_animation(scene.animation)
+
+
+def validate_animation(settings: AnimationSettings) -> None:
+    """Check an :class:`AnimationSettings` (the ``[animation]`` table).
+
+    Raises
+    ------
+    SceneError
+        Naming the field (``animation.fps``, ...): not a number, out of range, or ``end`` not
+        after ``start``.
+    """
+    if not isinstance(settings, AnimationSettings):
+        raise SceneError(f"must be an AnimationSettings, got {describe(settings)}", "animation")
+    start = None if settings.start is None else check_real(settings.start, "animation.start")
+    end = None if settings.end is None else check_real(settings.end, "animation.end")
+    if start is not None and end is not None and not end > start:
+        raise SceneError(f"must be > animation.start = {start:g}, got {end:g}", "animation.end")
+    check_real(settings.fps, "animation.fps", low=0.0, low_open=True, high=1000.0)
+    check_real(settings.speed, "animation.speed", low=0.0, low_open=True)
 
 
 def _validate_image(im: ImageSettings) -> None:
