@@ -4,6 +4,7 @@ This package knows nothing of the GPU; the renderer consumes the :class:`Scene` 
 """
 
 from ..errors import SceneError
+from .framing import apparent_size, in_view, when_seen
 from .loader import load_scene, loads_scene, scene_from_dict
 from .model import (
     MAX_IMAGE_SIZE,
@@ -36,6 +37,9 @@ __all__ = [
     "loads_scene",
     "scene_from_dict",
     "validate_scene",
+    "when_seen",
+    "in_view",
+    "apparent_size",
     "Scene",
     "ImageSettings",
     "AnimationSettings",

@@ -146,8 +146,10 @@ def apparent_size(
     """How much of the image ``obj`` takes at world time t̂: 0 (not in view) to 1.
 
     The larger side of the bounding box of the object's points that appear inside the view,
-    as a fraction of the image's width or height. A point whose retarded time cannot be found
-    (its worldline reaches c within the search) counts as not seen.
+    as a fraction of the image's width or height. The points are a sample of the surface
+    (:func:`surface_points`): where only a thin sliver of a big triangle shows, the box can be
+    smaller than the object's pixels by up to the sample spacing. A point whose retarded time
+    cannot be found (its worldline reaches c within the search) counts as not seen.
 
     Parameters
     ----------
