@@ -193,6 +193,16 @@ def _parser() -> argparse.ArgumentParser:
     d = _subparser(sub, "demo", "render the paper's figures from the example scenes", EPILOG_DEMO)
     d.add_argument("-o", "--output", type=Path, default=Path("demo-output"), help="folder")
     d.add_argument("--size", type=_size, help="override every image size WIDTHxHEIGHT")
+    d.add_argument(
+        "--video",
+        action="store_true",
+        help="also write mp4s of figs. 7, 9, 14 and the "
+        "camera-and-objects scene over their [animation] times",
+    )
+    d.add_argument(
+        "--video-size", type=_size, default=(480, 270), help="video size (default 480x270)"
+    )
+    d.add_argument("--video-fps", type=float, default=15.0, help="video frame rate (default 15)")
 
     _subparser(sub, "info", "print the OpenGL renderer, version and limits", EPILOG_INFO)
 
@@ -426,11 +436,41 @@ def _cmd_demo(args) -> int:
             written.append((path, frame, result))
             renderer.forget_history()
             progress.advance()
+    videos = _demo_videos(args, renderer) if args.video else []
     renderer.release()
     for path, frame, result in written:
         print(f"{path}  {frame.title}  ({result.triangles} triangles -> {result.primitives} drawn)")
-    print(f"wrote {len(written)} images to {out.resolve()}")
+    for video, result in videos:
+        print(f"{result.path}  {video.title}  ({len(result.frames)} frames)")
+    also = f" and {len(videos)} videos" if videos else ""
+    print(f"wrote {len(written)} images{also} to {out.resolve()}")
     return 0
+
+
+def _demo_videos(args, renderer) -> list:
+    """``terrell demo --video``: the demo's videos, one renderer for all."""
+    from .animation import animate, frame_times
+    from .demo import DEMO_VIDEOS, examples_dir
+    from .scene import load_scene
+
+    scenes = [load_scene(examples_dir() / v.scene) for v in DEMO_VIDEOS]
+    total = sum(len(frame_times(s, fps=args.video_fps)) for s in scenes)
+    done = []
+    with Progress(total, "demo videos") as progress:
+        for video, scene in zip(DEMO_VIDEOS, scenes, strict=True):
+            progress.step(video.output)
+            result = animate(
+                scene,
+                args.output / video.output,
+                fps=args.video_fps,
+                size=args.video_size,
+                renderer=renderer,
+                on_frame=lambda stats, total: progress.advance(),
+            )
+            done.append((video, result))
+            if result.interrupted:
+                raise KeyboardInterrupt
+    return done
 
 
 def _cmd_info(args) -> int:

@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-__all__ = ["DemoFrame", "DEMO_FRAMES", "examples_dir"]
+__all__ = ["DemoFrame", "DEMO_FRAMES", "DemoVideo", "DEMO_VIDEOS", "examples_dir"]
 
 
 @dataclass(frozen=True)
@@ -80,5 +80,36 @@ DEMO_FRAMES: tuple[DemoFrame, ...] = (
         "starbow.png",
         "starbow.toml",
         "A star field from a ship at 0.9c: stars crowd ahead and turn blue (docs/sky.md)",
+    ),
+)
+
+
+@dataclass(frozen=True)
+class DemoVideo:
+    """One video of ``terrell demo --video``: a scene file animated over its ``[animation]``."""
+
+    output: str
+    scene: str
+    title: str
+
+
+DEMO_VIDEOS: tuple[DemoVideo, ...] = (
+    DemoVideo(
+        "fig07_huge_cube.mp4", "fig07_huge_cube.toml", "Fig. 7: the huge cube passed at 0.99c"
+    ),
+    DemoVideo(
+        "fig09_sphere_grid.mp4",
+        "fig09_sphere_grid.toml",
+        "Fig. 9: the sphere and the grid passed at 0.99c",
+    ),
+    DemoVideo(
+        "fig14_train_circling.mp4",
+        "fig14_train_circling.toml",
+        "Fig. 14: the train circling at 0.9c",
+    ),
+    DemoVideo(
+        "moving_camera_and_objects.mp4",
+        "moving_camera_and_objects.toml",
+        "Camera and objects moving together",
     ),
 )

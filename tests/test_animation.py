@@ -334,3 +334,32 @@ def test_apparent_size_matches_the_rendered_object(gl):
         ys, xs = np.nonzero(ids >= 0)
         rendered = max(np.ptp(xs) / 160, np.ptp(ys) / 120)
         assert apparent_size(scene, "cube", t) == pytest.approx(rendered, abs=3 / 120), t
+
+
+def test_demo_videos_cover_the_four_scenes(tmp_path, gl):
+    pytest.importorskip("av")
+    import argparse
+
+    from terrell.cli import _demo_videos
+    from terrell.demo import DEMO_VIDEOS
+
+    args = argparse.Namespace(output=tmp_path, video_fps=0.5, video_size=(32, 18))
+    done = _demo_videos(args, gl)
+    assert [v.output for v, _ in done] == [v.output for v in DEMO_VIDEOS]
+    for video, result in done:
+        _, _, frames = _decode(tmp_path / video.output)
+        assert len(frames) == len(result.frames) >= 2 and frames[0].shape == (18, 32, 3)
+
+
+def test_every_example_has_an_animation_in_which_an_object_is_seen():
+    """Each example's [animation] block: at least one object takes >= 5 % of the image at the
+    middle frame (the blocks were chosen with when_seen)."""
+    from terrell.demo import examples_dir
+    from terrell.scene import in_view, load_scene
+
+    for path in sorted(examples_dir().glob("*.toml")):
+        scene = load_scene(path)
+        times = frame_times(scene)
+        assert scene.animation.end is not None and 30 <= len(times) <= 200, path.name
+        middle = times[len(times) // 2]
+        assert any(in_view(scene, o, middle, 0.05) for o in scene.objects), path.name
