@@ -9,6 +9,7 @@ The high-level API::
     scene = terrell.load_scene("examples/fig09_sphere_grid.toml")
     image = terrell.render(scene)              # (height, width, 3) float32 linear RGB
     terrell.write_image("out.png", image)
+    terrell.animate(scene, "out.mp4", start=0, end=80, speed=20)  # t̂_i = 0 + 20 i / 30
 """
 
 from __future__ import annotations
@@ -24,7 +25,16 @@ if TYPE_CHECKING:
     from .rasterizer import Renderer, RenderResult
     from .scene import Scene
 
-__all__ = ["__version__", "load_scene", "render", "write_image", "Renderer", "Scene"]
+__all__ = [
+    "__version__",
+    "load_scene",
+    "render",
+    "write_image",
+    "animate",
+    "show_animation",
+    "Renderer",
+    "Scene",
+]
 
 _default_renderer: Renderer | None = None
 
@@ -119,6 +129,32 @@ def write_image(
         image = image.image
     exposure_ev = "auto" if exposure_ev is None else exposure_ev
     _write(path, image, exposure_ev=exposure_ev, format=format, background=background)
+
+
+def animate(scene, output, **options):
+    """Render an animation to ``OUT.mp4``, ``OUT.gif`` or a folder of PNGs.
+
+    Frame i is at world time t̂_i = start + speed * i / fps. See
+    :func:`terrell.animation.animate` for the options (``start``, ``end`` or ``duration``,
+    ``fps``, ``speed``, ``size``, ``exposure``, ``tessellation``, ``samples``, ``linear``,
+    ``renderer``); defaults come from the scene's ``[animation]`` table.
+
+    Returns
+    -------
+    terrell.animation.Animation
+        The output path and per-frame statistics; shows as a video in a notebook.
+    """
+    from .animation import animate as _animate
+
+    return _animate(scene, output, **options)
+
+
+def show_animation(animation):
+    """Display an animation (what :func:`animate` returned, or an .mp4/.gif path) inline in a
+    notebook as an HTML5 video (or image), its bytes embedded."""
+    from .animation import show_animation as _show
+
+    return _show(animation)
 
 
 def __getattr__(name: str):

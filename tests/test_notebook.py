@@ -1,0 +1,86 @@
+"""The notebook widget, driven headless: its frames are the renderer's, its keys act."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from terrell.animation import display_pixels
+from terrell.notebook import turned_view
+from terrell.scene import loads_scene
+
+SCENE = """
+[image]
+width = 48
+height = 32
+samples = 1
+
+[camera]
+time = 1.0
+velocity = [0.5, 0.0, 0.0]
+
+[animation]
+start = 0.0
+end = 2.0
+fps = 10
+speed = 1
+
+[[lights]]
+direction = [0.0, -1.0, -1.0]
+
+[[objects]]
+shape = "cube"
+position = [0.0, 0.0, -4.0]
+
+[[objects]]
+shape = "sphere"
+size = 0.5
+position = [-1.0, 0.0, -3.0]
+velocity = [0.3, 0.0, 0.0]
+"""
+
+
+def test_turned_view_is_orthonormal_and_turns_by_the_angles():
+    f, u = turned_view(np.array([0.0, 0.0, -1.0]), np.array([0.0, 1.0, 0.0]), 90.0, 0.0)
+    np.testing.assert_allclose(f, [-1.0, 0.0, 0.0], atol=1e-12)  # yaw left
+    f, u = turned_view(np.array([0.0, 0.0, -1.0]), np.array([0.0, 1.0, 0.0]), 30.0, 20.0)
+    assert (
+        abs(f @ u) < 1e-12
+        and np.isclose(np.linalg.norm(f), 1)
+        and np.isclose(u[1], np.cos(np.radians(20)))
+    )
+    assert np.isclose(f[1], np.sin(np.radians(20.0)))
+
+
+def test_widget_frames_follow_time_and_keys(gl):
+    pytest.importorskip("jupyter_rfb")
+    from terrell.notebook import SceneWidget
+
+    scene = loads_scene(SCENE)
+    widget = SceneWidget(scene, renderer=gl)
+    widget.handle_event({"type": "resize", "width": 24, "height": 16, "ratio": 2.0})
+    assert widget.size == (48, 32)
+
+    def rendered(s, t, ev=0.0):
+        return display_pixels(gl.render(s, time=t).image, ev)
+
+    frame = widget.get_frame()
+    assert frame.shape == (32, 48, 3) and frame.dtype == np.uint8 and frame.max() > 0
+    assert np.array_equal(frame, rendered(scene, 1.0))
+    widget.press("]")  # one frame step: speed / fps = 0.1
+    assert widget.time == pytest.approx(1.1)
+    assert np.array_equal(widget.get_frame(), rendered(scene, 1.1))
+    widget.handle_event({"type": "key_down", "key": "ArrowLeft", "modifiers": ()})
+    widget.press("E")
+    turned = widget.get_frame()
+    assert widget.yaw == 5.0 and widget.exposure == 0.5
+    assert np.array_equal(turned, rendered(widget.view_scene(), 1.1, 0.5))
+    assert not np.array_equal(turned, rendered(scene, 1.1, 0.5))
+    widget.press(" ")
+    assert widget.playing
+    widget.get_frame()
+    widget.get_frame()
+    assert widget.time > 1.1  # the wall clock moved world time on
+    widget.press("r")
+    assert (widget.time, widget.yaw, widget.exposure) == (1.0, 0.0, 0.0)
+    assert "t̂ = 1.000" in widget.status()
