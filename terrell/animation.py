@@ -17,7 +17,8 @@ machines) and still be written in order:
   guess (3) carry from frame to frame;
 - a :class:`FrameWriter` (:func:`open_writer`: MP4 through PyAV, GIF through Pillow, a folder of
   PNG or ``.npy`` images) takes frames in index order; :class:`InOrder` buffers frames that
-  arrive out of order and hands them on in order.
+  arrive out of order and hands them on in order; :class:`BackgroundWriter` runs a writer on
+  its own thread, overlapping tone mapping and encoding with rendering.
 
 :func:`animate` joins the two, with a clean stop on Ctrl-C: the frames written so far make a
 valid, shorter file.
@@ -56,6 +57,7 @@ __all__ = [
     "Mp4Writer",
     "GifWriter",
     "InOrder",
+    "BackgroundWriter",
     "open_writer",
     "output_kind",
     "display_pixels",
@@ -522,6 +524,70 @@ class InOrder:
         return written
 
 
+class BackgroundWriter:
+    """Runs a :class:`FrameWriter` on its own thread, so that tone mapping and encoding frame
+    i overlap with rendering frame i + 1 (NumPy and the H.264 encoder release the GIL).
+
+    ``write(image, stats)`` queues a frame (blocking while ``depth`` frames wait) and the
+    thread writes them in order, filling ``stats.write_seconds``; :meth:`close` writes what
+    is queued, closes the writer and raises an error the thread met.
+
+    Parameters
+    ----------
+    writer : FrameWriter
+    depth : int
+        Frames that may wait in the queue (each a full float32 image).
+    """
+
+    _END = object()
+
+    def __init__(self, writer: FrameWriter, depth: int = 2):
+        import queue
+
+        self.writer = writer
+        self.path = writer.path
+        self._queue: queue.Queue = queue.Queue(maxsize=max(1, int(depth)))
+        self._error: BaseException | None = None
+        self.busy_seconds = 0.0
+        self._thread = threading.Thread(target=self._run, name="terrell-writer", daemon=True)
+        self._thread.start()
+
+    def _run(self) -> None:
+        while True:
+            item = self._queue.get()
+            if item is self._END:
+                return
+            if self._error is not None:
+                continue  # drain after a failure
+            image, stats = item
+            t0 = _time.perf_counter()
+            try:
+                self.writer.write(image)
+            except BaseException as exc:  # re-raised in the caller's thread
+                self._error = exc
+            spent = _time.perf_counter() - t0
+            self.busy_seconds += spent
+            if stats is not None:
+                stats.write_seconds = spent
+
+    def _raise(self) -> None:
+        if self._error is not None:
+            raise self._error
+
+    def write(self, image: np.ndarray, stats: FrameStats | None = None) -> None:
+        self._raise()
+        self._queue.put((image, stats))
+
+    def close(self) -> None:
+        if self._thread.is_alive():
+            self._queue.put(self._END)
+            self._thread.join()
+        try:
+            self._raise()
+        finally:
+            self.writer.close()
+
+
 #: Output kinds by the suffix of the output path; a path without a suffix is a folder.
 _KINDS = {".mp4": "mp4", ".gif": "gif"}
 
@@ -595,6 +661,9 @@ class Animation:
         Stopped early by Ctrl-C (the file holds the frames written).
     wall_seconds : float
         Total wall time.
+    write_seconds : float
+        Time the writer thread spent tone mapping, encoding and writing (overlapping the
+        rendering), including closing the file.
     """
 
     path: Path
@@ -604,6 +673,7 @@ class Animation:
     size: tuple[int, int] = (0, 0)
     interrupted: bool = False
     wall_seconds: float = 0.0
+    write_seconds: float = 0.0
 
     @property
     def frames_per_second(self) -> float:
@@ -612,9 +682,9 @@ class Animation:
 
     @property
     def encoding_share(self) -> float:
-        """Fraction of the wall time spent tone mapping, encoding and writing."""
-        spent = sum(f.write_seconds for f in self.frames)
-        return spent / self.wall_seconds if self.wall_seconds > 0 else 0.0
+        """The writer thread's busy time as a fraction of the wall time (it overlaps the
+        rendering, so this is not what writing adds to the wall time)."""
+        return self.write_seconds / self.wall_seconds if self.wall_seconds > 0 else 0.0
 
     def __repr__(self) -> str:
         w, h = self.size
@@ -694,7 +764,8 @@ def animate(
     renderer : Renderer, optional
         One renderer for every frame (default: a new one, released at the end).
     on_frame : callable, optional
-        ``on_frame(stats, total)`` after each frame is written (progress display).
+        ``on_frame(stats, total)`` after each frame is rendered and handed to the writer
+        (progress display).
 
     Returns
     -------
@@ -709,7 +780,9 @@ def animate(
     times = frame_times(scene, start, end, duration, fps, speed)
     ev = float(scene.image.exposure if exposure is None else exposure)
     kind = output_kind(output, linear)
-    writer = open_writer(output, times.fps, ev, linear=linear, digits=_frames_label(len(times)))
+    writer = BackgroundWriter(
+        open_writer(output, times.fps, ev, linear=linear, digits=_frames_label(len(times)))
+    )
     result = Animation(path=Path(output), kind=kind, times=times)
     t_begin = _time.perf_counter()
     frames = render_frames(
@@ -718,9 +791,7 @@ def animate(
     try:
         with _StopOnInterrupt() as stop:
             for frame in frames:
-                t0 = _time.perf_counter()
-                writer.write(frame.image)
-                frame.stats.write_seconds = _time.perf_counter() - t0
+                writer.write(frame.image, frame.stats)
                 result.frames.append(frame.stats)
                 result.size = (frame.image.shape[1], frame.image.shape[0])
                 if on_frame is not None:
@@ -731,10 +802,11 @@ def animate(
     finally:
         frames.close()  # releases a renderer made here
         t0 = _time.perf_counter()
-        writer.close()
-        if result.frames:
-            result.frames[-1].write_seconds += _time.perf_counter() - t0
-        result.wall_seconds = _time.perf_counter() - t_begin
+        try:
+            writer.close()
+        finally:
+            result.write_seconds = writer.busy_seconds + _time.perf_counter() - t0
+            result.wall_seconds = _time.perf_counter() - t_begin
     return result
 
 

@@ -14,6 +14,7 @@ import pytest
 
 from terrell.animation import (
     Animation,
+    BackgroundWriter,
     FrameTimes,
     InOrder,
     animate,
@@ -238,6 +239,31 @@ def test_in_order_writes_frames_in_index_order():
     assert order.put(3, "d") == [3]
     with pytest.raises(ValueError):
         order.put(1, "b")
+
+
+class _FailingWriter(_ListWriter):
+    path = Path("failing")
+
+    def write(self, image):
+        if len(self.images) == 2:
+            raise OSError("disk full")
+        super().write(image)
+
+    def close(self):
+        self.closed = True
+
+
+def test_background_writer_keeps_the_order_and_raises_the_threads_error():
+    inner = _FailingWriter()
+    writer = BackgroundWriter(inner, depth=1)
+    for i in range(5):
+        try:
+            writer.write(i)
+        except OSError:
+            break
+    with pytest.raises(OSError, match="disk full"):  # again at close, however far it got
+        writer.close()
+    assert inner.images == [0, 1] and inner.closed
 
 
 _INTERRUPTED = """
