@@ -7,7 +7,10 @@ pixels (median of --repeats runs):
 - PyAV (terrell.animation.Mp4Writer's settings: libx264, yuv420p, CRF 20, preset fast,
   +faststart), frames handed over as arrays in the process;
 - imageio-ffmpeg with the same codec settings, frames piped to an ffmpeg subprocess;
-- Pillow GIF with fast-octree and with median-cut (its default) quantisation.
+- Pillow GIF with fast-octree and with median-cut (its default) quantisation;
+
+and, before them, the tone mapping and sRGB encoding that every 8-bit output needs
+(terrell.animation.display_pixels: terrell.image.tone_map, srgb_encode, to_uint8).
 
     .venv/bin/python benchmarks/video_encoders.py [--frames 60] [--repeats 3] [--scene F --start T]
 
@@ -36,13 +39,10 @@ SIZE = (640, 360)
 FPS = 30
 
 
-def frames(scene_file: Path, start: float, count: int) -> list[np.ndarray]:
+def linear_frames(scene_file: Path, start: float, count: int) -> list[np.ndarray]:
     scene = load_scene(scene_file)
     renderer = Renderer()
-    out = [
-        display_pixels(renderer.render(scene, time=start + i, size=SIZE).image, 0.0)
-        for i in range(count)
-    ]
+    out = [renderer.render(scene, time=start + i, size=SIZE).image for i in range(count)]
     renderer.release()
     return out
 
@@ -100,7 +100,12 @@ def main() -> None:
     parser.add_argument("--scene", type=Path, default=examples_dir() / "fig09_sphere_grid.toml")
     parser.add_argument("--start", type=float, default=20.0, help="t̂ of the first frame")
     args = parser.parse_args()
-    pixels = frames(args.scene, args.start, args.frames)
+    linear = linear_frames(args.scene, args.start, args.frames)
+    seconds = []
+    for _ in range(args.repeats):
+        t0 = time.perf_counter()
+        pixels = [display_pixels(image, 0.0) for image in linear]
+        seconds.append(time.perf_counter() - t0)
     writers = {
         "PyAV (libx264)": (pyav, ".mp4"),
         "imageio-ffmpeg (libx264)": (imageio_ffmpeg, ".mp4"),
@@ -111,6 +116,7 @@ def main() -> None:
         f"{args.scene.name}: {args.frames} frames of {SIZE[0]}x{SIZE[1]} from t = {args.start:g}, "
         f"median of {args.repeats} runs"
     )
+    print(f"{'tone mapping + sRGB (CPU)':28s} {statistics.median(seconds):6.2f} s")
     with tempfile.TemporaryDirectory() as tmp:
         for name, (write, suffix) in writers.items():
             path = Path(tmp) / f"out{suffix}"
