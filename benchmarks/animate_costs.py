@@ -2,10 +2,13 @@
 
 For each example scene: --frames consecutive frames from the middle of its [animation] block at
 640x360, written as H.264 MP4 through terrell.animation.animate with one renderer (after
---warmup frames that compile the shader variants), in a temporary folder. Prints one row per
-scene: frames per second of wall time, the mean render time per frame (Renderer.render with
-the read-back), the mean write time per frame (tone mapping, sRGB, colour conversion and
-H.264 encoding) and the writing's share of the wall time.
+--warmup frames that compile the shader variants), in a temporary folder, twice:
+
+1. one step after the other in one thread (``overlap_writing=False``): the mean render time
+   per frame (Renderer.render with the read-back), the mean write time per frame (tone
+   mapping, sRGB, colour conversion, H.264 encoding, closing the file) and the writing's share
+   of the wall time;
+2. as ``terrell animate`` runs (the writer on its own thread): frames of video per second.
 
     .venv/bin/python benchmarks/animate_costs.py [--frames 10] [--warmup 2] [--size 640x360]
 
@@ -36,7 +39,10 @@ def main() -> None:
     names = args.scenes or sorted(p.name for p in examples_dir().glob("*.toml"))
     renderer = Renderer()
     print(f"{args.frames} frames at {size[0]}x{size[1]} to .{args.output}, after {args.warmup}")
-    print(f"{'scene':34s} {'frames/s':>8s} {'render ms':>10s} {'write ms':>9s} {'writing':>8s}")
+    print(
+        f"{'scene':34s} {'render ms':>10s} {'write ms':>9s} {'writing':>8s} "
+        f"{'frames/s':>9s} {'threaded':>9s}"
+    )
     with tempfile.TemporaryDirectory() as tmp:
         for name in names:
             scene = load_scene(examples_dir() / name)
@@ -51,13 +57,15 @@ def main() -> None:
                     duration=args.warmup / times.fps,
                     **common,
                 )
-            result = animate(scene, Path(tmp) / f"out.{args.output}", duration=duration, **common)
+            out = Path(tmp) / f"out.{args.output}"
+            result = animate(scene, out, duration=duration, overlap_writing=False, **common)
             n = len(result.frames)
             render_ms = 1e3 * sum(f.render_seconds for f in result.frames) / n
-            write_ms = 1e3 * sum(f.write_seconds for f in result.frames) / n
+            write_ms = 1e3 * result.write_seconds / n
+            threaded = animate(scene, out, duration=duration, **common)
             print(
-                f"{name:34s} {result.frames_per_second:8.2f} {render_ms:10.1f} {write_ms:9.1f} "
-                f"{result.encoding_share:8.0%}",
+                f"{name:34s} {render_ms:10.1f} {write_ms:9.1f} {result.encoding_share:8.0%} "
+                f"{result.frames_per_second:9.2f} {threaded.frames_per_second:9.2f}",
                 flush=True,
             )
             renderer.forget_history()

@@ -582,10 +582,38 @@ class BackgroundWriter:
         if self._thread.is_alive():
             self._queue.put(self._END)
             self._thread.join()
+        t0 = _time.perf_counter()
         try:
             self._raise()
         finally:
+            try:
+                self.writer.close()
+            finally:
+                self.busy_seconds += _time.perf_counter() - t0
+
+
+class _SameThreadWriter:
+    """:class:`BackgroundWriter`'s interface, writing in the caller's thread."""
+
+    def __init__(self, writer: FrameWriter):
+        self.writer = writer
+        self.path = writer.path
+        self.busy_seconds = 0.0
+
+    def write(self, image: np.ndarray, stats: FrameStats | None = None) -> None:
+        t0 = _time.perf_counter()
+        self.writer.write(image)
+        spent = _time.perf_counter() - t0
+        self.busy_seconds += spent
+        if stats is not None:
+            stats.write_seconds = spent
+
+    def close(self) -> None:
+        t0 = _time.perf_counter()
+        try:
             self.writer.close()
+        finally:
+            self.busy_seconds += _time.perf_counter() - t0
 
 
 #: Output kinds by the suffix of the output path; a path without a suffix is a folder.
@@ -662,8 +690,8 @@ class Animation:
     wall_seconds : float
         Total wall time.
     write_seconds : float
-        Time the writer thread spent tone mapping, encoding and writing (overlapping the
-        rendering), including closing the file.
+        Time spent tone mapping, encoding and writing, including closing the file (on the
+        writer thread, overlapping the rendering, unless ``overlap_writing`` was False).
     """
 
     path: Path
@@ -682,8 +710,8 @@ class Animation:
 
     @property
     def encoding_share(self) -> float:
-        """The writer thread's busy time as a fraction of the wall time (it overlaps the
-        rendering, so this is not what writing adds to the wall time)."""
+        """``write_seconds`` as a fraction of the wall time (with the writer thread this is
+        its busy time, which overlaps the rendering, not what writing adds)."""
         return self.write_seconds / self.wall_seconds if self.wall_seconds > 0 else 0.0
 
     def __repr__(self) -> str:
@@ -741,6 +769,7 @@ def animate(
     linear: bool = False,
     renderer: Renderer | None = None,
     on_frame: Callable[[FrameStats, int], None] | None = None,
+    overlap_writing: bool = True,
 ) -> Animation:
     """Render an animation of ``scene`` and write it to ``output``.
 
@@ -766,6 +795,9 @@ def animate(
     on_frame : callable, optional
         ``on_frame(stats, total)`` after each frame is rendered and handed to the writer
         (progress display).
+    overlap_writing : bool
+        Tone map and encode on a writer thread while the next frame renders
+        (:class:`BackgroundWriter`); False: in this thread, one after the other.
 
     Returns
     -------
@@ -780,9 +812,8 @@ def animate(
     times = frame_times(scene, start, end, duration, fps, speed)
     ev = float(scene.image.exposure if exposure is None else exposure)
     kind = output_kind(output, linear)
-    writer = BackgroundWriter(
-        open_writer(output, times.fps, ev, linear=linear, digits=_frames_label(len(times)))
-    )
+    inner = open_writer(output, times.fps, ev, linear=linear, digits=_frames_label(len(times)))
+    writer = BackgroundWriter(inner) if overlap_writing else _SameThreadWriter(inner)
     result = Animation(path=Path(output), kind=kind, times=times)
     t_begin = _time.perf_counter()
     frames = render_frames(
@@ -801,11 +832,10 @@ def animate(
                     break
     finally:
         frames.close()  # releases a renderer made here
-        t0 = _time.perf_counter()
         try:
             writer.close()
         finally:
-            result.write_seconds = writer.busy_seconds + _time.perf_counter() - t0
+            result.write_seconds = writer.busy_seconds
             result.wall_seconds = _time.perf_counter() - t_begin
     return result
 
