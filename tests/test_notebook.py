@@ -6,38 +6,12 @@ import numpy as np
 import pytest
 
 from terrell.animation import display_pixels
+from terrell.demo import examples_dir
 from terrell.notebook import turned_view
-from terrell.scene import loads_scene
+from terrell.scene import load_scene
 
-SCENE = """
-[image]
-width = 48
-height = 32
-samples = 1
-
-[camera]
-time = 1.0
-velocity = [0.5, 0.0, 0.0]
-
-[animation]
-start = 0.0
-end = 2.0
-fps = 10
-speed = 1
-
-[[lights]]
-direction = [0.0, -1.0, -1.0]
-
-[[objects]]
-shape = "cube"
-position = [0.0, 0.0, -4.0]
-
-[[objects]]
-shape = "sphere"
-size = 0.5
-position = [-1.0, 0.0, -3.0]
-velocity = [0.3, 0.0, 0.0]
-"""
+# fig. 3's triangle passed at 0.33c (its [animation]: speed 2, 30 fps: a key step of 1/15).
+SCENE = examples_dir() / "fig03_triangle_beta033.toml"
 
 
 def test_turned_view_is_orthonormal_and_turns_by_the_angles():
@@ -56,31 +30,33 @@ def test_widget_frames_follow_time_and_keys(gl):
     pytest.importorskip("jupyter_rfb")
     from terrell.notebook import SceneWidget
 
-    scene = loads_scene(SCENE)
+    scene = load_scene(SCENE)
     widget = SceneWidget(scene, renderer=gl)
     widget.handle_event({"type": "resize", "width": 24, "height": 16, "ratio": 2.0})
     assert widget.size == (48, 32)
+    t0, ev0 = scene.camera.time, scene.image.exposure
 
-    def rendered(s, t, ev=0.0):
-        return display_pixels(gl.render(s, time=t).image, ev)
+    def rendered(s, t, ev=ev0):
+        return display_pixels(gl.render(s, time=t, size=(48, 32)).image, ev)
 
     frame = widget.get_frame()
     assert frame.shape == (32, 48, 3) and frame.dtype == np.uint8 and frame.max() > 0
-    assert np.array_equal(frame, rendered(scene, 1.0))
-    widget.press("]")  # one frame step: speed / fps = 0.1
-    assert widget.time == pytest.approx(1.1)
-    assert np.array_equal(widget.get_frame(), rendered(scene, 1.1))
+    assert np.array_equal(frame, rendered(scene, t0))
+    widget.press("]")  # one frame step: speed / fps = 2 / 30
+    t1 = t0 + 2.0 / 30.0
+    assert widget.time == pytest.approx(t1)
+    assert np.array_equal(widget.get_frame(), rendered(scene, widget.time))
     widget.handle_event({"type": "key_down", "key": "ArrowLeft", "modifiers": ()})
     widget.press("E")
     turned = widget.get_frame()
-    assert widget.yaw == 5.0 and widget.exposure == 0.5
-    assert np.array_equal(turned, rendered(widget.view_scene(), 1.1, 0.5))
-    assert not np.array_equal(turned, rendered(scene, 1.1, 0.5))
+    assert widget.yaw == 5.0 and widget.exposure == ev0 + 0.5
+    assert np.array_equal(turned, rendered(widget.view_scene(), widget.time, ev0 + 0.5))
+    assert not np.array_equal(turned, rendered(scene, widget.time, ev0 + 0.5))
     widget.press(" ")
     assert widget.playing
     widget.get_frame()
     widget.get_frame()
-    assert widget.time > 1.1  # the wall clock moved world time on
+    assert widget.time > t1  # the wall clock moved world time on
     widget.press("r")
-    assert (widget.time, widget.yaw, widget.exposure) == (1.0, 0.0, 0.0)
-    assert "t̂ = 1.000" in widget.status()
+    assert (widget.time, widget.yaw, widget.exposure) == (t0, 0.0, ev0)
+    assert f"t̂ = {t0:.3f}" in widget.status()
