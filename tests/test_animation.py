@@ -182,6 +182,8 @@ def test_mp4_has_every_frame_at_the_right_size(tmp_path, gl):
     result = animate(scene, tmp_path / "a.mp4", fps=20, renderer=gl)  # 10 frames
     codec, pix_fmt, frames = _decode(result.path)
     assert (codec, pix_fmt) == ("h264", "yuv420p")
+    data = result.path.read_bytes()
+    assert 0 < data.find(b"moov") < data.find(b"mdat")  # +faststart: the index first
     assert len(frames) == len(result.frames) == 10
     assert all(f.shape == (36, 64, 3) for f in frames)
     # The picture, not only its size: the last frame against its own tone-mapped pixels,
