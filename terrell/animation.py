@@ -357,14 +357,16 @@ class ImageSequenceWriter:
             ) from None
 
     def frame_path(self, index: int) -> Path:
+        """The file of frame ``index``: ``folder/frame_0000.png`` (or ``.npy``)."""
         return self.path / f"frame_{index:0{self.digits}d}{self.suffix}"
 
     def write(self, image: np.ndarray) -> None:
+        """Write the next frame, ``(height, width, 3)`` linear RGB, to its own file."""
         write_image(self.frame_path(self.count), image, exposure_ev=self.exposure_ev)
         self.count += 1
 
     def close(self) -> None:
-        pass
+        """Nothing to finish: every frame is a complete file."""
 
 
 class Mp4Writer:
@@ -420,6 +422,7 @@ class Mp4Writer:
         self._stream = stream
 
     def write(self, image: np.ndarray) -> None:
+        """Tone map and encode the next frame, ``(height, width, 3)`` linear RGB."""
         pixels = display_pixels(image, self.exposure_ev)
         h, w = pixels.shape[:2]
         if h % 2 or w % 2:
@@ -433,6 +436,7 @@ class Mp4Writer:
         self.count += 1
 
     def close(self) -> None:
+        """Flush the encoder's delayed frames and write the index: a playable file."""
         if self._container is None:
             return
         try:
@@ -461,6 +465,7 @@ class GifWriter:
         self._frames: list = []
 
     def write(self, image: np.ndarray) -> None:
+        """Tone map and quantise the next frame, ``(height, width, 3)`` linear RGB."""
         from PIL import Image
 
         pixels = display_pixels(image, self.exposure_ev)
@@ -469,6 +474,7 @@ class GifWriter:
         self.count += 1
 
     def close(self) -> None:
+        """Write the GIF of the frames so far (none: no file)."""
         if not self._frames:
             return
         delay_ms = max(20, 10 * round(100.0 / self.fps))  # browsers slow < 20 ms delays down
@@ -575,10 +581,13 @@ class BackgroundWriter:
             raise self._error
 
     def write(self, image: np.ndarray, stats: FrameStats | None = None) -> None:
+        """Queue the next frame (blocks while the queue is full); raises an error the
+        thread met with an earlier frame."""
         self._raise()
         self._queue.put((image, stats))
 
     def close(self) -> None:
+        """Write the queued frames, close the writer, raise an error the thread met."""
         if self._thread.is_alive():
             self._queue.put(self._END)
             self._thread.join()

@@ -27,6 +27,8 @@ MODULES = [
     "terrell.rasterizer",
     "terrell.reference",
     "terrell.compare",
+    "terrell.animation",
+    "terrell.notebook",
 ]
 
 
