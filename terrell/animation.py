@@ -210,7 +210,7 @@ class FrameStats:
     time : float
         World time t̂ of the frame.
     render_seconds : float
-        Wall time of :meth:`Renderer.render` (including the read-back).
+        Wall time of :meth:`~terrell.rasterizer.Renderer.render` (including the read-back).
     write_seconds : float
         Wall time of tone mapping, encoding and writing.
     triangles, primitives : int

@@ -110,7 +110,7 @@ def apparent_view_positions(scene: Scene, obj: SceneObject, time: float, points:
     time : float
         World time t̂.
     points : (m, 3) float
-        Object-frame points (:func:`surface_points`).
+        Object-frame points (``surface_points``).
 
     Returns
     -------
@@ -147,7 +147,7 @@ def apparent_size(
 
     The larger side of the bounding box of the object's points that appear inside the view,
     as a fraction of the image's width or height. The points are a sample of the surface
-    (:func:`surface_points`): where only a thin sliver of a big triangle shows, the box can be
+    (``surface_points``): where only a thin sliver of a big triangle shows, the box can be
     smaller than the object's pixels by up to the sample spacing. A point whose retarded time
     cannot be found (its worldline reaches c within the search) counts as not seen.
 
@@ -158,7 +158,7 @@ def apparent_size(
     time : float
         World time t̂.
     points : (m, 3) float, optional
-        Object-frame points to follow; default :func:`surface_points`.
+        Object-frame points to follow; default ``surface_points``.
     """
     extent = _view_extent(scene, _object_named(scene, obj), time, points)
     return 0.0 if extent is None else extent
