@@ -362,7 +362,11 @@ class ImageSequenceWriter:
 
     def write(self, image: np.ndarray) -> None:
         """Write the next frame, ``(height, width, 3)`` linear RGB, to its own file."""
-        write_image(self.frame_path(self.count), image, exposure_ev=self.exposure_ev)
+        path = self.frame_path(self.count)
+        try:
+            write_image(path, image, exposure_ev=self.exposure_ev)
+        except OSError as exc:
+            raise TerrellError(f"{path}: cannot write image: {exc.strerror or exc}") from None
         self.count += 1
 
     def close(self) -> None:
@@ -427,25 +431,29 @@ class Mp4Writer:
         h, w = pixels.shape[:2]
         if h % 2 or w % 2:
             pixels = np.pad(pixels, ((0, h % 2), (0, w % 2), (0, 0)), mode="edge")
-        if self._stream is None:
-            self._open_stream(pixels.shape[1], pixels.shape[0])
-        frame = self._av.VideoFrame.from_ndarray(np.ascontiguousarray(pixels), format="rgb24")
-        frame.pts = self.count
-        for packet in self._stream.encode(frame):
-            self._container.mux(packet)
+        try:
+            if self._stream is None:
+                self._open_stream(pixels.shape[1], pixels.shape[0])
+            frame = self._av.VideoFrame.from_ndarray(np.ascontiguousarray(pixels), format="rgb24")
+            frame.pts = self.count
+            for packet in self._stream.encode(frame):
+                self._container.mux(packet)
+        except (OSError, self._av.FFmpegError) as exc:
+            raise TerrellError(f"{self.path}: cannot write video: {exc}") from None
         self.count += 1
 
     def close(self) -> None:
         """Flush the encoder's delayed frames and write the index: a playable file."""
         if self._container is None:
             return
+        container, self._container = self._container, None
         try:
             if self._stream is not None:
                 for packet in self._stream.encode(None):  # flush the encoder's delayed frames
-                    self._container.mux(packet)
-        finally:
-            self._container.close()
-            self._container = None
+                    container.mux(packet)
+            container.close()
+        except (OSError, self._av.FFmpegError) as exc:
+            raise TerrellError(f"{self.path}: cannot write video: {exc}") from None
 
 
 class GifWriter:

@@ -223,6 +223,11 @@ def test_bad_outputs_are_one_line(tmp_path, capsys):
         assert len(err.strip().splitlines()) == 1 and reason in err
     code = main(["animate", str(scene), "-o", str(tmp_path / "x.mp4"), "--linear"])
     assert code == 2 and ".npy" in capsys.readouterr().err
+    (tmp_path / "a_file").write_text("")
+    for out in ("a_file/x.mp4", "a_file/x.gif", "a_file/frames"):  # inside a file: unwritable
+        assert main(["animate", str(scene), "-o", str(tmp_path / out)]) == 2
+        err = capsys.readouterr().err
+        assert len(err.strip().splitlines()) == 1 and "cannot" in err and "a_file" in err
 
 
 class _ListWriter:
