@@ -95,6 +95,7 @@ EPILOG_DEMO = """\
 examples:
   terrell demo                      # into demo-output/
   terrell demo -o figs --size 320x240
+  terrell demo --video              # and mp4s of figs. 7, 9, 14 and the moving scene
 """
 
 EPILOG_INFO = """\
@@ -202,7 +203,13 @@ def _parser() -> argparse.ArgumentParser:
     d.add_argument(
         "--video-size", type=_size, default=(480, 270), help="video size (default 480x270)"
     )
-    d.add_argument("--video-fps", type=float, default=15.0, help="video frame rate (default 15)")
+    d.add_argument("--video-fps", type=float, default=12.0, help="video frame rate (default 12)")
+    d.add_argument(
+        "--video-seconds",
+        type=float,
+        default=3.0,
+        help="length of each video: its scene's [animation] times in this many seconds (default 3)",
+    )
 
     _subparser(sub, "info", "print the OpenGL renderer, version and limits", EPILOG_INFO)
 
@@ -454,15 +461,21 @@ def _demo_videos(args, renderer) -> list:
     from .scene import load_scene
 
     scenes = [load_scene(examples_dir() / v.scene) for v in DEMO_VIDEOS]
-    total = sum(len(frame_times(s, fps=args.video_fps)) for s in scenes)
+    if not (args.video_fps > 0 and args.video_seconds > 0):
+        raise TerrellError("--video-fps and --video-seconds must be > 0")
+    # Each scene's whole [animation] range in video_seconds.
+    speeds = [(s.animation.end - s.animation.start) / args.video_seconds for s in scenes]
+    pairs = list(zip(scenes, speeds, strict=True))
+    total = sum(len(frame_times(s, fps=args.video_fps, speed=k)) for s, k in pairs)
     done = []
     with Progress(total, "demo videos") as progress:
-        for video, scene in zip(DEMO_VIDEOS, scenes, strict=True):
+        for video, (scene, speed) in zip(DEMO_VIDEOS, pairs, strict=True):
             progress.step(video.output)
             result = animate(
                 scene,
                 args.output / video.output,
                 fps=args.video_fps,
+                speed=speed,
                 size=args.video_size,
                 renderer=renderer,
                 on_frame=lambda stats, total: progress.advance(),

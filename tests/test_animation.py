@@ -376,12 +376,16 @@ def test_demo_videos_cover_the_four_scenes(tmp_path, gl):
     from terrell.cli import _demo_videos
     from terrell.demo import DEMO_VIDEOS
 
-    args = argparse.Namespace(output=tmp_path, video_fps=0.5, video_size=(32, 18))
+    args = argparse.Namespace(
+        output=tmp_path, video_fps=2.0, video_seconds=1.5, video_size=(32, 18)
+    )
     done = _demo_videos(args, gl)
     assert [v.output for v, _ in done] == [v.output for v in DEMO_VIDEOS]
     for video, result in done:
         _, _, frames = _decode(tmp_path / video.output)
-        assert len(frames) == len(result.frames) >= 2 and frames[0].shape == (18, 32, 3)
+        assert len(frames) == len(result.frames) == 3 and frames[0].shape == (18, 32, 3)
+        settings = result.times  # the scene's whole [animation] range in 1.5 s
+        assert settings.speed * 1.5 == pytest.approx(settings.end - settings.start)
 
 
 def test_every_example_has_an_animation_in_which_an_object_is_seen():
