@@ -40,7 +40,7 @@ from typing import TYPE_CHECKING, Protocol
 import numpy as np
 
 from .errors import TerrellError
-from .image import srgb_encode, to_uint8, tone_map, write_image
+from .image import AUTO, AutoExposure, srgb_encode, to_uint8, tone_map, write_image
 
 if TYPE_CHECKING:
     from .rasterizer import Renderer
@@ -315,6 +315,23 @@ def display_pixels(linear_rgb: np.ndarray, exposure_ev: float) -> np.ndarray:
     return to_uint8(srgb_encode(tone_map(linear_rgb, exposure_ev)))
 
 
+class _VideoExposure:
+    """The exposure of successive video frames: fixed EV, or ``"auto"`` adapting smoothly
+    (:class:`terrell.image.AutoExposure`: a still's exposure per frame would flicker)."""
+
+    def __init__(self, exposure: float | str, background=None):
+        fixed = None if exposure == AUTO else float(exposure)
+        self._auto = AutoExposure(fixed=fixed)
+        self.background = background
+        #: EV stops each frame was shown with, in order.
+        self.used: list[float] = []
+
+    def pixels(self, image: np.ndarray) -> np.ndarray:
+        ev = self._auto.update(image, self.background)
+        self.used.append(ev)
+        return display_pixels(image, ev)
+
+
 class FrameWriter(Protocol):
     """Takes the frames of one animation in index order 0, 1, 2, …"""
 
@@ -334,18 +351,28 @@ class ImageSequenceWriter:
     ----------
     folder : path
         Created if missing.
-    exposure_ev : float
+    exposure : float or "auto"
+        EV stops; ``"auto"``: each frame's own key-value exposure, as ``terrell render``
+        gives a still (:func:`terrell.image.auto_exposure`).
     linear : bool
         Write linear float32 ``.npy`` files instead of PNGs.
     digits : int
         Width of the zero-padded frame number (at least 4).
+    background : (3,) float, optional
+        The scene's background colour, left out of the auto exposure's key.
     """
 
     def __init__(
-        self, folder: str | os.PathLike, exposure_ev: float, linear: bool = False, digits: int = 4
+        self,
+        folder: str | os.PathLike,
+        exposure: float | str,
+        linear: bool = False,
+        digits: int = 4,
+        background=None,
     ):
         self.path = Path(folder)
-        self.exposure_ev = float(exposure_ev)
+        self.exposure = exposure
+        self.background = background
         self.suffix = ".npy" if linear else ".png"
         self.digits = max(4, int(digits))
         self.count = 0
@@ -364,7 +391,7 @@ class ImageSequenceWriter:
         """Write the next frame, ``(height, width, 3)`` linear RGB, to its own file."""
         path = self.frame_path(self.count)
         try:
-            write_image(path, image, exposure_ev=self.exposure_ev)
+            write_image(path, image, exposure_ev=self.exposure, background=self.background)
         except OSError as exc:
             raise TerrellError(f"{path}: cannot write image: {exc.strerror or exc}") from None
         self.count += 1
@@ -382,7 +409,8 @@ class Mp4Writer:
     ----------
     path : path
     fps : float
-    exposure_ev : float
+    exposure : float or "auto"
+        EV stops, or ``"auto"``: :class:`terrell.image.AutoExposure` over the frames.
     crf : int
         x264 constant-quality factor (0 lossless … 51).
     preset : str
@@ -393,9 +421,10 @@ class Mp4Writer:
         self,
         path: str | os.PathLike,
         fps: float,
-        exposure_ev: float,
+        exposure: float | str,
         crf: int = MP4_CRF,
         preset: str = MP4_PRESET,
+        background=None,
     ):
         try:
             import av
@@ -409,7 +438,7 @@ class Mp4Writer:
         self._av = av
         self.path = Path(path)
         self.fps = float(fps)
-        self.exposure_ev = float(exposure_ev)
+        self.exposure = _VideoExposure(exposure, background)
         self.count = 0
         self._options = {"crf": str(int(crf)), "preset": preset}
         try:
@@ -427,7 +456,7 @@ class Mp4Writer:
 
     def write(self, image: np.ndarray) -> None:
         """Tone map and encode the next frame, ``(height, width, 3)`` linear RGB."""
-        pixels = display_pixels(image, self.exposure_ev)
+        pixels = self.exposure.pixels(image)
         h, w = pixels.shape[:2]
         if h % 2 or w % 2:
             pixels = np.pad(pixels, ((0, h % 2), (0, w % 2), (0, 0)), mode="edge")
@@ -465,10 +494,10 @@ class GifWriter:
     written on :meth:`close`.
     """
 
-    def __init__(self, path: str | os.PathLike, fps: float, exposure_ev: float):
+    def __init__(self, path: str | os.PathLike, fps: float, exposure: float | str, background=None):
         self.path = Path(path)
         self.fps = float(fps)
-        self.exposure_ev = float(exposure_ev)
+        self.exposure = _VideoExposure(exposure, background)
         self.count = 0
         self._frames: list = []
 
@@ -476,7 +505,7 @@ class GifWriter:
         """Tone map and quantise the next frame, ``(height, width, 3)`` linear RGB."""
         from PIL import Image
 
-        pixels = display_pixels(image, self.exposure_ev)
+        pixels = self.exposure.pixels(image)
         frame = Image.fromarray(pixels).quantize(colors=256, method=Image.Quantize.FASTOCTREE)
         self._frames.append(frame)
         self.count += 1
@@ -665,20 +694,24 @@ def output_kind(output: str | os.PathLike, linear: bool = False) -> str:
 def open_writer(
     output: str | os.PathLike,
     fps: float,
-    exposure_ev: float,
+    exposure: float | str,
     linear: bool = False,
     digits: int = 4,
+    background=None,
 ) -> FrameWriter:
-    """The writer for ``output`` (see :func:`output_kind`)."""
+    """The writer for ``output`` (see :func:`output_kind`); ``exposure``: EV stops or
+    ``"auto"`` (per frame for images, adapting smoothly for MP4 and GIF)."""
     kind = output_kind(output, linear)
     path = Path(output)
     if kind in ("mp4", "gif") and not path.parent.exists():
         raise TerrellError(f"{path}: output folder {path.parent} does not exist")
     if kind == "mp4":
-        return Mp4Writer(path, fps, exposure_ev)
+        return Mp4Writer(path, fps, exposure, background=background)
     if kind == "gif":
-        return GifWriter(path, fps, exposure_ev)
-    return ImageSequenceWriter(path, exposure_ev, linear=kind == "npy", digits=digits)
+        return GifWriter(path, fps, exposure, background=background)
+    return ImageSequenceWriter(
+        path, exposure, linear=kind == "npy", digits=digits, background=background
+    )
 
 
 # --------------------------------------------------------------------------------------------
@@ -801,8 +834,10 @@ def animate(
         The frame times (:func:`frame_times`); defaults from the scene's ``[animation]``.
     size : (int, int), optional
         (width, height); default the scene's image size.
-    exposure : float, optional
-        EV stops for the 8-bit outputs; default the scene's ``image.exposure``.
+    exposure : float or "auto", optional
+        EV stops for the 8-bit outputs; default the scene's ``image.exposure``. ``"auto"``:
+        each PNG frame's own exposure (the same picture as ``terrell render --time``); in an
+        MP4 or GIF, :class:`terrell.image.AutoExposure`, which follows it smoothly.
     tessellation, samples
         As for :meth:`~terrell.rasterizer.Renderer.render`.
     linear : bool
@@ -827,9 +862,12 @@ def animate(
 
         scene = load_scene(scene)
     times = frame_times(scene, start, end, duration, fps, speed)
-    ev = float(scene.image.exposure if exposure is None else exposure)
+    ev = scene.image.exposure if exposure is None else exposure
+    if ev != AUTO:
+        ev = float(ev)
     kind = output_kind(output, linear)
-    inner = open_writer(output, times.fps, ev, linear=linear, digits=_frames_label(len(times)))
+    digits = _frames_label(len(times))
+    inner = open_writer(output, times.fps, ev, linear, digits, scene.image.background)
     writer = BackgroundWriter(inner) if overlap_writing else _SameThreadWriter(inner)
     result = Animation(path=Path(output), kind=kind, times=times)
     t_begin = _time.perf_counter()

@@ -268,7 +268,12 @@ def add_animate_parser(sub) -> None:
     a.add_argument("--fps", type=float, help="frames per second of video (default 30)")
     a.add_argument("--speed", type=float, help="world time per second of video (default 1)")
     a.add_argument("--size", type=_size, help="image size WIDTHxHEIGHT")
-    a.add_argument("--exposure", type=float, help="exposure in EV stops (default image.exposure)")
+    a.add_argument(
+        "--exposure",
+        type=_exposure,
+        help="exposure in EV stops, or 'auto' (default image.exposure; auto adapts smoothly "
+        "in a video, per frame in PNGs)",
+    )
     a.add_argument("--tessellation", choices=TESSELLATION_MODES)
     a.add_argument("--samples", type=int, choices=(1, 2, 4, 8), help="MSAA samples")
     a.add_argument(
@@ -371,7 +376,7 @@ def _report_retarded(result) -> None:
 
 
 def _cmd_animate(args) -> int:
-    from .animation import animate, frame_times, output_kind
+    from .animation import frame_times, output_kind
     from .scene import load_scene
 
     output_kind(args.output, args.linear)  # a bad output fails before the scene loads
@@ -386,21 +391,9 @@ def _cmd_animate(args) -> int:
             progress.step(f"{rate:.2f} frames/s, {(total - done) / rate:.0f} s left")
             progress.advance()
 
-        result = animate(
-            scene,
-            args.output,
-            start=args.start,
-            end=args.end,
-            duration=args.duration,
-            fps=args.fps,
-            speed=args.speed,
-            size=args.size,
-            exposure=args.exposure,
-            tessellation=args.tessellation,
-            samples=args.samples,
-            linear=args.linear,
-            on_frame=on_frame,
-        )
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", SceneWarning)
+            result = _animate_frames(scene, args, on_frame)
     t = result.times
     w, h = result.size
     last = t[len(result.frames) - 1] if result.frames else t.start
@@ -409,6 +402,7 @@ def _cmd_animate(args) -> int:
         f"t = {t.start:g} .. {last:g} ({t.speed:g} world time per second of video); "
         f"{result.frames_per_second:.2f} frames/s, {result.encoding_share:.0%} writing"
     )
+    _report_warnings(caught)
     if result.interrupted:
         print(
             f"terrell: interrupted: {result.path} holds the first {len(result.frames)} of "
@@ -417,6 +411,26 @@ def _cmd_animate(args) -> int:
         )
         return 130
     return 0
+
+
+def _animate_frames(scene, args, on_frame):
+    from .animation import animate
+
+    return animate(
+        scene,
+        args.output,
+        start=args.start,
+        end=args.end,
+        duration=args.duration,
+        fps=args.fps,
+        speed=args.speed,
+        size=args.size,
+        exposure=args.exposure,
+        tessellation=args.tessellation,
+        samples=args.samples,
+        linear=args.linear,
+        on_frame=on_frame,
+    )
 
 
 def _cmd_demo(args) -> int:

@@ -14,7 +14,8 @@ Keys (click the widget first):
 ``.`` / ``,``             speed × 2 / ÷ 2
 ``ArrowLeft/Right``       turn the view left / right (yaw about the camera's up), 5°
 ``ArrowUp/Down``          turn the view up / down (pitch), 5°
-``e`` / ``E``             exposure −½ / +½ EV
+``e`` / ``E``             exposure −½ / +½ EV (from the one shown)
+``a``                     auto exposure (adapting smoothly from frame to frame)
 ``r``                     back to the scene's time, view and exposure
 ========================  ===============================================================
 
@@ -33,6 +34,7 @@ import numpy as np
 
 from .animation import display_pixels
 from .errors import TerrellError
+from .image import AUTO, AutoExposure
 from .physics.worldlines import Orientation
 
 if TYPE_CHECKING:
@@ -102,6 +104,9 @@ class SceneWidget(_Base):  # type: ignore[misc, valid-type]
     size : (int, int), optional
         (width, height) of the rendered frames; default the widget's size in the page (the
         scene's image size until the page reports it).
+    exposure : float or "auto", optional
+        EV stops, or ``"auto"`` (:class:`terrell.image.AutoExposure`); default the scene's
+        ``image.exposure``.
     renderer : Renderer, optional
         Default: a new one (an EGL context in the kernel).
     **kwargs
@@ -109,7 +114,10 @@ class SceneWidget(_Base):  # type: ignore[misc, valid-type]
 
     Attributes
     ----------
-    time, speed, step, exposure, yaw, pitch : float
+    time, speed, step, yaw, pitch : float
+    exposure : float or "auto"
+    shown_exposure : float or None
+        EV stops of the last frame.
     playing : bool
     """
 
@@ -120,6 +128,7 @@ class SceneWidget(_Base):  # type: ignore[misc, valid-type]
         speed: float | None = None,
         step: float | None = None,
         size: tuple[int, int] | None = None,
+        exposure: float | str | None = None,
         renderer: Renderer | None = None,
         **kwargs,
     ):
@@ -143,7 +152,10 @@ class SceneWidget(_Base):  # type: ignore[misc, valid-type]
         self.time = self._start_time
         self.speed = float(settings.speed if speed is None else speed)
         self.step = float(settings.speed / settings.fps if step is None else step)
-        self.exposure = float(scene.image.exposure)
+        self._scene_exposure = scene.image.exposure if exposure is None else exposure
+        self.exposure: float | str = self._scene_exposure
+        self._auto = AutoExposure()
+        self.shown_exposure: float | None = None
         self.yaw = 0.0
         self.pitch = 0.0
         self.playing = False
@@ -174,9 +186,11 @@ class SceneWidget(_Base):  # type: ignore[misc, valid-type]
     def status(self) -> str:
         """One line: world time, speed, playing, view turn, exposure."""
         state = "playing" if self.playing else "paused"
+        ev = "?" if self.shown_exposure is None else f"{self.shown_exposure:+.2f}"
+        auto = " (auto)" if self.exposure == AUTO else ""
         return (
             f"t̂ = {self.time:.3f}, speed {self.speed:g}/s ({state}), yaw {self.yaw:g}°, "
-            f"pitch {self.pitch:g}°, exposure {self.exposure:+g} EV"
+            f"pitch {self.pitch:g}°, exposure {ev} EV{auto}"
         )
 
     # -- jupyter-rfb -----------------------------------------------------------------------
@@ -214,13 +228,16 @@ class SceneWidget(_Base):  # type: ignore[misc, valid-type]
             self.pitch = min(89.0, self.pitch + TURN_STEP_DEG)
         elif key == "ArrowDown":
             self.pitch = max(-89.0, self.pitch - TURN_STEP_DEG)
-        elif key == "e":
-            self.exposure -= 0.5
-        elif key == "E":
-            self.exposure += 0.5
+        elif key in ("e", "E"):
+            base = self.shown_exposure if self.exposure == AUTO else float(self.exposure)
+            self.exposure = (base or 0.0) + (0.5 if key == "E" else -0.5)
+        elif key == "a":
+            self.exposure = AUTO
+            self._auto.reset()
         elif key == "r":
             self.time, self.yaw, self.pitch = self._start_time, 0.0, 0.0
-            self.exposure = float(self.scene.image.exposure)
+            self.exposure = self._scene_exposure
+            self._auto.reset()
         else:
             return
         self.request_draw()
@@ -241,4 +258,9 @@ class SceneWidget(_Base):  # type: ignore[misc, valid-type]
         result = self.renderer.render(self.view_scene(), time=self.time, size=self.size)
         if self.playing:
             self.request_draw()  # the next frame as soon as this one is shown
-        return display_pixels(result.image, self.exposure)
+        if self.exposure == AUTO:
+            ev = self._auto.update(result.image, self.scene.image.background)
+        else:
+            ev = float(self.exposure)
+        self.shown_exposure = ev
+        return display_pixels(result.image, ev)

@@ -16,6 +16,7 @@ from terrell.animation import (
     Animation,
     BackgroundWriter,
     FrameTimes,
+    GifWriter,
     InOrder,
     animate,
     display_pixels,
@@ -179,7 +180,7 @@ def _decode(path: Path):
 def test_mp4_has_every_frame_at_the_right_size(tmp_path, gl):
     pytest.importorskip("av")
     scene = loads_scene(SCENE)
-    result = animate(scene, tmp_path / "a.mp4", fps=20, renderer=gl)  # 10 frames
+    result = animate(scene, tmp_path / "a.mp4", fps=20, renderer=gl, exposure=0.0)  # 10 frames
     codec, pix_fmt, frames = _decode(result.path)
     assert (codec, pix_fmt) == ("h264", "yuv420p")
     data = result.path.read_bytes()
@@ -189,7 +190,7 @@ def test_mp4_has_every_frame_at_the_right_size(tmp_path, gl):
     # The picture, not only its size: the last frame against its own tone-mapped pixels,
     # within H.264's loss at CRF 20 (mean error a few levels of 255).
     last = gl.render(scene, time=result.times[9]).image
-    want = display_pixels(last, scene.image.exposure).astype(float)
+    want = display_pixels(last, 0.0).astype(float)
     assert np.abs(frames[-1] - want).mean() < 6.0 and want.mean() > 5.0
     html = show_animation(result)._repr_html_()
     assert html.startswith("<video") and base64.b64encode(result.path.read_bytes()).decode() in html
@@ -213,6 +214,27 @@ def test_gif_has_every_frame(tmp_path, gl):
         gif.seek(4)
         assert np.asarray(gif.convert("RGB")).max() > 0
     assert show_animation(result.path)._repr_html_().startswith('<img src="data:image/gif')
+
+
+def test_video_auto_exposure_adapts_smoothly(tmp_path):
+    """'auto' in a GIF or MP4: terrell.image.AutoExposure over the frames (a still's own
+    exposure per frame would flicker), fixed EV as given."""
+    from terrell.image import AutoExposure
+
+    rng = np.random.default_rng(1)
+    frames = [rng.uniform(0.0, 1.0, (8, 8, 3)) * b for b in (1.0, 30.0, 30.0, 0.1)]
+    writer = GifWriter(tmp_path / "a.gif", 10.0, "auto")
+    for f in frames:
+        writer.write(f)
+    writer.close()
+    reference = AutoExposure()
+    assert writer.exposure.used == [reference.update(f) for f in frames]
+    steps = np.diff(writer.exposure.used)
+    assert np.all(np.abs(steps) <= reference.max_step + 1e-12) and np.any(steps != 0)
+    fixed = GifWriter(tmp_path / "b.gif", 10.0, 1.5)
+    for f in frames:
+        fixed.write(f)
+    assert fixed.exposure.used == [1.5] * 4
 
 
 def test_bad_outputs_are_one_line(tmp_path, capsys):

@@ -7,6 +7,7 @@ import pytest
 
 from terrell.animation import display_pixels
 from terrell.demo import examples_dir
+from terrell.image import auto_exposure
 from terrell.notebook import turned_view
 from terrell.scene import load_scene
 
@@ -31,10 +32,10 @@ def test_widget_frames_follow_time_and_keys(gl):
     from terrell.notebook import SceneWidget
 
     scene = load_scene(SCENE)
-    widget = SceneWidget(scene, renderer=gl)
+    widget = SceneWidget(scene, renderer=gl, exposure=0.0)
     widget.handle_event({"type": "resize", "width": 24, "height": 16, "ratio": 2.0})
     assert widget.size == (48, 32)
-    t0, ev0 = scene.camera.time, scene.image.exposure
+    t0, ev0 = scene.camera.time, 0.0
 
     def rendered(s, t, ev=ev0):
         return display_pixels(gl.render(s, time=t, size=(48, 32)).image, ev)
@@ -57,6 +58,14 @@ def test_widget_frames_follow_time_and_keys(gl):
     widget.get_frame()
     widget.get_frame()
     assert widget.time > t1  # the wall clock moved world time on
+    widget.press(" ")  # pause
     widget.press("r")
     assert (widget.time, widget.yaw, widget.exposure) == (t0, 0.0, ev0)
     assert f"t̂ = {t0:.3f}" in widget.status()
+    widget.press("a")  # auto exposure: the first frame takes the image's own key value
+    first = gl.render(scene, time=t0, size=(48, 32)).image
+    frame = widget.get_frame()
+    assert widget.shown_exposure == auto_exposure(first, scene.image.background)
+    assert np.array_equal(frame, display_pixels(first, widget.shown_exposure))
+    widget.press("E")  # half a stop up from the exposure shown
+    assert widget.exposure == pytest.approx(auto_exposure(first, scene.image.background) + 0.5)
