@@ -59,3 +59,89 @@ def compare_images(name: str, got: np.ndarray, want: np.ndarray, atol: float, ma
             f"{name}: {bad:.2%} of pixels differ by more than {atol} (allowed {max_bad:.2%}); "
             f"max difference {diff.max():.3g}; images in {OUTPUT}"
         )
+
+
+def radiance_difference(
+    got: np.ndarray, want: np.ndarray, rtol: float, floor: float
+) -> dict[str, float | np.ndarray]:
+    """Per-pixel agreement of two linear-radiance images, relative with an absolute floor.
+
+    A channel agrees when ``|got - want| <= rtol * |want| + floor``; a pixel is *bad* when any
+    of its channels does not. ``floor`` (same units as the images) covers near-black pixels,
+    whose relative error is meaningless.
+
+    Parameters
+    ----------
+    got, want : (h, w, 3) float
+        Linear (scene-referred) RGB.
+    rtol : float
+        Relative tolerance per channel.
+    floor : float
+        Absolute tolerance per channel.
+
+    Returns
+    -------
+    dict
+        ``bad_fraction`` (share of bad pixels), ``score`` ((h, w): the largest per-channel
+        ``|got - want| / (rtol |want| + floor)``, bad where > 1), ``p99_score``, ``max_score``,
+        ``max_rel`` and ``p99_rel`` (relative difference ``|got - want| / |want|`` over
+        channels with ``|want| > floor / rtol``, 0 when none).
+    """
+    g = np.asarray(got, dtype=np.float64)
+    w = np.asarray(want, dtype=np.float64)
+    if g.shape != w.shape:
+        raise ValueError(f"shape {g.shape} != {w.shape}")
+    err = np.abs(g - w)
+    score = (err / (rtol * np.abs(w) + floor)).max(axis=-1)
+    bright = np.abs(w) > floor / rtol
+    rel = err[bright] / np.abs(w[bright]) if bright.any() else np.zeros(1)
+    return {
+        "bad_fraction": float(np.mean(score > 1.0)),
+        "score": score,
+        "p99_score": float(np.quantile(score, 0.99)),
+        "max_score": float(score.max()),
+        "max_rel": float(rel.max()),
+        "p99_rel": float(np.quantile(rel, 0.99)),
+    }
+
+
+def compare_radiance(
+    name: str,
+    got: np.ndarray,
+    want: np.ndarray,
+    rtol: float,
+    floor: float,
+    max_bad: float = 0.0,
+    exposure_ev: float = 0.0,
+) -> None:
+    """Assert two linear-radiance images agree (:func:`radiance_difference`); on failure write
+    got/want/diff PNGs to test-output/.
+
+    Parameters
+    ----------
+    name : str
+        Used for the output file names.
+    got, want : (h, w, 3) float
+        Linear (scene-referred) RGB.
+    rtol, floor : float
+        Per-channel tolerance ``rtol * |want| + floor``.
+    max_bad : float
+        Fraction of pixels allowed beyond it (silhouette pixels that flip between drivers).
+    exposure_ev : float
+        Exposure of the got/want PNGs.
+    """
+    from terrell.image import write_image
+
+    assert got.shape == want.shape, f"{name}: shape {got.shape} != {want.shape}"
+    d = radiance_difference(got, want, rtol, floor)
+    if d["bad_fraction"] > max_bad:
+        OUTPUT.mkdir(exist_ok=True)
+        write_image(OUTPUT / f"{name}-got.png", got, exposure_ev)
+        write_image(OUTPUT / f"{name}-want.png", want, exposure_ev)
+        score = np.minimum(d["score"] / 4.0, 1.0)  # white: 4 times the tolerance or more
+        write_image(OUTPUT / f"{name}-diff.png", np.repeat(score[..., None], 3, -1))
+        pytest.fail(
+            f"{name}: {d['bad_fraction']:.2%} of pixels differ by more than {rtol:g} relative "
+            f"+ {floor:.3g} (allowed {max_bad:.2%}); max {d['max_score']:.3g} times the "
+            f"tolerance, max relative difference {d['max_rel']:.3g}; images in {OUTPUT}"
+        )

@@ -1,8 +1,11 @@
 """Every example scene renders, and matches its stored reference image.
 
 The references (tests/references/*.npz, float16 linear RGB at 80x60) were rendered by
-tests/make_references.py and inspected by eye; they catch unintended changes. The comparison
-is made on the tone-mapped picture (what a person sees), per channel.
+tests/make_references.py, checked there against the scene's ray-traced reference and
+inspected by eye; they catch unintended changes. The comparison is made on the **linear**
+(scene-referred) radiance, per channel, relative with an absolute floor for near-black
+pixels: what the tone map does is tested on its own (tests/test_image.py), since a tone-map
+bug applied to both sides would be invisible here.
 """
 
 from __future__ import annotations
@@ -11,19 +14,32 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import compare_images
+from conftest import compare_radiance
 
 from terrell.demo import examples_dir
-from terrell.image import tone_map
 from terrell.scene import load_scene
 
 REFERENCE_DIR = Path(__file__).resolve().parent / "references"
 SIZE = (80, 60)
 
-#: Display-referred tolerance per channel, and the share of pixels allowed beyond it
-#: (silhouette pixels may flip between drivers).
-DISPLAY_ATOL = 0.03
-MAX_BAD_PIXELS = 0.02
+# Measured by tests/reference_margins.py (the table is in tests/README.md). Today's renders:
+# p99 of the per-pixel error at most 0.46 of the tolerance (fig. 3 at 0.66c; 0.03 or less
+# for 7 of the 11), pixels beyond it at most 0.15 % (fig. 3 at 0.99c, 7 silhouette pixels;
+# 0 % for 8 of the 11): 2x inside MAX_BAD. Planted changes to the reference: 5 % brighter
+# or darker puts 3.1-98 % of the pixels beyond the tolerance, 2x or 0.5x 3.8-98 %, R <-> B
+# 3.9-98 %, an 8 x 8 block gone black 1.0-1.3 %, every pixel below 0.03 on the display gone
+# black 0.8-97 % (where any is not black already): each at least 2.7x MAX_BAD, in every
+# example.
+
+#: Relative tolerance per channel and pixel (5 % brightness changes must fail).
+RTOL = 0.01
+#: Absolute floor per channel, in exposed units (the picture times 2**exposure, whose
+#: luminance 1 is the tone map's mid-point): 1e-3 is a quarter of an 8-bit step of a
+#: linear display value.
+FLOOR = 1e-3
+#: Share of pixels allowed beyond the tolerance: silhouette and wireframe pixels whose
+#: centre lies within rounding of an edge may flip between drivers (0.3 % = 14 pixels).
+MAX_BAD = 0.003
 
 
 def example_scenes() -> list[Path]:
@@ -39,18 +55,29 @@ def render_example(renderer, path: Path) -> tuple[np.ndarray, float]:
     return result.image, 0.0 if exposure == "auto" else exposure
 
 
+def reference_file(path: Path) -> Path:
+    return REFERENCE_DIR / f"{path.stem}.npz"
+
+
+def load_reference(path: Path) -> np.ndarray:
+    """The stored reference of an example scene, (h, w, 3) float64 linear RGB."""
+    return np.load(reference_file(path))["image"].astype(np.float64)
+
+
 @pytest.mark.parametrize("path", example_scenes(), ids=lambda p: p.stem)
 def test_example_matches_reference(gl, path):
     image, exposure = render_example(gl, path)
     assert np.all(np.isfinite(image))
     assert image.max() > 0, "the example renders black"
-    ref_file = REFERENCE_DIR / f"{path.stem}.npz"
-    assert ref_file.exists(), f"no reference for {path.stem}: run tests/make_references.py"
-    want = np.load(ref_file)["image"].astype(np.float32)
-    compare_images(
+    assert reference_file(path).exists(), (
+        f"no reference for {path.stem}: run tests/make_references.py {path.stem} --write"
+    )
+    compare_radiance(
         f"example-{path.stem}",
-        tone_map(image, exposure),
-        tone_map(want, exposure),
-        DISPLAY_ATOL,
-        MAX_BAD_PIXELS,
+        image,
+        load_reference(path),
+        RTOL,
+        FLOOR * 2.0**-exposure,
+        MAX_BAD,
+        exposure,
     )
