@@ -121,6 +121,44 @@ def test_history_makes_guesses_2_and_3_cheaper(gl):
     assert counts["extrapolate"] < counts["previous"] < counts["current"]
 
 
+@pytest.mark.parametrize("guess", ["current", "previous", "extrapolate"])
+def test_one_fixed_point_step_from_each_initial_guess(gl, guess):
+    # Two converged frames at t^ = 5 and 6, then one eq-14 step at t^ = 8: the GPU's delay is
+    # phi(d0) = |h(t^ - d0) - f| of its initial guess d0, which is t^ (d0 = 0), the last
+    # frame's emission time (d0 = d1 + 2) or the linear extrapolation of the delays of the two
+    # frames (d0 = d1 + (d1 - d0') * 2/1), each computed here from the closed form.
+    obj = SceneObject.builtin("cube", 1.0, position=(-12.0, 0.5, -6.0), velocity=(0.9, 0, 0))
+    scene = _scene([obj], Camera.uniform(), solver="fixed-point", guess=guess)
+    scene.retarded_time.tolerance = 1e-9
+    gl.forget_history()
+    cam = frame_camera(scene)
+    world = vertex_positions(obj.mesh.positions.astype(float), 0.0, obj.motion, obj.spin)
+    delays = []
+    for t_hat in (5.0, 6.0):
+        res = gl.project(scene, time=t_hat, advance=True)[0]
+        assert res["converged"].all()
+        want = t_hat - retarded_time_uniform(world, (0.9, 0, 0), cam.position, t_hat)
+        np.testing.assert_allclose(res["delay"], want, rtol=2e-6)
+        delays.append(want)
+    scene.retarded_time.max_iterations = 1
+    got = gl.project(scene, time=8.0, advance=True)[0]["delay"]
+    guesses = {
+        "current": np.zeros_like(delays[1]),
+        "previous": delays[1] + 2.0,
+        "extrapolate": delays[1] + (delays[1] - delays[0]) * 2.0,
+    }
+    P = obj.mesh.positions.astype(float)
+    phi = {
+        name: np.linalg.norm(
+            vertex_positions(P, 8.0 - d0, obj.motion, obj.spin) - cam.position, axis=1
+        )
+        for name, d0 in guesses.items()
+    }
+    np.testing.assert_allclose(got, phi[guess], rtol=1e-5)
+    for other in set(guesses) - {guess}:  # the guesses' steps differ by 0.1 or more
+        assert np.abs(phi[other] - got).min() > 0.1
+
+
 def _start_for(apparent, beta, t_hat):
     """Origin at t = 0 of an object moving with ``beta`` (3,) whose centre emits, for the
     camera event (t_hat, 0), from the world point ``apparent``."""
@@ -295,8 +333,12 @@ def test_blinking_light_runs_on_the_retarded_proper_time(gl):
     assert switches >= 20  # 6 s seen at period 0.5: about 24 switches (at rest it would be 12)
 
 
-@pytest.mark.parametrize("shading", ["phong", "gouraud"])
-def test_moving_object_shading_is_finite_and_gouraud_is_close_to_phong(gl, shading):
+def test_moving_object_gouraud_is_close_to_phong(gl):
+    # Relativistic Gouraud (XYZ per vertex, interpolated) against per-fragment Phong on the
+    # 1520-triangle sphere at 0.8c with a highlight: docs/shading.md estimates 0.1-0.4 % away
+    # from the terminator and highlight. Measured (446 pixels): median 0.087 %, 90th
+    # percentile 1.6 % (the highlight and the terminator); asserted 0.5 % and 5 %. Phong
+    # itself is held to a CPU evaluation in tests/test_moving_lit.py.
     obj = SceneObject.builtin(
         "sphere",
         1.5,
@@ -306,12 +348,15 @@ def test_moving_object_shading_is_finite_and_gouraud_is_close_to_phong(gl, shadi
     )
     scene = _scene([obj], Camera.uniform(time=3.0), [SUN], width=96, height=72)
     phong = gl.render(scene).image
-    scene.image.shading = shading
-    other = gl.render(scene).image
-    assert np.all(np.isfinite(other)) and other.max() > 0
+    scene.image.shading = "gouraud"
+    gouraud = gl.render(scene).image
+    assert np.all(np.isfinite(gouraud)) and gouraud.max() > 0
     mask = (phong @ LUMA) > 0.05 * (phong @ LUMA).max()
-    rel = np.abs(other[mask] @ LUMA - phong[mask] @ LUMA) / (phong[mask] @ LUMA)
-    assert np.median(rel) < (1e-6 if shading == "phong" else 0.1)
+    assert mask.sum() > 300
+    rel = np.abs(gouraud[mask] @ LUMA - phong[mask] @ LUMA) / (phong[mask] @ LUMA)
+    assert np.median(rel) < 0.005
+    assert np.quantile(rel, 0.9) < 0.05
+    assert np.median(rel) > 1e-5  # two different interpolations, not one picture twice
 
 
 def test_delay_window_holds_every_vertex_delay_and_is_tight():
