@@ -228,10 +228,7 @@ def test_grid_at_099_adaptive(gl):
 
 
 def _moving_sphere_scene():
-    try:
-        return _example("fig13_sphere_passing")
-    except (SceneError, OSError):
-        pytest.skip("objects cannot move in this version")
+    return _example("fig13_sphere_passing")
 
 
 def test_moving_sphere_at_099(gl):

@@ -73,6 +73,42 @@ def test_tone_curve_spans_six_decades():
         im.tone_curve(np.ones(2), "aces")
 
 
+@pytest.mark.parametrize(
+    "rgb, exposure, want",
+    [
+        # Y = w.(0.5, 0.2, 0.1) = 0.2565725; c * 1 / (1 + Y): step 3 only.
+        ((0.5, 0.2, 0.1), 0.0, (0.3979078102, 0.1591631241, 0.0795815620)),
+        # Exposure 1: c = (1, 0.4, 0.2), Y = 0.5131450, c / (1 + Y).
+        ((0.5, 0.2, 0.1), 1.0, (0.6608752230, 0.2643500892, 0.1321750446)),
+        # Y = 0.5075727; c / (1 + Y) has blue 2.653 > 1: step 4 divides by it, (0.005, 0.075, 1).
+        ((0.02, 0.3, 4.0), 0.0, (0.005, 0.075, 1.0)),
+        # Blue < 0: step 2 with s = Y / (Y - c_b) = 0.933846 makes it 0 (Y = 0.7058243 kept);
+        # red exceeds 1 after step 3, so step 4 leaves (1, g / r, 0) = (1, 3/61, 0).
+        ((3.0, 0.1, -0.05), 0.0, (1.0, 3.0 / 61.0, 0.0)),
+    ],
+)
+def test_tone_map_known_values(rgb, exposure, want):
+    # The documented formula (terrell.image.tone_map, steps 1-4, the Reinhard curve) on
+    # values worked out by hand from the luminance weights (0.21263901, 0.71516868,
+    # 0.07219232): every channel pinned.
+    out = im.tone_map(np.array(rgb, dtype=float)[None, None, :], exposure, curve="reinhard")
+    out = out[0, 0]
+    np.testing.assert_allclose(out, want, rtol=1e-9, atol=1e-12)
+
+
+def test_png_pixels_of_known_colours(tmp_path):
+    # End to end with the default curve at exposure 0: Y = w.c, Y_d = _log_logistic(Y),
+    # c * Y_d / Y (in gamut, below 1), sRGB encoding 1.055 L^(1/2.4) - 0.055, 8 bits. By hand:
+    # (0.5, 0.2, 0.1): Y = 0.2565725, Y_d = 0.2135472 -> (0.41615, 0.16646, 0.08323)
+    # -> (173, 113, 81); (0.02, 0.3, 0.05): Y = 0.2224130, Y_d = 0.1995036 -> (36, 142, 60).
+    rgb = np.array([[[0.5, 0.2, 0.1], [0.02, 0.3, 0.05], [0.0, 0.0, 0.0]]])
+    path = tmp_path / "known.png"
+    im.write_image(path, rgb, exposure_ev=0.0)
+    with Image.open(path) as img:
+        pixels = np.asarray(img)
+    np.testing.assert_array_equal(pixels[0], [[173, 113, 81], [36, 142, 60], [0, 0, 0]])
+
+
 @pytest.mark.parametrize("curve", im.TONE_CURVES)
 def test_tone_map_preserves_hue_in_gamut(curve):
     rng = np.random.default_rng(3)

@@ -25,17 +25,6 @@ EMITTER = Material(temperature=6500.0, ambient=0.0, diffuse=0.0, specular=0.0, e
 FINE_SPHERE = uv_sphere(1.0, 256, 128)
 
 
-def _has_motion() -> bool:
-    try:
-        import terrell.physics.motion  # noqa: F401
-    except ImportError:
-        return False
-    return "motion" in getattr(SceneObject, "__dataclass_fields__", {})
-
-
-needs_motion = pytest.mark.skipif(not _has_motion(), reason="objects cannot move in this version")
-
-
 def _scene(objects, camera, size=(64, 48), lights=()):
     return Scene(
         image=ImageSettings(width=size[0], height=size[1]),
@@ -258,7 +247,8 @@ def test_phong_matches_the_fragment_stage_definitions():
 
 
 def test_static_shading_equals_the_rest_frame_shading_at_rest():
-    shading = pytest.importorskip("terrell.physics.shading")
+    from terrell.physics import shading
+
     rng = np.random.default_rng(3)
     n = 50
     normal = rng.normal(size=(n, 3))
@@ -283,7 +273,6 @@ def test_static_shading_equals_the_rest_frame_shading_at_rest():
 # --------------------------------------------------------------------------------------------
 
 
-@needs_motion
 def test_moving_emitter_seen_at_rest_equals_resting_emitter_seen_moving():
     """Relativity: only the relative motion matters (no lights, pure emitter)."""
     from terrell.physics.lorentz import boost
@@ -312,7 +301,6 @@ def test_moving_emitter_seen_at_rest_equals_resting_emitter_seen_moving():
     np.testing.assert_allclose(a.image[both], b.image[both], rtol=1e-8)
 
 
-@needs_motion
 def test_curved_rays_reduce_to_the_rest_frame_trace_for_uniform_motion():
     from terrell.physics.motion import UniformVelocity
 
@@ -335,7 +323,6 @@ def test_curved_rays_reduce_to_the_rest_frame_trace_for_uniform_motion():
     np.testing.assert_allclose(b.rgb[both], a.rgb[both], rtol=1e-7, atol=1e-12)
 
 
-@needs_motion
 def test_accelerated_object_hits_lie_on_the_past_light_cone():
     from terrell.physics.motion import CircularOrbit, ConstantSpin, vertex_positions
 
@@ -371,7 +358,6 @@ def test_accelerated_object_hits_lie_on_the_past_light_cone():
     assert np.max(seen @ centre) > math.cos(math.radians(50.0) / 48)
 
 
-@needs_motion
 def test_curved_rays_converge_with_the_chord_tolerance(monkeypatch):
     from terrell.physics.motion import CircularOrbit, ConstantSpin
     from terrell.reference import tracer

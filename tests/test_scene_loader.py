@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -782,3 +783,43 @@ def test_check_vector_gives_the_same_answers_for_lists_and_arrays(kind):
                 SceneError, match=r"v: must be finite, got \[1\.0, (nan|inf), 3\.0\]"
             ):
                 check_vector(as_kind([1.0, bad, 3.0]), "v")
+
+
+# --- the loader's own speed check, without the worldlines' check behind it -----------------
+@pytest.mark.parametrize(
+    "velocity, text",
+    [((0.0, 0.0, -1.2), "speed |v| = 1.2 must be < 1"), ((0.6, 0.8, 0.0), "speed |v| = 1 must")],
+)
+def test_check_speed_refuses_light_speed_and_faster(velocity, text):
+    from terrell.scene.model import check_speed
+
+    with pytest.raises(SceneError, match=r"^objects\[2\]\.velocity: " + re.escape(text)):
+        check_speed(np.array(velocity), "objects[2].velocity")
+    check_speed(np.array(velocity) * 0.8329, "objects[2].velocity")  # 0.9995 and 0.8329 pass
+
+
+@pytest.mark.parametrize(
+    "text, field",
+    [
+        (CAM + "velocity = [0, 0, -1.2]\n" + OBJ, "camera.velocity"),
+        (CAM + OBJ + "velocity = [0.6, 0.8, 0]\n", "objects[0].velocity"),
+        (
+            CAM + OBJ + "motion = {type = 'hyperbolic', velocity = [1.5, 0, 0], "
+            "acceleration = [0, 0.1, 0]}\n",
+            "objects[0].motion.velocity",
+        ),
+    ],
+)
+def test_loader_refuses_the_speed_itself(monkeypatch, text, field):
+    # The worldline classes check |v| < 1 too, and their ValueError reaches the user as the
+    # same SceneError: stand-ins that check nothing leave only the loader's own check.
+    from terrell.scene import loader
+
+    class Unchecked:
+        def __init__(self, *args, **kwargs):
+            pass
+
+    for name in ("UniformMotion", "UniformVelocity", "HyperbolicMotion"):
+        monkeypatch.setattr(loader, name, Unchecked)
+    err = _error(text)
+    assert err.field.startswith(field) and "must be < 1 (units of c)" in str(err)

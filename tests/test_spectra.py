@@ -90,15 +90,35 @@ def test_planck_extremes_are_safe():
 
 
 @pytest.mark.parametrize("temp", [3.0, 300.0, 6500.0, 1e5])
-@pytest.mark.parametrize("eta", [ETA_BEHIND, 1.0, ETA_AHEAD])
-def test_bolometric_eta4_law(temp, eta):
-    # integral of eta^5 B(lambda eta, T) over all lambda = eta^4 sigma T^4 / pi.
+def test_planck_radiance_integrates_to_stefan_boltzmann(temp):
+    # integral of B(lambda, T) over all lambda = sigma T^4 / pi (the Planck normalisation).
     lam = np.logspace(-4, 12, 40001)  # nm, covers every case above by >> 10 decades
     with np.errstate(under="ignore"):  # the far Wien tail flushes to 0 in the products
-        received = eta**5 * sp.planck_radiance(lam * eta, temp)
-        total = np.trapezoid(received * lam * 1e-9, np.log(lam))
-    expected = eta**4 * sp.STEFAN_BOLTZMANN * temp**4 / np.pi
-    assert total == pytest.approx(expected, rel=1e-7)
+        total = np.trapezoid(sp.planck_radiance(lam, temp) * lam * 1e-9, np.log(lam))
+    assert total == pytest.approx(sp.STEFAN_BOLTZMANN * temp**4 / np.pi, rel=1e-7)
+
+
+@pytest.mark.parametrize("temp", [1000.0, 6500.0, 1e5])
+@pytest.mark.parametrize("eta", [ETA_BEHIND, 0.5, 1.0, 3.0, ETA_AHEAD])
+def test_bolometric_eta4_law(temp, eta):
+    # The library's Doppler law (spectra.doppler_shifted_xyz, eta^5 L(lambda eta)) turns a
+    # blackbody of T into the blackbody of eta T, brightness included (PAPER.md §5), whose
+    # integral over all wavelengths is eta^4 sigma T^4 / pi
+    # (test_planck_radiance_integrates_to_stefan_boltzmann). Here: the library's received
+    # XYZ against the CIE sum of B(lambda, eta T) formed directly (1-nm steps).
+    wl, cmf = sp.cie_1931_2deg()
+    got = sp.doppler_shifted_xyz(sp.emission_spectrum(temp), eta)
+    with np.errstate(under="ignore"):
+        want = (sp.planck_radiance(wl, eta * temp) / sp.RADIANCE_UNIT) @ cmf
+    assert want[1] > 1e-300
+    np.testing.assert_allclose(got, want, rtol=1e-11)
+
+
+def test_doppler_law_scales_a_flat_spectrum_by_eta5():
+    # A spectrum flat in wavelength is received as eta^5 times itself (L'(l') = eta^5 L(l' eta)).
+    eta = np.array([ETA_BEHIND, 0.5, 1.0, 2.0, ETA_AHEAD])
+    got = sp.doppler_shifted_xyz(lambda lam: np.ones_like(lam), eta)
+    np.testing.assert_allclose(got, eta[:, None] ** 5 * got[2], rtol=1e-13)
 
 
 # --- units --------------------------------------------------------------------------------
