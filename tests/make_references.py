@@ -86,10 +86,16 @@ def diff_summary(image: np.ndarray, path: Path, exposure: float) -> tuple[bool, 
     """The new picture against the old reference: (within the test's tolerance, statistics)."""
     if not reference_file(path).exists():
         return False, "no old reference"
-    d = radiance_difference(image, load_reference(path), RTOL, FLOOR * 2.0**-exposure)
+    old = load_reference(path)
+    if old.shape != image.shape:
+        return False, f"old reference has shape {old.shape}, the new picture {image.shape}"
+    d = radiance_difference(image, old, RTOL, FLOOR * 2.0**-exposure)
     ok = d["bad_fraction"] <= MAX_BAD
+    stored = image.astype(np.float16).astype(np.float64)
+    changed = float(np.mean(np.any(stored != old, axis=-1)))
     return ok, (
-        f"old reference: max rel {d['max_rel']:.3g}, p99 rel {d['p99_rel']:.3g}, "
+        f"old reference: {changed:.1%} px changed, max rel {d['max_rel']:.3g}, "
+        f"p99 rel {d['p99_rel']:.3g}, "
         f"{d['bad_fraction']:.2%} px beyond the test's tolerance "
         + ("(passes)" if ok else f"(allowed {MAX_BAD:.2%}: the test would fail)")
     )

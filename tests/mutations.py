@@ -137,7 +137,14 @@ MUTATIONS = (
     ),
     Mutation(
         "brightness-x2",
-        "every forward-shaded pixel twice as bright",
+        "every pixel twice as bright (the XYZ -> linear sRGB matrix the shaders get)",
+        "terrell/rasterizer/renderer.py",
+        '"u_xyz_to_rgb": _mat3(spectra.XYZ_TO_LINEAR_SRGB)',
+        '"u_xyz_to_rgb": _mat3(2.0 * spectra.XYZ_TO_LINEAR_SRGB)',
+    ),
+    Mutation(
+        "forward-brightness-x2",
+        "every pixel shaded in the draws (not the deferred pass) twice as bright",
         "terrell/rasterizer/shaders/surface.frag.glsl",
         "    vec3 rgb = u_xyz_to_rgb * xyz;",
         "    vec3 rgb = 2.0 * u_xyz_to_rgb * xyz;",
@@ -180,9 +187,11 @@ def scratch_copy(dest: Path) -> None:
     ).stdout.split(b"\0")
     for name in filter(None, files):
         src = ROOT / os.fsdecode(name)
-        if src.is_file():
-            target = dest / os.fsdecode(name)
-            target.parent.mkdir(parents=True, exist_ok=True)
+        target = dest / os.fsdecode(name)
+        target.parent.mkdir(parents=True, exist_ok=True)
+        if src.is_symlink():  # e.g. terrell/examples -> ../examples
+            os.symlink(os.readlink(src), target)
+        elif src.is_file():
             shutil.copy2(src, target)
 
 

@@ -64,6 +64,13 @@ def load_reference(path: Path) -> np.ndarray:
     return np.load(reference_file(path))["image"].astype(np.float64)
 
 
+def test_every_example_has_a_reference_and_every_reference_an_example():
+    # An empty list of examples would turn the test below into a skip.
+    names = {p.stem for p in example_scenes()}
+    assert len(names) >= 11, f"examples not found in {examples_dir()}"
+    assert {p.stem for p in REFERENCE_DIR.glob("*.npz")} == names
+
+
 @pytest.mark.parametrize("path", example_scenes(), ids=lambda p: p.stem)
 def test_example_matches_reference(gl, path):
     image, exposure = render_example(gl, path)
