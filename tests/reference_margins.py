@@ -37,32 +37,9 @@ from test_examples import (  # noqa: E402
     RTOL,
     example_scenes,
     load_reference,
+    perturbations,
     render_example,
 )
-
-from terrell.image import tone_map  # noqa: E402
-
-
-def perturbations(ref: np.ndarray, exposure: float) -> dict[str, np.ndarray]:
-    """Perturbed copies of a reference image (h, w, 3), each standing in for a regression."""
-    out = {
-        "x1.05": ref * 1.05,
-        "x0.95": ref * 0.95,
-        "x2": ref * 2.0,
-        "x0.5": ref * 0.5,
-        "R<->B": ref[..., ::-1].copy(),
-    }
-    # The 8 x 8 block holding the most pixels above the floor goes black.
-    lit = (ref.max(axis=-1) > FLOOR * 2.0**-exposure).astype(np.int64)
-    sums = np.lib.stride_tricks.sliding_window_view(lit, (8, 8)).sum(axis=(-1, -2))
-    y0, x0 = np.unravel_index(np.argmax(sums), sums.shape)
-    block = ref.copy()
-    block[y0 : y0 + 8, x0 : x0 + 8] = 0.0
-    out["8x8 black"] = block
-    # The old test's blind spot: every pixel below 0.03 on the display goes black.
-    dim = tone_map(ref, exposure).max(axis=-1) < 0.03
-    out["dim black"] = np.where(dim[..., None], 0.0, ref)
-    return out
 
 
 def main(argv: list[str] | None = None) -> int:

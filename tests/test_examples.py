@@ -14,9 +14,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import compare_radiance
+from conftest import compare_radiance, radiance_difference
 
 from terrell.demo import examples_dir
+from terrell.image import tone_map
 from terrell.scene import load_scene
 
 REFERENCE_DIR = Path(__file__).resolve().parent / "references"
@@ -62,6 +63,41 @@ def reference_file(path: Path) -> Path:
 def load_reference(path: Path) -> np.ndarray:
     """The stored reference of an example scene, (h, w, 3) float64 linear RGB."""
     return np.load(reference_file(path))["image"].astype(np.float64)
+
+
+def perturbations(ref: np.ndarray, exposure: float) -> dict[str, np.ndarray]:
+    """Perturbed copies of a reference image (h, w, 3), each standing in for a regression."""
+    out = {
+        "x1.05": ref * 1.05,
+        "x0.95": ref * 0.95,
+        "x2": ref * 2.0,
+        "x0.5": ref * 0.5,
+        "R<->B": ref[..., ::-1].copy(),
+    }
+    # The 8 x 8 block holding the most pixels above the floor goes black.
+    lit = (ref.max(axis=-1) > FLOOR * 2.0**-exposure).astype(np.int64)
+    sums = np.lib.stride_tricks.sliding_window_view(lit, (8, 8)).sum(axis=(-1, -2))
+    y0, x0 = np.unravel_index(np.argmax(sums), sums.shape)
+    block = ref.copy()
+    block[y0 : y0 + 8, x0 : x0 + 8] = 0.0
+    out["8x8 black"] = block
+    # The old test's blind spot: every pixel below 0.03 on the display goes black.
+    dim = tone_map(ref, exposure).max(axis=-1) < 0.03
+    out["dim black"] = np.where(dim[..., None], 0.0, ref)
+    return out
+
+
+@pytest.mark.parametrize("path", example_scenes(), ids=lambda p: p.stem)
+def test_tolerance_catches_planted_changes(path):
+    # The rule below fails on every perturbation of the stored reference that changes a
+    # pixel by more than the floor (tests/reference_margins.py prints the margins).
+    exposure = load_scene(path).image.exposure
+    ref = load_reference(path)
+    floor = FLOOR * 2.0**-exposure
+    for name, changed in perturbations(ref, exposure).items():
+        if np.abs(changed - ref).max() > floor:
+            bad = radiance_difference(changed, ref, RTOL, floor)["bad_fraction"]
+            assert bad > 2 * MAX_BAD, f"{path.stem}: '{name}' would pass ({bad:.2%} beyond)"
 
 
 def test_every_example_has_a_reference_and_every_reference_an_example():
