@@ -109,7 +109,7 @@ MUTATIONS = (
     ),
     Mutation(
         "speed-check-1",
-        "the loader's speed check accepts |v| = 1",
+        "the loader's speed check accepts a speed of exactly 1",
         "terrell/scene/model.py",
         "    if not speed < MAX_SPEED_EXCLUSIVE:\n        raise SceneError(",
         "    if speed > MAX_SPEED_EXCLUSIVE:\n        raise SceneError(",
