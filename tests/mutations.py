@@ -116,10 +116,10 @@ MUTATIONS = (
     ),
     Mutation(
         "tone-map-curve",
-        "the tone map's Reinhard curve Y / (1 + Y) as Y / (1 + Y / 2)",
+        "the tone map's curve evaluated at half the luminance",
         "terrell/image.py",
-        "scale = 1.0 / (1.0 + y_safe)",
-        "scale = 1.0 / (1.0 + 0.5 * y_safe)",
+        "scale = tone_curve(y_safe, curve) / y_safe",
+        "scale = tone_curve(0.5 * y_safe, curve) / y_safe",
     ),
     Mutation(
         "tone-map-swap",

@@ -7,9 +7,9 @@ RTOL, FLOOR and MAX_BAD), and do the same for perturbed copies of the reference 
 for a regression: the whole picture 5 % brighter or darker, 2× or 0.5×, red and blue
 swapped, a region gone black (the block of 8 × 8 pixels holding the most pixels above the
 floor), and every pixel dimmer than 0.03 on the display gone black (the old display-space
-test's blind spot). A perturbation is "caught" when the test would fail on it; "n/a" where
-it changes no pixel by more than the floor (nothing there to lose: "dim black" in a
-picture whose dim pixels are all exactly black).
+test's blind spot, with its Reinhard curve). A perturbation is "caught" when the test would
+fail on it; "n/a" where it changes fewer than 2 MAX_BAD of the pixels by more than the floor
+(no region to lose: "dim black" in a picture whose dim pixels are black already).
 
     .venv/bin/python tests/reference_margins.py            # every example
     .venv/bin/python tests/reference_margins.py fig13_sphere_passing
@@ -60,8 +60,8 @@ def main(argv: list[str] | None = None) -> int:
         today = radiance_difference(image, ref, RTOL, floor)
         row = {}
         for name, p in perturbations(ref, exposure).items():
-            if np.abs(p - ref).max() <= floor:
-                row[name] = None  # the perturbation changes nothing visible
+            if np.mean(np.abs(p - ref).max(axis=-1) > floor) <= 2 * MAX_BAD:
+                row[name] = None  # it changes fewer pixels than 2 MAX_BAD: not a region
             else:
                 row[name] = radiance_difference(p, ref, RTOL, floor)["bad_fraction"]
         if names is None:

@@ -26,11 +26,11 @@ SIZE = (80, 60)
 # Measured by tests/reference_margins.py (the table is in tests/README.md). Today's renders:
 # p99 of the per-pixel error at most 0.46 of the tolerance (fig. 3 at 0.66c; 0.03 or less
 # for 7 of the 11), pixels beyond it at most 0.15 % (fig. 3 at 0.99c, 7 silhouette pixels;
-# 0 % for 8 of the 11): 2x inside MAX_BAD. Planted changes to the reference: 5 % brighter
-# or darker puts 3.1-98 % of the pixels beyond the tolerance, 2x or 0.5x 3.8-98 %, R <-> B
-# 3.9-98 %, an 8 x 8 block gone black 1.0-1.3 %, every pixel below 0.03 on the display gone
-# black 0.8-97 % (where any is not black already): each at least 2.7x MAX_BAD, in every
-# example.
+# 0 % for 9 of the 12): 2x inside MAX_BAD. Planted changes to the reference: 5 % brighter
+# or darker puts 0.8-98 % of the pixels beyond the tolerance, 2x or 0.5x 3.2-98 %, R <-> B
+# 3.2-98 %, an 8 x 8 block gone black 1.0-1.3 %, every pixel below 0.03 on a Reinhard
+# display gone black 1.9-97 % (where 14 pixels or more are not black already): each at
+# least 2.7x MAX_BAD, in every example.
 
 #: Relative tolerance per channel and pixel (5 % brightness changes must fail).
 RTOL = 0.01
@@ -82,7 +82,7 @@ def perturbations(ref: np.ndarray, exposure: float) -> dict[str, np.ndarray]:
     block[y0 : y0 + 8, x0 : x0 + 8] = 0.0
     out["8x8 black"] = block
     # The old test's blind spot: every pixel below 0.03 on the display goes black.
-    dim = tone_map(ref, exposure).max(axis=-1) < 0.03
+    dim = tone_map(ref, exposure, curve="reinhard").max(axis=-1) < 0.03
     out["dim black"] = np.where(dim[..., None], 0.0, ref)
     return out
 
@@ -91,11 +91,13 @@ def perturbations(ref: np.ndarray, exposure: float) -> dict[str, np.ndarray]:
 def test_tolerance_catches_planted_changes(path):
     # The rule below fails on every perturbation of the stored reference that changes a
     # pixel by more than the floor (tests/reference_margins.py prints the margins).
-    exposure = load_scene(path).image.exposure
     ref = load_reference(path)
+    exposure = load_scene(path).image.exposure
+    exposure = 0.0 if exposure == "auto" else exposure  # as render_example
     floor = FLOOR * 2.0**-exposure
     for name, changed in perturbations(ref, exposure).items():
-        if np.abs(changed - ref).max() > floor:
+        # Changes to fewer pixels than 2 MAX_BAD (14 px at 80 x 60) are not a region.
+        if np.mean(np.abs(changed - ref).max(axis=-1) > floor) > 2 * MAX_BAD:
             bad = radiance_difference(changed, ref, RTOL, floor)["bad_fraction"]
             assert bad > 2 * MAX_BAD, f"{path.stem}: '{name}' would pass ({bad:.2%} beyond)"
 
