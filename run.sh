@@ -3,6 +3,7 @@
 #   ./run.sh demo [terrell demo options]   render the paper's figures into demo-output/
 #   ./run.sh test [pytest options]         lint and run the test suite (docs build included)
 #   ./run.sh docs [sphinx options]         build the documentation into docs/_build/html/
+#   ./run.sh fuzz [pytest options]         the long profile of the scene-file fuzz test
 # It installs what is missing: Mesa's EGL/OpenGL drivers (apt-get, as root or via sudo), a
 # virtual environment in .venv and terrell with its dependencies (pip, editable).
 set -euo pipefail
@@ -73,6 +74,8 @@ case "$cmd" in
     docs)
         .venv/bin/python -m sphinx -W --keep-going -q -b html docs docs/_build/html "$@"
         echo "run.sh: documentation in docs/_build/html/index.html" ;;
+    fuzz)
+        exec .venv/bin/python -m pytest -q -m fuzz_long tests/test_fuzz.py "$@" ;;
     *)
-        die "usage: ./run.sh demo|test|docs [options]" ;;
+        die "usage: ./run.sh demo|test|docs|fuzz [options]" ;;
 esac

@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import argparse
+import math
+import os
 import platform
 import sys
 import warnings
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from . import __version__
@@ -36,6 +38,16 @@ def _exposure(text: str) -> float | str:
         raise argparse.ArgumentTypeError(f"expected EV stops or 'auto', got {text!r}") from None
     if value != value or abs(value) == float("inf"):
         raise argparse.ArgumentTypeError(f"expected a finite number of EV stops, got {text!r}")
+    return value
+
+
+def _finite(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"must be finite, got {text!r}")
     return value
 
 
@@ -152,7 +164,7 @@ def _parser() -> argparse.ArgumentParser:
     r = _subparser(sub, "render", "render a scene file to an image", EPILOG_RENDER)
     r.add_argument("scene", type=Path, help="scene file (TOML, see docs/scene-format.md)")
     r.add_argument("-o", "--output", type=Path, required=True, help="OUT.png, OUT.jpg or OUT.npy")
-    r.add_argument("--time", type=float, help="world time t̂ of the frame (default camera.time)")
+    r.add_argument("--time", type=_finite, help="world time t̂ of the frame (default camera.time)")
     r.add_argument("--size", type=_size, help="image size WIDTHxHEIGHT")
     r.add_argument(
         "--tessellation",
@@ -304,9 +316,12 @@ def _report_retarded(result) -> None:
             f"{r.mean_iterations:.2f} iterations per vertex (max {r.max_iterations})"
         )
         if r.unconverged:
+            hint = "raise retarded_time.max_iterations"
+            if r.solver != "newton":
+                hint += " or use Newton"
             print(
                 f"terrell: warning: {obj.name}: {r.unconverged} of {r.vertices} vertices did not "
-                "converge and are not drawn (raise retarded_time.max_iterations or use Newton)",
+                f"converge and are not drawn ({hint})",
                 file=sys.stderr,
             )
 
@@ -417,24 +432,86 @@ def run_bench(args: argparse.Namespace, save_json: Path | None = None) -> int:
     )
 
 
+EXIT_INTERNAL = 1
+EXIT_INTERRUPTED = 130
+
+
+def run_command(command: Callable[[argparse.Namespace], int], args: argparse.Namespace) -> int:
+    """Run one CLI command so that whatever goes wrong ends in one line on stderr.
+
+    Every front end's command goes through here (``render``, ``compare``, ``animate``,
+    ``view``...). A :class:`~terrell.errors.TerrellError` (a scene error: file, field,
+    reason; a missing OpenGL driver; a file that cannot be written) prints
+    ``terrell: error: <message>`` and gives exit status 2; so do running out of memory and
+    an operating-system error. Any other exception is a bug in terrell: one line
+    ``terrell: internal error: ...`` and status 1 (``TERRELL_DEBUG=1`` shows the
+    traceback). Warnings raised while the command runs are held back: after a failure only
+    the error line is printed; after success each warning is printed as one
+    ``terrell: warning: <message>`` line.
+
+    Parameters
+    ----------
+    command : callable
+        ``command(args) -> exit status``.
+    args : argparse.Namespace
+
+    Returns
+    -------
+    int
+        The exit status.
+    """
+    debug = os.environ.get("TERRELL_DEBUG", "") not in ("", "0")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            status = command(args)
+        except TerrellError as exc:
+            return _error(str(exc))
+        except KeyboardInterrupt:
+            return EXIT_INTERRUPTED
+        except MemoryError:
+            return _error("out of memory (try a smaller --size or fewer objects)")
+        except OSError as exc:
+            where = f"{exc.filename}: " if getattr(exc, "filename", None) else ""
+            return _error(f"{where}{exc.strerror or exc}")
+        except Exception as exc:  # a bug: still one line, unless debugging
+            if debug:
+                raise
+            reason = " ".join(str(exc).split())[:300] or "(no message)"
+            print(
+                f"terrell: internal error: {type(exc).__name__}: {reason} "
+                "(TERRELL_DEBUG=1 shows the traceback)",
+                file=sys.stderr,
+            )
+            return EXIT_INTERNAL
+    _print_warnings(caught)
+    return status
+
+
+def _print_warnings(caught: Sequence[warnings.WarningMessage]) -> None:
+    seen: set[str] = set()
+    for w in caught:
+        text = " ".join(str(w.message).split())
+        if not isinstance(w.message, SceneWarning):
+            text = f"{w.category.__name__}: {text}"
+        if text not in seen:
+            seen.add(text)
+            print(f"terrell: warning: {text}", file=sys.stderr)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit status (0 ok, 2 bad input or environment)."""
     args = _parser().parse_args(argv)
-    try:
-        commands = {
-            "render": _cmd_render,
-            "demo": _cmd_demo,
-            "info": _cmd_info,
-            "experiment": _cmd_experiment,
-            "compare": _cmd_compare,
-            "bench": _cmd_bench,
-            "view": _cmd_view,
-        }
-        return commands[args.command](args)
-    except TerrellError as exc:
-        return _error(str(exc))
-    except KeyboardInterrupt:
-        return 130
+    commands = {
+        "render": _cmd_render,
+        "demo": _cmd_demo,
+        "info": _cmd_info,
+        "experiment": _cmd_experiment,
+        "compare": _cmd_compare,
+        "bench": _cmd_bench,
+        "view": _cmd_view,
+    }
+    return run_command(commands[args.command], args)
 
 
 if __name__ == "__main__":

@@ -47,6 +47,14 @@ class RenderError(TerrellError, RuntimeError):
 
 
 class SceneWarning(UserWarning):
-    """A frame renders, but not as its author probably meant: nothing lights the objects, or
-    no object is in view. ``str(warning)`` is one line naming the cause; ``terrell render``
-    prints it as ``terrell: warning: <cause>``."""
+    """A frame renders, but not as its author probably meant: nothing lights the objects, no
+    object is in view, or an object cannot be seen at this time (no retarded time: it is not
+    drawn). ``str(warning)`` is one line (``"<file>: <field>: <reason>"`` where a file and
+    field are given); ``terrell render`` prints it as ``terrell: warning: <message>``."""
+
+    def __init__(self, reason: str, field: str | None = None, file: str | Path | None = None):
+        self.reason = reason
+        self.field = field
+        self.file = None if file is None else str(file)
+        parts = [p for p in (self.file, self.field) if p]
+        super().__init__(": ".join([*parts, reason]).replace("\n", " "))

@@ -281,7 +281,18 @@ def tone_map(
         Display-referred linear sRGB in [0, 1] (encode with :func:`srgb_encode`).
     """
     rgb = _as_rgb_image(linear_rgb)
-    c = rgb * (2.0 ** resolve_exposure(exposure_ev, rgb, background))
+    ev = float(resolve_exposure(exposure_ev, rgb, background))
+    if not np.isfinite(ev):
+        raise ValueError(f"exposure must be finite, got {ev!r}")
+    # Beyond +1000 EV every lit pixel of a float32 image (>= 1.4e-45) is exposed past 1e256,
+    # where the tone curves are 1 to float64 precision; the exposure is applied up to there,
+    # so that 2**ev never overflows. A pixel whose exposed value still overflows keeps its
+    # channel ratios at 1e300 (equally saturated).
+    with np.errstate(over="ignore", under="ignore"):
+        c = rgb * float(np.exp2(np.clip(ev, -1100.0, 1000.0)))
+    over = ~np.all(np.isfinite(c), axis=-1)
+    if np.any(over):
+        c[over] = rgb[over] / np.abs(rgb[over]).max(axis=-1, keepdims=True) * 1e300
     y = c @ LUMINANCE_WEIGHTS
     lit = y > 0.0
     y_safe = np.where(lit, y, 1.0)

@@ -29,10 +29,13 @@ class Progress:
         self._start = time.monotonic()
         return self
 
-    def __exit__(self, *exc) -> None:
+    def __exit__(self, exc_type, *exc) -> None:
         if self._shown:
-            self._draw(final=True)
-            self.stream.write("\n")
+            if exc_type is None:
+                self._draw(final=True)
+                self.stream.write("\n")
+            else:  # clear the bar: the error that follows is the only line left
+                self.stream.write("\r" + " " * 80 + "\r")
             self.stream.flush()
 
     def step(self, item: str) -> None:

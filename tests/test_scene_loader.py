@@ -260,11 +260,11 @@ ERROR_CASES = [
         "objects[0].shape",
         "unknown shape 'cone' (expected one of: cube, sphere, grid, train)",
     ),
-    (CAM + OBJ + "[[lights]]\ntemperature = 0\n", "lights[0].temperature", "must be > 0"),
+    (CAM + OBJ + "[[lights]]\ntemperature = 0\n", "lights[0].temperature", "must be >= 0.001"),
     (
         CAM + OBJ + "[[lights]]\ntemperature = 2e6\n",
         "lights[0].temperature",
-        "must be > 0 and <= 1000000 (K), got 2000000.0",
+        "must be >= 0.001 and <= 1000000 (K), got 2000000.0",
     ),
     (CAM + OBJ + "[[lights]]\nintensity = -1\n", "lights[0].intensity", "must be >= 0, got -1"),
     (CAM + OBJ + "[objects.material]\ndiffuse = -0.5\n", "objects[0].material.diffuse", ">= 0"),
@@ -646,7 +646,7 @@ API_ERRORS = [
     (lambda s: s.replace(image=ImageSettings(background=(1, 2))), "image.background", "3"),
     (lambda s: s.replace(image=ImageSettings(max_tessellation=0)), "image.max_tessellation", ""),
     (lambda s: s.replace(camera=Camera(fov_y=200.0)), "camera.fov_y", "< 180"),
-    (lambda s: s.replace(camera=Camera(near=-1.0)), "camera.near", "> 0"),
+    (lambda s: s.replace(camera=Camera(near=-1.0)), "camera.near", ">= 1e-06"),
     (lambda s: s.replace(camera=Camera(time=math.inf)), "camera.time", "finite"),
     (lambda s: s.replace(camera=Camera(worldline="fast")), "camera.worldline", "position(t)"),
     (
@@ -660,7 +660,7 @@ API_ERRORS = [
         "cannot evaluate the position at t = 0: division by zero",
     ),
     (lambda s: s.replace(lights=[Light(direction=(0, 0, 0))]), "lights[0].direction", "zero"),
-    (lambda s: s.replace(lights=[Light(temperature=-5.0)]), "lights[0].temperature", "> 0"),
+    (lambda s: s.replace(lights=[Light(temperature=-5.0)]), "lights[0].temperature", ">= 0.001"),
     (lambda s: s.replace(lights=[Light(), "sun"]), "lights[1]", "must be a Light"),
     (lambda s: s.replace(objects=[s.objects[0], 3]), "objects[1]", "must be a SceneObject"),
     (

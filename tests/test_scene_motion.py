@@ -185,10 +185,10 @@ def test_spin_keyframes_compose_with_the_object_rotation():
 
 
 def test_spin_axis_defaults_to_y_and_rate_may_be_negative():
-    obj = loads_scene(CAM + OBJ + "[objects.spin]\nrate = -2\n").objects[0]
+    obj = loads_scene(CAM + OBJ + "[objects.spin]\nrate = -0.5\n").objects[0]
     assert isinstance(obj.spin, ConstantSpin) and not obj.is_static
     assert isinstance(obj.motion, AtRest)
-    np.testing.assert_allclose(obj.rotation_at(0.5), rotation_matrix([0, 1, 0], -1.0))
+    np.testing.assert_allclose(obj.rotation_at(0.5), rotation_matrix([0, 1, 0], -0.25))
 
 
 def test_orbit_defaults_and_custom_axis():
@@ -231,7 +231,7 @@ def test_inline_motion_and_spin_tables_work():
         CAM
         + OBJ
         + "motion = { type = 'orbit', centre = [0, 0, -10], radius = 3, speed = 0.9 }\n"
-        + "spin = { axis = [1, 0, 0], rate = 1.0 }\n"
+        + "spin = { axis = [1, 0, 0], rate = 0.1 }\n"
     )
     obj = loads_scene(text).objects[0]
     assert isinstance(obj.motion, CircularOrbit) and isinstance(obj.spin, ConstantSpin)
@@ -663,7 +663,7 @@ def test_builtin_accepts_velocity_motion_and_spin(tmp_path):
     np.testing.assert_allclose(obj.position_at(2.0), [2, 2, 3])
 
     orbit = CircularOrbit((0, 0, -10), 2.0, 0.9, phase_deg=90.0)
-    spin = ConstantSpin((0, 1, 0), 0.5, initial=euler_rotation([0, 90, 0]))
+    spin = ConstantSpin((0, 1, 0), 0.1, initial=euler_rotation([0, 90, 0]))
     obj = SceneObject.builtin("sphere", motion=orbit, spin=spin)
     assert obj.motion is orbit and obj.spin is spin
     np.testing.assert_allclose(obj.position, orbit.position(0.0))

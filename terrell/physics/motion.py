@@ -59,12 +59,15 @@ __all__ = [
     "KeyframedSpin",
     "gamma_of",
     "inverse_gamma_of",
+    "inverse_gamma_at",
+    "unit_vector",
     "contract",
     "vertex_positions",
     "vertex_velocities",
     "vertex_positions_from",
     "vertex_velocities_from",
     "max_vertex_speed",
+    "spinning_vertex_speed",
     "rotation_matrix",
     "matrix_to_quaternion",
     "quaternion_to_matrix",
@@ -112,6 +115,24 @@ def inverse_gamma_of(velocity: np.ndarray) -> np.ndarray:
     return np.sqrt((1.0 - b) * (1.0 + b))
 
 
+def inverse_gamma_at(motion: ObjectMotion, t: float | np.ndarray) -> np.ndarray:
+    """1/γ of a motion at world times ``t``: ``motion.inverse_gamma(t)`` where the motion has
+    that method, else :func:`inverse_gamma_of` its velocity.
+
+    A motion whose speed approaches 1 (:class:`HyperbolicMotion`) gives 1/γ from its
+    rapidity, exact where |v| itself rounds to 1 in float64.
+
+    Raises
+    ------
+    ValueError
+        If the velocity is used and some |v| >= 1.
+    """
+    own = getattr(motion, "inverse_gamma", None)
+    if callable(own):
+        return np.asarray(own(t), dtype=np.float64)
+    return inverse_gamma_of(motion.velocity(t))
+
+
 def gamma_of(velocity: np.ndarray) -> np.ndarray:
     """Lorentz factor γ of velocities ``(..., 3)`` (units of c), shape ``(...)``.
 
@@ -157,12 +178,25 @@ def contract(x: np.ndarray, velocity: np.ndarray) -> np.ndarray:
 # ---------------------------------------------------------------------------------------------
 
 
+def unit_vector(v: Sequence[float] | np.ndarray) -> np.ndarray | None:
+    """``v / |v|`` for any finite non-zero vector ``(3,)``, None for the zero vector.
+
+    Scaled by its largest component first, so that |v| neither overflows (components near
+    1e308) nor underflows (components near 1e-320).
+    """
+    a = np.asarray(v, dtype=np.float64)
+    scale = float(np.abs(a).max())
+    if scale == 0.0 or not np.isfinite(scale):
+        return None
+    a = a / scale
+    return a / float(np.linalg.norm(a))
+
+
 def _unit_axis(axis: Sequence[float] | np.ndarray, what: str = "axis") -> np.ndarray:
-    a = as_vector3(axis, what)
-    n = float(np.linalg.norm(a))
-    if n == 0.0:
+    a = unit_vector(as_vector3(axis, what))
+    if a is None:
         raise ValueError(f"{what} must not be the zero vector")
-    return a / n
+    return a
 
 
 def rotation_matrix(axis: Sequence[float] | np.ndarray, angle: float | np.ndarray) -> np.ndarray:
@@ -596,16 +630,19 @@ class HyperbolicMotion:
         v0 = as_vector3(velocity, "velocity")
         acc = as_vector3(acceleration, "acceleration")
         inv_g0 = float(inverse_gamma_of(v0))
-        self.alpha = float(np.linalg.norm(acc))
-        b0 = float(np.linalg.norm(v0))
+        acc_dir, v_dir = unit_vector(acc), unit_vector(v0)
+        self.alpha = 0.0 if acc_dir is None else float(acc @ acc_dir)  # |α| without underflow
+        b0 = 0.0 if v_dir is None else float(v0 @ v_dir)
         if self.alpha > 0.0:
-            self.direction = acc / self.alpha
-            if np.linalg.norm(np.cross(v0, self.direction)) > HYPERBOLIC_PARALLEL_RTOL * b0:
+            self.direction = acc_dir
+            if v_dir is not None and (
+                np.linalg.norm(np.cross(v_dir, self.direction)) > HYPERBOLIC_PARALLEL_RTOL
+            ):
                 raise ValueError(
                     "hyperbolic motion: the velocity must be zero or parallel to the acceleration"
                 )
         elif b0 > 0.0:
-            self.direction = v0 / b0
+            self.direction = v_dir
         else:
             self.direction = np.array([1.0, 0.0, 0.0])
         self.initial_velocity = v0
@@ -615,7 +652,7 @@ class HyperbolicMotion:
 
     def _u(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         u = self.u0 + self.alpha * t
-        return u, np.sqrt(1.0 + u * u)
+        return u, np.hypot(1.0, u)  # γ = √(1 + u²), without overflow for any finite u
 
     def position(self, t: float | np.ndarray) -> np.ndarray:
         """g(t), world frame: ``(3,)`` for a scalar ``t``, ``(n, 3)`` for ``(n,)``."""
@@ -634,7 +671,16 @@ class HyperbolicMotion:
         """d²g/dt² (units of c per unit time): ``(3,)`` or ``(n, 3)``."""
         tt, scalar = _as_times(t)
         _, g = self._u(tt)
-        return _shape_out((self.alpha / g**3)[:, None] * self.direction, scalar)
+        with np.errstate(over="ignore"):  # α/γ³ is 0 where γ³ overflows
+            return _shape_out((self.alpha / g**3)[:, None] * self.direction, scalar)
+
+    def inverse_gamma(self, t: float | np.ndarray) -> np.ndarray:
+        """1/γ = 1/√(1 + u²) at world times ``t``: exact where |v| = u/√(1 + u²) rounds to
+        1 (|u| > 1e8), shape ``()`` or ``(n,)``."""
+        tt, scalar = _as_times(t)
+        _, g = self._u(tt)
+        inv = 1.0 / g
+        return inv[0] if scalar else inv
 
     def proper_time(self, t: float | np.ndarray) -> np.ndarray:
         """τ(t) = ∫₀ᵗ dt'/γ(t'), τ(0) = 0: ``()`` or ``(n,)``."""
@@ -1188,3 +1234,41 @@ def max_vertex_speed(
     t = np.linspace(float(t_start), float(t_end), int(samples))
     v = vertex_velocities(np.repeat(P, t.size, axis=0), np.tile(t, P.shape[0]), motion, spin)
     return float(np.sqrt(np.max(_dot(v, v))))
+
+
+def spinning_vertex_speed(
+    positions: np.ndarray, motion: ObjectMotion, spin: ConstantSpin, t: float
+) -> float:
+    """The largest speed |β + (ω/γ) × R P| of a constantly spinning object's vertices at t.
+
+    The spin turns at ``spin.rate`` per unit proper time, so at ``spin.rate``/γ per unit world
+    time; a value >= 1 means that the rim would outrun light (eq 13 is meaningless there).
+    At most 4096 vertices of ``positions`` are used, with the corners of their bounding box.
+
+    Parameters
+    ----------
+    positions : (n, 3) float
+        Vertex positions P in the object frame.
+    motion : ObjectMotion
+    spin : ConstantSpin
+    t : float
+        World time.
+
+    Returns
+    -------
+    float
+    """
+    beta = np.asarray(motion.velocity(t), dtype=np.float64)
+    tau = float(motion.proper_time(t))
+    omega = spin.rate * float(inverse_gamma_at(motion, t)) * np.asarray(spin.axis)
+    lo = np.asarray(positions.min(axis=0), dtype=np.float64)
+    hi = np.asarray(positions.max(axis=0), dtype=np.float64)
+    pts = positions
+    if len(pts) > 4096:
+        pts = pts[:: len(pts) // 4096]  # before the float64 copy
+    pts = np.asarray(pts, dtype=np.float64)
+    corners = np.array(
+        [[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]
+    )
+    rp = np.vstack([pts, corners]) @ np.asarray(spin.rotation(tau)).T
+    return float(np.linalg.norm(beta + np.cross(omega, rp), axis=1).max())

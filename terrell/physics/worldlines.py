@@ -236,6 +236,9 @@ class CallableMotion:
 
 
 def _orthonormal_view(forward: np.ndarray, up: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    # scaled by the largest component first: any finite non-zero vector is a direction
+    forward = forward / np.abs(forward).max() if np.any(forward) else forward
+    up = up / np.abs(up).max() if np.any(up) else up
     nf = np.linalg.norm(forward)
     nu = np.linalg.norm(up)
     if nf == 0.0:

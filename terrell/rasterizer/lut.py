@@ -84,10 +84,16 @@ class SpectralLUT:
         self.buffer: moderngl.Buffer | None = None
 
     def row(self, key: RowKey) -> int:
-        """Row of a spectrum in the table (computed when first asked for)."""
+        """Row of a spectrum in the table (computed when first asked for: a key whose
+        spectrum cannot be computed raises here and is not added)."""
         if key not in self._rows:
+            lut_row(key)
             self._rows[key] = len(self._rows)
         return self._rows[key]
+
+    def rollback(self) -> None:
+        """Forget the rows added since the last upload (after a failed frame)."""
+        self._rows = {k: r for k, r in self._rows.items() if r < self._uploaded}
 
     def sync(self) -> None:
         """Upload the table if rows were added since the last upload, and bind it."""
@@ -145,8 +151,13 @@ class SpectralLUT2D:
     def layer(self, surface_temperature: float, light_temperature: float) -> int:
         key = (float(surface_temperature), float(light_temperature))
         if key not in self._layers:
+            lut_layer_2d(*key)  # raises here for a spectrum that cannot be computed
             self._layers[key] = len(self._layers)
         return self._layers[key]
+
+    def rollback(self) -> None:
+        """Forget the layers added since the last upload (after a failed frame)."""
+        self._layers = {k: i for k, i in self._layers.items() if i < self._uploaded}
 
     def sync(self) -> None:
         if self.texture is not None and self._uploaded == len(self._layers):

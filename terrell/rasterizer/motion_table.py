@@ -23,15 +23,29 @@ import numpy as np
 from ..physics.motion import (
     ConstantSpin,
     FixedOrientation,
-    inverse_gamma_of,
+    inverse_gamma_at,
     matrix_to_quaternion,
 )
 from ..tolerances import MOTION_TABLE_SAMPLES
 
-__all__ = ["MotionTable", "delay_window", "classify_motion", "fixed_rotation", "MOTION_KIND"]
+__all__ = [
+    "MotionTable",
+    "NoRetardedTime",
+    "delay_window",
+    "classify_motion",
+    "fixed_rotation",
+    "MOTION_KIND",
+]
 
 MOTION_KIND = {"static": 0, "uniform": 1, "tabulated": 2}
 SPIN_KIND = {"fixed": 0, "constant": 1, "tabulated": 2}
+#: Longest light-travel delay searched for a retarded time (units of time, c = 1).
+MAX_DELAY = 1e12
+
+
+class NoRetardedTime(ValueError):
+    """No light the object emitted reaches the camera at this t̂ (within :data:`MAX_DELAY`):
+    the object cannot be seen in this frame."""
 
 
 def classify_motion(obj) -> tuple[str, str]:
@@ -112,8 +126,11 @@ def delay_window(motion, radius: float, camera_position: np.ndarray, t_hat: floa
         while f_hi < 0.0:
             lo, f_lo = hi, f_hi
             hi *= 2.0
-            if hi > 1e12:
-                raise ValueError("no retarded time: the object is out of reach of the camera")
+            if hi > MAX_DELAY:
+                raise NoRetardedTime(
+                    "no retarded time: no light it emitted reaches the camera at "
+                    f"t = {t_hat:g} (delays up to {MAX_DELAY:g} searched)"
+                )
             f_hi = excess(hi)
         return _increasing_root(excess, lo, hi, f_lo, f_hi, 1e-10 * (1.0 + hi))
 
@@ -155,9 +172,8 @@ class MotionTable:
         data[0, :, :3] = motion.position(t) - np.asarray(camera_position, dtype=np.float64)
         tau = np.asarray(motion.proper_time(t), dtype=np.float64)
         data[0, :, 3] = tau
-        beta = motion.velocity(t)
-        data[1, :, :3] = beta
-        data[1, :, 3] = inverse_gamma_of(beta)
+        data[1, :, :3] = motion.velocity(t)
+        data[1, :, 3] = inverse_gamma_at(motion, t)  # from the rapidity where |v| rounds to 1
         if spin is not None:
             data[2] = matrix_to_quaternion(spin.rotation(tau))
             # keep neighbouring quaternions in the same hemisphere for the interpolation

@@ -14,9 +14,11 @@ import moderngl
 import numpy as np
 
 from ..errors import RenderError
-from ..physics.motion import inverse_gamma_of
+from ..physics.motion import inverse_gamma_of, spinning_vertex_speed
 from ..physics.projection import FrameCamera
+from .frame_guard import ObjectSceneError
 from .motion_table import MOTION_KIND, SPIN_KIND, MotionTable, classify_motion, fixed_rotation
+from .resource_cache import ResourceCache
 
 __all__ = ["MovingObjects", "RetardedStats", "SOLVER_CODE", "GUESS_CODE"]
 
@@ -62,13 +64,12 @@ class MovingObjects:
     def __init__(self, ctx: moderngl.Context):
         self.ctx = ctx
         self.counters = ctx.buffer(reserve=16)
-        self._states: dict[int, tuple[object, _History]] = {}
+        #: by scene object (weakly: released once the program drops the object)
+        self._states: ResourceCache[_History] = ResourceCache(_History.release)
         self._dummy_table = ctx.buffer(np.zeros((3, 2, 4), "f4").tobytes())
 
     def forget_history(self) -> None:
         """Drop every object's retarded-time history (the next frame starts from guess 1)."""
-        for _, state in self._states.values():
-            state.release()
         self._states.clear()
 
     def release(self) -> None:
@@ -77,14 +78,11 @@ class MovingObjects:
         self._dummy_table.release()
 
     def _state(self, obj, n_vertices: int) -> _History:
-        entry = self._states.get(id(obj))
-        if entry is None or entry[0] is not obj or entry[1].mesh is not obj.mesh:
-            if entry is not None:
-                entry[1].release()
-            state = _History(obj.mesh, self.ctx.buffer(reserve=max(1, n_vertices) * 8))
-            self._states[id(obj)] = (obj, state)
-            return state
-        return entry[1]
+        state = self._states.get(obj)
+        if state is None or state.mesh is not obj.mesh:
+            buffer = self.ctx.buffer(reserve=max(1, n_vertices) * 8)
+            state = self._states.put(obj, _History(obj.mesh, buffer))
+        return state
 
     @staticmethod
     def solver_for(obj, settings) -> str:
@@ -202,28 +200,13 @@ class MovingObjects:
     @staticmethod
     def _check_spin_speed(obj, motion, spin, t_hat: float) -> None:
         """Refuse a spin that moves vertices faster than light (eq 13 would be meaningless)."""
-        beta = np.asarray(motion.velocity(t_hat), dtype=np.float64)
-        tau = float(motion.proper_time(t_hat))
-        omega = spin.rate * float(inverse_gamma_of(beta)) * np.asarray(spin.axis)
-        pts = obj.mesh.positions
-        if len(pts) > 4096:
-            pts = pts[:: len(pts) // 4096]  # before the float64 copy: it ran over every vertex
-        pts = np.asarray(pts, dtype=np.float64)
-        lo, hi = obj.mesh.bounds
-        corners = np.array(
-            [
-                [x, y, z]
-                for x in lo[0:1].tolist() + hi[0:1].tolist()
-                for y in (lo[1], hi[1])
-                for z in (lo[2], hi[2])
-            ]
-        )
-        rp = np.vstack([pts, corners]) @ np.asarray(spin.rotation(tau)).T
-        speed = float(np.linalg.norm(beta + np.cross(omega, rp), axis=1).max())
-        if speed >= 1.0:
-            raise RenderError(
-                f"object {obj.name!r}: its spin moves vertices faster than light "
-                f"(speed {speed:.3g} >= 1 at t = {t_hat:g}); slow the spin or the object"
+        speed = spinning_vertex_speed(obj.mesh.positions, motion, spin, t_hat)
+        if not speed < 1.0:
+            raise ObjectSceneError(
+                obj,
+                "spin",
+                f"moves vertices faster than light (speed {speed:.3g} >= 1 at t = {t_hat:g}); "
+                "slow the spin or the object",
             )
 
     def read_counters(self, obj, n_vertices: int, settings) -> RetardedStats:

@@ -43,6 +43,7 @@ from ..physics.projection import (
 from ..scene.framing import frame_camera
 from ..scene.meshes import Mesh
 from ..scene.model import Scene, validate_scene
+from ..scene.ranges import MAX_LIGHTS
 from ..tolerances import (
     BEHIND_CAMERA_W,
     DEFERRED_FLAT_PRIMITIVES_PER_PIXEL,
@@ -58,15 +59,16 @@ from ..tolerances import (
 )
 from .baseline import PlainPipeline, rest_frame_rgb
 from .context import GLExtras, create_context, gl_info, load_shader, register_includes
+from .frame_guard import restores_on_failure, warn_unseen
 from .lut import LUT_2D_UNIT, SpectralLUT, SpectralLUT2D
-from .motion_table import classify_motion
+from .motion_table import NoRetardedTime, classify_motion
 from .moving import MovingObjects, RetardedStats
 from .programs import ShaderVariants, set_uniform
+from .resource_cache import ResourceCache
 from .sky import SkyPass
 
 __all__ = ["Renderer", "RenderResult", "ObjectStats", "MAX_LIGHTS"]
 
-MAX_LIGHTS = 8
 _MODE_CODE = {"off": 0, "adaptive": 1, "outline": 2}
 _WORKGROUP = 64
 _WIREFRAME_DEPTH_SCALE = 1.0005
@@ -247,7 +249,6 @@ class _GPUMesh:
 
     def __init__(self, ctx: moderngl.Context, mesh: Mesh):
         self.ctx = ctx
-        self.mesh = mesh  # keeps id(mesh) valid as the cache key
         n, m = mesh.n_vertices, mesh.n_triangles
         pos = np.ascontiguousarray(mesh.positions, dtype="f4")
         nrm = np.ascontiguousarray(mesh.normals, dtype="f4")
@@ -558,7 +559,8 @@ class Renderer:
         self.moving = MovingObjects(self.ctx)
         self.sky = SkyPass(self.ctx, self.gl, self.programs, self.lut)
         self.lut2d.sync()
-        self._meshes: dict[int, _GPUMesh] = {}
+        #: the meshes' GPU buffers, released once the program drops the Mesh (weak keys)
+        self._meshes: ResourceCache[_GPUMesh] = ResourceCache(self._release_mesh)
         self._targets: dict[tuple, _Target] = {}  # by (size, samples), least recent first
         self._plain: PlainPipeline | None = None
         self._deferred_buffer: moderngl.Buffer | None = None
@@ -574,11 +576,13 @@ class Renderer:
     # -- resources -------------------------------------------------------------------------
 
     def _gpu_mesh(self, mesh: Mesh) -> _GPUMesh:
-        gm = self._meshes.get(id(mesh))
-        if gm is None or gm.mesh is not mesh:
-            gm = _GPUMesh(self.ctx, mesh)
-            self._meshes[id(mesh)] = gm
-        return gm
+        gm = self._meshes.get(mesh)
+        return gm if gm is not None else self._meshes.put(mesh, _GPUMesh(self.ctx, mesh))
+
+    def _release_mesh(self, gm: _GPUMesh) -> None:
+        if self._plain is not None:
+            self._plain.forget(gm)
+        gm.release()
 
     def _primitives_query(self, index: int) -> moderngl.Query:
         """The reusable primitives-generated query of a frame's ``index``-th draw."""
@@ -606,11 +610,8 @@ class Renderer:
         self.moving.forget_history()
 
     def forget_meshes(self) -> None:
-        """Release the GPU buffers of every mesh seen so far."""
-        for gm in self._meshes.values():
-            if self._plain is not None:
-                self._plain.forget(gm)
-            gm.release()
+        """Release the GPU buffers of every mesh seen so far (those of meshes the program no
+        longer holds are released at the next frame without this)."""
         self._meshes.clear()
 
     def release(self) -> None:
@@ -911,6 +912,7 @@ class Renderer:
         }
 
     @_current
+    @restores_on_failure
     def render(
         self,
         scene: Scene,
@@ -994,7 +996,14 @@ class Renderer:
         deferred_materials: list[dict[str, object]] = []  # by slot
         for obj, mat in zip(scene.objects, materials, strict=True):
             gm = self._gpu_mesh(obj.mesh)
-            obj_uniforms = self._object_uniforms(scene, obj, gm, cam, advance=True)
+            try:
+                obj_uniforms = self._object_uniforms(scene, obj, gm, cam, advance=True)
+            except NoRetardedTime as exc:  # it cannot be seen at this t̂: warn, draw nothing
+                warn_unseen(scene, obj, exc)
+                with self._primitives_query(len(drawn)):
+                    pass
+                drawn.append((obj, gm.n_triangles, None))
+                continue
             motion = self._motion_constants(obj_uniforms, cam_uniforms)
             self._run_compute(gm, {**cam_uniforms, **obj_uniforms}, mode, motion, cam)
             retarded = None
@@ -1081,7 +1090,10 @@ class Renderer:
         cam_uniforms = self._camera_uniforms(cam, self._max_factor(scene))
         for index, obj in enumerate(scene.objects):
             gm = self._gpu_mesh(obj.mesh)
-            obj_uniforms = self._object_uniforms(scene, obj, gm, cam, advance=False)
+            try:
+                obj_uniforms = self._object_uniforms(scene, obj, gm, cam, advance=False)
+            except NoRetardedTime:  # warned by the main pass
+                continue
             motion = self._motion_constants(obj_uniforms, cam_uniforms)
             self._run_compute(gm, {**cam_uniforms, **obj_uniforms}, mode, motion, cam)
             direct = self._is_direct(motion)
@@ -1198,6 +1210,7 @@ class Renderer:
         return image
 
     @_current
+    @restores_on_failure
     def render_plain(
         self,
         scene: Scene,
@@ -1263,6 +1276,7 @@ class Renderer:
         )
 
     @_current
+    @restores_on_failure
     def project(
         self,
         scene: Scene,

@@ -26,10 +26,11 @@ from ..physics.motion import (
     KeyframedObjectMotion,
     KeyframedSpin,
     UniformVelocity,
+    unit_vector,
 )
 from ..physics.worldlines import KeyframedMotion, KeyframedOrientation, Orientation, UniformMotion
 from ..tolerances import HYPERBOLIC_PARALLEL_RTOL
-from .meshes import BUILTIN_SHAPES, builtin_mesh
+from .meshes import BUILTIN_SHAPES, Mesh, builtin_mesh
 from .model import (
     MAX_IMAGE_SIZE,
     MSAA_SAMPLES,
@@ -49,6 +50,7 @@ from .model import (
     _wrap,
     check_bool,
     check_choice,
+    check_direction,
     check_exposure,
     check_int,
     check_name,
@@ -63,6 +65,7 @@ from .model import (
     sized_mesh,
     validate_scene,
 )
+from .ranges import MAX_ACCELERATION
 from .sky import sky_from_table
 
 if sys.version_info >= (3, 11):
@@ -165,9 +168,11 @@ def load_scene(path: str | Path) -> Scene:
         raise SceneError("cannot read scene file: is a directory", None, label) from None
     except PermissionError:
         raise SceneError("cannot read scene file: permission denied", None, label) from None
-    except OSError as exc:
+    except OSError as exc:  # file name too long, I/O error...
         reason = exc.strerror or type(exc).__name__
         raise SceneError(f"cannot read scene file: {reason}", None, label) from None
+    except ValueError as exc:  # a NUL byte in the path
+        raise SceneError(f"cannot read scene file: {exc}", None, label) from None
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as exc:
@@ -217,10 +222,7 @@ def loads_scene(
             ) from None
     if not isinstance(text, str):
         raise SceneError(f"scene text must be a string, got {describe(text)}", None, label)
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise SceneError(_toml_reason(exc), None, label) from None
+    data = _parse_toml(text, label)
     return _build(data, path, base_dir, label)
 
 
@@ -273,6 +275,24 @@ def _build(
     except SceneError as err:
         raise (err if label is None else err.with_file(label)) from None
     return scene
+
+
+def _parse_toml(text: str, label: str) -> dict[str, Any]:
+    """``tomllib.loads``, its own limits included, every failure a SceneError of ``label``."""
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise SceneError(_toml_reason(exc), None, label) from None
+    except RecursionError:
+        raise SceneError(
+            "invalid TOML: arrays or inline tables nested too deeply for the parser", None, label
+        ) from None
+    except ValueError as exc:  # an integer literal beyond int()'s digit limit
+        reason = " ".join(str(exc).split()) or "unreadable value"
+        if "digits" in reason:
+            limit = getattr(sys, "get_int_max_str_digits", lambda: 4300)()
+            reason = f"an integer literal has more than {limit} digits"
+        raise SceneError(f"invalid TOML: {reason}", None, label) from None
 
 
 def _toml_reason(exc: Exception) -> str:
@@ -454,8 +474,8 @@ def _camera(value: Any) -> Camera:
         worldline = _wrap(lambda: UniformMotion(position, velocity), f"{w}.velocity")
 
     if orientation is None:
-        forward = _get(t, "forward", w, np.array([0.0, 0.0, -1.0]), _vec(nonzero=True))
-        up = _get(t, "up", w, np.array([0.0, 1.0, 0.0]), _vec(nonzero=True))
+        forward = _get(t, "forward", w, np.array([0.0, 0.0, -1.0]), check_direction)
+        up = _get(t, "up", w, np.array([0.0, 1.0, 0.0]), check_direction)
         check_view(forward, up, f"{w}.up")
         orientation = _wrap(lambda: Orientation(forward, up), f"{w}.up")
     return Camera(time=time, worldline=worldline, orientation=orientation, fov_y=fov_y, near=near)
@@ -510,8 +530,8 @@ def _keyframes(value: Any, where: str) -> tuple[KeyframedMotion, KeyframedOrient
             missing = "up" if "forward" in t else "forward"
             raise SceneError("missing (forward and up must be given together)", f"{k}.{missing}")
         if "forward" in t:
-            fw = check_vector(t["forward"], f"{k}.forward", nonzero=True)
-            up = check_vector(t["up"], f"{k}.up", nonzero=True)
+            fw = check_direction(t["forward"], f"{k}.forward")
+            up = check_direction(t["up"], f"{k}.up")
             check_view(fw, up, f"{k}.up")
             views.append((fw, up))
         else:
@@ -543,7 +563,7 @@ def _light(value: Any, where: str) -> Light:
     t = _table(value, where, LIGHT_FIELDS)
     d = Light()
     return Light(
-        direction=_get(t, "direction", where, d.direction, _vec(nonzero=True)),
+        direction=_get(t, "direction", where, d.direction, check_direction),
         temperature=_get(t, "temperature", where, d.temperature, check_temperature),
         intensity=_get(t, "intensity", where, d.intensity, _real(low=0.0)),
     )
@@ -605,12 +625,9 @@ def _object(value: Any, where: str, index: int, base: Path) -> SceneObject:
         stem = shape
     else:
         assert raw_mesh is not None
-        file = Path(raw_mesh).expanduser()
-        if not file.is_absolute():
-            file = base / file
-        unscaled = read_mesh_file(file, raw_mesh, f"{where}.mesh")
+        file, unscaled = _mesh_file(raw_mesh, base, f"{where}.mesh")
         mesh = sized_mesh(lambda: unscaled.scaled(size), size, f"{where}.size")
-        mesh_path = str(file.resolve())
+        mesh_path = str(file)
         stem = file.stem or "mesh"
     return SceneObject(
         mesh=mesh,
@@ -624,6 +641,22 @@ def _object(value: Any, where: str, index: int, base: Path) -> SceneObject:
         motion=motion,
         spin=spin,
     )
+
+
+def _mesh_file(raw: str, base: Path, where: str) -> tuple[Path, Mesh]:
+    """The resolved path and the mesh of ``objects[i].mesh``; any failure a SceneError."""
+    try:
+        file = Path(raw).expanduser()
+        if not file.is_absolute():
+            file = base / file
+        mesh = read_mesh_file(file, raw, where)
+        return file.resolve(), mesh
+    except SceneError:
+        raise
+    except (OSError, ValueError, RuntimeError) as exc:  # too long, NUL byte, ~user unknown
+        reason = getattr(exc, "strerror", None) or " ".join(str(exc).split()) or "bad path"
+        shown = raw if len(raw) <= 60 else raw[:57] + "..."
+        raise SceneError(f"cannot read mesh {shown!r}: {reason}", where) from None
 
 
 def _object_motion(t: Mapping[str, Any], where: str, position: np.ndarray) -> ObjectMotion | None:
@@ -675,7 +708,7 @@ def _orbit(m: Mapping[str, Any], w: str) -> CircularOrbit:
     centre = _required(m, "centre", w, _vec())
     radius = _required(m, "radius", w, _real(low=0.0, low_open=True))
     speed = _required(m, "speed", w, _speed)
-    axis = _get(m, "axis", w, np.array([0.0, 1.0, 0.0]), _vec(nonzero=True))
+    axis = _get(m, "axis", w, np.array([0.0, 1.0, 0.0]), check_direction)
     phase = _get(m, "phase", w, 0.0, _real())
     return _wrap(lambda: CircularOrbit(centre, radius, speed, axis=axis, phase_deg=phase), w)
 
@@ -684,9 +717,14 @@ def _hyperbolic(m: Mapping[str, Any], w: str, position: np.ndarray) -> Hyperboli
     velocity = _get(m, "velocity", w, np.zeros(3), _vec())
     check_speed(velocity, f"{w}.velocity")
     acceleration = _required(m, "acceleration", w, _vec())
-    v, a = float(np.linalg.norm(velocity)), float(np.linalg.norm(acceleration))
-    if v > 0.0 and a > 0.0:
-        if np.linalg.norm(np.cross(velocity, acceleration)) > HYPERBOLIC_PARALLEL_RTOL * v * a:
+    if float(np.abs(acceleration).max()) > MAX_ACCELERATION:
+        raise SceneError(
+            f"components must be within ±{MAX_ACCELERATION:g} (units of c per unit time)",
+            f"{w}.acceleration",
+        )
+    v_dir, a_dir = unit_vector(velocity), unit_vector(acceleration)
+    if v_dir is not None and a_dir is not None:
+        if np.linalg.norm(np.cross(v_dir, a_dir)) > HYPERBOLIC_PARALLEL_RTOL:
             raise SceneError(
                 "must be parallel to the acceleration, or zero (hyperbolic motion is along a "
                 "straight line)",
@@ -736,6 +774,6 @@ def _spin(value: Any, w: str, rotation: np.ndarray) -> Spin:
         return _wrap(lambda: KeyframedSpin(times, rotations), where, "keyframes: ")
     if "rate" not in t:
         raise SceneError("missing required field (give axis and rate, or keyframes)", f"{w}.rate")
-    axis = _get(t, "axis", w, np.array([0.0, 1.0, 0.0]), _vec(nonzero=True))
+    axis = _get(t, "axis", w, np.array([0.0, 1.0, 0.0]), check_direction)
     rate = check_real(t["rate"], f"{w}.rate")
     return _wrap(lambda: ConstantSpin(axis, rate, initial=rotation), w)

@@ -18,6 +18,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import numbers
+import weakref
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -29,10 +30,14 @@ from ..errors import SceneError
 from ..physics.motion import (
     AtRest,
     CircularOrbit,
+    ConstantSpin,
     FixedOrientation,
     ObjectMotion,
     Spin,
     UniformVelocity,
+    inverse_gamma_at,
+    spinning_vertex_speed,
+    unit_vector,
 )
 from ..physics.retarded import INITIAL_GUESSES, SOLVERS
 from ..physics.worldlines import (
@@ -48,6 +53,17 @@ from ..tolerances import (
     RETARDED_TIME_MAX_ITERATIONS,
 )
 from .meshes import BUILTIN_SHAPES, Mesh, builtin_mesh, load_mesh
+from .ranges import (
+    FOV_Y_RANGE,
+    MAX_COORDINATE,
+    MAX_EXPOSURE,
+    MAX_LIGHTS,
+    MAX_RADIANCE_SCALE,
+    MAX_SHININESS,
+    MIN_TEMPERATURE,
+    NEAR_RANGE,
+    speed_problem,
+)
 
 __all__ = [
     "ImageSettings",
@@ -68,6 +84,8 @@ __all__ = [
     "MSAA_SAMPLES",
     "MAX_IMAGE_SIZE",
     "MAX_TEMPERATURE",
+    "MIN_TEMPERATURE",
+    "MAX_LIGHTS",
 ]
 
 #: Values of ``image.tessellation``: paper eq 10, eq 11, or no tessellation.
@@ -282,10 +300,8 @@ class Light:
     def __post_init__(self) -> None:
         d = _try_array(self.direction, (3,))
         if d is not None:
-            n = float(np.linalg.norm(d))
-            if math.isfinite(n) and n > 0.0:
-                d = d / n
-            self.direction = d
+            unit = unit_vector(d) if np.all(np.isfinite(d)) else None
+            self.direction = d if unit is None else unit
 
 
 @dataclass
@@ -800,7 +816,7 @@ def check_exposure(value: Any, field_name: str) -> float | str:
         if value != "auto":
             raise SceneError(f'must be a number of EV stops or "auto", got {value!r}', field_name)
         return value
-    return check_real(value, field_name)
+    return check_real(value, field_name, low=-MAX_EXPOSURE, high=MAX_EXPOSURE, unit="EV")
 
 
 def check_bool(value: Any, field_name: str) -> bool:
@@ -873,23 +889,55 @@ def _fmt_vec(arr: np.ndarray) -> str:
 
 
 def check_speed(velocity: np.ndarray, field_name: str) -> None:
-    """Refuse a velocity with |v| >= 1 (units of c)."""
-    speed = float(np.linalg.norm(velocity))
-    if not speed < MAX_SPEED_EXCLUSIVE:
-        raise SceneError(f"speed |v| = {speed:.6g} must be < 1 (units of c)", field_name)
+    """Refuse a velocity with |v| >= 1 (units of c), tested exactly (ranges.speed_problem)."""
+    problem = speed_problem(velocity)
+    if problem is not None:
+        raise SceneError(problem, field_name)
 
 
 def check_view(forward: np.ndarray, up: np.ndarray, up_field: str) -> None:
     """Refuse an ``up`` parallel to ``forward`` (both already checked non-zero)."""
-    f = forward / np.linalg.norm(forward)
-    u = up / np.linalg.norm(up)
+    f, u = unit_vector(forward), unit_vector(up)
     if np.linalg.norm(u - np.dot(u, f) * f) < 1e-9:
         raise SceneError("must not be parallel to forward", up_field)
 
 
+def check_colour(value: Any, field_name: str) -> np.ndarray:
+    """Check a linear RGB colour: 3 components in [0, ranges.MAX_RADIANCE_SCALE]."""
+    rgb = check_vector(value, field_name, nonnegative=True)
+    if rgb.max() > MAX_RADIANCE_SCALE:
+        raise SceneError(
+            f"components must be <= {MAX_RADIANCE_SCALE:g}, got {_fmt_vec(rgb)}", field_name
+        )
+    return rgb
+
+
+def check_extent(point: np.ndarray, field_name: str, what: str = "") -> np.ndarray:
+    """Refuse a point with a component beyond ranges.MAX_COORDINATE; return it."""
+    if float(np.abs(point).max()) > MAX_COORDINATE:
+        what = f"{what} " if what else ""
+        raise SceneError(
+            f"{what}components must be within ±{MAX_COORDINATE:g}, got {_fmt_vec(point)}",
+            field_name,
+        )
+    return point
+
+
+def check_time(value: Any, field_name: str) -> float:
+    """Check a world time: finite, |t| <= ranges.MAX_COORDINATE."""
+    return check_real(value, field_name, low=-MAX_COORDINATE, high=MAX_COORDINATE)
+
+
+def check_direction(value: Any, field_name: str) -> np.ndarray:
+    """Check a direction: any finite non-zero vector; return its unit vector ``(3,)``."""
+    unit = unit_vector(check_vector(value, field_name, nonzero=True))
+    assert unit is not None  # finite and non-zero
+    return unit
+
+
 def check_temperature(value: Any, field_name: str) -> float:
-    """Check a colour temperature: 0 < T <= 1e6 kelvin."""
-    return check_real(value, field_name, low=0.0, low_open=True, high=MAX_TEMPERATURE, unit="K")
+    """Check a colour temperature: 1e-3 <= T <= 1e6 kelvin (ranges.MIN_TEMPERATURE)."""
+    return check_real(value, field_name, low=MIN_TEMPERATURE, high=MAX_TEMPERATURE, unit="K")
 
 
 def check_name(value: Any, field_name: str) -> str:
@@ -1021,9 +1069,15 @@ def check_motion(
         )
     speed_field = speed_field or field_name
     for t in times:
-        _eval_vector(motion.position, t, field_name, "the position")
+        p = _eval_vector(motion.position, t, field_name, "the position")
+        check_extent(p, field_name, f"the position at t = {t:g}")
         v = _eval_vector(motion.velocity, t, field_name, "the velocity")
-        check_speed(v, speed_field)
+        if callable(getattr(motion, "inverse_gamma", None)):  # 1/γ exact where |v| rounds to 1
+            inv_gamma = float(inverse_gamma_at(motion, t))
+            if not (math.isfinite(inv_gamma) and inv_gamma > 0.0):
+                raise SceneError(f"speed reaches 1 at t = {t:g} (1/γ = {inv_gamma:g})", speed_field)
+        else:
+            check_speed(v, speed_field)
         _eval_vector(motion.acceleration, t, field_name, "the acceleration")
         try:
             tau = motion.proper_time(t)
@@ -1108,6 +1162,10 @@ def _validate(scene: Scene) -> None:
     _validate_camera(scene.camera)
     if not isinstance(scene.lights, (list, tuple)):
         raise SceneError(f"must be a list of Light, got {describe(scene.lights)}", "lights")
+    if len(scene.lights) > MAX_LIGHTS:
+        raise SceneError(
+            f"at most {MAX_LIGHTS} lights are supported, got {len(scene.lights)}", "lights"
+        )
     for i, light in enumerate(scene.lights):
         _validate_light(light, f"lights[{i}]")
     if not isinstance(scene.objects, (list, tuple)):
@@ -1131,7 +1189,7 @@ def _validate(scene: Scene) -> None:
 def _validate_image(im: ImageSettings) -> None:
     check_int(im.width, "image.width", low=1, high=MAX_IMAGE_SIZE)
     check_int(im.height, "image.height", low=1, high=MAX_IMAGE_SIZE)
-    check_vector(im.background, "image.background", nonnegative=True)
+    check_colour(im.background, "image.background")
     check_choice(im.tessellation, "image.tessellation", TESSELLATION_MODES)
     if not _is_int(im.samples) or int(im.samples) not in MSAA_SAMPLES:
         raise SceneError(
@@ -1140,7 +1198,7 @@ def _validate_image(im: ImageSettings) -> None:
         )
     check_exposure(im.exposure, "image.exposure")
     check_bool(im.wireframe, "image.wireframe")
-    check_vector(im.wireframe_color, "image.wireframe_color", nonnegative=True)
+    check_colour(im.wireframe_color, "image.wireframe_color")
     if im.max_tessellation is not None:
         check_int(im.max_tessellation, "image.max_tessellation", low=1)
     check_choice(im.shading, "image.shading", SHADING_MODES)
@@ -1200,6 +1258,15 @@ def _validate_spin(obj: Any, where: str, rotation: np.ndarray, camera_time: floa
     if camera_time != 0.0:
         taus.append(float(obj.motion.proper_time(camera_time)))
     check_spin(obj.spin, field_name, taus)
+    if isinstance(obj.spin, ConstantSpin) and obj.spin.rate != 0.0:
+        for t in sorted({0.0, camera_time}):
+            speed = spinning_vertex_speed(obj.mesh.positions, obj.motion, obj.spin, t)
+            if not speed < 1.0:
+                raise SceneError(
+                    f"moves vertices faster than light (speed {speed:.3g} >= 1 at t = {t:g}); "
+                    "slow the spin or the object",
+                    field_name,
+                )
     r0 = np.asarray(obj.spin.rotation(0.0), np.float64)
     if np.abs(r0 - rotation).max() > CONSISTENCY_TOLERANCE:
         raise SceneError(
@@ -1222,10 +1289,10 @@ def _eval_vector(fn: Any, t: float, field_name: str, what: str) -> np.ndarray:
 
 
 def _validate_camera(cam: Camera) -> None:
-    t = check_real(cam.time, "camera.time")
+    t = check_time(cam.time, "camera.time")
     wl = cam.worldline
     if isinstance(wl, UniformMotion):
-        check_vector(wl.origin, "camera.position")
+        check_extent(check_vector(wl.origin, "camera.position"), "camera.position")
         check_speed(check_vector(wl.constant_velocity, "camera.velocity"), "camera.velocity")
     elif isinstance(wl, KeyframedMotion):
         _eval_vector(wl.position, t, "camera.keyframes", "the position")
@@ -1252,8 +1319,10 @@ def _validate_camera(cam: Camera) -> None:
     if not np.any(up != 0):
         raise SceneError("must not be the zero vector", "camera.up")
     check_view(fwd, up, "camera.up")
-    check_real(cam.fov_y, "camera.fov_y", low=0.0, low_open=True, high=180.0, high_open=True)
-    check_real(cam.near, "camera.near", low=0.0, low_open=True)
+    lo, hi = FOV_Y_RANGE
+    check_real(cam.fov_y, "camera.fov_y", low=lo, high=hi, high_open=True, unit="degrees")
+    lo, hi = NEAR_RANGE
+    check_real(cam.near, "camera.near", low=lo, high=hi)
 
 
 def _validate_light(light: Any, where: str) -> None:
@@ -1268,15 +1337,17 @@ def _validate_light(light: Any, where: str) -> None:
             f"{where}.direction",
         )
     check_temperature(light.temperature, f"{where}.temperature")
-    check_real(light.intensity, f"{where}.intensity", low=0.0)
+    check_real(light.intensity, f"{where}.intensity", low=0.0, high=MAX_RADIANCE_SCALE)
 
 
 def _validate_material(mat: Any, where: str) -> None:
     if not isinstance(mat, Material):
         raise SceneError(f"must be a Material, got {describe(mat)}", where)
     check_temperature(mat.temperature, f"{where}.temperature")
-    for name in ("ambient", "diffuse", "specular", "shininess", "emission", "blink_period"):
-        check_real(getattr(mat, name), f"{where}.{name}", low=0.0)
+    for name in ("ambient", "diffuse", "specular", "emission"):
+        check_real(getattr(mat, name), f"{where}.{name}", low=0.0, high=MAX_RADIANCE_SCALE)
+    check_real(mat.shininess, f"{where}.shininess", low=0.0, high=MAX_SHININESS)
+    check_real(mat.blink_period, f"{where}.blink_period", low=0.0)
     check_real(mat.blink_duty, f"{where}.blink_duty", low=0.0, low_open=True, high=1.0)
 
 
@@ -1286,6 +1357,17 @@ def _validate_mesh(mesh: Any, where: str) -> None:
     # only the type needs checking here (this runs for every rendered frame).
     if not isinstance(mesh, Mesh):
         raise SceneError(f"must be a Mesh, got {describe(mesh)}", where)
+
+
+_MESH_EXTENTS: weakref.WeakKeyDictionary[Mesh, float] = weakref.WeakKeyDictionary()
+
+
+def _mesh_extent(mesh: Mesh) -> float:
+    """Largest |coordinate| of a mesh's vertices (computed once per mesh)."""
+    extent = _MESH_EXTENTS.get(mesh)
+    if extent is None:
+        extent = _MESH_EXTENTS[mesh] = float(np.abs(mesh.bounds).max())
+    return extent
 
 
 def _validate_object(obj: Any, where: str, camera_time: float) -> None:
@@ -1300,7 +1382,12 @@ def _validate_object(obj: Any, where: str, camera_time: float) -> None:
         )
     check_real(obj.size, f"{where}.size", low=0.0, low_open=True)
     _validate_mesh(obj.mesh, f"{where}.mesh")
-    position = check_vector(obj.position, f"{where}.position")
+    if _mesh_extent(obj.mesh) > MAX_COORDINATE:
+        raise SceneError(
+            f"the mesh at this size reaches beyond {MAX_COORDINATE:g} from its origin",
+            f"{where}.size",
+        )
+    position = check_extent(check_vector(obj.position, f"{where}.position"), f"{where}.position")
     rotation = check_rotation_matrix(obj.rotation, f"{where}.rotation")
     _validate_motion(obj, where, position, camera_time)
     _validate_spin(obj, where, rotation, camera_time)
