@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
 from terrell.errors import SceneError, SceneWarning
@@ -30,109 +30,106 @@ SHAPES = ("cube", "sphere", "grid", "train")
 
 # -- values ------------------------------------------------------------------------------------
 
-INF = math.inf
-#: Reals at and around the documented bounds (and float32's and float64's ends).
-BOUNDARY_REALS = (
-    0.0,
-    -0.0,
-    5e-324,
-    1e-310,
-    1e-300,
-    1e-40,
-    1e-38,
-    1e-12,
-    1e-6,
-    1e-3,
-    0.001,
-    0.1,
-    0.5,
-    0.9,
-    1.0,
-    1.5,
-    2.0,
-    10.0,
-    90.0,
-    179.0,
-    179.999,
-    180.0,
-    1e6,
-    1e6 + 1,
-    1e9,
-    1e12,
-    1e15,
-    1e38,
-    3.5e38,
-    1e300,
-    1.7976931348623157e308,
-    -1.0,
-    -1e-300,
-    -1e300,
-    INF,
-    -INF,
-    math.nan,
-)
-
-reals = st.one_of(
-    st.sampled_from(BOUNDARY_REALS),
-    st.floats(-20.0, 20.0),
-    st.floats(allow_nan=True, allow_infinity=True),
-)
-positive = st.one_of(st.sampled_from(BOUNDARY_REALS), st.floats(0.0, 5.0))
-junk = st.one_of(
+INF, NAN = math.inf, math.nan
+#: Values no real field accepts.
+NOT_FINITE = (INF, -INF, NAN)
+_junk = st.one_of(
     st.booleans(),
     st.text(max_size=8),
     st.integers(-(2**70), 2**70),
     st.just([]),
     st.lists(st.integers(-3, 3), max_size=4),
     st.just({"a": 1}),
-    st.sampled_from(BOUNDARY_REALS),
+    st.sampled_from([*NOT_FINITE, 5e-324, -1e300, 1e300, 3.5e38, 0.0]),
 )
 
 
+def mostly(valid, invalid):
+    """``valid`` alone: a generated scene is valid up to its boundaries; ``invalid`` lists
+    what is just beyond them, which :func:`mutated` puts in one field (:data:`BEYOND`)."""
+    BEYOND.append(invalid)
+    return valid
+
+
+#: Values just beyond the documented boundaries (filled by :func:`mostly`).
+BEYOND: list = []
+
+
+def near(*edges, low=None, high=None):
+    """The documented edges themselves, or a value between ``low`` and ``high``."""
+    inside = [st.sampled_from(edges)]
+    if low is not None:
+        inside.append(st.floats(low, high))
+    return st.one_of(*inside)
+
+
+def bad(*values):
+    return st.sampled_from([*values, *NOT_FINITE])
+
+
+#: A few temperatures only: each new one costs the renderer its Doppler tables (seconds).
+temperatures = mostly(near(1e-3, 500.0, 6500.0, 1e6), bad(5e-324, 0.0, -1.0, 1e6 + 1))
+scales = mostly(
+    near(0.0, 5e-324, 1e-300, 0.5, 1.0, 10.0, 1e12, low=0.0, high=3.0),
+    bad(-1e-300, 1.0001e12, 3.5e38),
+)
+shininesses = mostly(near(0.0, 1.0, 32.0, 1e6, low=0.0, high=100.0), bad(-1.0, 1e7, 1e300))
+coordinates = mostly(near(0.0, 1e-300, -1e9, 1e9, 1e3, low=-10.0, high=10.0), bad(1.0001e9, 1e300))
+times = mostly(near(0.0, -1e9, 1e9, 5e-324, low=-30.0, high=30.0), bad(2e9, -1e300))
+reals = st.one_of(st.floats(-20.0, 20.0), st.floats(allow_nan=True, allow_infinity=True))
+
+
 @st.composite
-def vectors(draw, scale=reals):
-    return [draw(scale) for _ in range(3)]
+def vectors(draw, component=coordinates):
+    return [draw(component) for _ in range(3)]
 
 
 @st.composite
 def directions(draw):
-    """Directions: ordinary, tiny or huge components, zero, or not a vector at all."""
-    kind = draw(st.integers(0, 5))
-    if kind == 0:
-        return draw(vectors(st.floats(-1.0, 1.0)))
-    if kind == 1:  # any finite magnitude: valid when non-zero
-        e = draw(st.sampled_from([-320, -300, -200, -38, 0, 38, 200, 300, 307]))
-        return [draw(st.floats(-1.0, 1.0)) * 10.0**e for _ in range(3)]
-    if kind == 2:
-        return [0.0, 0.0, 0.0]
-    return draw(vectors())
+    """Any finite non-zero vector (tiny or huge components) is valid; zero or NaN is not."""
+    kind = draw(st.integers(0, 9))
+    if kind <= 4:
+        return draw(vectors(st.floats(-1.0, 1.0))) if kind else [0.0, 0.0, -1.0]
+    e = draw(st.sampled_from([-320, -300, -200, -38, 0, 38, 200, 300, 307]))
+    return [draw(st.floats(-1.0, 1.0)) * 10.0**e for _ in range(3)]
+
+
+mostly(st.nothing(), st.sampled_from([[0.0, 0.0, 0.0], [NAN, 1.0, 0.0], [INF, 0.0, 0.0]]))
 
 
 @st.composite
 def velocities(draw):
-    """Speeds far from, near, at and just beyond 1 (exactly), and nonsense."""
-    kind = draw(st.integers(0, 4))
-    if kind == 0:
+    """Speeds far from, near, at and just beyond 1 (exactly)."""
+    kind = draw(st.integers(0, 9))
+    if kind <= 3:
         return draw(vectors(st.floats(-0.5, 0.5)))
-    if kind == 1:  # |v| = 1 - 10^-k along a random direction
+    if kind <= 7:  # |v| = 1 - 10^-k along a random direction
         d = np.array(draw(vectors(st.floats(-1.0, 1.0)))) + [1e-3, 0, 0]
         d /= np.linalg.norm(d)
         k = draw(st.sampled_from([1, 3, 6, 9, 12, 15, 16]))
         return (d * (1.0 - 10.0**-k)).tolist()
-    if kind == 2:  # exactly 1, and the next floats either side
-        return draw(
-            st.sampled_from(
-                [
-                    [0.6, 0.8, 0.0],
-                    [1.0, 0.0, 0.0],
-                    [0.0, 0.0, -0.9999999999999999],
-                    [0.7071067811865476, 0.7071067811865476, 0.0],
-                    [0.7071067811865475, 0.7071067811865475, 0.0],
-                    [0.5773502691896258, 0.5773502691896258, 0.5773502691896258],
-                ]
-            )
+    return draw(
+        st.sampled_from(
+            [
+                [0.0, 0.0, -0.9999999999999999],  # the float below 1: valid
+                [0.7071067811865475, 0.7071067811865475, 0.0],  # |v|^2 = 1 - 1e-16
+            ]
         )
-    return draw(vectors())
+    )
+
+
+mostly(
+    st.nothing(),
+    st.sampled_from(
+        [
+            [0.6, 0.8, 0.0],  # exactly 1
+            [1.0, 0.0, 0.0],
+            [0.7071067811865476, 0.7071067811865476, 0.0],  # |v|^2 = 1 + 4e-17
+            [0.5773502691896258, 0.5773502691896258, 0.5773502691896258],  # 1 + 1e-16
+            [1e300, 0.0, 0.0],
+        ]
+    ),
+)
 
 
 # -- scenes ------------------------------------------------------------------------------------
@@ -142,14 +139,14 @@ def velocities(draw):
 def materials(draw):
     m = {}
     for key, values in (
-        ("temperature", st.one_of(st.sampled_from([1e-3, 500.0, 6500.0, 1e6, 5e-324]), reals)),
-        ("ambient", positive),
-        ("diffuse", positive),
-        ("specular", positive),
-        ("shininess", positive),
-        ("emission", positive),
-        ("blink_period", positive),
-        ("blink_duty", st.one_of(st.sampled_from([1e-300, 0.5, 1.0]), reals)),
+        ("temperature", temperatures),
+        ("ambient", scales),
+        ("diffuse", scales),
+        ("specular", scales),
+        ("shininess", shininesses),
+        ("emission", scales),
+        ("blink_period", mostly(near(0.0, 1e-300, 0.5, 1e300, low=0.0, high=3.0), bad(-1.0))),
+        ("blink_duty", mostly(near(1e-300, 0.5, 1.0, low=0.01, high=1.0), bad(0.0, 1.5))),
     ):
         if draw(st.booleans()):
             m[key] = draw(values)
@@ -162,40 +159,47 @@ def motions(draw):
     if kind == "orbit":
         m = {
             "type": "orbit",
-            "centre": draw(vectors(st.one_of(st.floats(-20, 20), reals))),
-            "radius": draw(st.one_of(st.sampled_from([1e-300, 1e-9, 0.5, 3.0, 1e9]), positive)),
-            "speed": draw(st.one_of(st.sampled_from([0.5, 0.99, 1 - 1e-16, 1.0]), positive)),
+            "centre": [draw(st.floats(-3, 3)), draw(st.floats(-3, 3)), draw(st.floats(-30, -5))],
+            "radius": draw(mostly(near(1e-300, 1e-9, 1e-3, 1e9, low=0.1, high=10.0), bad(0.0))),
+            "speed": draw(mostly(near(1e-300, 0.5, 0.99, 1 - 1e-16, low=0.0, high=0.99), bad(1.0))),
         }
         if draw(st.booleans()):
             m["axis"] = draw(directions())
         return m
     if kind == "hyperbolic":
-        m = {"type": "hyperbolic", "acceleration": draw(vectors(st.sampled_from(BOUNDARY_REALS)))}
+        acc = mostly(near(0.0, 1e-300, 1.0, 1e9, low=-2.0, high=2.0), bad(1.1e9))
+        m = {"type": "hyperbolic", "acceleration": [draw(acc), 0.0, 0.0]}
         if draw(st.booleans()):
-            m["acceleration"] = draw(st.sampled_from([[1.0, 0.0, 0.0], [0.0, 0.0, 0.5]]))
+            m["acceleration"] = draw(vectors(acc))
         if draw(st.booleans()):
-            m["velocity"] = draw(velocities())
+            u = draw(velocities())
+            m["velocity"] = [u[0], 0.0, 0.0] if draw(st.booleans()) else u
         return m
-    n = draw(st.integers(1, 3))
-    times = sorted(draw(st.lists(st.floats(-20, 20), min_size=n, max_size=n)))
-    keys = [{"time": t, "position": draw(vectors(st.floats(-10, 10)))} for t in times]
+    t = draw(st.floats(-20, 20))
+    p = np.array([draw(st.floats(-3, 3)), draw(st.floats(-3, 3)), draw(st.floats(-20, -5))])
+    keys = []
+    for _ in range(draw(st.integers(2, 3))):
+        keys.append({"time": t, "position": p.tolist()})
+        dt = draw(st.sampled_from([1e-6, 0.5, 3.0, 100.0]))
+        t, p = t + dt, p + dt * np.array(draw(vectors(st.floats(-0.4, 0.4))))
     if draw(st.booleans()):
         for k in keys:
-            k["velocity"] = draw(velocities())
+            k["velocity"] = draw(vectors(st.floats(-0.4, 0.4)))
     return {"type": "keyframes", "keyframes": keys}
 
 
 @st.composite
-def objects(draw, meshes: dict[str, str]):
+def objects(draw, meshes: dict[str, str], shapes=SHAPES):
     o: dict = {}
-    if draw(st.integers(0, 3)) == 0 and meshes:
-        o["mesh"] = draw(st.sampled_from(sorted(meshes)))
+    if draw(st.integers(0, 5)) == 0 and meshes:
+        good = [m for m in meshes if m in ("ok.obj", "huge.obj", "flat.obj")]
+        o["mesh"] = draw(st.sampled_from(sorted(meshes) if draw(st.booleans()) else good))
     else:
-        o["shape"] = draw(st.sampled_from(SHAPES))
+        o["shape"] = draw(st.sampled_from(shapes))
         if o["shape"] == "train" and draw(st.booleans()):
-            o["cars"] = draw(st.sampled_from([1, 2, 0, 51]))
+            o["cars"] = draw(mostly(st.sampled_from([1, 2, 3]), st.sampled_from([0, 51])))
     if draw(st.booleans()):
-        o["size"] = draw(st.one_of(st.sampled_from([1e-300, 1e-6, 0.5, 2.0, 1e9, 1e12]), reals))
+        o["size"] = draw(mostly(near(1e-300, 1e-6, 0.5, 2.0, 1e6, low=0.1, high=3.0), bad(0.0)))
     mover = draw(st.integers(0, 3))
     if mover == 1:
         o["velocity"] = draw(velocities())
@@ -203,22 +207,26 @@ def objects(draw, meshes: dict[str, str]):
         o["motion"] = draw(motions())
     if "motion" not in o or o["motion"]["type"] == "hyperbolic":
         o["position"] = draw(
-            st.one_of(
-                vectors(st.floats(-5, 5)).map(lambda p: [p[0], p[1], -abs(p[2]) - 3]), vectors()
+            mostly(
+                st.tuples(st.floats(-3, 3), st.floats(-3, 3), st.floats(-30, -3)).map(list),
+                vectors(),
             )
         )
     if draw(st.booleans()):
-        o["rotation"] = draw(vectors())
+        o["rotation"] = draw(vectors(mostly(st.floats(-360, 360), reals)))
     if draw(st.integers(0, 3)) == 0:
         if draw(st.booleans()):
-            o["spin"] = {"rate": draw(st.one_of(st.floats(-2, 2), reals))}
+            o["spin"] = {"rate": draw(mostly(st.floats(-0.1, 0.1), reals))}
             if draw(st.booleans()):
                 o["spin"]["axis"] = draw(directions())
         else:
             o["spin"] = {
                 "keyframes": [
-                    {"time": 0.0, "rotation": draw(vectors())},
-                    {"time": draw(st.floats(0.1, 5)), "rotation": draw(vectors())},
+                    {"time": 0.0, "rotation": draw(vectors(st.floats(-90, 90)))},
+                    {
+                        "time": draw(st.floats(0.1, 5)),
+                        "rotation": draw(vectors(st.floats(-90, 90))),
+                    },
                 ]
             }
     if draw(st.booleans()):
@@ -227,48 +235,52 @@ def objects(draw, meshes: dict[str, str]):
 
 
 @st.composite
-def scenes(draw, meshes: dict[str, str]):
+def scenes(draw, meshes: dict[str, str], shapes=SHAPES):
     """A scene as nested dicts: mostly valid, with values at the documented boundaries."""
     image = {"width": WIDTH, "height": HEIGHT, "samples": 1}
     if draw(st.booleans()):
-        image["background"] = draw(vectors(positive))
+        image["background"] = draw(vectors(scales))
     if draw(st.booleans()):
-        image["exposure"] = draw(st.one_of(st.sampled_from([-100.0, 100.0, 1e300]), reals))
+        image["exposure"] = draw(mostly(near(-100.0, 0.0, 100.0, low=-5.0, high=5.0), bad(1e300)))
     if draw(st.booleans()):
         image["tessellation"] = draw(st.sampled_from(["adaptive", "outline", "off"]))
     if draw(st.integers(0, 4)) == 0:
         image["wireframe"] = True
     camera: dict = {}
     if draw(st.booleans()):
-        camera["time"] = draw(st.one_of(st.floats(-30, 30), reals))
+        camera["time"] = draw(times)
     if draw(st.booleans()):
         camera["velocity"] = draw(velocities())
     if draw(st.booleans()):
-        camera["position"] = draw(st.one_of(vectors(st.floats(-3, 3)), vectors()))
+        camera["position"] = draw(mostly(vectors(st.floats(-3, 3)), vectors()))
     if draw(st.booleans()):
         camera["forward"] = draw(directions())
     if draw(st.booleans()):
         camera["up"] = draw(directions())
     if draw(st.booleans()):
-        camera["fov_y"] = draw(st.one_of(st.sampled_from([1e-40, 1e-3, 60.0, 179.999]), reals))
+        camera["fov_y"] = draw(
+            mostly(near(1e-3, 60.0, 179.999, low=1.0, high=170.0), bad(0.0, 1e-40, 180.0))
+        )
     if draw(st.booleans()):
-        camera["near"] = draw(st.one_of(st.sampled_from([1e-40, 1e-6, 0.01, 1e6]), positive))
+        camera["near"] = draw(
+            mostly(near(1e-6, 0.01, 1.0, 1e6, low=1e-3, high=1.0), bad(0.0, 1e-40, 1e7))
+        )
     lights = []
-    for _ in range(draw(st.sampled_from([0, 1, 2, 8, 9]))):
+    for _ in range(draw(st.sampled_from([0, 1, 1, 2, 8]))):
         light = {}
         if draw(st.booleans()):
             light["direction"] = draw(directions())
         if draw(st.booleans()):
-            light["temperature"] = draw(st.one_of(st.sampled_from([1e-3, 6500.0, 5e-324]), reals))
+            light["temperature"] = draw(temperatures)
         if draw(st.booleans()):
-            light["intensity"] = draw(positive)
+            light["intensity"] = draw(scales)
         lights.append(light)
     n = draw(st.integers(1, 2))
     scene = {
         "image": image,
         "camera": camera,
         "lights": lights,
-        "objects": [draw(objects(meshes)) for _ in range(n)],
+        "objects": [draw(objects(meshes, shapes)) for _ in range(n)],
     }
     if draw(st.integers(0, 4)) == 0:
         scene["retarded_time"] = {
@@ -289,6 +301,9 @@ def _paths(value, prefix=()):
             yield from _paths(v, (*prefix, i))
 
 
+junk = st.one_of(_junk, st.deferred(lambda: st.one_of(*BEYOND)), st.deferred(lambda: velocities()))
+
+
 @st.composite
 def mutated(draw, scene):
     """``scene`` with one value replaced by junk, one key removed or a key misspelt."""
@@ -297,7 +312,10 @@ def mutated(draw, scene):
     parent = scene
     for k in path[:-1]:
         parent = parent[k]
-    action = draw(st.integers(0, 2))
+    action = draw(st.integers(0, 3))
+    if action == 3:  # one light more than the shaders hold
+        scene["lights"] = [{} for _ in range(9)]
+        return scene
     if action == 0:
         parent[path[-1]] = draw(junk)
     elif action == 1:
@@ -322,7 +340,7 @@ def _toml_value(v) -> str:
             return "inf" if v > 0 else "-inf"
         return repr(v)
     if isinstance(v, str):
-        return '"' + v.encode("unicode_escape").decode("ascii").replace('"', '\\"') + '"'
+        return '"' + "".join(_toml_char(c) for c in v) + '"'
     if isinstance(v, list):
         return "[" + ", ".join(_toml_value(x) for x in v) + "]"
     if isinstance(v, dict):
@@ -330,9 +348,17 @@ def _toml_value(v) -> str:
     raise TypeError(type(v))
 
 
+def _toml_char(c: str) -> str:
+    if c in '"\\':
+        return "\\" + c
+    if ord(c) < 0x20 or ord(c) == 0x7F:
+        return f"\\u{ord(c):04x}"
+    return c
+
+
 def _key(k) -> str:
     k = str(k)
-    return k if k.replace("_", "").replace("-", "").isalnum() and k.isascii() else f'"{k}"'
+    return k if k.replace("_", "").replace("-", "").isalnum() and k.isascii() else _toml_value(k)
 
 
 def to_toml(scene: dict) -> str:
@@ -386,17 +412,11 @@ MESH_FILES = {
 }
 
 
-def write_meshes(folder: Path) -> dict[str, str]:
-    """The mesh files above in ``folder``, and paths that are not readable mesh files."""
+def write_meshes(folder: Path) -> None:
+    """The mesh files above in ``folder``, and a folder where a mesh file is expected."""
     for name, text in MESH_FILES.items():
         (folder / name).write_text(text)
     (folder / "folder.obj").mkdir(exist_ok=True)
-    names = {name: name for name in MESH_FILES}
-    names["folder.obj"] = "folder.obj"
-    names["missing.obj"] = "missing.obj"
-    names["long"] = "x" * 300 + ".obj"
-    names["nul"] = "a\u0000b.obj"
-    return names
 
 
 # -- the contract ------------------------------------------------------------------------------
@@ -421,7 +441,7 @@ def _load_and_render(path: Path, renderer) -> str:
         _check_error(err, path)
         return "refused by the loader"
     try:
-        result = renderer.render(scene)
+        result = renderer.render(scene, size=(WIDTH, HEIGHT), samples=1)
     except SceneError as err:
         _check_error(err, path)
         return "refused at render time"
@@ -463,14 +483,15 @@ def _run(data, folder: Path, renderer, reference: np.ndarray) -> None:
     path = folder / "fuzz.toml"
     path.write_bytes(data)
     outcome = check_contract(path, renderer)
+    event(outcome)
     if outcome != "rendered":  # a failed frame leaves the renderer as good as before
         again = renderer.render(load_scene(_good_scene(folder))).image
         np.testing.assert_array_equal(again, reference)
 
 
 @st.composite
-def scene_files(draw, meshes: dict[str, str]) -> bytes:
-    scene = draw(scenes(meshes))
+def scene_files(draw, meshes: dict[str, str], shapes=SHAPES) -> bytes:
+    scene = draw(scenes(meshes, shapes))
     kind = draw(st.integers(0, 9))
     if kind <= 3:
         return to_toml(scene).encode()
@@ -479,36 +500,43 @@ def scene_files(draw, meshes: dict[str, str]) -> bytes:
     return draw(corrupted(to_toml(scene)))
 
 
+#: The mesh paths scene files refer to (written by :func:`write_meshes`).
+MESH_PATHS = (*MESH_FILES, "folder.obj", "missing.obj", "x" * 300 + ".obj", "a\u0000b.obj")
+
+FAST = settings(
+    max_examples=120,
+    derandomize=True,  # the same examples every run: the suite stays reproducible
+    database=None,
+    deadline=None,
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
+)
+LONG = settings(
+    max_examples=4000,
+    deadline=None,
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
+)
+
+
 @pytest.fixture(scope="module")
-def fuzz_folder(tmp_path_factory):
+def fuzz_env(tmp_path_factory, renderer):
+    """(folder with the mesh files, the renderer, the good scene's image)."""
     folder = tmp_path_factory.mktemp("fuzz")
-    return folder, write_meshes(folder)
+    write_meshes(folder)
+    reference = renderer.render(load_scene(_good_scene(folder))).image
+    return folder, renderer, reference
 
 
-def _property(max_examples: int, derandomize: bool):
-    def test(fuzz_folder, renderer):
-        folder, names = fuzz_folder
-        meshes = dict(names)
-        reference = renderer.render(load_scene(_good_scene(folder))).image
-
-        @settings(
-            max_examples=max_examples,
-            deadline=None,
-            derandomize=derandomize,
-            database=None if derandomize else settings.default.database,
-            suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
-        )
-        @given(scene_files({v: v for v in meshes.values()}))
-        def prop(data):
-            _run(data, folder, renderer, reference)
-
-        prop()
-
-    return test
+@FAST
+@given(data=scene_files({p: p for p in MESH_PATHS}, shapes=("cube", "sphere")))
+def test_scene_files_fast(fuzz_env, data):
+    """The fast profile (the normal suite): 120 fixed examples, 16x12 images, the light
+    built-in shapes (the long profile has the grid and the train too)."""
+    _run(data, *fuzz_env)
 
 
-test_scene_files_fast = _property(max_examples=250, derandomize=True)
-test_scene_files_fast.__doc__ = "The fast profile: 250 fixed examples (the normal suite)."
-
-test_scene_files_long = pytest.mark.fuzz_long(_property(max_examples=4000, derandomize=False))
-test_scene_files_long.__doc__ = "The long profile: 4000 fresh examples (./run.sh fuzz)."
+@pytest.mark.fuzz_long
+@LONG
+@given(data=scene_files({p: p for p in MESH_PATHS}))
+def test_scene_files_long(fuzz_env, data):
+    """The long profile (./run.sh fuzz): 4000 fresh examples."""
+    _run(data, *fuzz_env)

@@ -127,11 +127,12 @@ class Mesh:
     name: str = ""
 
     def __post_init__(self) -> None:
-        positions = np.array(self.positions, dtype=np.float32, order="C", copy=True)
+        with np.errstate(over="ignore", invalid="ignore"):  # beyond float32: inf, refused below
+            positions = np.array(self.positions, dtype=np.float32, order="C", copy=True)
         if positions.ndim != 2 or positions.shape[1] != 3:
             raise MeshError(f"mesh positions must have shape (n, 3), got {positions.shape}")
         if not np.all(np.isfinite(positions)):
-            raise MeshError("mesh has non-finite vertex positions")
+            raise MeshError("mesh has non-finite vertex positions (or beyond float32's 3.4e38)")
         normals = np.asarray(self.normals, dtype=np.float64)
         if normals.shape != positions.shape:
             raise MeshError(f"mesh normals must have shape {positions.shape}, got {normals.shape}")

@@ -18,7 +18,6 @@ from __future__ import annotations
 import dataclasses
 import math
 import numbers
-import weakref
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -1359,17 +1358,6 @@ def _validate_mesh(mesh: Any, where: str) -> None:
         raise SceneError(f"must be a Mesh, got {describe(mesh)}", where)
 
 
-_MESH_EXTENTS: weakref.WeakKeyDictionary[Mesh, float] = weakref.WeakKeyDictionary()
-
-
-def _mesh_extent(mesh: Mesh) -> float:
-    """Largest |coordinate| of a mesh's vertices (computed once per mesh)."""
-    extent = _MESH_EXTENTS.get(mesh)
-    if extent is None:
-        extent = _MESH_EXTENTS[mesh] = float(np.abs(mesh.bounds).max())
-    return extent
-
-
 def _validate_object(obj: Any, where: str, camera_time: float) -> None:
     if not isinstance(obj, SceneObject):
         raise SceneError(f"must be a SceneObject, got {describe(obj)}", where)
@@ -1382,7 +1370,7 @@ def _validate_object(obj: Any, where: str, camera_time: float) -> None:
         )
     check_real(obj.size, f"{where}.size", low=0.0, low_open=True)
     _validate_mesh(obj.mesh, f"{where}.mesh")
-    if _mesh_extent(obj.mesh) > MAX_COORDINATE:
+    if float(np.abs(obj.mesh.bounds).max()) > MAX_COORDINATE:  # bounds: cached per mesh
         raise SceneError(
             f"the mesh at this size reaches beyond {MAX_COORDINATE:g} from its origin",
             f"{where}.size",

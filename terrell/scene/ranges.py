@@ -60,7 +60,8 @@ def speed_problem(velocity: np.ndarray) -> str | None:
     whose float64 norm rounds to 1 is refused too (the Lorentz factor would be infinite).
     """
     v = np.asarray(velocity, dtype=np.float64)
-    b = float(np.linalg.norm(v))
+    scale = float(np.abs(v).max())
+    b = scale * float(np.linalg.norm(v / scale)) if scale > 0.0 else 0.0  # no overflow
     if b < 0.999999:  # the float norm is within a few ulp: far from 1
         return None
     if not b < 1.0:
