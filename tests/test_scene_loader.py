@@ -253,8 +253,8 @@ ERROR_CASES = [
     (CAM + "fov_y = 180\n" + OBJ, "camera.fov_y", "must be > 0 and < 180, got 180"),
     (CAM + "fov_y = 0\n" + OBJ, "camera.fov_y", "must be > 0 and < 180"),
     (CAM + "near = 0\n" + OBJ, "camera.near", "must be > 0, got 0"),
-    (CAM + OBJ + "size = 0\n", "objects[0].size", "must be > 0, got 0"),
-    (CAM + OBJ + "size = -2.0\n", "objects[0].size", "must be > 0, got -2.0"),
+    (CAM + OBJ + "size = 0\n", "objects[0].size", "must be >= 1e-30, got 0"),
+    (CAM + OBJ + "size = -2.0\n", "objects[0].size", "must be >= 1e-30, got -2.0"),
     (
         CAM + '[[objects]]\nshape = "cone"\n',
         "objects[0].shape",
@@ -602,10 +602,10 @@ def test_scene_from_dict_accepts_tuples_and_names_no_file_by_default():
     data["objects"][0]["size"] = -1
     with pytest.raises(SceneError) as info:
         scene_from_dict(data)
-    assert str(info.value) == "objects[0].size: must be > 0, got -1"
+    assert str(info.value) == "objects[0].size: must be >= 1e-30, got -1"
     with pytest.raises(SceneError) as info:
         scene_from_dict(data, path="s.toml")
-    assert str(info.value) == "s.toml: objects[0].size: must be > 0, got -1"
+    assert str(info.value) == "s.toml: objects[0].size: must be >= 1e-30, got -1"
     with pytest.raises(SceneError, match="^scene: must be a table, got 3$"):
         scene_from_dict(3)  # type: ignore[arg-type]
 
@@ -686,7 +686,7 @@ API_ERRORS = [
     (
         lambda s: s.replace(objects=[dataclasses.replace(s.objects[0], size=0)]),
         "objects[0].size",
-        "> 0",
+        ">= 1e-30",
     ),
     (
         lambda s: s.replace(objects=[dataclasses.replace(s.objects[0], shape="cone")]),

@@ -65,7 +65,7 @@ from .model import (
     sized_mesh,
     validate_scene,
 )
-from .ranges import MAX_ACCELERATION
+from .ranges import MAX_ACCELERATION, MIN_SIZE
 from .sky import sky_from_table
 
 if sys.version_info >= (3, 11):
@@ -608,7 +608,7 @@ def _object(value: Any, where: str, index: int, base: Path) -> SceneObject:
     else:
         raw_mesh = _mesh_string(t["mesh"], f"{where}.mesh")
     name = _get(t, "name", where, None, check_name)
-    size = _get(t, "size", where, 1.0, _real(low=0.0, low_open=True))
+    size = _get(t, "size", where, 1.0, _real(low=MIN_SIZE))
     cars = _get(t, "cars", where, None, lambda v, f: check_int(v, f, low=1, high=50))
     if cars is not None and shape != "train":
         raise SceneError('only a train has cars (shape = "train")', f"{where}.cars")

@@ -59,6 +59,7 @@ from .ranges import (
     MAX_LIGHTS,
     MAX_RADIANCE_SCALE,
     MAX_SHININESS,
+    MIN_SIZE,
     MIN_TEMPERATURE,
     NEAR_RANGE,
     speed_problem,
@@ -1368,7 +1369,7 @@ def _validate_object(obj: Any, where: str, camera_time: float) -> None:
         raise SceneError(
             f"must be a string or None, got {describe(obj.mesh_path)}", f"{where}.mesh_path"
         )
-    check_real(obj.size, f"{where}.size", low=0.0, low_open=True)
+    check_real(obj.size, f"{where}.size", low=MIN_SIZE)
     _validate_mesh(obj.mesh, f"{where}.mesh")
     if float(np.abs(obj.mesh.bounds).max()) > MAX_COORDINATE:  # bounds: cached per mesh
         raise SceneError(

@@ -18,6 +18,7 @@ __all__ = [
     "MAX_RADIANCE_SCALE",
     "MAX_SHININESS",
     "MAX_COORDINATE",
+    "MIN_SIZE",
     "MAX_ACCELERATION",
     "NEAR_RANGE",
     "FOV_Y_RANGE",
@@ -41,6 +42,9 @@ MAX_SHININESS = 1.0e6
 #: a coordinate times the largest Lorentz factor float64 speeds allow (γ < 7e7), squared,
 #: stays inside float32.
 MAX_COORDINATE = 1.0e9
+#: Smallest object size (scale factor): every built-in's and mesh's vertices stay distinct
+#: normal float32 numbers (the smallest is 1.2e-38).
+MIN_SIZE = 1.0e-30
 #: Largest proper acceleration |α| of hyperbolic motion (units of c per unit time).
 MAX_ACCELERATION = 1.0e9
 #: camera.near: (lowest, highest) in the camera frame; reversed-Z depth near / w stays a
