@@ -65,7 +65,10 @@ def speed_problem(velocity: np.ndarray) -> str | None:
     """
     v = np.asarray(velocity, dtype=np.float64)
     scale = float(np.abs(v).max())
-    b = scale * float(np.linalg.norm(v / scale)) if scale > 0.0 else 0.0  # no overflow
+    if scale > 1e150:  # |v|^2 would overflow; far beyond 1 anyway
+        b = scale * float(np.linalg.norm(v / scale))
+    else:
+        b = float(np.linalg.norm(v))
     if b < 0.999999:  # the float norm is within a few ulp: far from 1
         return None
     if not b < 1.0:

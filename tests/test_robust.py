@@ -1,0 +1,282 @@
+"""Regression tests of robustness (issue 14): one per cause the fuzzing found, and the state a
+failed frame leaves behind.
+
+Each cause ended in a traceback, a refused valid scene or a broken renderer before; here it
+ends in a SceneError naming the file and field, a warning, or a finite picture.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import gc
+import math
+import subprocess
+import sys
+import warnings
+
+import numpy as np
+import pytest
+
+import terrell
+from terrell.errors import SceneError, SceneWarning
+from terrell.image import tone_map
+from terrell.physics.motion import CallableObjectMotion, HyperbolicMotion
+from terrell.scene import Light, Material, Scene, SceneObject, load_scene, loads_scene
+
+SMALL = "[image]\nwidth = 16\nheight = 12\nsamples = 1\n"
+CAM = "[camera]\n"
+LIGHT = "[[lights]]\ndirection = [0.0, -1.0, -1.0]\n"
+CUBE = '[[objects]]\nshape = "cube"\nposition = [0.0, 0.0, -4.0]\n'
+GOOD = SMALL + CAM + LIGHT + CUBE
+
+
+def _write(tmp_path, text: str | bytes, name: str = "scene.toml"):
+    path = tmp_path / name
+    (path.write_bytes if isinstance(text, bytes) else path.write_text)(text)
+    return path
+
+
+def _refused(path, field: str | None, fragment: str) -> SceneError:
+    with pytest.raises(SceneError) as info:
+        load_scene(path)
+    msg = str(info.value)
+    assert "\n" not in msg and msg.startswith(f"{path}: "), msg
+    if field is not None:
+        assert f": {field}: " in msg, msg
+    assert fragment in msg, msg
+    return info.value
+
+
+@pytest.fixture(scope="module")
+def good_image(renderer):
+    return renderer.render(loads_scene(GOOD)).image
+
+
+# -- the causes of the issue's table -------------------------------------------------------------
+
+
+def test_an_object_without_a_retarded_time_is_warned_about_and_not_drawn(gl):
+    # Uniformly accelerated from x = -inf: before t = -1 no light from it has reached x = 0.
+    text = (
+        SMALL
+        + CAM
+        + "time = -10\n"
+        + LIGHT
+        + CUBE
+        + '[[objects]]\nshape = "sphere"\nposition = [0.0, 0.0, -10.0]\n'
+        + 'motion = {type = "hyperbolic", acceleration = [1.0, 0.0, 0.0]}\n'
+    )
+    scene = loads_scene(text, path="accel.toml")
+    with pytest.warns(SceneWarning, match=r"accel\.toml: objects\[1\]: no retarded time"):
+        result = gl.render(scene)
+    assert [o.primitives for o in result.objects][1] == 0
+    assert result.objects[0].primitives > 0 and np.all(np.isfinite(result.image))
+    alone = gl.render(loads_scene(SMALL + CAM + "time = -10\n" + LIGHT + CUBE)).image
+    np.testing.assert_array_equal(result.image, alone)  # the frame is the cube's alone
+
+
+def test_an_integer_of_more_than_4300_digits(tmp_path):
+    path = _write(tmp_path, CAM + "time = " + "9" * 5000 + "\n" + CUBE)
+    _refused(path, None, "integer literal has more than")
+
+
+def test_arrays_nested_beyond_the_parser(tmp_path):
+    path = _write(tmp_path, CAM + "position = " + "[" * 3000 + "]" * 3000 + "\n")
+    _refused(path, None, "nested too deeply")
+
+
+def test_invalid_utf8_and_empty_files(tmp_path):
+    _refused(_write(tmp_path, b"\xff\xfe[camera]\n"), None, "not UTF-8")
+    _refused(_write(tmp_path, b""), "camera", "missing required table")
+
+
+@pytest.mark.parametrize(
+    "mesh, fragment",
+    [
+        ("x" * 5000 + ".obj", "File name too long"),
+        ("missing.obj", "file not found"),
+        ("a\u0000b.obj", "cannot read mesh"),
+        (".", "is a directory"),
+    ],
+)
+def test_mesh_paths_that_cannot_be_opened(tmp_path, mesh, fragment):
+    escaped = mesh.replace("\u0000", "\\u0000")
+    path = _write(tmp_path, CAM + f'[[objects]]\nmesh = "{escaped}"\n')
+    _refused(path, "objects[0].mesh", fragment)
+
+
+def test_mesh_vertices_beyond_float32_are_refused_without_a_warning(tmp_path):
+    (tmp_path / "big.obj").write_text("v 1e39 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+    path = _write(tmp_path, CAM + '[[objects]]\nmesh = "big.obj"\n')
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        _refused(path, "objects[0].mesh", "float32")
+
+
+def test_hyperbolic_motion_whose_speed_rounds_to_1(gl):
+    motion = HyperbolicMotion([0.0, 0.0, -10.0], [0.0, 0.0, 0.0], [1.0, 0.0, 0.0])
+    t = 1e9  # u = 1e9: |v| = u / sqrt(1 + u^2) is 1.0 in float64
+    assert float(np.linalg.norm(motion.velocity(t))) == 1.0
+    assert math.isclose(float(motion.inverse_gamma(t)), 1.0 / math.hypot(1.0, 1e9), rel_tol=1e-15)
+    text = (
+        SMALL
+        + CAM
+        + LIGHT
+        + '[[objects]]\nshape = "cube"\nposition = [0.0, 0.0, -10.0]\n'
+        + 'motion = {type = "hyperbolic", acceleration = [1.0, 0.0, 0.0]}\n'
+    )
+    scene = loads_scene(text)
+    for time in (0.0, 10.0, 1e9):
+        image = gl.render(scene, time=time).image
+        assert np.all(np.isfinite(image))
+    assert gl.render(scene, time=10.0).image.max() > 0  # it is seen, receding
+
+
+def test_a_temperature_of_5e_324_is_refused_and_leaves_the_renderer_working(gl, good_image):
+    for where in (
+        "[[lights]]\ntemperature = 5e-324\n",
+        CUBE + "material = {temperature = 5e-324}\n",
+    ):
+        scene_text = CAM + where + CUBE
+        with pytest.raises(SceneError, match=r"temperature: must be >= 0.001"):
+            loads_scene(scene_text)
+    moving = SceneObject.builtin("cube", position=(0, 0, -4), velocity=(0.5, 0, 0))
+    moving.material = Material(temperature=5e-324)
+    scene = loads_scene(GOOD).replace(objects=[moving])
+    with pytest.raises(SceneError, match=r"objects\[0\].material.temperature"):
+        gl.render(scene)
+    np.testing.assert_array_equal(gl.render(loads_scene(GOOD)).image, good_image)
+
+
+def test_odd_builtin_sizes_are_refused_by_the_range_not_an_assertion():
+    with pytest.raises(SceneError, match=r"objects\[0\]\.size: must be >= 1e-30"):
+        loads_scene(CAM + CUBE + "size = 5e-324\n")
+    assert loads_scene(CAM + CUBE + "size = 1e-30\n").objects[0].mesh.n_triangles > 0
+
+
+def test_tone_mapping_of_extreme_exposures():
+    rgb = np.array([[[3e38, 1.0, 0.5], [1e-30, 2e-30, 0.0]]])
+    for ev in (1e308, 2000.0, -2000.0, -1e308):
+        out = tone_map(rgb, ev)
+        assert np.all(np.isfinite(out)) and out.min() >= 0.0 and out.max() <= 1.0
+    np.testing.assert_allclose(tone_map(rgb, 2000.0)[0, 0], tone_map(rgb, 0.0)[0, 0], rtol=1e-12)
+    assert tone_map(rgb, -2000.0).max() == 0.0
+
+
+@pytest.mark.parametrize(
+    "text, field, fragment",
+    [
+        (CAM + "[[lights]]\nintensity = 3.5e38\n" + CUBE, "lights[0].intensity", "<= 1000000"),
+        (CAM + CUBE + "material = {emission = 1e39}\n", "objects[0].material.emission", "<="),
+        (CAM + CUBE + "material = {ambient = 1e13}\n", "objects[0].material.ambient", "<="),
+        ("[image]\nbackground = [1e39, 0, 0]\n" + CAM + CUBE, "image.background", "<= 1e+12"),
+        ("[image]\nexposure = 1e300\n" + CAM + CUBE, "image.exposure", "<= 100"),
+        (CAM + "near = 1e-40\n" + CUBE, "camera.near", ">= 1e-06"),
+        (CAM + "fov_y = 1e-40\n" + CUBE, "camera.fov_y", ">= 0.001"),
+    ],
+)
+def test_values_beyond_float32_are_refused_with_the_field(text, field, fragment):
+    with pytest.raises(SceneError) as info:
+        loads_scene(text)
+    assert f"{field}: " in str(info.value) and fragment in str(info.value), str(info.value)
+
+
+def test_more_lights_than_the_shaders_hold_are_refused_by_the_loader():
+    with pytest.raises(SceneError, match=r"^<string>: lights: at most 8 lights"):
+        loads_scene(CAM + "[[lights]]\n" * 9 + CUBE)
+
+
+def test_a_superluminal_spin_is_refused_by_the_loader_and_at_render_time(gl):
+    with pytest.raises(SceneError, match=r"s\.toml: objects\[0\]\.spin: moves vertices faster"):
+        loads_scene(CAM + CUBE + "spin = {rate = 5.0}\n", path="s.toml")
+    # Slow at the camera's time, superluminal at the frame's: the renderer names the field.
+    text = SMALL + CAM + LIGHT + CUBE + "velocity = [0.0, 0.0, 0.0]\nspin = {rate = 1.0}\n"
+    scene = loads_scene(text, path="s.toml")
+    obj = scene.objects[0]
+    fast = CallableObjectMotion(lambda t: np.array([0.0, 0.0, -4.0 + 0.9 * max(t, 0.0)]))
+    obj.motion = fast
+    with pytest.raises(SceneError, match=r"^s\.toml: objects\[0\]\.spin: moves vertices"):
+        gl.render(scene, time=20.0)
+
+
+def test_speeds_whose_exact_magnitude_is_1_or_above_are_refused():
+    for v in ("[0.6, 0.8, 0.0]", "[0.7071067811865476, 0.7071067811865476, 0.0]"):
+        with pytest.raises(SceneError, match=r"camera\.velocity: speed \|v\| = 1"):
+            loads_scene(CAM + f"velocity = {v}\n" + CUBE)
+    # The float just below: valid, and it renders.
+    loads_scene(CAM + "velocity = [0.7071067811865475, 0.7071067811865475, 0.0]\n" + CUBE)
+
+
+def test_directions_of_any_magnitude(gl, good_image):
+    for forward, up in (
+        ("[0, 0, -1e-200]", "[0, 1e300, 0]"),
+        ("[0.0, 0.0, -1e300]", "[0, 5e-324, 0]"),
+    ):
+        text = SMALL + CAM + f"forward = {forward}\nup = {up}\n" + LIGHT + CUBE
+        np.testing.assert_array_equal(gl.render(loads_scene(text)).image, good_image)
+    light = "[[lights]]\ndirection = [0.0, -1e-300, -1e-300]\n"
+    image = gl.render(loads_scene(SMALL + CAM + light + CUBE)).image
+    np.testing.assert_allclose(image, good_image, atol=1e-6)
+    with pytest.raises(SceneError, match=r"camera\.up: must not be parallel to forward"):
+        loads_scene(CAM + "forward = [0, 0, -1e-200]\nup = [0, 0, 1e300]\n" + CUBE)
+
+
+# -- state after a failed frame --------------------------------------------------------------------
+
+
+def test_a_frame_failing_midway_leaves_the_renderer_as_before(gl, good_image):
+    def position(t):
+        if t < -1.0:
+            raise RuntimeError("this motion is only known from t = -1")
+        return np.array([0.0, 0.0, -4.0])
+
+    obj = SceneObject.builtin("cube", motion=CallableObjectMotion(position))
+    obj.material = Material(temperature=4321.0)  # a new spectrum: Doppler tables added
+    scene = Scene(image=loads_scene(GOOD).image, lights=[Light(temperature=3210.0)], objects=[obj])
+    with pytest.raises(RuntimeError, match="only known"):
+        gl.render(scene, time=0.0, wireframe=True)  # the motion table asks for t < -1
+    assert gl.lut._uploaded == len(gl.lut._rows)  # no row registered but not uploaded
+    assert gl.lut2d._uploaded == len(gl.lut2d._layers)
+    assert not gl.ctx.wireframe
+    np.testing.assert_array_equal(gl.render(loads_scene(GOOD)).image, good_image)
+
+
+def test_the_shared_renderer_survives_failed_frames():
+    good = loads_scene(GOOD)
+    first = terrell.render(good)
+    bad = good.replace(lights=[Light(temperature=5e-324)])
+    with pytest.raises(SceneError):
+        terrell.render(bad)
+    with pytest.raises(SceneError):
+        terrell.render(good.replace(lights=[Light() for _ in range(9)]))
+    np.testing.assert_array_equal(terrell.render(good), first)
+
+
+def test_gpu_buffers_of_dropped_meshes_are_released(gl):
+    base = loads_scene(GOOD)
+    gl.render(base)
+    before = len(gl._meshes)
+    sphere = SceneObject.builtin("sphere", position=(0, 0, -4))
+    for size in (0.5, 0.6, 0.7):  # a new Mesh each frame, as a script makes them
+        obj = dataclasses.replace(sphere, mesh=sphere.mesh.scaled(size))
+        gl.render(base.replace(objects=[obj]))
+    del obj
+    gc.collect()
+    gl.render(base)
+    assert len(gl._meshes) == before  # the three scaled spheres' buffers are released
+
+
+# -- the command line ------------------------------------------------------------------------------
+
+
+def test_the_cli_prints_one_line_and_exits_2(tmp_path):
+    bad = _write(tmp_path, CAM + "velocity = [1e300, 0, 0]\n" + CUBE)
+    proc = subprocess.run(
+        [sys.executable, "-m", "terrell", "render", str(bad), "-o", str(tmp_path / "o.png")],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert proc.returncode == 2
+    assert proc.stderr.count("\n") == 1 and proc.stderr.startswith("terrell: error: "), proc.stderr
+    assert "camera.velocity" in proc.stderr
