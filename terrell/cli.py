@@ -362,10 +362,10 @@ def _cmd_info(args) -> int:
 
     from .rasterizer import Renderer
 
-    renderer = Renderer()
+    print(f"terrell {__version__} (Python {platform.python_version()}, NumPy {np.__version__})")
+    renderer = Renderer()  # without EGL or OpenGL 4.5: one line saying what to install
     info = renderer.info()
     renderer.release()
-    print(f"terrell {__version__} (Python {platform.python_version()}, NumPy {np.__version__})")
     for key, value in info.items():
         print(f"{key}: {value}")
     return 0

@@ -15,7 +15,14 @@ import moderngl
 
 from ..errors import RenderError
 
-__all__ = ["create_context", "GLExtras", "load_shader", "register_includes", "gl_info"]
+__all__ = [
+    "create_context",
+    "GLExtras",
+    "load_shader",
+    "register_includes",
+    "gl_info",
+    "gl_features",
+]
 
 GL_LOWER_LEFT = 0x8CA1
 GL_ZERO_TO_ONE = 0x935F
@@ -59,7 +66,8 @@ def create_context() -> moderngl.Context:
         raise RenderError(
             f"cannot create an OpenGL 4.5 context ({backend or 'default'} backend): "
             f"{str(exc).splitlines()[0] if str(exc) else type(exc).__name__}; "
-            "on Linux install Mesa's EGL driver (Debian: libegl1 libegl-mesa0 libgl1-mesa-dri)"
+            "on Linux install Mesa's EGL driver, OpenGL 4.5 on any machine with llvmpipe "
+            "(Debian: apt-get install libegl1 libegl-mesa0 libgl1-mesa-dri; ./run.sh does it)"
         ) from None
 
 
@@ -159,4 +167,19 @@ def gl_info(ctx: moderngl.Context) -> dict[str, object]:
         "GL_MAX_SAMPLES": ctx.max_samples,
         "GL_MAX_COMPUTE_WORK_GROUP_INVOCATIONS": info.get("GL_MAX_COMPUTE_WORK_GROUP_INVOCATIONS"),
         "GL_MAX_SHADER_STORAGE_BLOCK_SIZE": info.get("GL_MAX_SHADER_STORAGE_BLOCK_SIZE"),
+        "features": ", ".join(gl_features(ctx)),
     }
+
+
+def gl_features(ctx: moderngl.Context) -> list[str]:
+    """What this context offers of what terrell uses: ``"name: yes"`` / ``"name: no"``."""
+    version = int(getattr(ctx, "version_code", 0) or 0)
+    extensions = getattr(ctx, "extensions", set()) or set()
+    have = {
+        "OpenGL 4.5": version >= 450,
+        "tessellation": version >= 400,
+        "compute shaders": version >= 430,
+        "fp64": version >= 400 or "GL_ARB_gpu_shader_fp64" in extensions,
+        "MSAA": int(ctx.max_samples or 0) > 1,
+    }
+    return [f"{name}: {'yes' if ok else 'no'}" for name, ok in have.items()]
