@@ -268,16 +268,14 @@ def _cmd_render(args) -> int:
         ]
         progress.advance()
         progress.step("rendering")
-        with warnings.catch_warnings(record=True) as caught:
-            warnings.simplefilter("always", SceneWarning)
-            result = renderer.render(
-                scene,
-                time=args.time,
-                size=args.size,
-                tessellation=args.tessellation,
-                wireframe=True if args.wireframe else None,
-                samples=args.samples,
-            )
+        result = renderer.render(  # its warnings: one line each after it (run_command)
+            scene,
+            time=args.time,
+            size=args.size,
+            tessellation=args.tessellation,
+            wireframe=True if args.wireframe else None,
+            samples=args.samples,
+        )
         progress.advance()
         progress.step("writing")
         exposure = scene.image.exposure if args.exposure is None else args.exposure
@@ -290,19 +288,7 @@ def _cmd_render(args) -> int:
         f"{result.primitives} drawn"
     )
     _report_retarded(result)
-    _report_warnings(caught)
     return 0
-
-
-def _report_warnings(caught: list[warnings.WarningMessage]) -> None:
-    """Each distinct SceneWarning as one line on stderr; other warnings as Python shows them."""
-    seen = set()
-    for w in caught:
-        if not issubclass(w.category, SceneWarning):
-            warnings.showwarning(w.message, w.category, w.filename, w.lineno)
-        elif str(w.message) not in seen:
-            seen.add(str(w.message))
-            print(f"terrell: warning: {w.message}", file=sys.stderr)
 
 
 def _report_retarded(result) -> None:

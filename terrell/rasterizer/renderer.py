@@ -1077,7 +1077,7 @@ class Renderer:
         )
         if ids:
             result.object_ids, result.triangle_ids = self._render_ids(scene, cam, mode)
-        warn_frame(scene, result)
+        warn_frame(scene, result, stacklevel=5)  # render, 2 decorators, caller
         return result
 
     def _render_ids(self, scene: Scene, cam: FrameCamera, mode: str):
