@@ -127,7 +127,9 @@ def test_hyperbolic_motion_whose_speed_rounds_to_1(gl):
     )
     scene = loads_scene(text)
     for time in (0.0, 10.0, 1e9):
-        image = gl.render(scene, time=time).image
+        with warnings.catch_warnings():  # at 0 and 1e9 it is out of view (warned): fine here
+            warnings.simplefilter("ignore", SceneWarning)
+            image = gl.render(scene, time=time).image
         assert np.all(np.isfinite(image))
     assert gl.render(scene, time=10.0).image.max() > 0  # it is seen, receding
 
