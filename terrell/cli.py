@@ -4,11 +4,13 @@ view."""
 from __future__ import annotations
 
 import argparse
+import math
+import os
 import platform
 import sys
 import time
 import warnings
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from . import __version__
@@ -38,6 +40,16 @@ def _exposure(text: str) -> float | str:
         raise argparse.ArgumentTypeError(f"expected EV stops or 'auto', got {text!r}") from None
     if value != value or abs(value) == float("inf"):
         raise argparse.ArgumentTypeError(f"expected a finite number of EV stops, got {text!r}")
+    return value
+
+
+def _finite(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"must be finite, got {text!r}")
     return value
 
 
@@ -166,7 +178,7 @@ def _parser() -> argparse.ArgumentParser:
     r = _subparser(sub, "render", "render a scene file to an image", EPILOG_RENDER)
     r.add_argument("scene", type=Path, help="scene file (TOML, see docs/scene-format.md)")
     r.add_argument("-o", "--output", type=Path, required=True, help="OUT.png, OUT.jpg or OUT.npy")
-    r.add_argument("--time", type=float, help="world time t̂ of the frame (default camera.time)")
+    r.add_argument("--time", type=_finite, help="world time t̂ of the frame (default camera.time)")
     r.add_argument("--size", type=_size, help="image size WIDTHxHEIGHT")
     r.add_argument(
         "--tessellation",
@@ -320,16 +332,14 @@ def _cmd_render(args) -> int:
         ]
         progress.advance()
         progress.step("rendering")
-        with warnings.catch_warnings(record=True) as caught:
-            warnings.simplefilter("always", SceneWarning)
-            result = renderer.render(
-                scene,
-                time=args.time,
-                size=args.size,
-                tessellation=args.tessellation,
-                wireframe=True if args.wireframe else None,
-                samples=args.samples,
-            )
+        result = renderer.render(  # its warnings: one line each after it (run_command)
+            scene,
+            time=args.time,
+            size=args.size,
+            tessellation=args.tessellation,
+            wireframe=True if args.wireframe else None,
+            samples=args.samples,
+        )
         progress.advance()
         progress.step("writing")
         exposure = scene.image.exposure if args.exposure is None else args.exposure
@@ -342,19 +352,7 @@ def _cmd_render(args) -> int:
         f"{result.primitives} drawn"
     )
     _report_retarded(result)
-    _report_warnings(caught)
     return 0
-
-
-def _report_warnings(caught: list[warnings.WarningMessage]) -> None:
-    """Each distinct SceneWarning as one line on stderr; other warnings as Python shows them."""
-    seen = set()
-    for w in caught:
-        if not issubclass(w.category, SceneWarning):
-            warnings.showwarning(w.message, w.category, w.filename, w.lineno)
-        elif str(w.message) not in seen:
-            seen.add(str(w.message))
-            print(f"terrell: warning: {w.message}", file=sys.stderr)
 
 
 def _report_retarded(result) -> None:
@@ -368,9 +366,12 @@ def _report_retarded(result) -> None:
             f"{r.mean_iterations:.2f} iterations per vertex (max {r.max_iterations})"
         )
         if r.unconverged:
+            hint = "raise retarded_time.max_iterations"
+            if r.solver != "newton":
+                hint += " or use Newton"
             print(
                 f"terrell: warning: {obj.name}: {r.unconverged} of {r.vertices} vertices did not "
-                "converge and are not drawn (raise retarded_time.max_iterations or use Newton)",
+                f"converge and are not drawn ({hint})",
                 file=sys.stderr,
             )
 
@@ -391,9 +392,7 @@ def _cmd_animate(args) -> int:
             progress.step(f"{rate:.2f} frames/s, {(total - done) / rate:.0f} s left")
             progress.advance()
 
-        with warnings.catch_warnings(record=True) as caught:
-            warnings.simplefilter("always", SceneWarning)
-            result = _animate_frames(scene, args, on_frame)
+        result = _animate_frames(scene, args, on_frame)  # warnings: after it (run_command)
     t = result.times
     w, h = result.size
     last = t[len(result.frames) - 1] if result.frames else t.start
@@ -402,14 +401,13 @@ def _cmd_animate(args) -> int:
         f"t = {t.start:g} .. {last:g} ({t.speed:g} world time per second of video); "
         f"{result.frames_per_second:.2f} frames/s, {result.encoding_share:.0%} writing"
     )
-    _report_warnings(caught)
     if result.interrupted:
         print(
             f"terrell: interrupted: {result.path} holds the first {len(result.frames)} of "
             f"{len(t)} frames",
             file=sys.stderr,
         )
-        return 130
+        return EXIT_INTERRUPTED
     return 0
 
 
@@ -505,10 +503,10 @@ def _cmd_info(args) -> int:
 
     from .rasterizer import Renderer
 
-    renderer = Renderer()
+    print(f"terrell {__version__} (Python {platform.python_version()}, NumPy {np.__version__})")
+    renderer = Renderer()  # without EGL or OpenGL 4.5: one line saying what to install
     info = renderer.info()
     renderer.release()
-    print(f"terrell {__version__} (Python {platform.python_version()}, NumPy {np.__version__})")
     for key, value in info.items():
         print(f"{key}: {value}")
     return 0
@@ -575,25 +573,87 @@ def run_bench(args: argparse.Namespace, save_json: Path | None = None) -> int:
     )
 
 
+EXIT_INTERNAL = 1
+EXIT_INTERRUPTED = 130
+
+
+def run_command(command: Callable[[argparse.Namespace], int], args: argparse.Namespace) -> int:
+    """Run one CLI command so that whatever goes wrong ends in one line on stderr.
+
+    Every front end's command goes through here (``render``, ``compare``, ``animate``,
+    ``view``...). A :class:`~terrell.errors.TerrellError` (a scene error: file, field,
+    reason; a missing OpenGL driver; a file that cannot be written) prints
+    ``terrell: error: <message>`` and gives exit status 2; so do running out of memory and
+    an operating-system error. Any other exception is a bug in terrell: one line
+    ``terrell: internal error: ...`` and status 1 (``TERRELL_DEBUG=1`` shows the
+    traceback). Warnings raised while the command runs are held back: after a failure only
+    the error line is printed; after success each warning is printed as one
+    ``terrell: warning: <message>`` line.
+
+    Parameters
+    ----------
+    command : callable
+        ``command(args) -> exit status``.
+    args : argparse.Namespace
+
+    Returns
+    -------
+    int
+        The exit status.
+    """
+    debug = os.environ.get("TERRELL_DEBUG", "") not in ("", "0")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            status = command(args)
+        except TerrellError as exc:
+            return _error(str(exc))
+        except KeyboardInterrupt:
+            return EXIT_INTERRUPTED
+        except MemoryError:
+            return _error("out of memory (try a smaller --size or fewer objects)")
+        except OSError as exc:
+            where = f"{exc.filename}: " if getattr(exc, "filename", None) else ""
+            return _error(f"{where}{exc.strerror or exc}")
+        except Exception as exc:  # a bug: still one line, unless debugging
+            if debug:
+                raise
+            reason = " ".join(str(exc).split())[:300] or "(no message)"
+            print(
+                f"terrell: internal error: {type(exc).__name__}: {reason} "
+                "(TERRELL_DEBUG=1 shows the traceback)",
+                file=sys.stderr,
+            )
+            return EXIT_INTERNAL
+    _print_warnings(caught)
+    return status
+
+
+def _print_warnings(caught: Sequence[warnings.WarningMessage]) -> None:
+    seen: set[str] = set()
+    for w in caught:
+        text = " ".join(str(w.message).split())
+        if not isinstance(w.message, SceneWarning):
+            text = f"{w.category.__name__}: {text}"
+        if text not in seen:
+            seen.add(text)
+            print(f"terrell: warning: {text}", file=sys.stderr)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit status (0 ok, 2 bad input or environment)."""
     args = _parser().parse_args(argv)
-    try:
-        commands = {
-            "render": _cmd_render,
-            "animate": _cmd_animate,
-            "demo": _cmd_demo,
-            "info": _cmd_info,
-            "experiment": _cmd_experiment,
-            "compare": _cmd_compare,
-            "bench": _cmd_bench,
-            "view": _cmd_view,
-        }
-        return commands[args.command](args)
-    except TerrellError as exc:
-        return _error(str(exc))
-    except KeyboardInterrupt:
-        return 130
+    commands = {
+        "render": _cmd_render,
+        "animate": _cmd_animate,
+        "demo": _cmd_demo,
+        "info": _cmd_info,
+        "experiment": _cmd_experiment,
+        "compare": _cmd_compare,
+        "bench": _cmd_bench,
+        "view": _cmd_view,
+    }
+    return run_command(commands[args.command], args)
 
 
 if __name__ == "__main__":

@@ -254,18 +254,18 @@ ERROR_CASES = [
     (CAM + "fov_y = 180\n" + OBJ, "camera.fov_y", "must be > 0 and < 180, got 180"),
     (CAM + "fov_y = 0\n" + OBJ, "camera.fov_y", "must be > 0 and < 180"),
     (CAM + "near = 0\n" + OBJ, "camera.near", "must be > 0, got 0"),
-    (CAM + OBJ + "size = 0\n", "objects[0].size", "must be > 0, got 0"),
-    (CAM + OBJ + "size = -2.0\n", "objects[0].size", "must be > 0, got -2.0"),
+    (CAM + OBJ + "size = 0\n", "objects[0].size", "must be >= 1e-30, got 0"),
+    (CAM + OBJ + "size = -2.0\n", "objects[0].size", "must be >= 1e-30, got -2.0"),
     (
         CAM + '[[objects]]\nshape = "cone"\n',
         "objects[0].shape",
         "unknown shape 'cone' (expected one of: cube, sphere, grid, train)",
     ),
-    (CAM + OBJ + "[[lights]]\ntemperature = 0\n", "lights[0].temperature", "must be > 0"),
+    (CAM + OBJ + "[[lights]]\ntemperature = 0\n", "lights[0].temperature", "must be >= 0.001"),
     (
         CAM + OBJ + "[[lights]]\ntemperature = 2e6\n",
         "lights[0].temperature",
-        "must be > 0 and <= 1000000 (K), got 2000000.0",
+        "must be >= 0.001 and <= 1000000 (K), got 2000000.0",
     ),
     (CAM + OBJ + "[[lights]]\nintensity = -1\n", "lights[0].intensity", "must be >= 0, got -1"),
     (CAM + OBJ + "[objects.material]\ndiffuse = -0.5\n", "objects[0].material.diffuse", ">= 0"),
@@ -603,10 +603,10 @@ def test_scene_from_dict_accepts_tuples_and_names_no_file_by_default():
     data["objects"][0]["size"] = -1
     with pytest.raises(SceneError) as info:
         scene_from_dict(data)
-    assert str(info.value) == "objects[0].size: must be > 0, got -1"
+    assert str(info.value) == "objects[0].size: must be >= 1e-30, got -1"
     with pytest.raises(SceneError) as info:
         scene_from_dict(data, path="s.toml")
-    assert str(info.value) == "s.toml: objects[0].size: must be > 0, got -1"
+    assert str(info.value) == "s.toml: objects[0].size: must be >= 1e-30, got -1"
     with pytest.raises(SceneError, match="^scene: must be a table, got 3$"):
         scene_from_dict(3)  # type: ignore[arg-type]
 
@@ -647,7 +647,7 @@ API_ERRORS = [
     (lambda s: s.replace(image=ImageSettings(background=(1, 2))), "image.background", "3"),
     (lambda s: s.replace(image=ImageSettings(max_tessellation=0)), "image.max_tessellation", ""),
     (lambda s: s.replace(camera=Camera(fov_y=200.0)), "camera.fov_y", "< 180"),
-    (lambda s: s.replace(camera=Camera(near=-1.0)), "camera.near", "> 0"),
+    (lambda s: s.replace(camera=Camera(near=-1.0)), "camera.near", ">= 1e-06"),
     (lambda s: s.replace(camera=Camera(time=math.inf)), "camera.time", "finite"),
     (lambda s: s.replace(camera=Camera(worldline="fast")), "camera.worldline", "position(t)"),
     (
@@ -661,7 +661,7 @@ API_ERRORS = [
         "cannot evaluate the position at t = 0: division by zero",
     ),
     (lambda s: s.replace(lights=[Light(direction=(0, 0, 0))]), "lights[0].direction", "zero"),
-    (lambda s: s.replace(lights=[Light(temperature=-5.0)]), "lights[0].temperature", "> 0"),
+    (lambda s: s.replace(lights=[Light(temperature=-5.0)]), "lights[0].temperature", ">= 0.001"),
     (lambda s: s.replace(lights=[Light(), "sun"]), "lights[1]", "must be a Light"),
     (lambda s: s.replace(objects=[s.objects[0], 3]), "objects[1]", "must be a SceneObject"),
     (
@@ -687,7 +687,7 @@ API_ERRORS = [
     (
         lambda s: s.replace(objects=[dataclasses.replace(s.objects[0], size=0)]),
         "objects[0].size",
-        "> 0",
+        ">= 1e-30",
     ),
     (
         lambda s: s.replace(objects=[dataclasses.replace(s.objects[0], shape="cone")]),
