@@ -57,7 +57,7 @@ fi
 stamp=.venv/.terrell-installed
 if [ ! -f "$stamp" ] || [ pyproject.toml -nt "$stamp" ]; then
     .venv/bin/python -m pip install -q --disable-pip-version-check --upgrade pip >/dev/null
-    .venv/bin/python -m pip install -q --disable-pip-version-check -e '.[test,video,docs,viewer,notebook]'
+    .venv/bin/python -m pip install -q --disable-pip-version-check -e '.[test,video,docs,viewer,notebook,cluster]'
     touch "$stamp"
 fi
 

@@ -131,7 +131,7 @@ def write_image(
     _write(path, image, exposure_ev=exposure_ev, format=format, background=background)
 
 
-def animate(scene, output, **options):
+def animate(scene, output, *, workers=1, cluster=None, address=None, **options):
     """Render an animation to ``OUT.mp4``, ``OUT.gif`` or a folder of PNGs.
 
     Frame i is at world time t̂_i = start + speed * i / fps. See
@@ -139,11 +139,23 @@ def animate(scene, output, **options):
     ``fps``, ``speed``, ``size``, ``exposure``, ``tessellation``, ``samples``, ``linear``,
     ``renderer``); defaults come from the scene's ``[animation]`` table.
 
+    ``workers`` (a number, or ``"auto"``: one per GPU, else one per two cores) renders the
+    frames in that many worker processes, ``cluster="ray"`` on Ray actors (``address``: the
+    cluster; by default a running one, else a local one): the same frames, bit for bit
+    (:func:`terrell.farm.render_animation`, docs/farm.md). A script doing this must start
+    them under ``if __name__ == "__main__":`` (the workers are spawned).
+
     Returns
     -------
     terrell.animation.Animation
         The output path and per-frame statistics; shows as a video in a notebook.
     """
+    if workers != 1 or cluster is not None:
+        from .farm import render_animation
+
+        return render_animation(
+            scene, output, workers=workers, cluster=cluster, address=address, **options
+        )
     from .animation import animate as _animate
 
     return _animate(scene, output, **options)

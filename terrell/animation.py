@@ -456,7 +456,11 @@ class Mp4Writer:
 
     def write(self, image: np.ndarray) -> None:
         """Tone map and encode the next frame, ``(height, width, 3)`` linear RGB."""
-        pixels = self.exposure.pixels(image)
+        self.write_pixels(self.exposure.pixels(image))
+
+    def write_pixels(self, pixels: np.ndarray) -> None:
+        """Encode the next frame given as (h, w, 3) uint8 display pixels (tone mapped
+        elsewhere, e.g. by a farm worker at a fixed exposure)."""
         h, w = pixels.shape[:2]
         if h % 2 or w % 2:
             pixels = np.pad(pixels, ((0, h % 2), (0, w % 2), (0, 0)), mode="edge")
@@ -503,9 +507,12 @@ class GifWriter:
 
     def write(self, image: np.ndarray) -> None:
         """Tone map and quantise the next frame, ``(height, width, 3)`` linear RGB."""
+        self.write_pixels(self.exposure.pixels(image))
+
+    def write_pixels(self, pixels: np.ndarray) -> None:
+        """Quantise the next frame given as (h, w, 3) uint8 display pixels."""
         from PIL import Image
 
-        pixels = self.exposure.pixels(image)
         frame = Image.fromarray(pixels).quantize(colors=256, method=Image.Quantize.FASTOCTREE)
         self._frames.append(frame)
         self.count += 1

@@ -1,5 +1,5 @@
-"""The ``terrell`` command line: render, animate, demo, info, experiment, compare, bench and
-view."""
+"""The ``terrell`` command line: render, animate, sweep, demo, info, experiment, compare,
+bench and view."""
 
 from __future__ import annotations
 
@@ -85,6 +85,7 @@ examples:
   terrell animate examples/fig09_sphere_grid.toml -o sphere.mp4   # its [animation] table
   terrell animate examples/fig07_huge_cube.toml -o cube.gif --size 480x270 --fps 15
   terrell animate examples/fig07_huge_cube.toml -o frames --start 0 --end 80 --speed 20
+  terrell animate examples/fig14_train_circling.toml -o ring.mp4 --workers 2   # docs/farm.md
 
 Frame i is at world time t = start + speed * i / fps, the same picture as terrell render
 --time t (a folder gets frame_0000.png ...; --linear: .npy). Ctrl-C leaves a shorter file
@@ -101,6 +102,17 @@ examples:
 EPILOG_INFO = """\
 examples:
   terrell info                      # e.g. 'renderer: llvmpipe (LLVM 15.0.6, 256 bits)'
+  terrell info --devices            # the EGL devices: GPUs (with their CUDA number), llvmpipe
+"""
+
+EPILOG_SWEEP = """\
+examples:
+  terrell sweep examples/fig09_sphere_grid.toml --set 'camera.velocity=[{0.5,0.9,0.99},0,0]' -o row
+  terrell sweep SCENE --set 'objects[sphere].size={3,6}' --set 'image.exposure={0,1}' -o grid
+
+KEY is a scene-file field (tables and fields joined by dots; objects[N] or objects[NAME]);
+VALUE a TOML value in which {a,b,...} lists alternatives. The stills are the product of all
+--set options: DIR/sweep_000.png ... and DIR/sweep.tsv with their values (docs/farm.md).
 """
 
 EPILOG_EXPERIMENT = """\
@@ -211,7 +223,12 @@ def _parser() -> argparse.ArgumentParser:
         help="length of each video: its scene's [animation] times in this many seconds (default 3)",
     )
 
-    _subparser(sub, "info", "print the OpenGL renderer, version and limits", EPILOG_INFO)
+    i = _subparser(sub, "info", "print the OpenGL renderer, version and limits", EPILOG_INFO)
+    i.add_argument(
+        "--devices", action="store_true", help="list the EGL devices (GPUs) workers can use"
+    )
+
+    add_sweep_parser(sub)
 
     e = _subparser(sub, "experiment", "run one of the paper's experiments", EPILOG_EXPERIMENT)
     e.add_argument("name", choices=("retarded-time",), help="retarded-time: paper figs. 11, 12")
@@ -279,6 +296,98 @@ def add_animate_parser(sub) -> None:
     a.add_argument(
         "--linear", action="store_true", help="write linear float32 OUT/frame_NNNN.npy files"
     )
+    add_farm_arguments(a)
+
+
+def _workers(text: str) -> int | str:
+    if text == "auto":
+        return text
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number or 'auto', got {text!r}") from None
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"must be >= 1, got {n}")
+    return n
+
+
+def add_farm_arguments(p: argparse.ArgumentParser) -> None:
+    """``--workers`` and ``--ray`` (:mod:`terrell.farm`, docs/farm.md)."""
+    p.add_argument(
+        "--workers",
+        type=_workers,
+        default=None,
+        metavar="N",
+        help="render with N worker processes (auto: one per GPU, else one per two cores); "
+        "default 1 (this process), auto with --ray",
+    )
+    p.add_argument(
+        "--ray",
+        nargs="?",
+        const="auto",
+        default=None,
+        metavar="ADDRESS",
+        help="render on Ray actors: the cluster at ADDRESS, else a running one, else a local "
+        "one (needs terrell[cluster])",
+    )
+
+
+def add_sweep_parser(sub) -> None:
+    """The ``terrell sweep`` subcommand (:mod:`terrell.farm.sweep`)."""
+    w = _subparser(
+        sub, "sweep", "render stills for every combination of values of scene fields", EPILOG_SWEEP
+    )
+    w.add_argument("scene", type=Path, help="scene file (TOML, see docs/scene-format.md)")
+    w.add_argument(
+        "--set",
+        dest="assignments",
+        action="append",
+        nargs="+",
+        required=True,
+        metavar="KEY=VALUE",
+        help="a scene field and its values, e.g. 'camera.velocity=[0,0,-{0.5,0.9,0.99}]' "
+        "(TOML value; {a,b,...} lists alternatives); repeat for a product",
+    )
+    w.add_argument("-o", "--output", type=Path, required=True, help="folder for the stills")
+    w.add_argument("--time", type=float, help="world time t̂ of every still (default camera.time)")
+    w.add_argument("--size", type=_size, help="image size WIDTHxHEIGHT")
+    w.add_argument(
+        "--exposure",
+        type=_exposure,
+        help="exposure in EV stops, or 'auto' (each still's own; default image.exposure)",
+    )
+    w.add_argument("--tessellation", choices=TESSELLATION_MODES)
+    w.add_argument("--samples", type=int, choices=(1, 2, 4, 8), help="MSAA samples")
+    add_farm_arguments(w)
+
+
+def _cmd_sweep(args) -> int:
+    from .farm.sweep import Sweep, parse_assignments, render_sweep
+
+    assignments = parse_assignments(args.assignments)
+    sweep = Sweep.build(args.scene, assignments)
+    with Progress(len(sweep), "sweep") as progress:
+
+        def on_still(index, path, stats) -> None:
+            progress.step(path.name)
+            progress.advance()
+
+        paths = render_sweep(
+            sweep,
+            args.output,
+            time=args.time,
+            size=args.size,
+            exposure=args.exposure,
+            tessellation=args.tessellation,
+            samples=args.samples,
+            on_still=on_still,
+            **_farm_options(args),
+        )
+    for path, combo in zip(paths, sweep.combinations, strict=True):
+        values = ", ".join(f"{a.key}={t}" for a, t in zip(sweep.assignments, combo, strict=True))
+        print(f"{path}  {values}")
+    print(f"wrote {len(paths)} stills and {args.output / 'sweep.tsv'}")
+    return 0
 
 
 def _error(msg: str) -> int:
@@ -375,6 +484,14 @@ def _report_retarded(result) -> None:
             )
 
 
+def _farm_options(args) -> dict:
+    """The keyword arguments of :func:`terrell.farm.render_animation` from the options."""
+    workers = args.workers if args.workers is not None else ("auto" if args.ray else 1)
+    if args.ray is None:
+        return {"workers": workers}
+    return {"workers": workers, "cluster": "ray", "address": args.ray}
+
+
 def _cmd_animate(args) -> int:
     from .animation import frame_times, output_kind
     from .scene import load_scene
@@ -415,8 +532,10 @@ def _cmd_animate(args) -> int:
 
 def _animate_frames(scene, args, on_frame):
     from .animation import animate
+    from .farm import render_animation
 
-    return animate(
+    farmed = args.ray is not None or args.workers not in (None, 1)
+    return (render_animation if farmed else animate)(
         scene,
         args.output,
         start=args.start,
@@ -430,6 +549,7 @@ def _animate_frames(scene, args, on_frame):
         samples=args.samples,
         linear=args.linear,
         on_frame=on_frame,
+        **(_farm_options(args) if farmed else {}),
     )
 
 
@@ -502,6 +622,12 @@ def _demo_videos(args, renderer) -> list:
 
 def _cmd_info(args) -> int:
     import numpy as np
+
+    if args.devices:
+        from .farm.devices import egl_devices, format_devices
+
+        print("\n".join(format_devices(egl_devices())))
+        return 0
 
     from .rasterizer import Renderer
 
@@ -588,6 +714,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             "compare": _cmd_compare,
             "bench": _cmd_bench,
             "view": _cmd_view,
+            "sweep": _cmd_sweep,
         }
         return commands[args.command](args)
     except TerrellError as exc:
