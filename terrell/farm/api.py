@@ -6,6 +6,7 @@ import math
 import os
 import time as _time
 from collections.abc import Callable
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -28,7 +29,14 @@ from .work import RenderOptions, Run, payload_for
 if TYPE_CHECKING:
     from ..scene import Scene
 
-__all__ = ["render_animation", "open_pool", "auto_workers", "plan_runs", "CLUSTERS"]
+__all__ = [
+    "render_animation",
+    "FarmedAnimation",
+    "open_pool",
+    "auto_workers",
+    "plan_runs",
+    "CLUSTERS",
+]
 
 CLUSTERS = (None, "ray")
 #: Runs per worker an animation is cut into (more: better balance, more history replay
@@ -106,6 +114,24 @@ def plan_runs(count: int, workers: int, scene_id: int, times, options: RenderOpt
     ]
 
 
+@dataclass(repr=False)
+class FarmedAnimation(Animation):
+    """What :func:`render_animation` wrote: an :class:`~terrell.animation.Animation` whose
+    ``frames`` are :class:`~terrell.farm.work.FarmedFrameStats` (which worker rendered
+    each).
+
+    Attributes
+    ----------
+    workers : list of str
+        The workers' names (the last of each slot).
+    restarts : int
+        Workers that died and were restarted.
+    """
+
+    workers: list[str] = field(default_factory=list)
+    restarts: int = 0
+
+
 def render_animation(
     scene: Scene | str | os.PathLike,
     output: str | os.PathLike,
@@ -125,7 +151,7 @@ def render_animation(
     linear: bool = False,
     on_frame: Callable[[FrameStats, int], None] | None = None,
     pool=None,
-) -> Animation:
+) -> FarmedAnimation:
     """:func:`terrell.animation.animate` with the frames rendered by several workers.
 
     The frames are bit-identical to those of one process (the retarded-time history is
@@ -151,7 +177,7 @@ def render_animation(
 
     Returns
     -------
-    Animation
+    FarmedAnimation
         The output path and per-frame statistics (which worker rendered each frame).
 
     Raises
@@ -178,7 +204,7 @@ def render_animation(
     own_pool = pool is None
     if own_pool:
         pool = open_pool(workers, cluster, address)
-    result = Animation(path=path, kind=kind, times=times)
+    result = FarmedAnimation(path=path, kind=kind, times=times)
     out = writer = None
     try:
         runs = plan_runs(len(times), pool.size, 0, times, options)
@@ -202,6 +228,8 @@ def render_animation(
         with _StopOnInterrupt() as stop:
             finished = farm.run(runs, deliver, ahead=ahead, stop=lambda: stop.requested)
         result.interrupted = not finished
+        result.restarts = farm.restarts
+        result.workers = list(pool.labels)
         t0 = _time.perf_counter()
         writer.close()
         result.write_seconds = writer.busy_seconds + _time.perf_counter() - t0
