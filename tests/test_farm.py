@@ -298,3 +298,19 @@ def test_info_devices_lists_the_egl_devices(capsys):
         assert any(line.startswith(f"  [{d.index}] ") for line in out)
         if "EGL_MESA_device_software" in d.extensions:
             assert d.software and d.cuda_device is None
+
+
+def test_farm_options_of_the_command_line():
+    from terrell.cli import _farm_options, _parser
+
+    def options(*extra):
+        return _farm_options(_parser().parse_args(["animate", "s.toml", "-o", "o.mp4", *extra]))
+
+    assert options() == {"workers": 1}
+    assert options("--workers", "auto") == {"workers": "auto"}
+    assert options("--ray") == {"workers": "auto", "cluster": "ray", "address": "auto"}
+    assert options("--ray", "10.0.0.1:6379", "--workers", "3") == {
+        "workers": 3,
+        "cluster": "ray",
+        "address": "10.0.0.1:6379",
+    }

@@ -119,6 +119,24 @@ class Farm:
                     self._died(slot, message[1], pending)
         return True
 
+    def wait_ready(self) -> None:
+        """Wait until every worker has started (its context and renderer made).
+
+        Raises
+        ------
+        FarmError
+            For a worker that cannot start.
+        """
+        while any(info is None for info in self.pool.info):
+            for slot, message in self.pool.events(timeout=0.25):
+                if message[0] == "ready":
+                    self.pool.labels[slot] = message[1].label
+                    self.pool.info[slot] = message[1]
+                elif message[0] == "setup-error":
+                    raise FarmError(f"cannot start {message[1]}")
+                elif message[0] == "died":
+                    self._died(slot, message[1], deque())
+
     def _dispatch(self, pending: deque[Run], ahead: int | None) -> None:
         if not pending:
             return
