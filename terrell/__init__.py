@@ -142,7 +142,7 @@ def animate(scene, output, *, workers=1, cluster=None, address=None, **options):
     ``workers`` (a number, or ``"auto"``: one per GPU, else one per two cores) renders the
     frames in that many worker processes, ``cluster="ray"`` on Ray actors (``address``: the
     cluster; by default a running one, else a local one): the same frames, bit for bit
-    (:func:`terrell.farm.render_animation`, docs/farm.md). A script doing this must start
+    (``terrell.farm.render_animation``, docs/farm.md). A script doing this must start
     them under ``if __name__ == "__main__":`` (the workers are spawned).
 
     Returns

@@ -159,7 +159,7 @@ class RayPool:
         resources_each = {"num_gpus": 1} if gpus else {"num_cpus": 1}
         self._actor_class = ray.remote(max_restarts=0, **resources_each)(RayWorker)
         self._actors: list = [None] * self.size
-        self._pending: dict = {}  # ObjectRef -> slot
+        self._pending: dict = {}  # ObjectRef -> (slot, run or None)
         self._scene_refs: dict[int, object] = {}
         self.labels = [f"worker {i + 1} (Ray actor)" for i in range(self.size)]
         self.info: list[WorkerInfo | None] = [None] * self.size
@@ -172,7 +172,7 @@ class RayPool:
         actor = self._actor_class.remote(slot, self._threads)
         self._actors[slot] = actor
         self.info[slot] = None
-        self._pending[actor.info.remote()] = slot
+        self._pending[actor.info.remote()] = (slot, None)
 
     def alive(self, slot: int) -> bool:
         return self._actors[slot] is not None
@@ -190,7 +190,7 @@ class RayPool:
             ref = self._actors[slot].render_run.remote(
                 run.scene_id, [self._scene_refs[run.scene_id]], run
             )
-            self._pending[ref] = slot
+            self._pending[ref] = (slot, run)
 
     def events(self, timeout: float) -> list[tuple]:
         if not self._pending:
@@ -202,19 +202,23 @@ class RayPool:
             )
         out: list[tuple] = []
         for ref in ready:
-            slot = self._pending.pop(ref, None)
-            if slot is None:
+            entry = self._pending.pop(ref, None)
+            if entry is None:
                 continue
+            slot, run = entry
             try:
                 result = self._ray.get(ref)
             except self._ray.exceptions.RayActorError as exc:
                 out.append((slot, ("died", _one_line(exc))))
                 self._actors[slot] = None
-                for other in [r for r, s in self._pending.items() if s == slot]:
+                for other in [r for r, (s, _) in self._pending.items() if s == slot]:
                     del self._pending[other]
                 continue
             except self._ray.exceptions.RayError as exc:
-                out.append((slot, ("error", -1, -1, _one_line(exc))))
+                if run is None:
+                    out.append((slot, ("setup-error", f"{self.labels[slot]}: {_one_line(exc)}")))
+                else:
+                    out.append((slot, ("error", run.run_id, run.first, _one_line(exc))))
                 continue
             if isinstance(result, tuple):  # info()
                 out.append((slot, result))
