@@ -102,11 +102,14 @@ def test_two_frame_rebuild_would_not_be_identical(gl, one_process):
     assert differs >= 1
 
 
-def test_mp4_from_two_workers_has_the_frames_of_one_process(tmp_path):
+@pytest.mark.parametrize("exposure", [None, "auto"])
+def test_mp4_from_two_workers_has_the_frames_of_one_process(tmp_path, exposure):
+    """At the scene's fixed exposure the workers tone map (display pixels travel); with
+    "auto", which follows the frames in order, linear frames travel and the parent tone maps."""
     av = pytest.importorskip("av")
     one, two = tmp_path / "one.mp4", tmp_path / "two.mp4"
-    animate(MOVING, one, **FRAMES)
-    result = render_animation(MOVING, two, workers=2, **FRAMES)
+    animate(MOVING, one, exposure=exposure, **FRAMES)
+    result = render_animation(MOVING, two, workers=2, exposure=exposure, **FRAMES)
     assert result.path == two and len(result.frames) == 10
     assert [s.index for s in result.frames] == list(range(10))
     assert not list(tmp_path.glob(".*partial*"))
