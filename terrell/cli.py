@@ -756,8 +756,14 @@ def run_command(command: Callable[[argparse.Namespace], int], args: argparse.Nam
 
 
 def _print_warnings(caught: Sequence[warnings.WarningMessage]) -> None:
+    """One line per distinct warning; a library's deprecation notices are for its developers."""
+    package = str(Path(__file__).resolve().parent)
     seen: set[str] = set()
     for w in caught:
+        if issubclass(w.category, DeprecationWarning | PendingDeprecationWarning) and not str(
+            Path(w.filename).resolve()
+        ).startswith(package):
+            continue
         text = " ".join(str(w.message).split())
         if not isinstance(w.message, SceneWarning):
             text = f"{w.category.__name__}: {text}"
