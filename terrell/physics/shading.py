@@ -34,7 +34,7 @@ from typing import Protocol
 import numpy as np
 
 from ..tolerances import MAX_SPEED_EXCLUSIVE, SPEED_EPS
-from . import spectra
+from . import reflectance, spectra
 
 __all__ = [
     "DirectionalLightLike",
@@ -54,6 +54,7 @@ class MaterialLike(Protocol):
     """What the shading needs of a material (``terrell.scene.model.Material`` fits)."""
 
     temperature: float  # colour temperature T_s of the surface, K (object frame)
+    # optional: color, a linear sRGB albedo (reflectance.surface_key) that replaces T_s
     ambient: float  # k_a
     diffuse: float  # k_d
     specular: float  # k_s
@@ -398,10 +399,10 @@ def received_phong_xyz(
     diffuse, specular = phong_geometry(normal, view_obj, light_obj, material)
     wavelength, _ = spectra.cie_1931_2deg()
     lam = eta[:, None] * wavelength[None, :]  # (n, k) object-frame wavelengths
-    t_s = float(material.temperature)
+    surface = reflectance.surface_key(material)
     with np.errstate(under="ignore"):
-        rho = spectra.surface_reflectance(lam, t_s)
-        radiance = float(material.emission) * spectra.blackbody_spectrum(lam, t_s)
+        rho = reflectance.surface_reflectance_of(surface)(lam)
+        radiance = float(material.emission) * reflectance.emission_spectrum_of(surface)(lam)
         for k, light in enumerate(lights):
             irradiance = object_frame_irradiance(
                 lam, float(light.temperature), float(light.intensity), eta_light[:, k, None]
@@ -414,18 +415,19 @@ def received_phong_xyz(
 
 # --- the tables the GPU reads ---------------------------------------------------------------
 @lru_cache(maxsize=64)
-def _table_1d(kind: str, temperature: float) -> np.ndarray:
+def _table_1d(kind: str, value) -> np.ndarray:
+    """The 1-D table of a light (``value`` T_L) or of a surface's emission (a surface key)."""
     spectrum = (
-        spectra.light_spectrum(temperature)
+        spectra.light_spectrum(value)
         if kind == "light"
-        else spectra.emission_spectrum(temperature)
+        else reflectance.emission_spectrum_of(value)
     )
     return spectra.doppler_lut(spectrum)
 
 
 @lru_cache(maxsize=32)
-def _table_2d(surface_temperature: float, light_temperature: float) -> np.ndarray:
-    return spectra.doppler_lut_2d(surface_temperature, light_temperature)
+def _table_2d(surface: reflectance.SurfaceKey, light_temperature: float) -> np.ndarray:
+    return reflectance.doppler_lut_2d_of_surface(surface, light_temperature)
 
 
 def received_phong_xyz_fast(
@@ -479,7 +481,7 @@ def received_phong_xyz_fast(
     diffuse, specular = phong_geometry(normal, view_obj, light_obj, material)
     x = np.log(eta)
     y = np.log(eta_light)
-    t_s = float(material.temperature)
+    t_s = reflectance.surface_key(material)
     ranges_2d = (
         spectra.DOPPLER_LUT_2D_LOG_ETA_RANGE,
         spectra.DOPPLER_LUT_2D_LOG_ETA_LIGHT_RANGE,

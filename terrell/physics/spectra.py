@@ -49,6 +49,8 @@ __all__ = [
     "cie_1931_2deg",
     "doppler_lut",
     "doppler_lut_2d",
+    "doppler_lut_2d_of",
+    "doppler_shifted_reflectance_xyz",
     "doppler_shifted_reflection_xyz",
     "doppler_shifted_xyz",
     "emission_spectrum",
@@ -629,6 +631,34 @@ def doppler_shifted_reflection_xyz(
         XYZ in project units (scalar inputs give (3,)).
     """
     t_s = float(_positive("surface_temperature", surface_temperature))
+
+    def rho(wavelength_nm: np.ndarray) -> np.ndarray:
+        return surface_reflectance(wavelength_nm, t_s)
+
+    return doppler_shifted_reflectance_xyz(rho, light_temperature, eta, eta_light)
+
+
+def doppler_shifted_reflectance_xyz(
+    reflectance: Spectrum,
+    light_temperature: float,
+    eta: np.ndarray | float,
+    eta_light: np.ndarray | float,
+) -> np.ndarray:
+    """:func:`doppler_shifted_reflection_xyz` of any reflectance spectrum rho(lambda): the
+    brute-force reference of :func:`doppler_lut_2d_of`.
+
+    Parameters
+    ----------
+    reflectance : Spectrum
+        Elementwise callable wavelength_nm (m, k) -> reflectance (m, k).
+    light_temperature, eta, eta_light
+        As :func:`doppler_shifted_reflection_xyz`.
+
+    Returns
+    -------
+    (3,) or (m, 3) float
+        XYZ in project units (scalar inputs give (3,)).
+    """
     t_l = float(_positive("light_temperature", light_temperature))
     eta_arr, eta_l_arr = np.broadcast_arrays(
         _positive("eta", eta), _positive("eta_light", eta_light)
@@ -642,7 +672,7 @@ def doppler_shifted_reflection_xyz(
     with np.errstate(under="ignore"):
         radiance = (
             (eta_1d**5 * eta_l_1d**3)[:, None]
-            * surface_reflectance(lam, t_s)
+            * reflectance(lam)
             * blackbody_spectrum(lam * eta_l_1d[:, None], t_l)
         )
         xyz = radiance @ _xyz_weights()
@@ -707,18 +737,67 @@ def doppler_lut_2d(
         ln X, ln Y, ln Z (finite); rows are eta_light, columns eta.
     """
     t_s = float(_positive("surface_temperature", surface_temperature))
-    t_l = float(_positive("light_temperature", light_temperature))
+    log_eta, log_eta_l = _lut_2d_grids(samples, log_eta_range, log_eta_light_range)
+    wavelength, _ = _load_cmf()
+    with np.errstate(under="ignore"):
+        # (n_eta, k): rho(lambda_k, eta_i T_s) = rho(eta_i lambda_k, T_s).
+        rho = surface_reflectance(wavelength[None, :], t_s * np.exp(log_eta)[:, None])
+    return _lut_2d_of_rho(rho, light_temperature, log_eta, log_eta_l)
+
+
+def doppler_lut_2d_of(
+    reflectance: Spectrum,
+    light_temperature: float,
+    samples: tuple[int, int] = DOPPLER_LUT_2D_SAMPLES,
+    log_eta_range: tuple[float, float] = DOPPLER_LUT_2D_LOG_ETA_RANGE,
+    log_eta_light_range: tuple[float, float] = DOPPLER_LUT_2D_LOG_ETA_LIGHT_RANGE,
+) -> np.ndarray:
+    """:func:`doppler_lut_2d` of any reflectance spectrum rho(lambda) (e.g. an RGB albedo's,
+    :mod:`terrell.physics.reflectance`): the same table layout, read the same way.
+
+    Parameters
+    ----------
+    reflectance : Spectrum
+        Elementwise callable wavelength_nm (n_eta, k) -> reflectance (n_eta, k), >= 0, defined
+        for every positive wavelength.
+    light_temperature, samples, log_eta_range, log_eta_light_range
+        As :func:`doppler_lut_2d`.
+
+    Returns
+    -------
+    (n_eta_light, n_eta, 3) float
+        ln X, ln Y, ln Z (finite).
+    """
+    log_eta, log_eta_l = _lut_2d_grids(samples, log_eta_range, log_eta_light_range)
+    wavelength, _ = _load_cmf()
+    with np.errstate(under="ignore"):
+        rho = np.asarray(reflectance(wavelength[None, :] * np.exp(log_eta)[:, None]), np.float64)
+    return _lut_2d_of_rho(rho, light_temperature, log_eta, log_eta_l)
+
+
+def _lut_2d_grids(
+    samples: tuple[int, int],
+    log_eta_range: tuple[float, float],
+    log_eta_light_range: tuple[float, float],
+) -> tuple[np.ndarray, np.ndarray]:
     if len(samples) != 2:
         raise ValueError("samples must be (n_eta, n_eta_light)")
-    log_eta = _lut_grid(samples[0], log_eta_range, "samples[0]")
-    log_eta_l = _lut_grid(samples[1], log_eta_light_range, "samples[1]")
+    return (
+        _lut_grid(samples[0], log_eta_range, "samples[0]"),
+        _lut_grid(samples[1], log_eta_light_range, "samples[1]"),
+    )
+
+
+def _lut_2d_of_rho(
+    rho: np.ndarray, light_temperature: float, log_eta: np.ndarray, log_eta_l: np.ndarray
+) -> np.ndarray:
+    """The 2-D table from rho(eta_i lambda_k) ``(n_eta, k)`` (see :func:`doppler_lut_2d`)."""
+    t_l = float(_positive("light_temperature", light_temperature))
     n_eta, n_light = log_eta.size, log_eta_l.size
     step, step_l = log_eta[1] - log_eta[0], log_eta_l[1] - log_eta_l[0]
     wavelength, _ = _load_cmf()
     weights = _xyz_weights()
     with np.errstate(under="ignore"):
-        # (n_eta, k): rho(lambda_k, eta_i T_s) = rho(eta_i lambda_k, T_s).
-        rho = surface_reflectance(wavelength[None, :], t_s * np.exp(log_eta)[:, None])
         if abs(step - step_l) <= 1e-12 * step:
             # ln eta_i + ln eta_light_j = lo + lo_L + (i + j) step: one temperature grid.
             log_sum = log_eta[0] + log_eta_l[0] + np.arange(n_eta + n_light - 1) * step

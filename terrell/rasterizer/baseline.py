@@ -15,7 +15,7 @@ import numpy as np
 
 from ..physics import spectra
 from ..physics.projection import FrameCamera
-from .lut import rest_frame_xyz
+from .lut import emission_key, reflected_key, rest_frame_xyz
 from .programs import set_uniform, specialize
 
 __all__ = ["PlainPipeline", "rest_frame_rgb"]
@@ -102,9 +102,9 @@ class PlainPipeline:
         mat = obj.material
         reflected = np.zeros((8, 3), "f4")
         for i, light in enumerate(scene.lights):
-            key = ("reflected", float(mat.temperature), float(light.temperature))
+            key = reflected_key(mat, light.temperature)
             reflected[i] = np.multiply(rest_frame_rgb(key), light.intensity)
-        emission = np.multiply(rest_frame_rgb(("emission", float(mat.temperature))), mat.emission)
+        emission = np.multiply(rest_frame_rgb(emission_key(mat)), mat.emission)
         offset = np.asarray(obj.position, dtype=np.float64) - np.asarray(cam.position)
         model_view = np.eye(4)
         model_view[:3, :3] = cam.view_rotation() @ obj.rotation

@@ -20,7 +20,7 @@ import moderngl
 import numpy as np
 
 from ..errors import RenderError
-from ..physics import spectra
+from ..physics import reflectance, spectra
 from ..tolerances import (
     DOPPLER_LUT_2D_LOG_ETA_LIGHT_RANGE,
     DOPPLER_LUT_2D_LOG_ETA_RANGE,
@@ -37,6 +37,8 @@ __all__ = [
     "LUT_BINDING",
     "LUT_2D_UNIT",
     "SpectralLUT",
+    "emission_key",
+    "reflected_key",
     "SpectralLUT2D",
     "lut_row",
     "lut_layer_2d",
@@ -44,8 +46,20 @@ __all__ = [
     "spectrum_of",
 ]
 
-#: A row key: ("light", T_light) | ("reflected", T_surface, T_light) | ("emission", T_surface)
+#: A row key: ("light", T_light) | ("reflected", surface, T_light) | ("emission", surface),
+#: the surface a :func:`terrell.physics.reflectance.surface_key` (a blackbody colour
+#: temperature or an RGB albedo).
 RowKey = tuple
+
+
+def reflected_key(material, light_temperature: float) -> RowKey:
+    """Row key of a material's diffuse reflection under a blackbody light."""
+    return ("reflected", reflectance.surface_key(material), float(light_temperature))
+
+
+def emission_key(material) -> RowKey:
+    """Row key of a material's own emission (per unit strength)."""
+    return ("emission", reflectance.surface_key(material))
 
 
 def spectrum_of(key: RowKey) -> spectra.Spectrum:
@@ -54,9 +68,9 @@ def spectrum_of(key: RowKey) -> spectra.Spectrum:
     if kind == "light":
         return spectra.light_spectrum(key[1])
     if kind == "reflected":
-        return spectra.reflected_spectrum(key[1], key[2])
+        return reflectance.reflected_spectrum_of(key[1], key[2])
     if kind == "emission":
-        return spectra.emission_spectrum(key[1])
+        return reflectance.emission_spectrum_of(key[1])
     raise ValueError(f"unknown spectrum kind {kind!r}")
 
 
@@ -122,28 +136,31 @@ class SpectralLUT:
 
 
 @lru_cache(maxsize=32)
-def lut_layer_2d(surface_temperature: float, light_temperature: float) -> np.ndarray:
+def lut_layer_2d(surface: reflectance.SurfaceKey, light_temperature: float) -> np.ndarray:
     """ln XYZ ``(n_eta_light, n_eta, 3)`` of a moving surface's reflection.
 
-    See :func:`terrell.physics.spectra.doppler_lut_2d`.
+    See :func:`terrell.physics.spectra.doppler_lut_2d` (and ``doppler_lut_2d_of`` for an RGB
+    albedo).
     """
-    return spectra.doppler_lut_2d(surface_temperature, light_temperature)
+    return reflectance.doppler_lut_2d_of_surface(surface, light_temperature)
 
 
 class SpectralLUT2D:
-    """A texture array of 2-D Doppler tables (ln η × ln η_L), one layer per (T_s, T_L) pair.
+    """A texture array of 2-D Doppler tables (ln η × ln η_L), one layer per (surface, T_L) pair.
 
     Only moving objects' reflections need them; without any, a 2×2 placeholder is bound.
     """
 
     def __init__(self, ctx: moderngl.Context):
         self.ctx = ctx
-        self._layers: dict[tuple[float, float], int] = {}
+        self._layers: dict[tuple, int] = {}
         self._uploaded = -1
         self.texture: moderngl.TextureArray | None = None
 
-    def layer(self, surface_temperature: float, light_temperature: float) -> int:
-        key = (float(surface_temperature), float(light_temperature))
+    def layer(self, material, light_temperature: float) -> int:
+        """Layer of a material's reflection under a blackbody light (computed when first
+        asked for)."""
+        key = (reflectance.surface_key(material), float(light_temperature))
         if key not in self._layers:
             self._layers[key] = len(self._layers)
         return self._layers[key]

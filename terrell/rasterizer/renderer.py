@@ -58,7 +58,7 @@ from ..tolerances import (
 )
 from .baseline import PlainPipeline, rest_frame_rgb
 from .context import GLExtras, create_context, gl_info, load_shader, register_includes
-from .lut import LUT_2D_UNIT, SpectralLUT, SpectralLUT2D
+from .lut import LUT_2D_UNIT, SpectralLUT, SpectralLUT2D, emission_key, reflected_key
 from .motion_table import classify_motion
 from .moving import MovingObjects, RetardedStats
 from .programs import ShaderVariants, set_uniform
@@ -876,24 +876,21 @@ class Renderer:
     def _material_uniforms(self, scene: Scene, material, moving: bool) -> dict[str, object]:
         rows = np.zeros(MAX_LIGHTS, "i4")
         for i, light in enumerate(scene.lights):
-            rows[i] = self.lut.row(
-                ("reflected", float(material.temperature), float(light.temperature))
-            )
-        emission_row = self.lut.row(("emission", float(material.temperature)))
+            rows[i] = self.lut.row(reflected_key(material, light.temperature))
+        emission_row = self.lut.row(emission_key(material))
         layers = np.zeros(MAX_LIGHTS, "i4")
         if moving:
             for i, light in enumerate(scene.lights):
-                layers[i] = self.lut2d.layer(material.temperature, light.temperature)
+                layers[i] = self.lut2d.layer(material, light.temperature)
         rest_reflected = np.zeros((MAX_LIGHTS, 3), "f4")
         rest_light = np.zeros((MAX_LIGHTS, 3), "f4")
         for i, light in enumerate(scene.lights):
-            key = ("reflected", float(material.temperature), float(light.temperature))
-            rest_reflected[i] = rest_frame_rgb(key)
+            rest_reflected[i] = rest_frame_rgb(reflected_key(material, light.temperature))
             rest_light[i] = rest_frame_rgb(("light", float(light.temperature)))
         return {
             "u_rest_reflected_rgb": rest_reflected.tobytes(),
             "u_rest_light_rgb": rest_light.tobytes(),
-            "u_rest_emission_rgb": rest_frame_rgb(("emission", float(material.temperature))),
+            "u_rest_emission_rgb": rest_frame_rgb(emission_key(material)),
             "u_layer_reflected": layers.tobytes(),
             "u_blink": (
                 float(getattr(material, "blink_period", 0.0)),

@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from ..physics import spectra
+from ..physics import reflectance, spectra
 
 __all__ = ["phong_world", "shade_static", "shade_moving", "emission_strength"]
 
@@ -120,7 +120,7 @@ def shade_static(
     xyz = np.zeros((n, 3))
     if n == 0:
         return xyz
-    t_s = float(material.temperature)
+    surface = reflectance.surface_key(material)
     if lights:
         to_light = np.array([-np.asarray(lt.direction, dtype=np.float64) for lt in lights])
         to_light /= np.linalg.norm(to_light, axis=1, keepdims=True)
@@ -134,7 +134,7 @@ def shade_static(
                 xyz += (
                     intensity
                     * dif[:, None]
-                    * _shifted_xyz(spectra.reflected_spectrum(t_s, t_l), eta)
+                    * _shifted_xyz(reflectance.reflected_spectrum_of(surface, t_l), eta)
                 )
             spec = specular[:, i]
             lit = spec != 0.0
@@ -143,7 +143,7 @@ def shade_static(
                 xyz[lit] += intensity * spec[lit, None] * part
     glow = emission != 0.0
     if np.any(glow):
-        part = _shifted_xyz(spectra.emission_spectrum(t_s), eta[glow])
+        part = _shifted_xyz(reflectance.emission_spectrum_of(surface), eta[glow])
         xyz[glow] += emission[glow, None] * part
     return spectra.xyz_to_linear_srgb(xyz)
 
@@ -185,6 +185,7 @@ def shade_moving(
         sel = emission == e
         mat = SimpleNamespace(
             temperature=float(material.temperature),
+            color=getattr(material, "color", None),
             ambient=float(material.ambient),
             diffuse=float(material.diffuse),
             specular=float(material.specular),

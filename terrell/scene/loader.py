@@ -29,6 +29,7 @@ from ..physics.motion import (
 )
 from ..physics.worldlines import KeyframedMotion, KeyframedOrientation, Orientation, UniformMotion
 from ..tolerances import HYPERBOLIC_PARALLEL_RTOL
+from .appearance import effects_from_table, material_colour
 from .meshes import BUILTIN_SHAPES, builtin_mesh
 from .model import (
     MAX_IMAGE_SIZE,
@@ -76,7 +77,16 @@ __all__ = ["load_scene", "loads_scene", "scene_from_dict"]
 T = TypeVar("T")
 
 #: The fields each table accepts, in the order docs/scene-format.md lists them.
-TOP_FIELDS = ("image", "camera", "lights", "objects", "retarded_time", "sky", "animation")
+TOP_FIELDS = (
+    "image",
+    "camera",
+    "lights",
+    "objects",
+    "retarded_time",
+    "sky",
+    "animation",
+    "effects",
+)
 IMAGE_FIELDS = (
     "width",
     "height",
@@ -116,6 +126,8 @@ MATERIAL_FIELDS = (
     "emission",
     "blink_period",
     "blink_duty",
+    "color",
+    "texture",
 )
 #: Values of ``objects.motion.type``, and the fields each type accepts.
 MOTION_TYPES = ("orbit", "hyperbolic", "keyframes")
@@ -361,6 +373,7 @@ def _scene(data: Any, base: Path) -> Scene:
         retarded_time=retarded_time,
         sky=sky,
         animation=_animation(top.get("animation", {})),
+        effects=effects_from_table(top.get("effects", {})),
     )
 
 
@@ -565,9 +578,10 @@ def _light(value: Any, where: str) -> Light:
     )
 
 
-def _material(value: Any, where: str) -> Material:
+def _material(value: Any, where: str, base: Path) -> Material:
     t = _table(value, where, MATERIAL_FIELDS)
     d = Material()
+    rgb = material_colour(t, where, base)  # color / texture (terrell.scene.appearance)
     nonneg = _real(low=0.0)
     return Material(
         temperature=_get(t, "temperature", where, d.temperature, check_temperature),
@@ -580,6 +594,7 @@ def _material(value: Any, where: str) -> Material:
         blink_duty=_get(
             t, "blink_duty", where, d.blink_duty, _real(low=0.0, low_open=True, high=1.0)
         ),
+        **rgb,
     )
 
 
@@ -613,7 +628,7 @@ def _object(value: Any, where: str, index: int, base: Path) -> SceneObject:
     rotation = euler_rotation(angles)
     motion = _object_motion(t, where, position)
     spin = None if "spin" not in t else _spin(t["spin"], f"{where}.spin", rotation)
-    material = _material(t.get("material", {}), f"{where}.material")
+    material = _material(t.get("material", {}), f"{where}.material", base)
 
     mesh_path: str | None = None
     if shape is not None:

@@ -47,6 +47,7 @@ from ..tolerances import (
     RETARDED_TIME_DELTA,
     RETARDED_TIME_MAX_ITERATIONS,
 )
+from .appearance import Effects, check_color, validate_effects
 from .meshes import BUILTIN_SHAPES, Mesh, builtin_mesh, load_mesh
 
 __all__ = [
@@ -329,7 +330,13 @@ class Material:
     shininess : float
         Phong specular exponent, >= 0.
     emission : float
-        Emission strength E >= 0: the surface emits ``E * B(lambda, temperature)``.
+        Emission strength E >= 0: the surface emits ``E * B(lambda, temperature)`` (an RGB
+        material: E times its albedo's reflection of the unit 6500 K light).
+    color : (3,) float or None
+        A linear sRGB albedo in [0, 1] (docs/appearance.md): the surface is RGB, upsampled to
+        a reflectance spectrum, and ``temperature`` is not used. None: a blackbody colour.
+    texture : str or None
+        An sRGB image file whose texels (at the mesh's UVs) multiply ``color`` (white if None).
     blink_period : float
         0 (default): steady emission. > 0: the emission blinks with this period of the
         object's *proper* time: on for the first ``blink_duty`` fraction of each period,
@@ -346,6 +353,8 @@ class Material:
     emission: float = 0.0
     blink_period: float = 0.0
     blink_duty: float = 0.5
+    color: tuple[float, float, float] | None = None
+    texture: str | None = None
 
     def emission_at(self, proper_time: float) -> float:
         """Emission strength at the object's proper time ``proper_time``.
@@ -618,6 +627,8 @@ class Scene:
         Stars and/or an environment map behind everything (docs/sky.md).
     animation : AnimationSettings
         Defaults of ``terrell animate`` (frame times, frame rate, speed).
+    effects : Effects
+        Which relativistic effects the picture shows (default: all, exact).
     """
 
     image: ImageSettings = field(default_factory=ImageSettings)
@@ -628,6 +639,7 @@ class Scene:
     retarded_time: RetardedTimeSettings = field(default_factory=RetardedTimeSettings)
     sky: Any = None  # terrell.scene.sky.Sky
     animation: AnimationSettings = field(default_factory=AnimationSettings)
+    effects: Effects = field(default_factory=Effects)
 
     def replace(self, **changes: Any) -> Scene:
         """Return a shallow copy with the given fields replaced (``dataclasses.replace``)."""
@@ -1147,6 +1159,7 @@ def _validate(scene: Scene) -> None:
         raise SceneError("at least one object is required", "objects")
     for i, obj in enumerate(scene.objects):
         _validate_object(obj, f"objects[{i}]", float(scene.camera.time))
+    validate_effects(getattr(scene, "effects", Effects()))
     if not isinstance(scene.retarded_time, RetardedTimeSettings):
         raise SceneError(
             f"must be a RetardedTimeSettings, got {describe(scene.retarded_time)}",
@@ -1329,6 +1342,12 @@ def _validate_material(mat: Any, where: str) -> None:
     for name in ("ambient", "diffuse", "specular", "shininess", "emission", "blink_period"):
         check_real(getattr(mat, name), f"{where}.{name}", low=0.0)
     check_real(mat.blink_duty, f"{where}.blink_duty", low=0.0, low_open=True, high=1.0)
+    if mat.color is not None:
+        check_color(mat.color, f"{where}.color")
+    if mat.texture is not None and not isinstance(mat.texture, str):
+        raise SceneError(
+            f"must be a file path or None, got {describe(mat.texture)}", f"{where}.texture"
+        )
 
 
 def _validate_mesh(mesh: Any, where: str) -> None:

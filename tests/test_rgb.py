@@ -1,0 +1,174 @@
+"""RGB materials: spectral upsampling (Mallett & Yuksel 2019), exact Doppler shift, loading."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from terrell.errors import SceneError
+from terrell.physics import reflectance as rf
+from terrell.physics import spectra
+from terrell.scene import Camera, ImageSettings, Light, Material, Scene, SceneObject
+from terrell.scene.loader import load_scene
+
+ALBEDOS = [(1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0), (0.2, 0.5, 0.8), (0.9, 0.6, 0.1)]
+LIGHT = Light(direction=np.array([0.0, 0.0, -1.0]), temperature=6500.0)
+
+
+def _lab_delta_e(got_xyz, want_xyz, white_xyz):
+    return rf.delta_e_cie76(rf.xyz_to_lab(got_xyz, white_xyz), rf.xyz_to_lab(want_xyz, white_xyz))
+
+
+def _matte(rgb):
+    return Material(color=rgb, ambient=0.0, diffuse=1.0, specular=0.0)
+
+
+def test_albedo_round_trips_under_the_reference_white():
+    # Under D65 (the basis' white) an albedo's reflection has linear sRGB equal to the albedo.
+    rng = np.random.default_rng(3)
+    for rgb in [*ALBEDOS, *rng.uniform(0, 1, (20, 3))]:
+        xyz = spectra.doppler_shifted_xyz(
+            lambda lam, c=rgb: rf.rgb_reflectance(lam, c) * rf.cie_d65_spectrum(lam), 1.0
+        )
+        np.testing.assert_allclose(spectra.xyz_to_linear_srgb(xyz), rgb, atol=1e-9)
+
+
+def test_reflectance_is_bounded_and_extended_by_its_end_values():
+    lam = np.linspace(100.0, 20000.0, 5000)
+    rho = rf.basis_reflectance(lam)
+    assert rho.min() >= 0.0
+    assert rho.sum(-1).max() <= 1.0 + 3e-4  # the three sum to 1 (docs/appearance.md)
+    np.testing.assert_array_equal(rf.basis_reflectance(200.0), rf.basis_reflectance(380.0))
+    np.testing.assert_array_equal(rf.basis_reflectance(9000.0), rf.basis_reflectance(780.0))
+    # beyond the visible a surface reflects about its mean albedo, neutrally
+    np.testing.assert_allclose(rf.rgb_reflectance(5000.0, (0.9, 0.3, 0.0)), 0.4, atol=0.01)
+
+
+def test_delta_e_of_known_colours():
+    white = np.array([0.95047, 1.0, 1.08883])
+    assert rf.xyz_to_lab(white, white) == pytest.approx([100.0, 0.0, 0.0], abs=1e-12)
+    # L* of 18 % grey is 49.5 (CIE 015 formula), its a*, b* 0
+    grey = rf.xyz_to_lab(0.18 * white, white)
+    assert grey[0] == pytest.approx(49.496, abs=1e-3)
+    assert rf.delta_e_cie76(grey, [49.496, 3.0, 4.0]) == pytest.approx(5.0, abs=1e-3)
+
+
+def _cube_ahead(material, velocity=(0.0, 0.0, 0.0), camera_velocity=(0.0, 0.0, 0.0), time=0.0):
+    cube = SceneObject.builtin("cube", 2.0, position=(0.0, 0.0, -8.0), velocity=velocity)
+    cube.material = material
+    return Scene(
+        image=ImageSettings(width=33, height=33, samples=1),
+        camera=Camera.uniform(velocity=camera_velocity, fov_y=20.0, time=time),
+        lights=[LIGHT],
+        objects=[cube],
+    )
+
+
+@pytest.mark.parametrize("rgb", ALBEDOS)
+def test_rgb_albedo_at_rest_renders_its_spectral_integral(gl, rgb):
+    got = gl.render(_cube_ahead(_matte(rgb))).image[16, 16].astype(np.float64)
+    want = spectra.xyz_to_linear_srgb(
+        spectra.doppler_shifted_xyz(rf.rgb_reflected_spectrum(rgb, 6500.0), 1.0)
+    )
+    np.testing.assert_allclose(got, want, atol=1e-3)
+
+
+@pytest.mark.parametrize("beta", [0.5, 0.9, -0.6])
+@pytest.mark.parametrize("rgb", ALBEDOS)
+def test_doppler_shifted_rgb_albedo_matches_the_spectral_integral(gl, rgb, beta):
+    # camera moving towards (beta > 0) or away from the cube's lit face: eta at the centre
+    eta = np.sqrt((1 + beta) / (1 - beta))
+    got = gl.render(_cube_ahead(_matte(rgb), camera_velocity=(0, 0, -beta))).image[16, 16]
+    got_xyz = spectra.linear_srgb_to_xyz(got.astype(np.float64))
+    want = spectra.doppler_shifted_xyz(rf.rgb_reflected_spectrum(rgb, 6500.0), eta)
+    white = spectra.doppler_shifted_xyz(rf.rgb_reflected_spectrum((1, 1, 1), 6500.0), eta)
+    assert _lab_delta_e(got_xyz, want, white) <= 0.5
+
+
+@pytest.mark.parametrize("beta", [0.6, 0.9])
+def test_moving_rgb_object_matches_the_spectral_integral_in_its_frame(gl, beta):
+    # The cube approaches the camera head on; the light travels along -z, so in the cube's
+    # frame it arrives head on too, with eta_L = gamma (1 + beta); the camera sees the face
+    # with eta = sqrt((1 + beta) / (1 - beta)) (shaded with the 2-D table).
+    rgb = (0.2, 0.5, 0.8)
+    eta = np.sqrt((1 + beta) / (1 - beta))
+    eta_light = (1 + beta) / np.sqrt(1 - beta**2)
+    scene = _cube_ahead(_matte(rgb), velocity=(0.0, 0.0, beta), time=5.0)
+    got = spectra.linear_srgb_to_xyz(gl.render(scene).image[16, 16].astype(np.float64))
+    rho = rf.surface_reflectance_of(("rgb", rgb))
+    want = spectra.doppler_shifted_reflectance_xyz(rho, 6500.0, eta, eta_light)
+    white_rho = rf.surface_reflectance_of(("rgb", (1.0, 1.0, 1.0)))
+    white = spectra.doppler_shifted_reflectance_xyz(white_rho, 6500.0, eta, eta_light)
+    assert _lab_delta_e(got, want, white) <= 0.5
+
+
+@pytest.mark.parametrize("rgb", [(0.9, 0.6, 0.1), (0.0, 1.0, 0.0)])
+def test_rgb_2d_table_matches_its_brute_force_reference(rgb):
+    # The RGB reflectances are steeper than the blackbody ones, so the 2-D table's step of
+    # 1/50 in ln eta errs more (docs/appearance.md: measured on 4000 points, |ln eta|,
+    # |ln eta_L| <= 1.5: median dE 0.02, worst 2.5 for pure green, 0.95 for this orange).
+    rho = rf.surface_reflectance_of(("rgb", rgb))
+    ranges = (spectra.DOPPLER_LUT_2D_LOG_ETA_RANGE, spectra.DOPPLER_LUT_2D_LOG_ETA_LIGHT_RANGE)
+    lut = rf.doppler_lut_2d_of_surface(("rgb", rgb), 6500.0)
+    rng = np.random.default_rng(7)
+    x, y = rng.uniform(-1.5, 1.5, 400), rng.uniform(-1.5, 1.5, 400)
+    got = spectra.lookup_doppler_lut_2d(lut, ranges, x, y)
+    want = spectra.doppler_shifted_reflectance_xyz(rho, 6500.0, np.exp(x), np.exp(y))
+    white_rho = rf.surface_reflectance_of(("rgb", (1.0, 1.0, 1.0)))
+    white = spectra.doppler_shifted_reflectance_xyz(white_rho, 6500.0, np.exp(x), np.exp(y))
+    delta_e = _lab_delta_e(got, want, white)
+    assert np.median(delta_e) < 0.05
+    assert delta_e.max() < 3.0
+
+
+def test_blackbody_reflection_keeps_its_tables():
+    # the refactored 2-D builder gives the blackbody surface the same table as before
+    got = rf.doppler_lut_2d_of_surface(("temperature", 5000.0), 6500.0)
+    rho = rf.surface_reflectance_of(("temperature", 5000.0))
+    generic = spectra.doppler_lut_2d_of(rho, 6500.0)
+    visible = got > np.log(1e-200)
+    assert np.max(np.abs(got - generic)[visible]) < 1e-9
+
+
+# -- the scene file ----------------------------------------------------------------------
+
+
+def _scene_file(tmp_path, material: str):
+    text = f"""
+[camera]
+position = [0, 0, 5]
+[[lights]]
+direction = [0, 0, -1]
+[[objects]]
+shape = "cube"
+[objects.material]
+{material}
+"""
+    path = tmp_path / "scene.toml"
+    path.write_text(text)
+    return path
+
+
+def test_color_field_linear_and_hex(tmp_path):
+    scene = load_scene(_scene_file(tmp_path, "color = [0.1, 0.2, 0.3]"))
+    assert scene.objects[0].material.color == (0.1, 0.2, 0.3)
+    scene = load_scene(_scene_file(tmp_path, 'color = "#80FF00"'))
+    want = (float(rf.srgb_decode(128 / 255)), 1.0, 0.0)
+    assert scene.objects[0].material.color == pytest.approx(want, abs=1e-12)
+
+
+@pytest.mark.parametrize(
+    "material, message",
+    [
+        ("color = [1, 0, 0]\ntemperature = 3000", "not both"),
+        ('color = "#12345"', "6 hex digits"),
+        ("color = [1.5, 0, 0]", "[0, 1]"),
+        ("color = [1, 0]", "[r, g, b]"),
+        ('texture = "missing.png"', "texture file not found"),
+    ],
+)
+def test_bad_material_colours_are_one_line_errors(tmp_path, material, message):
+    with pytest.raises(SceneError) as err:
+        load_scene(_scene_file(tmp_path, material))
+    text = str(err.value)
+    assert message in text and "objects[0].material" in text and "\n" not in text
