@@ -4,6 +4,7 @@ view."""
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import platform
 import sys
 import time
@@ -75,6 +76,8 @@ examples:
   terrell render examples/fig07_huge_cube.toml -o cube.png --time 40 --size 320x240
   terrell render examples/fig03_triangle_beta099.toml -o tri.png --tessellation outline --wireframe
   terrell render examples/fig14_train_circling.toml -o ring.npy   # linear float32 RGB
+  terrell render examples/fig10_train.toml -o train.png --view measured   # contraction only
+  terrell render examples/colourful_flyby.toml --effects-panel panel.png  # effect by effect
 
 .png/.jpg are tone mapped and sRGB encoded (--exposure brightens by EV stops); .npy is the
 linear (height, width, 3) float32 image. A bad scene file prints one line and exits with 2.
@@ -153,6 +156,41 @@ def _subparser(sub, name: str, help: str, epilog: str) -> argparse.ArgumentParse
     )
 
 
+def add_effects_arguments(r: argparse.ArgumentParser) -> None:
+    """The effect switches of ``terrell render`` (docs/appearance.md)."""
+    g = r.add_argument_group("effects (default: the scene's [effects], all on)")
+    g.add_argument("--no-doppler", action="store_true", help="no wavelength shift")
+    g.add_argument(
+        "--no-searchlight", action="store_true", help="no Doppler brightness change (beaming)"
+    )
+    g.add_argument(
+        "--view",
+        choices=("seen", "measured", "classical"),
+        help="seen: what the camera sees; measured: positions at the camera's time in its "
+        "frame (contraction, no light delay); classical: no relativity",
+    )
+    g.add_argument(
+        "--effects-panel",
+        type=Path,
+        metavar="OUT.png",
+        help="write classical, measured, seen without Doppler and seen side by side",
+    )
+
+
+def apply_effect_arguments(scene, args):
+    """The scene with the effect flags of ``args`` applied to its ``effects``."""
+    changes = {}
+    if args.no_doppler:
+        changes["doppler"] = False
+    if args.no_searchlight:
+        changes["searchlight"] = False
+    if args.view is not None:
+        changes["view"] = args.view
+    if not changes:
+        return scene
+    return scene.replace(effects=dataclasses.replace(scene.effects, **changes))
+
+
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="terrell",
@@ -165,7 +203,7 @@ def _parser() -> argparse.ArgumentParser:
 
     r = _subparser(sub, "render", "render a scene file to an image", EPILOG_RENDER)
     r.add_argument("scene", type=Path, help="scene file (TOML, see docs/scene-format.md)")
-    r.add_argument("-o", "--output", type=Path, required=True, help="OUT.png, OUT.jpg or OUT.npy")
+    r.add_argument("-o", "--output", type=Path, help="OUT.png, OUT.jpg or OUT.npy")
     r.add_argument("--time", type=float, help="world time t̂ of the frame (default camera.time)")
     r.add_argument("--size", type=_size, help="image size WIDTHxHEIGHT")
     r.add_argument(
@@ -188,6 +226,8 @@ def _parser() -> argparse.ArgumentParser:
         help="shade objects at rest or in uniform motion in a pass after the draws "
         "(auto: for dense meshes)",
     )
+
+    add_effects_arguments(r)
 
     add_animate_parser(sub)
 
@@ -308,10 +348,16 @@ def _cmd_render(args) -> int:
     from .rasterizer import Renderer
     from .scene import load_scene
 
-    _check_output(args.output)
+    if args.output is None and args.effects_panel is None:
+        raise TerrellError("render: give -o OUT (the frame) and/or --effects-panel OUT.png")
+    for path in (args.output, args.effects_panel):
+        if path is not None:
+            _check_output(path)
+    if args.effects_panel is not None and args.effects_panel.suffix.lower() == ".npy":
+        raise TerrellError(f"{args.effects_panel}: the effects panel is a picture (.png, .jpg)")
     with Progress(4, "render") as progress:
         progress.step("loading scene")
-        scene = load_scene(args.scene)
+        scene = apply_effect_arguments(load_scene(args.scene), args)
         progress.advance()
         progress.step("starting OpenGL")
         renderer = Renderer()
@@ -320,22 +366,32 @@ def _cmd_render(args) -> int:
         ]
         progress.advance()
         progress.step("rendering")
+        options = {
+            "time": args.time,
+            "size": args.size,
+            "tessellation": args.tessellation,
+            "wireframe": True if args.wireframe else None,
+            "samples": args.samples,
+        }
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always", SceneWarning)
-            result = renderer.render(
-                scene,
-                time=args.time,
-                size=args.size,
-                tessellation=args.tessellation,
-                wireframe=True if args.wireframe else None,
-                samples=args.samples,
-            )
+            result = renderer.render(scene, **options)
         progress.advance()
         progress.step("writing")
-        exposure = scene.image.exposure if args.exposure is None else args.exposure
-        _write(args.output, result.image, exposure, scene.image.background)
+        if args.output is not None:
+            exposure = scene.image.exposure if args.exposure is None else args.exposure
+            _write(args.output, result.image, exposure, scene.image.background)
+        if args.effects_panel is not None:
+            _write_panel(args.effects_panel, renderer, scene, options, args.exposure)
         progress.advance()
     renderer.release()
+    if args.effects_panel is not None:
+        print(
+            f"{args.effects_panel}: effects panel (classical, measured, seen without Doppler, seen)"
+        )
+    if args.output is None:
+        _report_warnings(caught)
+        return 0
     print(
         f"{args.output}: {result.camera.width}x{result.camera.height}, t = {result.camera.time:g}, "
         f"tessellation {result.tessellation}: {result.triangles} triangles -> "
@@ -355,6 +411,17 @@ def _report_warnings(caught: list[warnings.WarningMessage]) -> None:
         elif str(w.message) not in seen:
             seen.add(str(w.message))
             print(f"terrell: warning: {w.message}", file=sys.stderr)
+
+
+def _write_panel(path: Path, renderer, scene, options: dict, exposure) -> None:
+    from .effects_panel import write_effects_panel
+
+    if exposure is not None:
+        scene = scene.replace(image=dataclasses.replace(scene.image, exposure=exposure))
+    try:
+        write_effects_panel(path, renderer, scene, **options)
+    except OSError as exc:
+        raise TerrellError(f"{path}: cannot write image: {exc.strerror or exc}") from None
 
 
 def _report_retarded(result) -> None:

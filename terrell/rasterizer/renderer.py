@@ -58,6 +58,7 @@ from ..tolerances import (
 )
 from .baseline import PlainPipeline, rest_frame_rgb
 from .context import GLExtras, create_context, gl_info, load_shader, register_includes
+from .effects import effect_defines, render_view
 from .lut import LUT_2D_UNIT, SpectralLUT, SpectralLUT2D, emission_key, reflected_key
 from .motion_table import classify_motion
 from .moving import MovingObjects, RetardedStats
@@ -605,6 +606,14 @@ class Renderer:
         """Forget the retarded-time history of moving objects (initial guesses 2 and 3)."""
         self.moving.forget_history()
 
+    def forget_mesh(self, mesh: Mesh) -> None:
+        """Release the GPU buffers of one mesh (if it has any)."""
+        gm = self._meshes.pop(id(mesh), None)
+        if gm is not None:
+            if self._plain is not None:
+                self._plain.forget(gm)
+            gm.release()
+
     def forget_meshes(self) -> None:
         """Release the GPU buffers of every mesh seen so far."""
         for gm in self._meshes.values():
@@ -953,6 +962,9 @@ class Renderer:
             No light and no emission, or nothing in view (``terrell.diagnostics``).
         """
         validate_scene(scene)  # scenes built in Python get the loader's checks and messages
+        if scene.effects.view != "seen":  # measured / classical: a static scene (effects.py)
+            options = {"tessellation": tessellation, "wireframe": wireframe, "samples": samples}
+            return render_view(self, scene, time, size, ids=ids, **options)
         mode = tessellation or scene.image.tessellation
         if mode not in TESSELLATION_MODES:
             raise RenderError(
@@ -998,7 +1010,7 @@ class Renderer:
             if obj_uniforms["u_motion_kind"] != 0:
                 settings = getattr(scene, "retarded_time", None)
                 retarded = self.moving.read_counters(obj, gm.n_vertices, settings)
-            defines = self._colour_defines(motion)
+            defines = self._colour_defines(motion) + effect_defines(scene)
             emits = float(mat["u_emission"]) > 0.0
             direct = self._is_direct(motion)
             draw = gm.draw_direct if direct else gm.draw
@@ -1173,7 +1185,7 @@ class Renderer:
                 "DEFERRED_MOVING": int(any(is_moving)),  # the branches the records need
                 "DEFERRED_REST": int(not all(is_moving)),
             },
-            defines=("DEFERRED_RESOLVE",),
+            defines=("DEFERRED_RESOLVE", *effect_defines(scene)),
         )
         for name, value in frame_uniforms.items():
             _set(prog, name, value)

@@ -74,7 +74,7 @@ uniform sampler2DArray u_lut2d;
 uniform vec4 u_lut2d_range;      // (ln eta lo, hi, ln eta_light lo, hi)
 uniform ivec2 u_lut2d_samples;   // (n_eta, n_eta_light)
 
-vec3 doppler_xyz_2d(int layer, float log_eta, float log_eta_light) {
+vec3 doppler_ln_xyz_2d(int layer, float log_eta, float log_eta_light) {
     vec2 u = vec2((log_eta - u_lut2d_range.x) / (u_lut2d_range.y - u_lut2d_range.x),
                   (log_eta_light - u_lut2d_range.z) / (u_lut2d_range.w - u_lut2d_range.z))
              * vec2(u_lut2d_samples - 1);
@@ -84,7 +84,20 @@ vec3 doppler_xyz_2d(int layer, float log_eta, float log_eta_light) {
     vec3 b = texelFetch(u_lut2d, ivec3(i.x + 1, i.y, layer), 0).xyz;
     vec3 c = texelFetch(u_lut2d, ivec3(i.x, i.y + 1, layer), 0).xyz;
     vec3 e = texelFetch(u_lut2d, ivec3(i.x + 1, i.y + 1, layer), 0).xyz;
-    return exp(min(mix(mix(a, b, f.x), mix(c, e, f.x), f.y), vec3(80.0)));
+    return mix(mix(a, b, f.x), mix(c, e, f.x), f.y);
+}
+
+vec3 doppler_xyz_2d(int layer, float log_eta, float log_eta_light) {
+#ifdef EFFECT_SWITCHED
+    // the reflection's bolometric gain: eta^4 of its emission, eta_L^2 of the light's
+    // irradiance in the object frame (docs/shading.md)
+    vec3 ln_xyz = effect_ln_xyz(doppler_ln_xyz_2d(layer, log_eta, log_eta_light),
+                                doppler_ln_xyz_2d(layer, 0.0, 0.0),
+                                4.0 * log_eta + 2.0 * log_eta_light);
+#else
+    vec3 ln_xyz = doppler_ln_xyz_2d(layer, log_eta, log_eta_light);
+#endif
+    return exp(min(ln_xyz, vec3(80.0)));
 }
 
 // A photon travelling along unit u (world frame) seen from the frame moving with beta:
@@ -178,8 +191,13 @@ vec3 moving_surface_xyz(vec3 N, vec3 to_camera, float eta_camera, vec3 beta, flo
         float specular = ndl > 0.0 ? phong_specular(n, L, v) : 0.0;
         vec3 reflected = doppler_xyz_2d(MATERIAL_LAYER_REFLECTED(l), log_eta, log_eta_light);
         // eta^5 eta_L^3 B(eta eta_L lambda') = eta_L^-2 (eta eta_L)^5 B(eta eta_L lambda')
+#ifdef EFFECT_NO_SEARCHLIGHT
+        // the light's own rest luminance: no eta_L^-2 either
+        vec3 mirrored = doppler_xyz(u_row_light[l], log_eta + log_eta_light);
+#else
         vec3 mirrored = exp(-2.0 * log_eta_light)
                         * doppler_xyz(u_row_light[l], log_eta + log_eta_light);
+#endif
         xyz += u_light_intensity[l] * (diffuse * reflected + specular * mirrored);
     }
     if (MATERIAL_HAS_EMISSION) {
