@@ -105,7 +105,8 @@ def test_full_scene_round_trips_into_the_model():
     assert ball.position.dtype == np.float64
     np.testing.assert_allclose(ball.position, [10.0, 0.0, -5.0])
     np.testing.assert_allclose(ball.rotation, euler_rotation([0.0, 90.0, 0.0]), atol=1e-15)
-    assert ball.material == Material(4000.0, 0.0, 0.5, 1.0, 8.0, 0.25)
+    # a temperature makes the object a blackbody colour, whatever colours its mesh has
+    assert ball.material == Material(4000.0, 0.0, 0.5, 1.0, 8.0, 0.25, mesh_colors=False)
     assert ball.mesh.n_triangles > 0
     m = ball.model_matrix()
     assert m.shape == (4, 4)

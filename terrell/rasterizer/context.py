@@ -33,6 +33,7 @@ SHADER_INCLUDES = (
     "object.glsl",
     "motion.glsl",
     "spectral.glsl",
+    "albedo.glsl",
     "shading.glsl",
     "projected.glsl",
 )

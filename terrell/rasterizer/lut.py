@@ -52,14 +52,20 @@ __all__ = [
 RowKey = tuple
 
 
+def _surface(material) -> reflectance.SurfaceKey:
+    """A surface key given as such, or the key of a material."""
+    return material if isinstance(material, tuple) else reflectance.surface_key(material)
+
+
 def reflected_key(material, light_temperature: float) -> RowKey:
-    """Row key of a material's diffuse reflection under a blackbody light."""
-    return ("reflected", reflectance.surface_key(material), float(light_temperature))
+    """Row key of a material's (or a surface key's) diffuse reflection under a blackbody
+    light."""
+    return ("reflected", _surface(material), float(light_temperature))
 
 
 def emission_key(material) -> RowKey:
-    """Row key of a material's own emission (per unit strength)."""
-    return ("emission", reflectance.surface_key(material))
+    """Row key of a material's (or a surface key's) own emission (per unit strength)."""
+    return ("emission", _surface(material))
 
 
 def spectrum_of(key: RowKey) -> spectra.Spectrum:
@@ -158,9 +164,9 @@ class SpectralLUT2D:
         self.texture: moderngl.TextureArray | None = None
 
     def layer(self, material, light_temperature: float) -> int:
-        """Layer of a material's reflection under a blackbody light (computed when first
-        asked for)."""
-        key = (reflectance.surface_key(material), float(light_temperature))
+        """Layer of a material's (or a surface key's) reflection under a blackbody light
+        (computed when first asked for)."""
+        key = (_surface(material), float(light_temperature))
         if key not in self._layers:
             self._layers[key] = len(self._layers)
         return self._layers[key]

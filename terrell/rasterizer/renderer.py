@@ -56,6 +56,7 @@ from ..tolerances import (
     VIEW_CULL_MARGIN_PX,
     VIEW_CULL_MAX_SPREAD,
 )
+from .albedo import AlbedoResources
 from .baseline import PlainPipeline, rest_frame_rgb
 from .context import GLExtras, create_context, gl_info, load_shader, register_includes
 from .effects import effect_defines, render_view
@@ -558,6 +559,7 @@ class Renderer:
         self.lut2d = SpectralLUT2D(self.ctx)
         self.moving = MovingObjects(self.ctx)
         self.sky = SkyPass(self.ctx, self.gl, self.programs, self.lut)
+        self.albedo = AlbedoResources(self.ctx)  # vertex colours and textures (albedo.py)
         self.lut2d.sync()
         self._meshes: dict[int, _GPUMesh] = {}
         self._targets: dict[tuple, _Target] = {}  # by (size, samples), least recent first
@@ -638,6 +640,7 @@ class Renderer:
         self.lut2d.release()
         self.moving.release()
         self.sky.release()
+        self.albedo.release()
         if self._plain is not None:
             self._plain.release()
         for vao in self._fullscreen_vaos.values():
@@ -768,7 +771,8 @@ class Renderer:
         def plain(corner_list: int):
             colour = not (constants["u_output_ids"] or constants["u_wireframe"])
             # corner shading saves shading work in the draw; a deferred record needs none
-            shading = {"u_gouraud": 1} if corner_list and colour and not deferred else {}
+            per_pixel = deferred or "ALBEDO_BASIS" in defines  # albedo.py: no corner shading
+            shading = {"u_gouraud": 1} if corner_list and colour and not per_pixel else {}
             return self.programs.program(
                 "plain_surface.vert.glsl",
                 "surface.frag.glsl",
@@ -983,6 +987,12 @@ class Renderer:
             self._material_uniforms(scene, obj.material, classify_motion(obj)[0] != "static")
             for obj in scene.objects
         ]
+        albedos = [  # per-pixel albedo: vertex colours, textures (albedo.py)
+            self.albedo.prepare(
+                scene, obj, self.lut, self.lut2d, classify_motion(obj)[0] != "static"
+            )
+            for obj in scene.objects
+        ]
         self.lut.sync()
         self.lut2d.sync()
 
@@ -1001,7 +1011,7 @@ class Renderer:
         gouraud = getattr(scene.image, "shading", "phong") == "gouraud"
         drawn = []  # (object, triangles, retarded-time stats) in the order of the queries
         deferred_materials: list[dict[str, object]] = []  # by slot
-        for obj, mat in zip(scene.objects, materials, strict=True):
+        for obj, mat, albedo in zip(scene.objects, materials, albedos, strict=True):
             gm = self._gpu_mesh(obj.mesh)
             obj_uniforms = self._object_uniforms(scene, obj, gm, cam, advance=True)
             motion = self._motion_constants(obj_uniforms, cam_uniforms)
@@ -1011,15 +1021,19 @@ class Renderer:
                 settings = getattr(scene, "retarded_time", None)
                 retarded = self.moving.read_counters(obj, gm.n_vertices, settings)
             defines = self._colour_defines(motion) + effect_defines(scene)
+            if albedo is not None:  # shaded per pixel, in the draws
+                defines += albedo.defines
+                mat = {**mat, **albedo.uniforms}
+                self.albedo.bind(albedo)
             emits = float(mat["u_emission"]) > 0.0
             direct = self._is_direct(motion)
             draw = gm.draw_direct if direct else gm.draw
-            deferred = self._is_deferred(
+            deferred = albedo is None and self._is_deferred(
                 motion, mat, gouraud, gm, cam, pass_runs=bool(deferred_materials)
             )
             constants = self._draw_constants(
                 motion,
-                gouraud,
+                gouraud and albedo is None,
                 emits,
                 direct=direct,
                 n_lights=len(scene.lights),

@@ -20,10 +20,14 @@ from ..physics.reflectance import srgb_decode
 __all__ = [
     "EFFECTS_FIELDS",
     "VIEWS",
+    "Albedo",
     "Effects",
+    "box_uvs",
     "check_color",
     "effects_from_table",
+    "load_texture",
     "material_colour",
+    "object_albedo",
     "parse_color",
     "validate_effects",
 ]
@@ -119,8 +123,9 @@ def parse_color(value: Any, field_name: str) -> tuple[float, float, float]:
 
 
 def material_colour(table: dict, where: str, base: Path) -> dict[str, Any]:
-    """The RGB part of an ``[objects.material]`` table: ``color`` and ``texture`` keyword
-    arguments of :class:`terrell.scene.model.Material` (only those given).
+    """The colour part of an ``[objects.material]`` table: ``color``, ``texture`` and
+    ``mesh_colors`` keyword arguments of :class:`terrell.scene.model.Material` (only those
+    that differ from the defaults).
 
     A material is either RGB (``color`` and/or ``texture``) or a blackbody (``temperature``):
     both is an error. ``texture`` is a path relative to the scene file; it must exist.
@@ -135,6 +140,8 @@ def material_colour(table: dict, where: str, base: Path) -> dict[str, Any]:
     out: dict[str, Any] = {}
     if "color" in table:
         out["color"] = parse_color(table["color"], f"{where}.color")
+    if "temperature" in table:
+        out["mesh_colors"] = False  # a blackbody colour, whatever colours the mesh has
     if "texture" in table:
         value = table["texture"]
         if not isinstance(value, str) or not value.strip():
@@ -145,3 +152,101 @@ def material_colour(table: dict, where: str, base: Path) -> dict[str, Any]:
             raise SceneError(f"texture file not found: {file}", f"{where}.texture")
         out["texture"] = str(file)
     return out
+
+
+# --- per-vertex albedo: vertex colours and textures ------------------------------------------
+@dataclass(frozen=True, eq=False)
+class Albedo:
+    """The per-point RGB albedo of an object: factor x vertex colour x texel.
+
+    Attributes
+    ----------
+    factor : (3,) tuple of float
+        Linear RGB (the material's ``color``, white if it has none).
+    colors : (n, 3) float32
+        Linear vertex colours (white where the mesh has none or the material overrides them).
+    uvs : (n, 3) float32
+        (u, v, textured) per vertex (v down the image; textured 0: no texel).
+    texture : (h, w, 4) uint8 or None
+        sRGB RGBA image, rows from the top.
+    """
+
+    factor: tuple[float, float, float]
+    colors: np.ndarray
+    uvs: np.ndarray
+    texture: np.ndarray | None
+
+
+_TEXTURES: dict[str, np.ndarray] = {}
+
+
+def load_texture(path: str) -> np.ndarray:
+    """An image file as an sRGB RGBA ``(h, w, 4) uint8`` array (read once, cached by path).
+
+    Raises
+    ------
+    SceneError
+        If the file cannot be read as an image.
+    """
+    image = _TEXTURES.get(path)
+    if image is None:
+        from PIL import Image, UnidentifiedImageError
+
+        try:
+            with Image.open(path) as img:
+                image = np.asarray(img.convert("RGBA"), dtype=np.uint8)
+        except (OSError, UnidentifiedImageError) as exc:
+            raise SceneError(f"cannot read texture {path}: {exc}", "material.texture") from None
+        image.flags.writeable = False
+        _TEXTURES[path] = image
+    return image
+
+
+def box_uvs(positions: np.ndarray, normals: np.ndarray) -> np.ndarray:
+    """Box-projected texture coordinates for a mesh without its own: each vertex projected
+    along its normal's dominant axis onto the other two, scaled to the mesh's bounding box,
+    so that a texture covers each face of a box once (u along the first remaining axis in
+    x, y, z order, v down the second; every vertex textured).
+
+    Returns
+    -------
+    (n, 3) float32
+        (u, v, 1).
+    """
+    p = np.asarray(positions, dtype=np.float64)
+    n = np.asarray(normals, dtype=np.float64)
+    lo, hi = p.min(axis=0), p.max(axis=0)
+    unit = (p - lo) / np.where(hi > lo, hi - lo, 1.0)
+    axis = np.argmax(np.abs(n), axis=1)
+    others = np.array([[1, 2], [0, 2], [0, 1]])[axis]
+    rows = np.arange(len(p))
+    u = unit[rows, others[:, 0]]
+    v = 1.0 - unit[rows, others[:, 1]]
+    return np.column_stack([u, v, np.ones(len(p))]).astype(np.float32)
+
+
+def object_albedo(obj) -> Albedo | None:
+    """The per-point albedo of a scene object, or None when it has none (a blackbody colour,
+    or one uniform RGB ``color`` that the material's own Doppler tables shade).
+
+    The scene file's material overrides the mesh's colours: a material ``texture`` replaces
+    the mesh's (with the mesh's UVs, or box-projected ones); a material ``color`` (with or
+    without a texture) drops the mesh's vertex colours; a material ``temperature`` (recorded
+    as ``mesh_colors = False``) makes the object a blackbody colour. With neither, a mesh
+    with its own colours is shaded with them.
+    """
+    mat, mesh = obj.material, obj.mesh
+    n = mesh.n_vertices
+    white = np.ones((n, 3), dtype=np.float32)
+    if mat.texture is not None:
+        uvs = mesh.uvs if mesh.uvs is not None else box_uvs(mesh.positions, mesh.normals)
+        if mesh.uvs is not None:
+            uvs = uvs.copy()
+            uvs[:, 2] = 1.0  # the material's texture covers the whole mesh
+        factor = mat.color if mat.color is not None else (1.0, 1.0, 1.0)
+        return Albedo(tuple(factor), white, uvs, load_texture(mat.texture))
+    if mat.color is not None or not getattr(mat, "mesh_colors", True) or not mesh.has_colours:
+        return None
+    colors = mesh.colors if mesh.colors is not None else white
+    uvs = mesh.uvs if mesh.uvs is not None else np.zeros((n, 3), dtype=np.float32)
+    return Albedo((1.0, 1.0, 1.0), colors, uvs, mesh.texture)

@@ -35,6 +35,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import TerrellError
+from .mesh_colours import combine_pieces, piece_colours
 
 __all__ = [
     "BUILTIN_SHAPES",
@@ -113,6 +114,14 @@ class Mesh:
         Vertex indices, counter-clockwise seen from outside (right-handed, outward normals).
     name : str
         A label for messages and statistics.
+    colors : (n, 3) float32 or None
+        The mesh's own linear RGB albedo per vertex, in [0, 1] (vertex colours times its
+        material's colour factor; :mod:`terrell.scene.mesh_colours`).
+    uvs : (n, 3) float32 or None
+        (u, v, textured) per vertex: texture coordinates with v counted down the image from
+        its top row, and 1 where the vertex samples ``texture`` (0: it does not).
+    texture : (h, w, 4) uint8 or None
+        The mesh's base-colour image, sRGB-encoded RGBA, rows from the top.
 
     Raises
     ------
@@ -125,6 +134,9 @@ class Mesh:
     normals: np.ndarray
     triangles: np.ndarray
     name: str = ""
+    colors: np.ndarray | None = None
+    uvs: np.ndarray | None = None
+    texture: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         positions = np.array(self.positions, dtype=np.float32, order="C", copy=True)
@@ -154,6 +166,30 @@ class Mesh:
         object.__setattr__(self, "normals", _readonly(normals))
         object.__setattr__(self, "triangles", _readonly(triangles))
         object.__setattr__(self, "name", str(self.name))
+        self._check_colours(len(positions))
+
+    def _check_colours(self, n: int) -> None:
+        if self.colors is not None:
+            colors = np.array(self.colors, dtype=np.float32, order="C", copy=True)
+            if colors.shape != (n, 3) or not np.all(np.isfinite(colors)):
+                raise MeshError(f"mesh colors must be finite with shape ({n}, 3)")
+            object.__setattr__(self, "colors", _readonly(np.clip(colors, 0.0, 1.0)))
+        if (self.uvs is None) != (self.texture is None):
+            raise MeshError("a mesh texture needs uvs and uvs need a texture")
+        if self.uvs is not None:
+            uvs = np.array(self.uvs, dtype=np.float32, order="C", copy=True)
+            if uvs.shape != (n, 3) or not np.all(np.isfinite(uvs)):
+                raise MeshError(f"mesh uvs must be finite (u, v, textured) with shape ({n}, 3)")
+            texture = np.array(self.texture, dtype=np.uint8, order="C", copy=True)
+            if texture.ndim != 3 or texture.shape[2] != 4 or min(texture.shape[:2]) < 1:
+                raise MeshError("a mesh texture must be an (h, w, 4) RGBA image")
+            object.__setattr__(self, "uvs", _readonly(uvs))
+            object.__setattr__(self, "texture", _readonly(texture))
+
+    @property
+    def has_colours(self) -> bool:
+        """Whether the mesh carries its own colours (vertex colours or a texture)."""
+        return self.colors is not None or self.texture is not None
 
     def __repr__(self) -> str:
         return (
@@ -194,7 +230,9 @@ class Mesh:
         if not (np.isfinite(factor) and factor > 0.0):
             raise ValueError(f"scale factor must be positive and finite, got {factor}")
         positions = self.positions.astype(np.float64) * factor
-        return Mesh(positions, self.normals, self.triangles, self.name)
+        return Mesh(
+            positions, self.normals, self.triangles, self.name, self.colors, self.uvs, self.texture
+        )
 
 
 # ---------------------------------------------------------------------------------------------
@@ -1093,12 +1131,24 @@ def load_mesh(path: str | os.PathLike) -> Mesh:
         raise MeshError("cannot read mesh: permission denied", file) from None
     except OSError as exc:
         raise MeshError(f"cannot read mesh: {exc.strerror or 'input/output error'}", file) from None
-    positions, normals, triangles = _read_with_trimesh(file, ext)
-    return _clean_loaded(positions, normals, triangles, file)
+    positions, normals, triangles, colours = _read_with_trimesh(file, ext)
+    mesh = _clean_loaded(positions, normals, triangles, file)
+    if colours.colors is None and colours.texture is None:
+        return mesh
+    return Mesh(
+        mesh.positions,
+        mesh.normals,
+        mesh.triangles,
+        mesh.name,
+        colours.colors,
+        colours.uvs,
+        colours.texture,
+    )
 
 
-def _read_with_trimesh(file: Path, ext: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Load ``file`` through trimesh, silently; return float64 positions, normals, int faces.
+def _read_with_trimesh(file: Path, ext: str) -> tuple:
+    """Load ``file`` through trimesh, silently; return float64 positions, normals, int faces
+    and the file's colours (:class:`terrell.scene.mesh_colours.MeshColours`).
 
     A scene is flattened here rather than with trimesh's own concatenation, which drops the
     normals stored in the file. Normals are (0, 0, 0) where the file has none.
@@ -1130,13 +1180,19 @@ def _read_with_trimesh(file: Path, ext: str) -> tuple[np.ndarray, np.ndarray, np
             elif isinstance(loaded, trimesh.Trimesh):
                 pieces.append((loaded, np.eye(4)))
             arrays = [_flatten_piece(geom, matrix) for geom, matrix in pieces]
+            linear = ext in (".gltf", ".glb")  # COLOR_0 is linear; PLY/OFF colours are sRGB
+            colours = [
+                piece_colours(geom, len(a[0]), linear)
+                for (geom, _), a in zip(pieces, arrays, strict=True)
+            ]
     except MemoryError:
         raise MeshError("cannot read mesh: out of memory", file) from None
     except Exception:  # whatever a reader raises on malformed input
         raise MeshError(f"cannot read mesh: not a valid {fmt} file", file) from None
     finally:
         logger.setLevel(level)
-    arrays = [a for a in arrays if len(a[2])]
+    kept = [i for i, a in enumerate(arrays) if len(a[2])]
+    arrays = [arrays[i] for i in kept]
     if not arrays:
         raise MeshError("mesh has no triangles", file)
     offsets = np.cumsum([0] + [len(a[0]) for a in arrays[:-1]])
@@ -1144,6 +1200,7 @@ def _read_with_trimesh(file: Path, ext: str) -> tuple[np.ndarray, np.ndarray, np
         np.concatenate([a[0] for a in arrays]),
         np.concatenate([a[1] for a in arrays]),
         np.concatenate([a[2] + o for a, o in zip(arrays, offsets, strict=True)]),
+        combine_pieces([colours[i] for i in kept], [len(a[0]) for a in arrays]),
     )
 
 

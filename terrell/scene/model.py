@@ -337,6 +337,10 @@ class Material:
         a reflectance spectrum, and ``temperature`` is not used. None: a blackbody colour.
     texture : str or None
         An sRGB image file whose texels (at the mesh's UVs) multiply ``color`` (white if None).
+    mesh_colors : bool
+        Whether a mesh's own colours (vertex colours, texture) are used when the material
+        gives no ``color`` or ``texture`` (the loader sets False when ``temperature`` is
+        given).
     blink_period : float
         0 (default): steady emission. > 0: the emission blinks with this period of the
         object's *proper* time: on for the first ``blink_duty`` fraction of each period,
@@ -355,6 +359,7 @@ class Material:
     blink_duty: float = 0.5
     color: tuple[float, float, float] | None = None
     texture: str | None = None
+    mesh_colors: bool = True
 
     def emission_at(self, proper_time: float) -> float:
         """Emission strength at the object's proper time ``proper_time``.

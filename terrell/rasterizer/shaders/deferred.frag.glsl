@@ -25,6 +25,7 @@ DeferredMaterial g_material;  // the material of the record being shaded (shadin
 #include "object.glsl"
 #include "motion.glsl"
 #include "spectral.glsl"
+#include "albedo.glsl"
 #include "shading.glsl"
 
 #if CONST_SAMPLES > 0

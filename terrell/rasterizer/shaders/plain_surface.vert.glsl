@@ -7,6 +7,7 @@
 #include "object.glsl"
 #include "motion.glsl"
 #include "spectral.glsl"
+#include "albedo.glsl"
 #include "shading.glsl"
 
 layout(std430, binding = 0) readonly buffer Positions { vec4 positions[]; };
@@ -21,6 +22,10 @@ out float v_delay;
 out vec3 v_xyz;
 out float v_valid;
 flat out int v_triangle;
+#ifdef ALBEDO_BASIS
+out vec3 v_albedo;
+out vec3 v_uv;
+#endif
 
 uniform float u_depth_scale;
 #ifdef CONST_u_direct
@@ -41,6 +46,11 @@ void main() {
     // so shared corners run this stage once (post-transform cache); the fragment stage finds
     // the triangle from gl_PrimitiveID.
     uint vertex = uint(gl_VertexID);
+#ifdef ALBEDO_BASIS
+    // indexed draws (the split's elements, or the mesh's own triangles): the mesh vertex
+    v_albedo = albedo_vertices[vertex].color.rgb;
+    v_uv = albedo_vertices[vertex].uv.xyz;
+#endif
     if (u_direct != 0) {
         // Camera and object at rest: eq 3-7 reduce to the ordinary perspective transform,
         // done here for each vertex of the mesh's own index buffer.

@@ -68,6 +68,37 @@ uniform vec3 u_rest_emission_rgb;
 #define STATIC_EMISSION_XYZ(log_eta) doppler_xyz(MATERIAL_ROW_EMISSION, log_eta)
 #endif
 
+#ifdef ALBEDO_BASIS
+// Per-pixel albedo (albedo.glsl): each term is the g_albedo-weighted sum of the basis' terms.
+#undef STATIC_REFLECTED_XYZ
+#undef STATIC_EMISSION_XYZ
+#ifdef REST_FRAME_COLOURS
+#define STATIC_REFLECTED_XYZ(l, log_eta) \
+    (g_albedo.r * u_rest_basis_rgb[3 * (l)] + g_albedo.g * u_rest_basis_rgb[3 * (l) + 1] \
+     + g_albedo.b * u_rest_basis_rgb[3 * (l) + 2])
+#define STATIC_EMISSION_XYZ(log_eta) \
+    (g_albedo.r * u_rest_emission_basis_rgb[0] + g_albedo.g * u_rest_emission_basis_rgb[1] \
+     + g_albedo.b * u_rest_emission_basis_rgb[2])
+#else
+#define STATIC_REFLECTED_XYZ(l, log_eta) \
+    (g_albedo.r * doppler_xyz(u_row_basis[3 * (l)], log_eta) \
+     + g_albedo.g * doppler_xyz(u_row_basis[3 * (l) + 1], log_eta) \
+     + g_albedo.b * doppler_xyz(u_row_basis[3 * (l) + 2], log_eta))
+#define STATIC_EMISSION_XYZ(log_eta) \
+    (g_albedo.r * doppler_xyz(u_row_emission_basis.x, log_eta) \
+     + g_albedo.g * doppler_xyz(u_row_emission_basis.y, log_eta) \
+     + g_albedo.b * doppler_xyz(u_row_emission_basis.z, log_eta))
+#endif
+#define MOVING_REFLECTED_XYZ(l, x, y) \
+    (g_albedo.r * doppler_xyz_2d(u_layer_basis[3 * (l)], x, y) \
+     + g_albedo.g * doppler_xyz_2d(u_layer_basis[3 * (l) + 1], x, y) \
+     + g_albedo.b * doppler_xyz_2d(u_layer_basis[3 * (l) + 2], x, y))
+#define MOVING_EMISSION_XYZ(x) STATIC_EMISSION_XYZ(x)
+#else
+#define MOVING_REFLECTED_XYZ(l, x, y) doppler_xyz_2d(MATERIAL_LAYER_REFLECTED(l), x, y)
+#define MOVING_EMISSION_XYZ(x) doppler_xyz(MATERIAL_ROW_EMISSION, x)
+#endif
+
 // ln XYZ over (ln eta, ln eta_light), spectra.doppler_lut_2d (a texture array: its 7.9 MB
 // layers would fill a storage buffer's guaranteed size after a few; render/lut.py)
 uniform sampler2DArray u_lut2d;
@@ -189,7 +220,7 @@ vec3 moving_surface_xyz(vec3 N, vec3 to_camera, float eta_camera, vec3 beta, flo
         float ndl = dot(n, L);
         float diffuse = MATERIAL_PHONG.x + MATERIAL_PHONG.y * max(ndl, 0.0);
         float specular = ndl > 0.0 ? phong_specular(n, L, v) : 0.0;
-        vec3 reflected = doppler_xyz_2d(MATERIAL_LAYER_REFLECTED(l), log_eta, log_eta_light);
+        vec3 reflected = MOVING_REFLECTED_XYZ(l, log_eta, log_eta_light);
         // eta^5 eta_L^3 B(eta eta_L lambda') = eta_L^-2 (eta eta_L)^5 B(eta eta_L lambda')
 #ifdef EFFECT_NO_SEARCHLIGHT
         // the light's own rest luminance: no eta_L^-2 either
@@ -201,7 +232,7 @@ vec3 moving_surface_xyz(vec3 N, vec3 to_camera, float eta_camera, vec3 beta, flo
         xyz += u_light_intensity[l] * (diffuse * reflected + specular * mirrored);
     }
     if (MATERIAL_HAS_EMISSION) {
-        xyz += MATERIAL_EMISSION * blink * doppler_xyz(MATERIAL_ROW_EMISSION, log_eta);
+        xyz += MATERIAL_EMISSION * blink * MOVING_EMISSION_XYZ(log_eta);
     }
     return xyz;
 }

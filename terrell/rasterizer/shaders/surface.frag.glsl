@@ -5,6 +5,7 @@
 #include "object.glsl"
 #include "motion.glsl"
 #include "spectral.glsl"
+#include "albedo.glsl"
 #include "shading.glsl"
 
 in vec3 v_q;
@@ -15,6 +16,10 @@ in float v_delay;
 in vec3 v_xyz;       // Gouraud: received XYZ interpolated from the vertices
 in float v_valid;    // 0 where a tessellated vertex's retarded time did not converge
 flat in int v_triangle;
+#ifdef ALBEDO_BASIS
+in vec3 v_albedo;
+in vec3 v_uv;
+#endif
 out vec4 frag_color;
 const float SHADED = -1.0;  // alpha of a shaded colour; records carry their slot (>= 0)
 
@@ -115,6 +120,9 @@ void main() {
     // ratio stays exact (e.g. 1 for a co-moving camera).
     float eta_camera = u_motion_kind == 0 ? doppler_factor_seen(normalize(v_seen))
                                           : camera_frame(v_q).w;
+#ifdef ALBEDO_BASIS
+    g_albedo = albedo_at(v_albedo, v_uv);  // per pixel (these objects are never Gouraud)
+#endif
     vec3 xyz = u_gouraud != 0 ? v_xyz : surface_xyz_seen(v_q, v_normal, v_delay, eta_camera);
 #ifdef REST_FRAME_COLOURS
     vec3 rgb = xyz;  // the rest-frame colours are given in linear sRGB (shading.glsl)

@@ -6,6 +6,7 @@
 #include "object.glsl"
 #include "motion.glsl"
 #include "spectral.glsl"
+#include "albedo.glsl"
 #include "shading.glsl"
 
 layout(triangles, equal_spacing, ccw) in;
@@ -14,6 +15,12 @@ in vec3 tc_position[];
 in vec3 tc_normal[];
 in float tc_delay[];
 patch in int tc_triangle;
+#ifdef ALBEDO_BASIS
+in vec3 tc_albedo[];
+in vec3 tc_uv[];
+out vec3 v_albedo;  // vertex colour and (u, v, textured), interpolated in the object frame
+out vec3 v_uv;
+#endif
 out vec3 v_q;              // emission point relative to the camera event (eq 3; world frame)
 out vec3 v_seen;           // its camera-frame apparent position Q (eq 5)
 out vec3 v_normal;         // shading_normal: world axes at rest, object frame if moving
@@ -46,6 +53,10 @@ void main() {
     v_normal = N;
     v_delay = d;
     v_triangle = tc_triangle;
+#ifdef ALBEDO_BASIS
+    v_albedo = b.x * tc_albedo[0] + b.y * tc_albedo[1] + b.z * tc_albedo[2];
+    v_uv = b.x * tc_uv[0] + b.y * tc_uv[1] + b.z * tc_uv[2];
+#endif
     v_seen = camera_frame(q).xyz;
     vec4 clip = clip_from_camera_frame(v_seen);
     clip.z *= u_depth_scale;

@@ -9,11 +9,16 @@ layout(std430, binding = 1) readonly buffer ProjectedVertices { Projected projec
 layout(std430, binding = 2) readonly buffer Triangles { uint triangles[]; };
 layout(std430, binding = 4) readonly buffer Normals { vec4 normals[]; };
 layout(std430, binding = 8) readonly buffer TessList { uint tess_list[]; };
+#include "albedo.glsl"
 
 out vec3 vc_position;
 out vec3 vc_normal;
 out float vc_delay;
 out int vc_triangle;
+#ifdef ALBEDO_BASIS
+out vec3 vc_albedo;
+out vec3 vc_uv;
+#endif
 
 void main() {
     uint triangle = tess_list[gl_VertexID / 3];
@@ -22,4 +27,8 @@ void main() {
     vc_normal = normals[vertex].xyz;
     vc_delay = projected[vertex].extra.y;
     vc_triangle = int(triangle);
+#ifdef ALBEDO_BASIS
+    vc_albedo = albedo_vertices[vertex].color.rgb;
+    vc_uv = albedo_vertices[vertex].uv.xyz;
+#endif
 }
