@@ -520,7 +520,10 @@ def _cmd_demo(args) -> int:
                 scene, size=args.size, tessellation=frame.tessellation, wireframe=frame.wireframe
             )
             path = out / frame.output
-            _write(path, result.image, scene.image.exposure, scene.image.background)
+            if frame.effects_panel:
+                _write_panel(path, renderer, scene, {"size": args.size}, None)
+            else:
+                _write(path, result.image, scene.image.exposure, scene.image.background)
             written.append((path, frame, result))
             renderer.forget_history()
             progress.advance()

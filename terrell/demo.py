@@ -17,6 +17,7 @@ class DemoFrame:
     title: str
     tessellation: str | None = None
     wireframe: bool | None = None
+    effects_panel: bool = False  # the effects panel (terrell.effects_panel) instead of a frame
 
 
 def examples_dir() -> Path:
@@ -80,6 +81,17 @@ DEMO_FRAMES: tuple[DemoFrame, ...] = (
         "starbow.png",
         "starbow.toml",
         "A star field from a ship at 0.9c: stars crowd ahead and turn blue (docs/sky.md)",
+    ),
+    DemoFrame(
+        "colourful_flyby.png",
+        "colourful_flyby.toml",
+        "RGB boxes, a checkered floor and a textured sphere passed at 0.9c",
+    ),
+    DemoFrame(
+        "colourful_flyby_effects.png",
+        "colourful_flyby.toml",
+        "The same, effect by effect: classical, measured, seen without Doppler, seen",
+        effects_panel=True,
     ),
 )
 

@@ -217,3 +217,59 @@ def test_effects_table_errors():
         effects_from_table({"doppler": "no"})
     with pytest.raises(SceneError, match="effects.colour"):
         effects_from_table({"colour": 1})
+
+
+def test_toggled_is_the_viewer_hook():
+    e = Effects()
+    assert e.toggled("doppler") == Effects(doppler=False)
+    assert e.toggled("searchlight").toggled("searchlight") == e
+    assert [e := e.toggled("view") for _ in range(3)][-1].view == "seen"
+    with pytest.raises(ValueError):
+        e.toggled("colour")
+
+
+# -- the command line ------------------------------------------------------------------------
+
+CLI_SCENE = """
+[image]
+width = 40
+height = 30
+samples = 1
+[camera]
+velocity = [0.0, 0.0, -0.5]
+[[lights]]
+direction = [0.0, -1.0, -1.0]
+[[objects]]
+shape = "cube"
+position = [0.0, 0.0, -5.0]
+[objects.material]
+color = "#3366cc"
+[effects]
+view = "seen"
+"""
+
+
+def test_cli_effect_flags_and_effects_panel(tmp_path, capsys):
+    from PIL import Image
+
+    from terrell.cli import main
+    from terrell.effects_panel import PANELS
+
+    scene = tmp_path / "scene.toml"
+    scene.write_text(CLI_SCENE)
+    frames = {}
+    for flags in ([], ["--no-doppler"], ["--no-searchlight"], ["--view", "measured"]):
+        out = tmp_path / f"frame{len(frames)}.npy"
+        assert main(["render", str(scene), "-o", str(out), *flags]) == 0
+        frames[" ".join(flags)] = np.load(out)
+    for flags, image in frames.items():
+        if flags:
+            assert np.abs(image - frames[""]).max() > 1e-3, flags  # each switch changes it
+    panel = tmp_path / "panel.png"
+    assert main(["render", str(scene), "--effects-panel", str(panel)]) == 0
+    with Image.open(panel) as img:
+        assert img.size[0] == len(PANELS) * 40 + (len(PANELS) - 1) * 4
+        assert img.size[1] > 30
+    capsys.readouterr()
+    assert main(["render", str(scene)]) == 2  # neither -o nor --effects-panel
+    assert "effects-panel" in capsys.readouterr().err

@@ -4,6 +4,7 @@ This package knows nothing of the GPU; the renderer consumes the :class:`Scene` 
 """
 
 from ..errors import SceneError
+from .appearance import Effects
 from .framing import apparent_size, in_view, when_seen
 from .loader import load_scene, loads_scene, scene_from_dict
 from .model import (
@@ -46,6 +47,7 @@ __all__ = [
     "Camera",
     "Light",
     "Material",
+    "Effects",
     "SceneObject",
     "RetardedTimeSettings",
     "ObjectMotion",

@@ -7,6 +7,7 @@ Plain data and their checks (no GPU). The loader calls :func:`material_colour` f
 
 from __future__ import annotations
 
+import dataclasses
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -60,6 +61,16 @@ class Effects:
     doppler: bool = True
     searchlight: bool = True
     view: str = "seen"
+
+    def toggled(self, switch: str) -> Effects:
+        """These effects with one switch changed: ``"doppler"`` or ``"searchlight"`` flipped,
+        ``"view"`` the next of seen -> measured -> classical -> seen. The hook for a viewer's
+        keys: ``scene = scene.replace(effects=scene.effects.toggled("doppler"))``."""
+        if switch in ("doppler", "searchlight"):
+            return dataclasses.replace(self, **{switch: not getattr(self, switch)})
+        if switch == "view":
+            return dataclasses.replace(self, view=VIEWS[(VIEWS.index(self.view) + 1) % 3])
+        raise ValueError(f"unknown effect switch {switch!r} (doppler, searchlight or view)")
 
 
 def validate_effects(effects: Any, where: str = "effects") -> None:

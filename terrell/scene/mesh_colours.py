@@ -32,8 +32,8 @@ class MeshColours:
     colors : (n, 3) float or None
         Linear albedo per vertex (vertex colour times the material's factor).
     uvs : (n, 3) float or None
-        (u, v, textured) per vertex: texture coordinates (glTF convention, v down the image)
-        and 1 where the vertex samples ``texture``, 0 where it does not.
+        (u, v, textured) per vertex: the file's texture coordinates (glTF convention, v down
+        the image) and 1 where the vertex samples ``texture``, 0 where it does not.
     texture : (h, w, 4) uint8 or None
         sRGB RGBA image.
     """
@@ -65,6 +65,19 @@ def _image(material) -> np.ndarray | None:
     return None
 
 
+def _has_placeholder(material) -> bool:
+    """trimesh gives a mesh with UVs but no material its grey placeholder material
+    (``trimesh.visual.material.empty_material``): not a colour of the file."""
+    from trimesh.visual.material import color_image
+
+    image = getattr(material, "image", None)
+    if image is None or not hasattr(image, "convert"):
+        return False
+    rgba = np.asarray(image.convert("RGBA"), dtype=np.uint8)
+    placeholder = np.asarray(color_image().convert("RGBA"), dtype=np.uint8)
+    return rgba.shape == placeholder.shape and np.array_equal(rgba, placeholder)
+
+
 def piece_colours(geom, n_vertices: int, linear_vertex_colours: bool) -> MeshColours:
     """The colours of one trimesh geometry with ``n_vertices`` vertices.
 
@@ -80,15 +93,19 @@ def piece_colours(geom, n_vertices: int, linear_vertex_colours: bool) -> MeshCol
     out = MeshColours()
     if kind == "texture":
         material = getattr(visual, "material", None)
+        uv = getattr(visual, "uv", None)
+        if uv is not None and len(uv) == n_vertices:
+            # (u, 1 - v): trimesh flips v to OpenGL's convention; rows count from the top
+            out.uvs = np.column_stack([uv[:, 0], 1.0 - uv[:, 1], np.zeros(n_vertices)])
+        if _has_placeholder(material):
+            return out  # UVs but no material in the file: no colours
         factor = _factor(material)
         if factor is not None and not np.allclose(factor, 1.0):
             out.colors = np.tile(np.clip(factor, 0.0, 1.0), (n_vertices, 1))
         image = _image(material)
-        uv = getattr(visual, "uv", None)
-        if image is not None and uv is not None and len(uv) == n_vertices:
+        if image is not None and out.uvs is not None:
             out.texture = image
-            out.uvs = np.column_stack([np.asarray(uv, np.float64), np.ones(n_vertices)])
-            out.uvs[:, 1] = 1.0 - out.uvs[:, 1]  # trimesh flips v to OpenGL's; undo it
+            out.uvs[:, 2] = 1.0
     elif kind == "vertex":
         rgba = np.asarray(visual.vertex_colors, dtype=np.float64).reshape(-1, 4)
         if len(rgba) == n_vertices:
@@ -110,12 +127,14 @@ def combine_pieces(pieces: list[MeshColours], sizes: list[int]) -> MeshColours:
             ]
         )
     textured = [p for p in pieces if p.texture is not None]
-    if textured:
-        first = textured[0].texture
+    first = textured[0].texture if textured else None
+    if any(p.uvs is not None for p in pieces):
         parts = []
         for p, n in zip(pieces, sizes, strict=True):
-            same = p.texture is not None and p.texture is first
-            parts.append(p.uvs if same else np.zeros((n, 3)))
+            uvs = np.zeros((n, 3)) if p.uvs is None else p.uvs.copy()
+            if p.texture is not first:
+                uvs[:, 2] = 0.0  # another texture than the one kept: untextured
+            parts.append(uvs)
         out.uvs = np.concatenate(parts)
         out.texture = first
     assert out.colors is None or len(out.colors) == total

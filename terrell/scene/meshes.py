@@ -119,7 +119,8 @@ class Mesh:
         material's colour factor; :mod:`terrell.scene.mesh_colours`).
     uvs : (n, 3) float32 or None
         (u, v, textured) per vertex: texture coordinates with v counted down the image from
-        its top row, and 1 where the vertex samples ``texture`` (0: it does not).
+        its top row, and 1 where the vertex samples ``texture`` (0: it does not; a material
+        texture given in the scene file covers every vertex).
     texture : (h, w, 4) uint8 or None
         The mesh's base-colour image, sRGB-encoded RGBA, rows from the top.
 
@@ -174,16 +175,17 @@ class Mesh:
             if colors.shape != (n, 3) or not np.all(np.isfinite(colors)):
                 raise MeshError(f"mesh colors must be finite with shape ({n}, 3)")
             object.__setattr__(self, "colors", _readonly(np.clip(colors, 0.0, 1.0)))
-        if (self.uvs is None) != (self.texture is None):
-            raise MeshError("a mesh texture needs uvs and uvs need a texture")
+        if self.texture is not None and self.uvs is None:
+            raise MeshError("a mesh texture needs uvs")
         if self.uvs is not None:
             uvs = np.array(self.uvs, dtype=np.float32, order="C", copy=True)
             if uvs.shape != (n, 3) or not np.all(np.isfinite(uvs)):
                 raise MeshError(f"mesh uvs must be finite (u, v, textured) with shape ({n}, 3)")
+            object.__setattr__(self, "uvs", _readonly(uvs))
+        if self.texture is not None:
             texture = np.array(self.texture, dtype=np.uint8, order="C", copy=True)
             if texture.ndim != 3 or texture.shape[2] != 4 or min(texture.shape[:2]) < 1:
                 raise MeshError("a mesh texture must be an (h, w, 4) RGBA image")
-            object.__setattr__(self, "uvs", _readonly(uvs))
             object.__setattr__(self, "texture", _readonly(texture))
 
     @property
@@ -1133,7 +1135,7 @@ def load_mesh(path: str | os.PathLike) -> Mesh:
         raise MeshError(f"cannot read mesh: {exc.strerror or 'input/output error'}", file) from None
     positions, normals, triangles, colours = _read_with_trimesh(file, ext)
     mesh = _clean_loaded(positions, normals, triangles, file)
-    if colours.colors is None and colours.texture is None:
+    if colours.colors is None and colours.uvs is None:
         return mesh
     return Mesh(
         mesh.positions,

@@ -47,7 +47,8 @@ def _contracted_normals(normals: np.ndarray, velocity: np.ndarray) -> np.ndarray
 
 def _static_object(obj: SceneObject, positions: np.ndarray, normals: np.ndarray) -> SceneObject:
     origin = positions.mean(axis=0)  # keeps the float32 mesh offsets small
-    mesh = Mesh(positions - origin, normals, obj.mesh.triangles, obj.mesh.name)
+    m = obj.mesh
+    mesh = Mesh(positions - origin, normals, m.triangles, m.name, m.colors, m.uvs, m.texture)
     return SceneObject(
         mesh=mesh, position=origin, material=obj.material, name=obj.name, size=obj.size
     )
