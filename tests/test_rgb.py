@@ -172,3 +172,40 @@ def test_bad_material_colours_are_one_line_errors(tmp_path, material, message):
         load_scene(_scene_file(tmp_path, material))
     text = str(err.value)
     assert message in text and "objects[0].material" in text and "\n" not in text
+
+
+def test_fast_twin_of_an_rgb_material_matches_the_spectral_reference():
+    # physics.shading's table path (the shader's CPU twin) against the literal integral, for
+    # an RGB material with a highlight and emission under two lights
+    from terrell.physics.shading import received_phong_xyz, received_phong_xyz_fast
+
+    rng = np.random.default_rng(5)
+    n = 200
+    eta = np.exp(rng.uniform(-1.0, 1.0, n))
+    eta_light = np.exp(rng.uniform(-1.0, 1.0, (n, 2)))
+    normal = rng.normal(size=(n, 3))
+    view = rng.normal(size=(n, 3))
+    view /= np.linalg.norm(view, axis=1, keepdims=True)
+    light = rng.normal(size=(n, 2, 3))
+    light /= np.linalg.norm(light, axis=2, keepdims=True)
+    material = Material(color=(0.9, 0.6, 0.1), specular=0.4, shininess=10.0, emission=0.3)
+    lights = [Light(temperature=6500.0), Light(temperature=4000.0, intensity=0.5)]
+    args = (eta, normal, view, light, eta_light, material, lights)
+    fast, exact = received_phong_xyz_fast(*args), received_phong_xyz(*args)
+    white = received_phong_xyz(*args[:5], Material(color=(1.0, 1.0, 1.0)), lights)
+    delta_e = _lab_delta_e(fast, exact, np.maximum(white, 1e-12))
+    assert np.median(delta_e) < 0.05 and delta_e.max() < 1.0
+
+
+def test_measured_and_classical_views_equal_the_seen_view_when_nothing_moves(gl):
+    from terrell.scene.appearance import Effects
+
+    scene = _cube_ahead(_matte((0.2, 0.5, 0.8)))
+    # a turned cube, so that three faces show
+    cube = SceneObject.builtin("cube", 2.0, position=(1.0, 0.5, -8.0), euler_deg=(20, 30, 0))
+    cube.material = _matte((0.9, 0.6, 0.1))
+    scene = scene.replace(objects=[cube])
+    seen = gl.render(scene).image
+    for view in ("measured", "classical"):
+        other = gl.render(scene.replace(effects=Effects(view=view))).image
+        assert np.abs(other - seen).max() < 2e-3, view
