@@ -72,7 +72,9 @@ def main() -> None:
     all_errors = np.stack([r[1] for r in rows])  # (24, etas, 2)
     for k, eta in enumerate(ETAS):
         my, jh = all_errors[:, k, 0], all_errors[:, k, 1]
-        print(f"{eta:4.2f}  {my.mean():7.2f} / {my.max():5.2f}    {jh.mean():7.2f} / {jh.max():5.2f}")
+        print(
+            f"{eta:4.2f}  {my.mean():7.2f} / {my.max():5.2f}    {jh.mean():7.2f} / {jh.max():5.2f}"
+        )
 
 
 if __name__ == "__main__":

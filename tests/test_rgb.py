@@ -165,6 +165,7 @@ def test_color_field_linear_and_hex(tmp_path):
         ("color = [1.5, 0, 0]", "[0, 1]"),
         ("color = [1, 0]", "[r, g, b]"),
         ('texture = "missing.png"', "texture file not found"),
+        ('texture = "scene.toml"', "cannot read the texture image"),
     ],
 )
 def test_bad_material_colours_are_one_line_errors(tmp_path, material, message):
@@ -209,3 +210,34 @@ def test_measured_and_classical_views_equal_the_seen_view_when_nothing_moves(gl)
     for view in ("measured", "classical"):
         other = gl.render(scene.replace(effects=Effects(view=view))).image
         assert np.abs(other - seen).max() < 2e-3, view
+
+
+def test_deferred_shading_of_rgb_materials_equals_shading_in_the_draws(gl, monkeypatch, tmp_path):
+    # A uniform RGB colour is deferred like a blackbody colour; a textured object in the same
+    # frame is shaded in its draws (albedo.py) and leaves the others' records alone.
+    from PIL import Image
+
+    texture = tmp_path / "t.png"
+    Image.fromarray(np.full((4, 4, 3), (90, 200, 60), dtype=np.uint8)).save(texture)
+    sphere = SceneObject.builtin("sphere", 1.2, position=(-1.2, 0.0, -5.0))
+    sphere.material = Material(color=(0.9, 0.3, 0.1), specular=0.8, shininess=30.0)
+    mover = SceneObject.builtin("cube", 0.8, position=(1.2, 0.0, -5.0), velocity=(0.5, 0, 0))
+    mover.material = Material(color=(0.1, 0.4, 0.9), emission=0.2)
+    textured = SceneObject.builtin("cube", 0.6, position=(0.0, -1.2, -4.0))
+    textured.material = Material(texture=str(texture))
+    scene = Scene(
+        image=ImageSettings(width=96, height=64, samples=4),
+        camera=Camera.uniform(velocity=(0.3, 0.0, -0.8), time=0.3),
+        lights=[Light(direction=np.array([-0.3, -1.0, -0.5]), temperature=5800.0)],
+        objects=[sphere, mover, textured],
+    )
+    monkeypatch.setattr(gl, "vertex_shading_below_px", 0.0)
+    monkeypatch.setattr(gl, "deferred_shading", False)
+    in_draws = gl.render(scene).image
+    monkeypatch.setattr(gl, "deferred_shading", True)
+    deferred = gl.render(scene).image
+    assert gl.last_frame_deferred == 2  # the sphere and the mover, not the textured cube
+    scale = float(in_draws.max())
+    assert scale > 0.05
+    # as test_render's deferred test: the tessellation error of the draws' view vector
+    assert np.abs(deferred - in_draws).max() < 3e-4 * scale  # measured 1.0e-5

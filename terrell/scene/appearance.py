@@ -161,6 +161,7 @@ def material_colour(table: dict, where: str, base: Path) -> dict[str, Any]:
         file = file if file.is_absolute() else base / file
         if not file.is_file():
             raise SceneError(f"texture file not found: {file}", f"{where}.texture")
+        load_texture(str(file), f"{where}.texture")  # read now: a bad image is a scene error
         out["texture"] = str(file)
     return out
 
@@ -191,7 +192,7 @@ class Albedo:
 _TEXTURES: dict[str, np.ndarray] = {}
 
 
-def load_texture(path: str) -> np.ndarray:
+def load_texture(path: str, field_name: str = "material.texture") -> np.ndarray:
     """An image file as an sRGB RGBA ``(h, w, 4) uint8`` array (read once, cached by path).
 
     Raises
@@ -207,7 +208,8 @@ def load_texture(path: str) -> np.ndarray:
             with Image.open(path) as img:
                 image = np.asarray(img.convert("RGBA"), dtype=np.uint8)
         except (OSError, UnidentifiedImageError) as exc:
-            raise SceneError(f"cannot read texture {path}: {exc}", "material.texture") from None
+            reason = f"cannot read the texture image {path}: {type(exc).__name__}"
+            raise SceneError(reason, field_name) from None
         image.flags.writeable = False
         _TEXTURES[path] = image
     return image
