@@ -241,3 +241,47 @@ def test_deferred_shading_of_rgb_materials_equals_shading_in_the_draws(gl, monke
     assert scale > 0.05
     # as test_render's deferred test: the tessellation error of the draws' view vector
     assert np.abs(deferred - in_draws).max() < 3e-4 * scale  # measured 1.0e-5
+
+
+# -- the reference white: a D65 light ----------------------------------------------------------
+
+D65_LIGHT = Light(direction=np.array([0.0, 0.0, -1.0]), spectrum="D65")
+
+
+@pytest.mark.parametrize("rgb", [*ALBEDOS, (1.0, 1.0, 1.0)])
+def test_rgb_albedo_under_the_reference_white_renders_as_itself(gl, rgb):
+    scene = _cube_ahead(_matte(rgb)).replace(lights=[D65_LIGHT])
+    got = gl.render(scene).image[16, 16].astype(np.float64)
+    np.testing.assert_allclose(got, rgb, atol=1e-3)
+
+
+@pytest.mark.parametrize("moving", ["camera", "object"])
+def test_doppler_shifted_rgb_albedo_under_d65_matches_the_spectral_integral(gl, moving):
+    beta, rgb = 0.6, (0.2, 0.5, 0.8)
+    eta = np.sqrt((1 + beta) / (1 - beta))
+    if moving == "camera":
+        scene = _cube_ahead(_matte(rgb), camera_velocity=(0, 0, -beta))
+        eta_light = 1.0
+    else:
+        scene = _cube_ahead(_matte(rgb), velocity=(0.0, 0.0, beta), time=5.0)
+        eta_light = (1 + beta) / np.sqrt(1 - beta**2)
+    got = gl.render(scene.replace(lights=[D65_LIGHT])).image[16, 16].astype(np.float64)
+    got_xyz = spectra.linear_srgb_to_xyz(got)
+    d65 = rf.cie_d65_spectrum
+    want = spectra.doppler_shifted_reflectance_xyz(
+        rf.surface_reflectance_of(("rgb", rgb)), d65, eta, eta_light
+    )
+    white = spectra.doppler_shifted_reflectance_xyz(
+        rf.surface_reflectance_of(("rgb", (1.0, 1.0, 1.0))), d65, eta, eta_light
+    )
+    assert _lab_delta_e(got_xyz, want, white) <= 0.5
+
+
+def test_d65_light_field(tmp_path):
+    path = tmp_path / "scene.toml"
+    base = '[camera]\n[[objects]]\nshape = "cube"\n[[lights]]\ndirection = [0, 0, -1]\n'
+    path.write_text(base + 'spectrum = "D65"\n')
+    assert load_scene(path).lights[0].spectrum == "D65"
+    path.write_text(base + 'spectrum = "D50"\n')
+    with pytest.raises(SceneError, match="lights.0..spectrum"):
+        load_scene(path)

@@ -34,6 +34,9 @@ from . import spectra
 
 __all__ = [
     "BASIS_RANGE_NM",
+    "D65_TAIL_TEMPERATURE",
+    "LIGHT_SPECTRA",
+    "LightKey",
     "RGB_EMISSION_WHITE_K",
     "SurfaceKey",
     "basis_reflectance",
@@ -41,6 +44,8 @@ __all__ = [
     "delta_e_cie76",
     "doppler_lut_2d_of_surface",
     "emission_spectrum_of",
+    "light_key",
+    "light_source_spectrum",
     "reflected_spectrum_of",
     "rgb_reflectance",
     "rgb_reflected_spectrum",
@@ -158,7 +163,7 @@ def rgb_reflected_spectrum(rgb, light_temperature: float) -> spectra.Spectrum:
         Callable wavelength_nm (...) -> radiance in project units (...).
     """
     c = _check_rgb(rgb)
-    light = spectra.light_spectrum(light_temperature)
+    light = light_source_spectrum(light_temperature)
 
     def spectrum(wavelength_nm: np.ndarray) -> np.ndarray:
         with np.errstate(under="ignore"):
@@ -167,20 +172,38 @@ def rgb_reflected_spectrum(rgb, light_temperature: float) -> spectra.Spectrum:
     return spectrum
 
 
+#: Correlated colour temperature (K) of D65, whose blackbody continues the table's ends.
+D65_TAIL_TEMPERATURE = 6504.0
+
+
+def _d65_table(lam: np.ndarray, wavelength: np.ndarray, power: np.ndarray) -> np.ndarray:
+    out = np.interp(lam, wavelength, power)
+    for end in (0, -1):  # beyond the table: the blackbody of D65's CCT, matched at the end
+        outside = lam < wavelength[0] if end == 0 else lam > wavelength[-1]
+        if np.any(outside):
+            tail = spectra.planck_radiance(lam[outside], D65_TAIL_TEMPERATURE)
+            match = spectra.planck_radiance(wavelength[end], D65_TAIL_TEMPERATURE)
+            out[outside] = power[end] * tail / match
+    return out
+
+
 @lru_cache(maxsize=1)
 def _d65() -> tuple[np.ndarray, np.ndarray, float]:
     wavelength, power = _load_table(_D65_RESOURCE, 1)
     cmf_wavelength, cmf = spectra.cie_1931_2deg()
-    y = float(np.sum(cmf[:, 1] * np.interp(cmf_wavelength, wavelength, power[:, 0])))
+    y = float(np.sum(cmf[:, 1] * _d65_table(cmf_wavelength, wavelength, power[:, 0])))
     return wavelength, power[:, 0], 1.0 / y
 
 
 def cie_d65_spectrum(wavelength_nm: np.ndarray | float) -> np.ndarray:
     """CIE illuminant D65 scaled to luminance Y = 1 (project quadrature), the basis' white.
 
-    Linear interpolation of the 5-nm table (300-780 nm), end values beyond it (beyond 780 nm
-    the CMFs are below 1.2e-4 of their peak). Used as the reference white of the RGB
-    reflectance: under it an albedo (r, g, b) has linear sRGB (r, g, b).
+    Linear interpolation of the 5-nm table (300-780 nm); beyond it the Planck spectrum of
+    D65's correlated colour temperature (6504 K), scaled to the table's end value, so that a
+    Doppler-shifted D65 light stays finite and physical (its infrared and ultraviolet fall off
+    as a 6504 K body's). The reference white of the RGB reflectance: under it an albedo
+    (r, g, b) has linear sRGB (r, g, b). A light with ``spectrum = "D65"`` has this spectrum
+    times its intensity.
 
     Parameters
     ----------
@@ -192,7 +215,35 @@ def cie_d65_spectrum(wavelength_nm: np.ndarray | float) -> np.ndarray:
         Radiance in project units.
     """
     wavelength, power, scale = _d65()
-    return scale * np.interp(np.asarray(wavelength_nm, dtype=np.float64), wavelength, power)
+    lam = np.atleast_1d(np.asarray(wavelength_nm, dtype=np.float64))
+    out = scale * _d65_table(lam.ravel(), wavelength, power).reshape(lam.shape)
+    return out.reshape(np.shape(wavelength_nm))
+
+
+# --- lights: a blackbody temperature or D65 --------------------------------------------------
+#: A light key: a blackbody colour temperature (float, K) or ``"D65"``.
+LightKey = float | str
+LIGHT_SPECTRA = ("blackbody", "D65")
+
+
+def light_key(light) -> LightKey:
+    """The key of a light's spectrum: ``"D65"`` for ``spectrum = "D65"``, else its
+    temperature."""
+    if getattr(light, "spectrum", "blackbody") == "D65":
+        return "D65"
+    return float(light.temperature)
+
+
+def light_source_spectrum(key: LightKey) -> spectra.Spectrum:
+    """The spectrum (unit intensity, project units) of a light key."""
+    if key == "D65":
+        return cie_d65_spectrum
+    return spectra.light_spectrum(float(key))
+
+
+def _light_arg(key: LightKey):
+    """What the spectra module's 2-D builders take: a temperature, or the spectrum."""
+    return cie_d65_spectrum if key == "D65" else float(key)
 
 
 def srgb_decode(encoded01: np.ndarray | float) -> np.ndarray:
@@ -289,11 +340,14 @@ def surface_reflectance_of(key: SurfaceKey) -> spectra.Spectrum:
     raise ValueError(f"unknown surface kind {kind!r}")
 
 
-def reflected_spectrum_of(key: SurfaceKey, light_temperature: float) -> spectra.Spectrum:
-    """rho(lambda) B(lambda, T_L) of a surface key (unit light intensity)."""
-    if key[0] == "temperature":
-        return spectra.reflected_spectrum(key[1], light_temperature)
-    return rgb_reflected_spectrum(key[1], light_temperature)
+def reflected_spectrum_of(key: SurfaceKey, light: LightKey) -> spectra.Spectrum:
+    """rho(lambda) S_L(lambda) of a surface key under a light key (unit light intensity)."""
+    if key[0] == "temperature" and light != "D65":
+        return spectra.reflected_spectrum(key[1], float(light))
+    if key[0] == "rgb":
+        return rgb_reflected_spectrum(key[1], light)
+    rho, source = surface_reflectance_of(key), light_source_spectrum(light)
+    return lambda wavelength_nm: rho(wavelength_nm) * source(wavelength_nm)
 
 
 def emission_spectrum_of(key: SurfaceKey) -> spectra.Spectrum:
@@ -305,9 +359,9 @@ def emission_spectrum_of(key: SurfaceKey) -> spectra.Spectrum:
     return rgb_reflected_spectrum(key[1], RGB_EMISSION_WHITE_K)
 
 
-def doppler_lut_2d_of_surface(key: SurfaceKey, light_temperature: float) -> np.ndarray:
+def doppler_lut_2d_of_surface(key: SurfaceKey, light: LightKey) -> np.ndarray:
     """The 2-D Doppler table (:func:`terrell.physics.spectra.doppler_lut_2d`) of a surface key
-    under a blackbody light, default samples and ranges."""
-    if key[0] == "temperature":
-        return spectra.doppler_lut_2d(key[1], light_temperature)
-    return spectra.doppler_lut_2d_of(surface_reflectance_of(key), light_temperature)
+    under a light key, default samples and ranges."""
+    if key[0] == "temperature" and light != "D65":
+        return spectra.doppler_lut_2d(key[1], float(light))
+    return spectra.doppler_lut_2d_of(surface_reflectance_of(key), _light_arg(light))

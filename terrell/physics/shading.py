@@ -246,8 +246,9 @@ def object_frame_irradiance(
     ----------
     wavelength_nm : (...) float
         Object-frame wavelengths, nm, > 0.
-    light_temperature : float
-        T_L in K, > 0.
+    light_temperature : float or "D65"
+        T_L in K, > 0, or ``"D65"`` (a light of spectrum D65: the same law,
+        η_L³ I S(η_L λ)).
     intensity : float
         I >= 0.
     eta_light : (...) float
@@ -260,10 +261,9 @@ def object_frame_irradiance(
     """
     eta_l = np.asarray(eta_light, dtype=np.float64)
     lam = np.asarray(wavelength_nm, dtype=np.float64)
+    source = reflectance.light_source_spectrum(light_temperature)  # a temperature or "D65"
     with np.errstate(under="ignore"):
-        return (
-            float(intensity) * eta_l**3 * spectra.blackbody_spectrum(eta_l * lam, light_temperature)
-        )
+        return float(intensity) * eta_l**3 * source(eta_l * lam)
 
 
 # --- Phong in the object frame -------------------------------------------------------------
@@ -405,7 +405,7 @@ def received_phong_xyz(
         radiance = float(material.emission) * reflectance.emission_spectrum_of(surface)(lam)
         for k, light in enumerate(lights):
             irradiance = object_frame_irradiance(
-                lam, float(light.temperature), float(light.intensity), eta_light[:, k, None]
+                lam, reflectance.light_key(light), float(light.intensity), eta_light[:, k, None]
             )
             radiance = radiance + (diffuse[:, k, None] * rho + specular[:, k, None]) * irradiance
         received = eta[:, None] ** 5 * radiance
@@ -417,11 +417,10 @@ def received_phong_xyz(
 @lru_cache(maxsize=64)
 def _table_1d(kind: str, value) -> np.ndarray:
     """The 1-D table of a light (``value`` T_L) or of a surface's emission (a surface key)."""
-    spectrum = (
-        spectra.light_spectrum(value)
-        if kind == "light"
-        else reflectance.emission_spectrum_of(value)
-    )
+    if kind == "light":
+        spectrum = reflectance.light_source_spectrum(value)
+    else:
+        spectrum = reflectance.emission_spectrum_of(value)
     return spectra.doppler_lut(spectrum)
 
 
@@ -493,7 +492,7 @@ def received_phong_xyz_fast(
             _table_1d("emission", t_s), range_1d, x
         )
     for k, light in enumerate(lights):
-        t_l, intensity = float(light.temperature), float(light.intensity)
+        t_l, intensity = reflectance.light_key(light), float(light.intensity)
         reflected = spectra.lookup_doppler_lut_2d(_table_2d(t_s, t_l), ranges_2d, x, y[:, k])
         direct = spectra.lookup_doppler_lut(_table_1d("light", t_l), range_1d, x + y[:, k])
         with np.errstate(under="ignore"):

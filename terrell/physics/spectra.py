@@ -651,7 +651,9 @@ def doppler_shifted_reflectance_xyz(
     ----------
     reflectance : Spectrum
         Elementwise callable wavelength_nm (m, k) -> reflectance (m, k).
-    light_temperature, eta, eta_light
+    light_temperature : float or Spectrum
+        T_L in K, or the light's spectrum at unit intensity (e.g. D65).
+    eta, eta_light
         As :func:`doppler_shifted_reflection_xyz`.
 
     Returns
@@ -659,7 +661,10 @@ def doppler_shifted_reflectance_xyz(
     (3,) or (m, 3) float
         XYZ in project units (scalar inputs give (3,)).
     """
-    t_l = float(_positive("light_temperature", light_temperature))
+    if callable(light_temperature):
+        source = light_temperature
+    else:
+        source = light_spectrum(float(_positive("light_temperature", light_temperature)))
     eta_arr, eta_l_arr = np.broadcast_arrays(
         _positive("eta", eta), _positive("eta_light", eta_light)
     )
@@ -671,9 +676,7 @@ def doppler_shifted_reflectance_xyz(
     lam = wavelength[None, :] * eta_1d[:, None]
     with np.errstate(under="ignore"):
         radiance = (
-            (eta_1d**5 * eta_l_1d**3)[:, None]
-            * reflectance(lam)
-            * blackbody_spectrum(lam * eta_l_1d[:, None], t_l)
+            (eta_1d**5 * eta_l_1d**3)[:, None] * reflectance(lam) * source(lam * eta_l_1d[:, None])
         )
         xyz = radiance @ _xyz_weights()
     return xyz[0] if scalar else xyz
@@ -760,7 +763,10 @@ def doppler_lut_2d_of(
     reflectance : Spectrum
         Elementwise callable wavelength_nm (n_eta, k) -> reflectance (n_eta, k), >= 0, defined
         for every positive wavelength.
-    light_temperature, samples, log_eta_range, log_eta_light_range
+    light_temperature : float or Spectrum
+        T_L in K, or the light's spectrum at unit intensity (defined for every positive
+        wavelength, e.g. D65 with its blackbody tails).
+    samples, log_eta_range, log_eta_light_range
         As :func:`doppler_lut_2d`.
 
     Returns
@@ -791,8 +797,10 @@ def _lut_2d_grids(
 def _lut_2d_of_rho(
     rho: np.ndarray, light_temperature: float, log_eta: np.ndarray, log_eta_l: np.ndarray
 ) -> np.ndarray:
-    """The 2-D table from rho(eta_i lambda_k) ``(n_eta, k)`` (see :func:`doppler_lut_2d`)."""
-    t_l = float(_positive("light_temperature", light_temperature))
+    """The 2-D table from rho(eta_i lambda_k) ``(n_eta, k)`` (see :func:`doppler_lut_2d`);
+    the light a blackbody temperature or a spectrum (unit intensity)."""
+    source = light_temperature if callable(light_temperature) else None
+    t_l = 1.0 if source else float(_positive("light_temperature", light_temperature))
     n_eta, n_light = log_eta.size, log_eta_l.size
     step, step_l = log_eta[1] - log_eta[0], log_eta_l[1] - log_eta_l[0]
     wavelength, _ = _load_cmf()
@@ -801,7 +809,11 @@ def _lut_2d_of_rho(
         if abs(step - step_l) <= 1e-12 * step:
             # ln eta_i + ln eta_light_j = lo + lo_L + (i + j) step: one temperature grid.
             log_sum = log_eta[0] + log_eta_l[0] + np.arange(n_eta + n_light - 1) * step
-            planck = blackbody_spectrum(wavelength[:, None], t_l * np.exp(log_sum)[None, :])
+            if source is None:
+                planck = blackbody_spectrum(wavelength[:, None], t_l * np.exp(log_sum)[None, :])
+            else:  # e^(5 s) S(lambda e^s): as B(lambda, e^s T) = e^(5 s) B(lambda e^s, T)
+                factor = np.exp(log_sum)[None, :]
+                planck = factor**5 * source(wavelength[:, None] * factor)
             # Scale every rho row and B column to a maximum of 1 and drop scaled entries below
             # 1e-140: every product in the sum is then a normal float64 (subnormal products
             # would slow the product several-fold). A dropped term is below ~1e-137 of the
@@ -818,7 +830,11 @@ def _lut_2d_of_rho(
         else:
             xyz = np.empty((n_light, n_eta, 3))
             for j, y in enumerate(log_eta_l):
-                planck = blackbody_spectrum(wavelength[None, :], t_l * np.exp(log_eta + y)[:, None])
+                factor = np.exp(log_eta + y)[:, None]
+                if source is None:
+                    planck = blackbody_spectrum(wavelength[None, :], t_l * factor)
+                else:
+                    planck = factor**5 * source(wavelength[None, :] * factor)
                 xyz[j] = (rho * planck) @ weights
             ln_scale = np.zeros((n_light, n_eta))
     # XYZ = eta_light^-2 * scale * (the sum); floor at 1e-300 before the log, as doppler_lut.

@@ -67,10 +67,10 @@ class AlbedoResources:
         rest = np.zeros((3 * _MAX_LIGHTS, 3), "f4")
         for i, light in enumerate(scene.lights):
             for k, basis in enumerate(_BASIS):
-                rows[3 * i + k] = lut.row(reflected_key(basis, light.temperature))
-                rest[3 * i + k] = rest_frame_rgb(reflected_key(basis, light.temperature))
+                rows[3 * i + k] = lut.row(reflected_key(basis, light))
+                rest[3 * i + k] = rest_frame_rgb(reflected_key(basis, light))
                 if moving:
-                    layers[3 * i + k] = lut2d.layer(basis, light.temperature)
+                    layers[3 * i + k] = lut2d.layer(basis, light)
         emission_rows = tuple(lut.row(emission_key(basis)) for basis in _BASIS)
         rest_emission = np.array([rest_frame_rgb(emission_key(b)) for b in _BASIS], "f4")
         uniforms = {

@@ -15,7 +15,7 @@ import numpy as np
 
 from ..physics import spectra
 from ..physics.projection import FrameCamera
-from .lut import emission_key, reflected_key, rest_frame_xyz
+from .lut import emission_key, light_row_key, reflected_key, rest_frame_xyz
 from .programs import set_uniform, specialize
 
 __all__ = ["PlainPipeline", "rest_frame_rgb"]
@@ -91,9 +91,7 @@ class PlainPipeline:
         for i, light in enumerate(scene.lights):
             d = np.asarray(light.direction, dtype=np.float64)
             to_light[i] = -d / np.linalg.norm(d)
-            light_rgb[i] = np.multiply(
-                rest_frame_rgb(("light", float(light.temperature))), light.intensity
-            )
+            light_rgb[i] = np.multiply(rest_frame_rgb(light_row_key(light)), light.intensity)
         self.set_uniform("u_n_lights", n)
         self.set_uniform("u_light_to", to_light.tobytes())
         self.set_uniform("u_light_rgb", light_rgb.tobytes())
@@ -102,7 +100,7 @@ class PlainPipeline:
         mat = obj.material
         reflected = np.zeros((8, 3), "f4")
         for i, light in enumerate(scene.lights):
-            key = reflected_key(mat, light.temperature)
+            key = reflected_key(mat, light)
             reflected[i] = np.multiply(rest_frame_rgb(key), light.intensity)
         emission = np.multiply(rest_frame_rgb(emission_key(mat)), mat.emission)
         offset = np.asarray(obj.position, dtype=np.float64) - np.asarray(cam.position)

@@ -38,6 +38,7 @@ __all__ = [
     "LUT_2D_UNIT",
     "SpectralLUT",
     "emission_key",
+    "light_row_key",
     "reflected_key",
     "SpectralLUT2D",
     "lut_row",
@@ -46,9 +47,10 @@ __all__ = [
     "spectrum_of",
 ]
 
-#: A row key: ("light", T_light) | ("reflected", surface, T_light) | ("emission", surface),
-#: the surface a :func:`terrell.physics.reflectance.surface_key` (a blackbody colour
-#: temperature or an RGB albedo).
+#: A row key: ("light", light) | ("reflected", surface, light) | ("emission", surface), the
+#: surface a :func:`terrell.physics.reflectance.surface_key` (a blackbody colour temperature
+#: or an RGB albedo), the light a :func:`terrell.physics.reflectance.light_key` (a blackbody
+#: temperature or "D65").
 RowKey = tuple
 
 
@@ -57,10 +59,24 @@ def _surface(material) -> reflectance.SurfaceKey:
     return material if isinstance(material, tuple) else reflectance.surface_key(material)
 
 
-def reflected_key(material, light_temperature: float) -> RowKey:
-    """Row key of a material's (or a surface key's) diffuse reflection under a blackbody
-    light."""
-    return ("reflected", _surface(material), float(light_temperature))
+def _light(light) -> reflectance.LightKey:
+    """A light key given as such (a temperature or "D65"), or the key of a light."""
+    if isinstance(light, str):
+        return light
+    if isinstance(light, (int, float, np.floating)):
+        return float(light)
+    return reflectance.light_key(light)
+
+
+def reflected_key(material, light) -> RowKey:
+    """Row key of a material's (or a surface key's) diffuse reflection under a light (or a
+    light key: a blackbody temperature or "D65")."""
+    return ("reflected", _surface(material), _light(light))
+
+
+def light_row_key(light) -> RowKey:
+    """Row key of a light's (or a light key's) own spectrum."""
+    return ("light", _light(light))
 
 
 def emission_key(material) -> RowKey:
@@ -72,7 +88,7 @@ def spectrum_of(key: RowKey) -> spectra.Spectrum:
     """The rest-frame spectrum (project units) named by a row key."""
     kind = key[0]
     if kind == "light":
-        return spectra.light_spectrum(key[1])
+        return reflectance.light_source_spectrum(key[1])
     if kind == "reflected":
         return reflectance.reflected_spectrum_of(key[1], key[2])
     if kind == "emission":
@@ -142,13 +158,13 @@ class SpectralLUT:
 
 
 @lru_cache(maxsize=32)
-def lut_layer_2d(surface: reflectance.SurfaceKey, light_temperature: float) -> np.ndarray:
+def lut_layer_2d(surface: reflectance.SurfaceKey, light: reflectance.LightKey) -> np.ndarray:
     """ln XYZ ``(n_eta_light, n_eta, 3)`` of a moving surface's reflection.
 
     See :func:`terrell.physics.spectra.doppler_lut_2d` (and ``doppler_lut_2d_of`` for an RGB
     albedo).
     """
-    return reflectance.doppler_lut_2d_of_surface(surface, light_temperature)
+    return reflectance.doppler_lut_2d_of_surface(surface, light)
 
 
 class SpectralLUT2D:
@@ -163,10 +179,10 @@ class SpectralLUT2D:
         self._uploaded = -1
         self.texture: moderngl.TextureArray | None = None
 
-    def layer(self, material, light_temperature: float) -> int:
+    def layer(self, material, light) -> int:
         """Layer of a material's (or a surface key's) reflection under a blackbody light
         (computed when first asked for)."""
-        key = (_surface(material), float(light_temperature))
+        key = (_surface(material), _light(light))
         if key not in self._layers:
             self._layers[key] = len(self._layers)
         return self._layers[key]

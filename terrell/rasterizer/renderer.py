@@ -60,7 +60,14 @@ from .albedo import AlbedoResources
 from .baseline import PlainPipeline, rest_frame_rgb
 from .context import GLExtras, create_context, gl_info, load_shader, register_includes
 from .effects import effect_defines, render_view
-from .lut import LUT_2D_UNIT, SpectralLUT, SpectralLUT2D, emission_key, reflected_key
+from .lut import (
+    LUT_2D_UNIT,
+    SpectralLUT,
+    SpectralLUT2D,
+    emission_key,
+    light_row_key,
+    reflected_key,
+)
 from .motion_table import classify_motion
 from .moving import MovingObjects, RetardedStats
 from .programs import ShaderVariants, set_uniform
@@ -877,7 +884,7 @@ class Renderer:
             d = np.asarray(light.direction, dtype=np.float64)
             to_light[i] = -d / np.linalg.norm(d)
             intensity[i] = light.intensity
-            light_rows[i] = self.lut.row(("light", float(light.temperature)))
+            light_rows[i] = self.lut.row(light_row_key(light))
         return {
             "u_n_lights": len(lights),
             "u_light_to": to_light.tobytes(),
@@ -889,17 +896,17 @@ class Renderer:
     def _material_uniforms(self, scene: Scene, material, moving: bool) -> dict[str, object]:
         rows = np.zeros(MAX_LIGHTS, "i4")
         for i, light in enumerate(scene.lights):
-            rows[i] = self.lut.row(reflected_key(material, light.temperature))
+            rows[i] = self.lut.row(reflected_key(material, light))
         emission_row = self.lut.row(emission_key(material))
         layers = np.zeros(MAX_LIGHTS, "i4")
         if moving:
             for i, light in enumerate(scene.lights):
-                layers[i] = self.lut2d.layer(material, light.temperature)
+                layers[i] = self.lut2d.layer(material, light)
         rest_reflected = np.zeros((MAX_LIGHTS, 3), "f4")
         rest_light = np.zeros((MAX_LIGHTS, 3), "f4")
         for i, light in enumerate(scene.lights):
-            rest_reflected[i] = rest_frame_rgb(reflected_key(material, light.temperature))
-            rest_light[i] = rest_frame_rgb(("light", float(light.temperature)))
+            rest_reflected[i] = rest_frame_rgb(reflected_key(material, light))
+            rest_light[i] = rest_frame_rgb(light_row_key(light))
         return {
             "u_rest_reflected_rgb": rest_reflected.tobytes(),
             "u_rest_light_rgb": rest_light.tobytes(),

@@ -126,7 +126,7 @@ def shade_static(
         to_light /= np.linalg.norm(to_light, axis=1, keepdims=True)
         diffuse, specular = phong_world(normal_world, -world_dirs, to_light, material)
         for i, light in enumerate(lights):
-            t_l, intensity = float(light.temperature), float(light.intensity)
+            t_l, intensity = reflectance.light_key(light), float(light.intensity)
             if intensity == 0.0:
                 continue
             dif = diffuse[:, i]
@@ -139,7 +139,7 @@ def shade_static(
             spec = specular[:, i]
             lit = spec != 0.0
             if np.any(lit):
-                part = _shifted_xyz(spectra.light_spectrum(t_l), eta[lit])
+                part = _shifted_xyz(reflectance.light_source_spectrum(t_l), eta[lit])
                 xyz[lit] += intensity * spec[lit, None] * part
     glow = emission != 0.0
     if np.any(glow):

@@ -27,6 +27,7 @@ from ..physics.motion import (
     KeyframedSpin,
     UniformVelocity,
 )
+from ..physics.reflectance import LIGHT_SPECTRA
 from ..physics.worldlines import KeyframedMotion, KeyframedOrientation, Orientation, UniformMotion
 from ..tolerances import HYPERBOLIC_PARALLEL_RTOL
 from .appearance import effects_from_table, material_colour
@@ -103,7 +104,7 @@ RETARDED_TIME_FIELDS = ("solver", "initial_guess", "tolerance", "max_iterations"
 ANIMATION_FIELDS = ("start", "end", "fps", "speed")
 CAMERA_FIELDS = ("time", "position", "velocity", "forward", "up", "fov_y", "near", "keyframes")
 KEYFRAME_FIELDS = ("time", "position", "velocity", "forward", "up")
-LIGHT_FIELDS = ("direction", "temperature", "intensity")
+LIGHT_FIELDS = ("direction", "temperature", "intensity", "spectrum")
 OBJECT_FIELDS = (
     "name",
     "shape",
@@ -575,6 +576,9 @@ def _light(value: Any, where: str) -> Light:
         direction=_get(t, "direction", where, d.direction, _vec(nonzero=True)),
         temperature=_get(t, "temperature", where, d.temperature, check_temperature),
         intensity=_get(t, "intensity", where, d.intensity, _real(low=0.0)),
+        spectrum=_get(
+            t, "spectrum", where, d.spectrum, lambda v, f: check_choice(v, f, LIGHT_SPECTRA)
+        ),
     )
 
 

@@ -34,6 +34,7 @@ from ..physics.motion import (
     Spin,
     UniformVelocity,
 )
+from ..physics.reflectance import LIGHT_SPECTRA
 from ..physics.retarded import INITIAL_GUESSES, SOLVERS
 from ..physics.worldlines import (
     KeyframedMotion,
@@ -302,11 +303,16 @@ class Light:
         Blackbody colour temperature in kelvin, 0 < T <= 1e6.
     intensity : float
         Brightness multiplier, >= 0.
+    spectrum : {"blackbody", "D65"}
+        "blackbody" (default): the Planck spectrum at ``temperature``. "D65": CIE illuminant
+        D65 at luminance ``intensity`` (``temperature`` unused), the white under which an RGB
+        albedo renders as itself (docs/appearance.md).
     """
 
     direction: np.ndarray = field(default_factory=lambda: np.array([0.0, -1.0, 0.0]))
     temperature: float = 5800.0
     intensity: float = 1.0
+    spectrum: str = "blackbody"
 
     def __post_init__(self) -> None:
         d = _try_array(self.direction, (3,))
@@ -1338,6 +1344,7 @@ def _validate_light(light: Any, where: str) -> None:
         )
     check_temperature(light.temperature, f"{where}.temperature")
     check_real(light.intensity, f"{where}.intensity", low=0.0)
+    check_choice(light.spectrum, f"{where}.spectrum", LIGHT_SPECTRA, "light spectrum")
 
 
 def _validate_material(mat: Any, where: str) -> None:
