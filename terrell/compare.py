@@ -53,6 +53,7 @@ import numpy as np
 
 from .image import srgb_encode, to_uint8, tone_map
 from .physics import spectra
+from .physics.reflectance import xyz_to_lab
 from .reference import ReferenceImage, trace
 
 __all__ = [
@@ -382,11 +383,7 @@ _D65_WHITE_XYZ = spectra.linear_srgb_to_xyz(np.ones(3))
 
 def _lab(display_rgb: np.ndarray) -> np.ndarray:
     """CIELAB ``(..., 3)`` of display-referred linear sRGB, white D65 at Y = 1."""
-    xyz = spectra.linear_srgb_to_xyz(display_rgb) / _D65_WHITE_XYZ
-    eps = (6.0 / 29.0) ** 3
-    f = np.where(xyz > eps, np.cbrt(np.maximum(xyz, eps)), xyz / (3 * (6 / 29) ** 2) + 4 / 29)
-    L = 116.0 * f[..., 1] - 16.0
-    return np.stack([L, 500.0 * (f[..., 0] - f[..., 1]), 200.0 * (f[..., 1] - f[..., 2])], -1)
+    return xyz_to_lab(spectra.linear_srgb_to_xyz(display_rgb), _D65_WHITE_XYZ)
 
 
 def metric_exposure(scene: Any) -> float:

@@ -49,7 +49,7 @@ def effects_panel(renderer, scene, time: float | None = None, size=None, **optio
     size : (int, int), optional
         (width, height) of one panel (default the scene's image size).
     **options
-        Further :meth:`Renderer.render` keywords (tessellation, samples, ...).
+        Further :meth:`terrell.rasterizer.Renderer.render` keywords (tessellation, samples, ...).
 
     Returns
     -------

@@ -223,6 +223,7 @@ def cie_d65_spectrum(wavelength_nm: np.ndarray | float) -> np.ndarray:
 # --- lights: a blackbody temperature or D65 --------------------------------------------------
 #: A light key: a blackbody colour temperature (float, K) or ``"D65"``.
 LightKey = float | str
+#: Values of a light's ``spectrum``.
 LIGHT_SPECTRA = ("blackbody", "D65")
 
 

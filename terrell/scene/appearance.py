@@ -74,7 +74,7 @@ class Effects:
 
 
 def validate_effects(effects: Any, where: str = "effects") -> None:
-    """Raise :class:`SceneError` unless ``effects`` is a valid :class:`Effects`."""
+    """Raise :class:`terrell.errors.SceneError` unless ``effects`` is a valid :class:`Effects`."""
     if not isinstance(effects, Effects):
         raise SceneError(f"must be an Effects, got {type(effects).__name__}", where)
     for name in ("doppler", "searchlight"):
