@@ -50,7 +50,7 @@ __all__ = [
 #: A row key: ("light", light) | ("reflected", surface, light) | ("emission", surface), the
 #: surface a :func:`terrell.physics.reflectance.surface_key` (a blackbody colour temperature
 #: or an RGB albedo), the light a :func:`terrell.physics.reflectance.light_key` (a blackbody
-#: temperature or "D65").
+#: temperature or "D65"). A bare number as the surface is a blackbody colour temperature.
 RowKey = tuple
 
 
@@ -84,15 +84,20 @@ def emission_key(material) -> RowKey:
     return ("emission", _surface(material))
 
 
+def _surface_of_key(surface) -> reflectance.SurfaceKey:
+    """A row key's surface: a surface key, or a bare colour temperature (K)."""
+    return surface if isinstance(surface, tuple) else ("temperature", float(surface))
+
+
 def spectrum_of(key: RowKey) -> spectra.Spectrum:
     """The rest-frame spectrum (project units) named by a row key."""
     kind = key[0]
     if kind == "light":
         return reflectance.light_source_spectrum(key[1])
     if kind == "reflected":
-        return reflectance.reflected_spectrum_of(key[1], key[2])
+        return reflectance.reflected_spectrum_of(_surface_of_key(key[1]), key[2])
     if kind == "emission":
-        return reflectance.emission_spectrum_of(key[1])
+        return reflectance.emission_spectrum_of(_surface_of_key(key[1]))
     raise ValueError(f"unknown spectrum kind {kind!r}")
 
 
