@@ -34,7 +34,7 @@ from typing import Protocol
 import numpy as np
 
 from ..tolerances import MAX_SPEED_EXCLUSIVE, SPEED_EPS
-from . import spectra
+from . import reflectance, spectra
 
 __all__ = [
     "DirectionalLightLike",
@@ -54,6 +54,7 @@ class MaterialLike(Protocol):
     """What the shading needs of a material (``terrell.scene.model.Material`` fits)."""
 
     temperature: float  # colour temperature T_s of the surface, K (object frame)
+    # optional: color, a linear sRGB albedo (reflectance.surface_key) that replaces T_s
     ambient: float  # k_a
     diffuse: float  # k_d
     specular: float  # k_s
@@ -245,8 +246,9 @@ def object_frame_irradiance(
     ----------
     wavelength_nm : (...) float
         Object-frame wavelengths, nm, > 0.
-    light_temperature : float
-        T_L in K, > 0.
+    light_temperature : float or "D65"
+        T_L in K, > 0, or ``"D65"`` (a light of spectrum D65: the same law,
+        η_L³ I S(η_L λ)).
     intensity : float
         I >= 0.
     eta_light : (...) float
@@ -259,10 +261,9 @@ def object_frame_irradiance(
     """
     eta_l = np.asarray(eta_light, dtype=np.float64)
     lam = np.asarray(wavelength_nm, dtype=np.float64)
+    source = reflectance.light_source_spectrum(light_temperature)  # a temperature or "D65"
     with np.errstate(under="ignore"):
-        return (
-            float(intensity) * eta_l**3 * spectra.blackbody_spectrum(eta_l * lam, light_temperature)
-        )
+        return float(intensity) * eta_l**3 * source(eta_l * lam)
 
 
 # --- Phong in the object frame -------------------------------------------------------------
@@ -398,13 +399,13 @@ def received_phong_xyz(
     diffuse, specular = phong_geometry(normal, view_obj, light_obj, material)
     wavelength, _ = spectra.cie_1931_2deg()
     lam = eta[:, None] * wavelength[None, :]  # (n, k) object-frame wavelengths
-    t_s = float(material.temperature)
+    surface = reflectance.surface_key(material)
     with np.errstate(under="ignore"):
-        rho = spectra.surface_reflectance(lam, t_s)
-        radiance = float(material.emission) * spectra.blackbody_spectrum(lam, t_s)
+        rho = reflectance.surface_reflectance_of(surface)(lam)
+        radiance = float(material.emission) * reflectance.emission_spectrum_of(surface)(lam)
         for k, light in enumerate(lights):
             irradiance = object_frame_irradiance(
-                lam, float(light.temperature), float(light.intensity), eta_light[:, k, None]
+                lam, reflectance.light_key(light), float(light.intensity), eta_light[:, k, None]
             )
             radiance = radiance + (diffuse[:, k, None] * rho + specular[:, k, None]) * irradiance
         received = eta[:, None] ** 5 * radiance
@@ -414,18 +415,18 @@ def received_phong_xyz(
 
 # --- the tables the GPU reads ---------------------------------------------------------------
 @lru_cache(maxsize=64)
-def _table_1d(kind: str, temperature: float) -> np.ndarray:
-    spectrum = (
-        spectra.light_spectrum(temperature)
-        if kind == "light"
-        else spectra.emission_spectrum(temperature)
-    )
+def _table_1d(kind: str, value) -> np.ndarray:
+    """The 1-D table of a light (``value`` T_L) or of a surface's emission (a surface key)."""
+    if kind == "light":
+        spectrum = reflectance.light_source_spectrum(value)
+    else:
+        spectrum = reflectance.emission_spectrum_of(value)
     return spectra.doppler_lut(spectrum)
 
 
 @lru_cache(maxsize=32)
-def _table_2d(surface_temperature: float, light_temperature: float) -> np.ndarray:
-    return spectra.doppler_lut_2d(surface_temperature, light_temperature)
+def _table_2d(surface: reflectance.SurfaceKey, light_temperature: float) -> np.ndarray:
+    return reflectance.doppler_lut_2d_of_surface(surface, light_temperature)
 
 
 def received_phong_xyz_fast(
@@ -479,7 +480,7 @@ def received_phong_xyz_fast(
     diffuse, specular = phong_geometry(normal, view_obj, light_obj, material)
     x = np.log(eta)
     y = np.log(eta_light)
-    t_s = float(material.temperature)
+    t_s = reflectance.surface_key(material)
     ranges_2d = (
         spectra.DOPPLER_LUT_2D_LOG_ETA_RANGE,
         spectra.DOPPLER_LUT_2D_LOG_ETA_LIGHT_RANGE,
@@ -491,7 +492,7 @@ def received_phong_xyz_fast(
             _table_1d("emission", t_s), range_1d, x
         )
     for k, light in enumerate(lights):
-        t_l, intensity = float(light.temperature), float(light.intensity)
+        t_l, intensity = reflectance.light_key(light), float(light.intensity)
         reflected = spectra.lookup_doppler_lut_2d(_table_2d(t_s, t_l), ranges_2d, x, y[:, k])
         direct = spectra.lookup_doppler_lut(_table_1d("light", t_l), range_1d, x + y[:, k])
         with np.errstate(under="ignore"):

@@ -49,6 +49,8 @@ __all__ = [
     "cie_1931_2deg",
     "doppler_lut",
     "doppler_lut_2d",
+    "doppler_lut_2d_of",
+    "doppler_shifted_reflectance_xyz",
     "doppler_shifted_reflection_xyz",
     "doppler_shifted_xyz",
     "emission_spectrum",
@@ -629,7 +631,40 @@ def doppler_shifted_reflection_xyz(
         XYZ in project units (scalar inputs give (3,)).
     """
     t_s = float(_positive("surface_temperature", surface_temperature))
-    t_l = float(_positive("light_temperature", light_temperature))
+
+    def rho(wavelength_nm: np.ndarray) -> np.ndarray:
+        return surface_reflectance(wavelength_nm, t_s)
+
+    return doppler_shifted_reflectance_xyz(rho, light_temperature, eta, eta_light)
+
+
+def doppler_shifted_reflectance_xyz(
+    reflectance: Spectrum,
+    light_temperature: float,
+    eta: np.ndarray | float,
+    eta_light: np.ndarray | float,
+) -> np.ndarray:
+    """:func:`doppler_shifted_reflection_xyz` of any reflectance spectrum rho(lambda): the
+    brute-force reference of :func:`doppler_lut_2d_of`.
+
+    Parameters
+    ----------
+    reflectance : Spectrum
+        Elementwise callable wavelength_nm (m, k) -> reflectance (m, k).
+    light_temperature : float or Spectrum
+        T_L in K, or the light's spectrum at unit intensity (e.g. D65).
+    eta, eta_light
+        As :func:`doppler_shifted_reflection_xyz`.
+
+    Returns
+    -------
+    (3,) or (m, 3) float
+        XYZ in project units (scalar inputs give (3,)).
+    """
+    if callable(light_temperature):
+        source = light_temperature
+    else:
+        source = light_spectrum(float(_positive("light_temperature", light_temperature)))
     eta_arr, eta_l_arr = np.broadcast_arrays(
         _positive("eta", eta), _positive("eta_light", eta_light)
     )
@@ -641,9 +676,7 @@ def doppler_shifted_reflection_xyz(
     lam = wavelength[None, :] * eta_1d[:, None]
     with np.errstate(under="ignore"):
         radiance = (
-            (eta_1d**5 * eta_l_1d**3)[:, None]
-            * surface_reflectance(lam, t_s)
-            * blackbody_spectrum(lam * eta_l_1d[:, None], t_l)
+            (eta_1d**5 * eta_l_1d**3)[:, None] * reflectance(lam) * source(lam * eta_l_1d[:, None])
         )
         xyz = radiance @ _xyz_weights()
     return xyz[0] if scalar else xyz
@@ -707,22 +740,80 @@ def doppler_lut_2d(
         ln X, ln Y, ln Z (finite); rows are eta_light, columns eta.
     """
     t_s = float(_positive("surface_temperature", surface_temperature))
-    t_l = float(_positive("light_temperature", light_temperature))
+    log_eta, log_eta_l = _lut_2d_grids(samples, log_eta_range, log_eta_light_range)
+    wavelength, _ = _load_cmf()
+    with np.errstate(under="ignore"):
+        # (n_eta, k): rho(lambda_k, eta_i T_s) = rho(eta_i lambda_k, T_s).
+        rho = surface_reflectance(wavelength[None, :], t_s * np.exp(log_eta)[:, None])
+    return _lut_2d_of_rho(rho, light_temperature, log_eta, log_eta_l)
+
+
+def doppler_lut_2d_of(
+    reflectance: Spectrum,
+    light_temperature: float,
+    samples: tuple[int, int] = DOPPLER_LUT_2D_SAMPLES,
+    log_eta_range: tuple[float, float] = DOPPLER_LUT_2D_LOG_ETA_RANGE,
+    log_eta_light_range: tuple[float, float] = DOPPLER_LUT_2D_LOG_ETA_LIGHT_RANGE,
+) -> np.ndarray:
+    """:func:`doppler_lut_2d` of any reflectance spectrum rho(lambda) (e.g. an RGB albedo's,
+    :mod:`terrell.physics.reflectance`): the same table layout, read the same way.
+
+    Parameters
+    ----------
+    reflectance : Spectrum
+        Elementwise callable wavelength_nm (n_eta, k) -> reflectance (n_eta, k), >= 0, defined
+        for every positive wavelength.
+    light_temperature : float or Spectrum
+        T_L in K, or the light's spectrum at unit intensity (defined for every positive
+        wavelength, e.g. D65 with its blackbody tails).
+    samples, log_eta_range, log_eta_light_range
+        As :func:`doppler_lut_2d`.
+
+    Returns
+    -------
+    (n_eta_light, n_eta, 3) float
+        ln X, ln Y, ln Z (finite).
+    """
+    log_eta, log_eta_l = _lut_2d_grids(samples, log_eta_range, log_eta_light_range)
+    wavelength, _ = _load_cmf()
+    with np.errstate(under="ignore"):
+        rho = np.asarray(reflectance(wavelength[None, :] * np.exp(log_eta)[:, None]), np.float64)
+    return _lut_2d_of_rho(rho, light_temperature, log_eta, log_eta_l)
+
+
+def _lut_2d_grids(
+    samples: tuple[int, int],
+    log_eta_range: tuple[float, float],
+    log_eta_light_range: tuple[float, float],
+) -> tuple[np.ndarray, np.ndarray]:
     if len(samples) != 2:
         raise ValueError("samples must be (n_eta, n_eta_light)")
-    log_eta = _lut_grid(samples[0], log_eta_range, "samples[0]")
-    log_eta_l = _lut_grid(samples[1], log_eta_light_range, "samples[1]")
+    return (
+        _lut_grid(samples[0], log_eta_range, "samples[0]"),
+        _lut_grid(samples[1], log_eta_light_range, "samples[1]"),
+    )
+
+
+def _lut_2d_of_rho(
+    rho: np.ndarray, light_temperature: float, log_eta: np.ndarray, log_eta_l: np.ndarray
+) -> np.ndarray:
+    """The 2-D table from rho(eta_i lambda_k) ``(n_eta, k)`` (see :func:`doppler_lut_2d`);
+    the light a blackbody temperature or a spectrum (unit intensity)."""
+    source = light_temperature if callable(light_temperature) else None
+    t_l = 1.0 if source else float(_positive("light_temperature", light_temperature))
     n_eta, n_light = log_eta.size, log_eta_l.size
     step, step_l = log_eta[1] - log_eta[0], log_eta_l[1] - log_eta_l[0]
     wavelength, _ = _load_cmf()
     weights = _xyz_weights()
     with np.errstate(under="ignore"):
-        # (n_eta, k): rho(lambda_k, eta_i T_s) = rho(eta_i lambda_k, T_s).
-        rho = surface_reflectance(wavelength[None, :], t_s * np.exp(log_eta)[:, None])
         if abs(step - step_l) <= 1e-12 * step:
             # ln eta_i + ln eta_light_j = lo + lo_L + (i + j) step: one temperature grid.
             log_sum = log_eta[0] + log_eta_l[0] + np.arange(n_eta + n_light - 1) * step
-            planck = blackbody_spectrum(wavelength[:, None], t_l * np.exp(log_sum)[None, :])
+            if source is None:
+                planck = blackbody_spectrum(wavelength[:, None], t_l * np.exp(log_sum)[None, :])
+            else:  # e^(5 s) S(lambda e^s): as B(lambda, e^s T) = e^(5 s) B(lambda e^s, T)
+                factor = np.exp(log_sum)[None, :]
+                planck = factor**5 * source(wavelength[:, None] * factor)
             # Scale every rho row and B column to a maximum of 1 and drop scaled entries below
             # 1e-140: every product in the sum is then a normal float64 (subnormal products
             # would slow the product several-fold). A dropped term is below ~1e-137 of the
@@ -739,7 +830,11 @@ def doppler_lut_2d(
         else:
             xyz = np.empty((n_light, n_eta, 3))
             for j, y in enumerate(log_eta_l):
-                planck = blackbody_spectrum(wavelength[None, :], t_l * np.exp(log_eta + y)[:, None])
+                factor = np.exp(log_eta + y)[:, None]
+                if source is None:
+                    planck = blackbody_spectrum(wavelength[None, :], t_l * factor)
+                else:
+                    planck = factor**5 * source(wavelength[None, :] * factor)
                 xyz[j] = (rho * planck) @ weights
             ln_scale = np.zeros((n_light, n_eta))
     # XYZ = eta_light^-2 * scale * (the sum); floor at 1e-300 before the log, as doppler_lut.

@@ -20,7 +20,7 @@ import moderngl
 import numpy as np
 
 from ..errors import RenderError
-from ..physics import spectra
+from ..physics import reflectance, spectra
 from ..tolerances import (
     DOPPLER_LUT_2D_LOG_ETA_LIGHT_RANGE,
     DOPPLER_LUT_2D_LOG_ETA_RANGE,
@@ -37,6 +37,9 @@ __all__ = [
     "LUT_BINDING",
     "LUT_2D_UNIT",
     "SpectralLUT",
+    "emission_key",
+    "light_row_key",
+    "reflected_key",
     "SpectralLUT2D",
     "lut_row",
     "lut_layer_2d",
@@ -44,19 +47,57 @@ __all__ = [
     "spectrum_of",
 ]
 
-#: A row key: ("light", T_light) | ("reflected", T_surface, T_light) | ("emission", T_surface)
+#: A row key: ("light", light) | ("reflected", surface, light) | ("emission", surface), the
+#: surface a :func:`terrell.physics.reflectance.surface_key` (a blackbody colour temperature
+#: or an RGB albedo), the light a :func:`terrell.physics.reflectance.light_key` (a blackbody
+#: temperature or "D65"). A bare number as the surface is a blackbody colour temperature.
 RowKey = tuple
+
+
+def _surface(material) -> reflectance.SurfaceKey:
+    """A surface key given as such, or the key of a material."""
+    return material if isinstance(material, tuple) else reflectance.surface_key(material)
+
+
+def _light(light) -> reflectance.LightKey:
+    """A light key given as such (a temperature or "D65"), or the key of a light."""
+    if isinstance(light, str):
+        return light
+    if isinstance(light, (int, float, np.floating)):
+        return float(light)
+    return reflectance.light_key(light)
+
+
+def reflected_key(material, light) -> RowKey:
+    """Row key of a material's (or a surface key's) diffuse reflection under a light (or a
+    light key: a blackbody temperature or "D65")."""
+    return ("reflected", _surface(material), _light(light))
+
+
+def light_row_key(light) -> RowKey:
+    """Row key of a light's (or a light key's) own spectrum."""
+    return ("light", _light(light))
+
+
+def emission_key(material) -> RowKey:
+    """Row key of a material's (or a surface key's) own emission (per unit strength)."""
+    return ("emission", _surface(material))
+
+
+def _surface_of_key(surface) -> reflectance.SurfaceKey:
+    """A row key's surface: a surface key, or a bare colour temperature (K)."""
+    return surface if isinstance(surface, tuple) else ("temperature", float(surface))
 
 
 def spectrum_of(key: RowKey) -> spectra.Spectrum:
     """The rest-frame spectrum (project units) named by a row key."""
     kind = key[0]
     if kind == "light":
-        return spectra.light_spectrum(key[1])
+        return reflectance.light_source_spectrum(key[1])
     if kind == "reflected":
-        return spectra.reflected_spectrum(key[1], key[2])
+        return reflectance.reflected_spectrum_of(_surface_of_key(key[1]), key[2])
     if kind == "emission":
-        return spectra.emission_spectrum(key[1])
+        return reflectance.emission_spectrum_of(_surface_of_key(key[1]))
     raise ValueError(f"unknown spectrum kind {kind!r}")
 
 
@@ -128,28 +169,31 @@ class SpectralLUT:
 
 
 @lru_cache(maxsize=32)
-def lut_layer_2d(surface_temperature: float, light_temperature: float) -> np.ndarray:
+def lut_layer_2d(surface: reflectance.SurfaceKey, light: reflectance.LightKey) -> np.ndarray:
     """ln XYZ ``(n_eta_light, n_eta, 3)`` of a moving surface's reflection.
 
-    See :func:`terrell.physics.spectra.doppler_lut_2d`.
+    See :func:`terrell.physics.spectra.doppler_lut_2d` (and ``doppler_lut_2d_of`` for an RGB
+    albedo).
     """
-    return spectra.doppler_lut_2d(surface_temperature, light_temperature)
+    return reflectance.doppler_lut_2d_of_surface(surface, light)
 
 
 class SpectralLUT2D:
-    """A texture array of 2-D Doppler tables (ln η × ln η_L), one layer per (T_s, T_L) pair.
+    """A texture array of 2-D Doppler tables (ln η × ln η_L), one layer per (surface, T_L) pair.
 
     Only moving objects' reflections need them; without any, a 2×2 placeholder is bound.
     """
 
     def __init__(self, ctx: moderngl.Context):
         self.ctx = ctx
-        self._layers: dict[tuple[float, float], int] = {}
+        self._layers: dict[tuple, int] = {}
         self._uploaded = -1
         self.texture: moderngl.TextureArray | None = None
 
-    def layer(self, surface_temperature: float, light_temperature: float) -> int:
-        key = (float(surface_temperature), float(light_temperature))
+    def layer(self, material, light) -> int:
+        """Layer of a material's (or a surface key's) reflection under a blackbody light
+        (computed when first asked for)."""
+        key = (_surface(material), _light(light))
         if key not in self._layers:
             lut_layer_2d(*key)  # raises here for a spectrum that cannot be computed
             self._layers[key] = len(self._layers)

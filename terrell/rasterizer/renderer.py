@@ -57,10 +57,19 @@ from ..tolerances import (
     VIEW_CULL_MARGIN_PX,
     VIEW_CULL_MAX_SPREAD,
 )
+from .albedo import AlbedoResources
 from .baseline import PlainPipeline, rest_frame_rgb
 from .context import GLExtras, create_context, gl_info, load_shader, register_includes
+from .effects import effect_defines, render_view
 from .frame_guard import restores_on_failure, warn_unseen
-from .lut import LUT_2D_UNIT, SpectralLUT, SpectralLUT2D
+from .lut import (
+    LUT_2D_UNIT,
+    SpectralLUT,
+    SpectralLUT2D,
+    emission_key,
+    light_row_key,
+    reflected_key,
+)
 from .motion_table import NoRetardedTime, classify_motion
 from .moving import MovingObjects, RetardedStats
 from .programs import ShaderVariants, set_uniform
@@ -558,6 +567,7 @@ class Renderer:
         self.lut2d = SpectralLUT2D(self.ctx)
         self.moving = MovingObjects(self.ctx)
         self.sky = SkyPass(self.ctx, self.gl, self.programs, self.lut)
+        self.albedo = AlbedoResources(self.ctx)  # vertex colours and textures (albedo.py)
         self.lut2d.sync()
         #: the meshes' GPU buffers, released once the program drops the Mesh (weak keys)
         self._meshes: ResourceCache[_GPUMesh] = ResourceCache(self._release_mesh)
@@ -609,6 +619,14 @@ class Renderer:
         """Forget the retarded-time history of moving objects (initial guesses 2 and 3)."""
         self.moving.forget_history()
 
+    def forget_mesh(self, mesh: Mesh) -> None:
+        """Release the GPU buffers of one mesh (if it has any)."""
+        gm = self._meshes.pop(id(mesh), None)
+        if gm is not None:
+            if self._plain is not None:
+                self._plain.forget(gm)
+            gm.release()
+
     def forget_meshes(self) -> None:
         """Release the GPU buffers of every mesh seen so far (those of meshes the program no
         longer holds are released at the next frame without this)."""
@@ -630,6 +648,7 @@ class Renderer:
         self.lut2d.release()
         self.moving.release()
         self.sky.release()
+        self.albedo.release()
         if self._plain is not None:
             self._plain.release()
         for vao in self._fullscreen_vaos.values():
@@ -760,7 +779,8 @@ class Renderer:
         def plain(corner_list: int):
             colour = not (constants["u_output_ids"] or constants["u_wireframe"])
             # corner shading saves shading work in the draw; a deferred record needs none
-            shading = {"u_gouraud": 1} if corner_list and colour and not deferred else {}
+            per_pixel = deferred or "ALBEDO_BASIS" in defines  # albedo.py: no corner shading
+            shading = {"u_gouraud": 1} if corner_list and colour and not per_pixel else {}
             return self.programs.program(
                 "plain_surface.vert.glsl",
                 "surface.frag.glsl",
@@ -865,7 +885,7 @@ class Renderer:
             d = np.asarray(light.direction, dtype=np.float64)
             to_light[i] = -d / np.linalg.norm(d)
             intensity[i] = light.intensity
-            light_rows[i] = self.lut.row(("light", float(light.temperature)))
+            light_rows[i] = self.lut.row(light_row_key(light))
         return {
             "u_n_lights": len(lights),
             "u_light_to": to_light.tobytes(),
@@ -877,24 +897,21 @@ class Renderer:
     def _material_uniforms(self, scene: Scene, material, moving: bool) -> dict[str, object]:
         rows = np.zeros(MAX_LIGHTS, "i4")
         for i, light in enumerate(scene.lights):
-            rows[i] = self.lut.row(
-                ("reflected", float(material.temperature), float(light.temperature))
-            )
-        emission_row = self.lut.row(("emission", float(material.temperature)))
+            rows[i] = self.lut.row(reflected_key(material, light))
+        emission_row = self.lut.row(emission_key(material))
         layers = np.zeros(MAX_LIGHTS, "i4")
         if moving:
             for i, light in enumerate(scene.lights):
-                layers[i] = self.lut2d.layer(material.temperature, light.temperature)
+                layers[i] = self.lut2d.layer(material, light)
         rest_reflected = np.zeros((MAX_LIGHTS, 3), "f4")
         rest_light = np.zeros((MAX_LIGHTS, 3), "f4")
         for i, light in enumerate(scene.lights):
-            key = ("reflected", float(material.temperature), float(light.temperature))
-            rest_reflected[i] = rest_frame_rgb(key)
-            rest_light[i] = rest_frame_rgb(("light", float(light.temperature)))
+            rest_reflected[i] = rest_frame_rgb(reflected_key(material, light))
+            rest_light[i] = rest_frame_rgb(light_row_key(light))
         return {
             "u_rest_reflected_rgb": rest_reflected.tobytes(),
             "u_rest_light_rgb": rest_light.tobytes(),
-            "u_rest_emission_rgb": rest_frame_rgb(("emission", float(material.temperature))),
+            "u_rest_emission_rgb": rest_frame_rgb(emission_key(material)),
             "u_layer_reflected": layers.tobytes(),
             "u_blink": (
                 float(getattr(material, "blink_period", 0.0)),
@@ -958,6 +975,9 @@ class Renderer:
             No light and no emission, or nothing in view (``terrell.diagnostics``).
         """
         validate_scene(scene)  # scenes built in Python get the loader's checks and messages
+        if scene.effects.view != "seen":  # measured / classical: a static scene (effects.py)
+            options = {"tessellation": tessellation, "wireframe": wireframe, "samples": samples}
+            return render_view(self, scene, time, size, ids=ids, **options)
         mode = tessellation or scene.image.tessellation
         if mode not in TESSELLATION_MODES:
             raise RenderError(
@@ -974,6 +994,12 @@ class Renderer:
         shading = self._shading_uniforms(scene)
         materials = [
             self._material_uniforms(scene, obj.material, classify_motion(obj)[0] != "static")
+            for obj in scene.objects
+        ]
+        albedos = [  # per-pixel albedo: vertex colours, textures (albedo.py)
+            self.albedo.prepare(
+                scene, obj, self.lut, self.lut2d, classify_motion(obj)[0] != "static"
+            )
             for obj in scene.objects
         ]
         self.lut.sync()
@@ -994,7 +1020,7 @@ class Renderer:
         gouraud = getattr(scene.image, "shading", "phong") == "gouraud"
         drawn = []  # (object, triangles, retarded-time stats) in the order of the queries
         deferred_materials: list[dict[str, object]] = []  # by slot
-        for obj, mat in zip(scene.objects, materials, strict=True):
+        for obj, mat, albedo in zip(scene.objects, materials, albedos, strict=True):
             gm = self._gpu_mesh(obj.mesh)
             try:
                 obj_uniforms = self._object_uniforms(scene, obj, gm, cam, advance=True)
@@ -1010,16 +1036,20 @@ class Renderer:
             if obj_uniforms["u_motion_kind"] != 0:
                 settings = getattr(scene, "retarded_time", None)
                 retarded = self.moving.read_counters(obj, gm.n_vertices, settings)
-            defines = self._colour_defines(motion)
+            defines = self._colour_defines(motion) + effect_defines(scene)
+            if albedo is not None:  # shaded per pixel, in the draws
+                defines += albedo.defines
+                mat = {**mat, **albedo.uniforms}
+                self.albedo.bind(albedo)
             emits = float(mat["u_emission"]) > 0.0
             direct = self._is_direct(motion)
             draw = gm.draw_direct if direct else gm.draw
-            deferred = self._is_deferred(
+            deferred = albedo is None and self._is_deferred(
                 motion, mat, gouraud, gm, cam, pass_runs=bool(deferred_materials)
             )
             constants = self._draw_constants(
                 motion,
-                gouraud,
+                gouraud and albedo is None,
                 emits,
                 direct=direct,
                 n_lights=len(scene.lights),
@@ -1188,7 +1218,7 @@ class Renderer:
                 "DEFERRED_MOVING": int(any(is_moving)),  # the branches the records need
                 "DEFERRED_REST": int(not all(is_moving)),
             },
-            defines=("DEFERRED_RESOLVE",),
+            defines=("DEFERRED_RESOLVE", *effect_defines(scene)),
         )
         for name, value in frame_uniforms.items():
             _set(prog, name, value)

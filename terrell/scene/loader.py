@@ -28,8 +28,10 @@ from ..physics.motion import (
     UniformVelocity,
     unit_vector,
 )
+from ..physics.reflectance import LIGHT_SPECTRA
 from ..physics.worldlines import KeyframedMotion, KeyframedOrientation, Orientation, UniformMotion
 from ..tolerances import HYPERBOLIC_PARALLEL_RTOL
+from .appearance import effects_from_table, material_colour
 from .meshes import BUILTIN_SHAPES, Mesh, builtin_mesh
 from .model import (
     MAX_IMAGE_SIZE,
@@ -79,7 +81,16 @@ __all__ = ["load_scene", "loads_scene", "scene_from_dict"]
 T = TypeVar("T")
 
 #: The fields each table accepts, in the order docs/scene-format.md lists them.
-TOP_FIELDS = ("image", "camera", "lights", "objects", "retarded_time", "sky", "animation")
+TOP_FIELDS = (
+    "image",
+    "camera",
+    "lights",
+    "objects",
+    "retarded_time",
+    "sky",
+    "animation",
+    "effects",
+)
 IMAGE_FIELDS = (
     "width",
     "height",
@@ -96,7 +107,7 @@ RETARDED_TIME_FIELDS = ("solver", "initial_guess", "tolerance", "max_iterations"
 ANIMATION_FIELDS = ("start", "end", "fps", "speed")
 CAMERA_FIELDS = ("time", "position", "velocity", "forward", "up", "fov_y", "near", "keyframes")
 KEYFRAME_FIELDS = ("time", "position", "velocity", "forward", "up")
-LIGHT_FIELDS = ("direction", "temperature", "intensity")
+LIGHT_FIELDS = ("direction", "temperature", "intensity", "spectrum")
 OBJECT_FIELDS = (
     "name",
     "shape",
@@ -119,6 +130,8 @@ MATERIAL_FIELDS = (
     "emission",
     "blink_period",
     "blink_duty",
+    "color",
+    "texture",
 )
 #: Values of ``objects.motion.type``, and the fields each type accepts.
 MOTION_TYPES = ("orbit", "hyperbolic", "keyframes")
@@ -381,6 +394,7 @@ def _scene(data: Any, base: Path) -> Scene:
         retarded_time=retarded_time,
         sky=sky,
         animation=_animation(top.get("animation", {})),
+        effects=effects_from_table(top.get("effects", {})),
     )
 
 
@@ -582,12 +596,16 @@ def _light(value: Any, where: str) -> Light:
         direction=_get(t, "direction", where, d.direction, check_direction),
         temperature=_get(t, "temperature", where, d.temperature, check_temperature),
         intensity=_get(t, "intensity", where, d.intensity, _real(low=0.0)),
+        spectrum=_get(
+            t, "spectrum", where, d.spectrum, lambda v, f: check_choice(v, f, LIGHT_SPECTRA)
+        ),
     )
 
 
-def _material(value: Any, where: str) -> Material:
+def _material(value: Any, where: str, base: Path) -> Material:
     t = _table(value, where, MATERIAL_FIELDS)
     d = Material()
+    rgb = material_colour(t, where, base)  # color / texture (terrell.scene.appearance)
     nonneg = _real(low=0.0)
     return Material(
         temperature=_get(t, "temperature", where, d.temperature, check_temperature),
@@ -600,6 +618,7 @@ def _material(value: Any, where: str) -> Material:
         blink_duty=_get(
             t, "blink_duty", where, d.blink_duty, _real(low=0.0, low_open=True, high=1.0)
         ),
+        **rgb,
     )
 
 
@@ -633,7 +652,7 @@ def _object(value: Any, where: str, index: int, base: Path) -> SceneObject:
     rotation = euler_rotation(angles)
     motion = _object_motion(t, where, position)
     spin = None if "spin" not in t else _spin(t["spin"], f"{where}.spin", rotation)
-    material = _material(t.get("material", {}), f"{where}.material")
+    material = _material(t.get("material", {}), f"{where}.material", base)
 
     mesh_path: str | None = None
     if shape is not None:

@@ -38,6 +38,7 @@ from ..physics.motion import (
     spinning_vertex_speed,
     unit_vector,
 )
+from ..physics.reflectance import LIGHT_SPECTRA
 from ..physics.retarded import INITIAL_GUESSES, SOLVERS
 from ..physics.worldlines import (
     KeyframedMotion,
@@ -51,6 +52,7 @@ from ..tolerances import (
     RETARDED_TIME_DELTA,
     RETARDED_TIME_MAX_ITERATIONS,
 )
+from .appearance import Effects, check_color, validate_effects
 from .meshes import BUILTIN_SHAPES, Mesh, builtin_mesh, load_mesh
 from .ranges import (
     FOV_Y_RANGE,
@@ -319,11 +321,16 @@ class Light:
         Blackbody colour temperature in kelvin, 0 < T <= 1e6.
     intensity : float
         Brightness multiplier, >= 0.
+    spectrum : {"blackbody", "D65"}
+        "blackbody" (default): the Planck spectrum at ``temperature``. "D65": CIE illuminant
+        D65 at luminance ``intensity`` (``temperature`` unused), the white under which an RGB
+        albedo renders as itself (docs/appearance.md).
     """
 
     direction: np.ndarray = field(default_factory=lambda: np.array([0.0, -1.0, 0.0]))
     temperature: float = 5800.0
     intensity: float = 1.0
+    spectrum: str = "blackbody"
 
     def __post_init__(self) -> None:
         d = _try_array(self.direction, (3,))
@@ -345,7 +352,17 @@ class Material:
     shininess : float
         Phong specular exponent, >= 0.
     emission : float
-        Emission strength E >= 0: the surface emits ``E * B(lambda, temperature)``.
+        Emission strength E >= 0: the surface emits ``E * B(lambda, temperature)`` (an RGB
+        material: E times its albedo's reflection of the unit 6500 K light).
+    color : (3,) float or None
+        A linear sRGB albedo in [0, 1] (docs/appearance.md): the surface is RGB, upsampled to
+        a reflectance spectrum, and ``temperature`` is not used. None: a blackbody colour.
+    texture : str or None
+        An sRGB image file whose texels (at the mesh's UVs) multiply ``color`` (white if None).
+    mesh_colors : bool
+        Whether a mesh's own colours (vertex colours, texture) are used when the material
+        gives no ``color`` or ``texture`` (the loader sets False when ``temperature`` is
+        given).
     blink_period : float
         0 (default): steady emission. > 0: the emission blinks with this period of the
         object's *proper* time: on for the first ``blink_duty`` fraction of each period,
@@ -362,6 +379,9 @@ class Material:
     emission: float = 0.0
     blink_period: float = 0.0
     blink_duty: float = 0.5
+    color: tuple[float, float, float] | None = None
+    texture: str | None = None
+    mesh_colors: bool = True
 
     def emission_at(self, proper_time: float) -> float:
         """Emission strength at the object's proper time ``proper_time``.
@@ -634,6 +654,8 @@ class Scene:
         Stars and/or an environment map behind everything (docs/sky.md).
     animation : AnimationSettings
         Defaults of ``terrell animate`` (frame times, frame rate, speed).
+    effects : Effects
+        Which relativistic effects the picture shows (default: all, exact).
     """
 
     image: ImageSettings = field(default_factory=ImageSettings)
@@ -644,6 +666,7 @@ class Scene:
     retarded_time: RetardedTimeSettings = field(default_factory=RetardedTimeSettings)
     sky: Any = None  # terrell.scene.sky.Sky
     animation: AnimationSettings = field(default_factory=AnimationSettings)
+    effects: Effects = field(default_factory=Effects)
 
     def replace(self, **changes: Any) -> Scene:
         """Return a shallow copy with the given fields replaced (``dataclasses.replace``)."""
@@ -1205,6 +1228,7 @@ def _validate(scene: Scene) -> None:
         raise SceneError("at least one object is required", "objects")
     for i, obj in enumerate(scene.objects):
         _validate_object(obj, f"objects[{i}]", float(scene.camera.time))
+    validate_effects(getattr(scene, "effects", Effects()))
     if not isinstance(scene.retarded_time, RetardedTimeSettings):
         raise SceneError(
             f"must be a RetardedTimeSettings, got {describe(scene.retarded_time)}",
@@ -1389,6 +1413,7 @@ def _validate_light(light: Any, where: str) -> None:
         )
     check_temperature(light.temperature, f"{where}.temperature")
     check_real(light.intensity, f"{where}.intensity", low=0.0, high=MAX_RADIANCE_SCALE)
+    check_choice(light.spectrum, f"{where}.spectrum", LIGHT_SPECTRA, "light spectrum")
 
 
 def _validate_material(mat: Any, where: str) -> None:
@@ -1400,6 +1425,12 @@ def _validate_material(mat: Any, where: str) -> None:
     check_real(mat.shininess, f"{where}.shininess", low=0.0, high=MAX_SHININESS)
     check_real(mat.blink_period, f"{where}.blink_period", low=0.0)
     check_real(mat.blink_duty, f"{where}.blink_duty", low=0.0, low_open=True, high=1.0)
+    if mat.color is not None:
+        check_color(mat.color, f"{where}.color")
+    if mat.texture is not None and not isinstance(mat.texture, str):
+        raise SceneError(
+            f"must be a file path or None, got {describe(mat.texture)}", f"{where}.texture"
+        )
 
 
 def _validate_mesh(mesh: Any, where: str) -> None:
