@@ -621,11 +621,7 @@ class Renderer:
 
     def forget_mesh(self, mesh: Mesh) -> None:
         """Release the GPU buffers of one mesh (if it has any)."""
-        gm = self._meshes.pop(id(mesh), None)
-        if gm is not None:
-            if self._plain is not None:
-                self._plain.forget(gm)
-            gm.release()
+        self._meshes.discard(mesh)
 
     def forget_meshes(self) -> None:
         """Release the GPU buffers of every mesh seen so far (those of meshes the program no

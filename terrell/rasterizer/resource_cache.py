@@ -60,6 +60,15 @@ class ResourceCache(Generic[V]):
         self._items[id(key)] = (weakref.ref(key, collected), value)
         return value
 
+    def discard(self, key: object) -> bool:
+        """Release the value stored for ``key`` (this very object), if any; True if there was."""
+        entry = self._items.get(id(key))
+        if entry is None or entry[0]() is not key:
+            return False
+        del self._items[id(key)]
+        self._release(entry[1])
+        return True
+
     def collect(self) -> int:
         """Release the values whose keys have been collected; return how many."""
         released = 0
