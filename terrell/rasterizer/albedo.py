@@ -20,6 +20,7 @@ import numpy as np
 from ..scene.appearance import Albedo, object_albedo
 from .baseline import rest_frame_rgb
 from .lut import SpectralLUT, SpectralLUT2D, emission_key, reflected_key
+from .resource_cache import ResourceCache
 
 __all__ = ["ALBEDO_BINDING", "ALBEDO_TEXTURE_UNIT", "AlbedoDraw", "AlbedoResources"]
 
@@ -41,13 +42,20 @@ class AlbedoDraw:
     texture: moderngl.Texture | None
 
 
+def _release_buffers(per_mesh: dict) -> None:
+    for _, buffer in per_mesh.values():
+        if buffer is not None:
+            buffer.release()
+
+
 class AlbedoResources:
     """Per-vertex albedo buffers and textures of one context, kept across frames."""
 
     def __init__(self, ctx: moderngl.Context):
         self.ctx = ctx
-        # by (id(mesh), material texture, mesh colours used): (mesh, albedo, buffer)
-        self._albedos: dict[tuple, tuple[object, Albedo | None, moderngl.Buffer | None]] = {}
+        # by mesh (weakly: released with it), then (material texture, mesh colours used)
+        self._albedos: ResourceCache[dict[tuple, tuple[Albedo | None, moderngl.Buffer | None]]]
+        self._albedos = ResourceCache(_release_buffers)
         self._textures: dict[int, tuple[np.ndarray, moderngl.Texture]] = {}  # by id(image)
         self._llvmpipe = "llvmpipe" in str(ctx.info.get("GL_RENDERER", "")).lower()
 
@@ -96,11 +104,12 @@ class AlbedoResources:
     def _albedo(self, obj) -> tuple[Albedo | None, moderngl.Buffer | None]:
         """The object's albedo and vertex buffer, built once per mesh and material choice."""
         mat = obj.material
-        key = (id(obj.mesh), mat.texture, mat.color is None and getattr(mat, "mesh_colors", True))
-        entry = self._albedos.get(key)
-        if entry is None or entry[0] is not obj.mesh:
-            if entry is not None and entry[2] is not None:
-                entry[2].release()
+        key = (mat.texture, mat.color is None and getattr(mat, "mesh_colors", True))
+        per_mesh = self._albedos.get(obj.mesh)
+        if per_mesh is None:
+            per_mesh = self._albedos.put(obj.mesh, {})
+        entry = per_mesh.get(key)
+        if entry is None:
             albedo = object_albedo(obj)
             buffer = None
             if albedo is not None:
@@ -109,12 +118,12 @@ class AlbedoResources:
                 data[:, 3] = 1.0
                 data[:, 4:7] = albedo.uvs
                 buffer = self.ctx.buffer(data.tobytes())
-            entry = (obj.mesh, albedo, buffer)
-            self._albedos[key] = entry
-        albedo = entry[1]
+            entry = (albedo, buffer)
+            per_mesh[key] = entry
+        albedo = entry[0]
         if albedo is not None and mat.color is not None:
             albedo = Albedo(tuple(mat.color), albedo.colors, albedo.uvs, albedo.texture)
-        return albedo, entry[2]
+        return albedo, entry[1]
 
     def _texture(self, image: np.ndarray) -> moderngl.Texture:
         entry = self._textures.get(id(image))
@@ -136,9 +145,6 @@ class AlbedoResources:
         return entry[1]
 
     def release(self) -> None:
-        for _, _, buffer in self._albedos.values():
-            if buffer is not None:
-                buffer.release()
         for _, texture in self._textures.values():
             texture.release()
         self._albedos.clear()
