@@ -113,6 +113,18 @@ def test_mesh_vertices_beyond_float32_are_refused_without_a_warning(tmp_path):
         _refused(path, "objects[0].mesh", "float32")
 
 
+def test_a_keyframe_step_that_overflows_float64_is_refused_without_a_warning(tmp_path):
+    """Found by the long fuzz profile: 1e300 in 1e-6 (the speed overflows to inf)."""
+    motion = (
+        'motion = {type = "keyframes", keyframes = [{time = 0.0, position = [0.0, 0.0, -5.0]}, '
+        "{time = 1e-06, position = [-1e+300, 0.0, -5.0]}]}\n"
+    )
+    path = _write(tmp_path, CAM + LIGHT + '[[objects]]\nshape = "cube"\n' + motion)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        _refused(path, "objects[0].motion.keyframes", "speed reaches inf")
+
+
 def test_hyperbolic_motion_whose_speed_rounds_to_1(gl):
     motion = HyperbolicMotion([0.0, 0.0, -10.0], [0.0, 0.0, 0.0], [1.0, 0.0, 0.0])
     t = 1e9  # u = 1e9: |v| = u / sqrt(1 + u^2) is 1.0 in float64

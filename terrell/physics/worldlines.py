@@ -130,10 +130,11 @@ class KeyframedMotion:
             raise ValueError("keyframes: times must be strictly increasing")
         if velocities is None:
             v = np.empty_like(p)
-            v[0] = (p[1] - p[0]) / (t[1] - t[0])
-            v[-1] = (p[-1] - p[-2]) / (t[-1] - t[-2])
-            if t.size > 2:
-                v[1:-1] = (p[2:] - p[:-2]) / (t[2:] - t[:-2])[:, None]
+            with np.errstate(over="ignore", invalid="ignore"):  # inf: refused just below
+                v[0] = (p[1] - p[0]) / (t[1] - t[0])
+                v[-1] = (p[-1] - p[-2]) / (t[-1] - t[-2])
+                if t.size > 2:
+                    v[1:-1] = (p[2:] - p[:-2]) / (t[2:] - t[:-2])[:, None]
         else:
             v = np.asarray(velocities, dtype=np.float64)
             if v.shape != p.shape or not np.all(np.isfinite(v)):
@@ -143,11 +144,14 @@ class KeyframedMotion:
 
     def _check_subluminal(self) -> None:
         # The speed of a cubic segment is checked on a fine sampling of each segment.
+        # A segment faster than light can overflow float64 on the way (a huge step in a short
+        # time): its speed is then inf, and refused, without a numpy overflow warning.
         s = np.linspace(0.0, 1.0, 65)
         for i in range(self.times.size - 1):
             h = self.times[i + 1] - self.times[i]
-            vel = self._segment_velocity(i, s, h)
-            speed = np.linalg.norm(vel, axis=-1).max()
+            with np.errstate(over="ignore", invalid="ignore"):
+                vel = self._segment_velocity(i, s, h)
+                speed = np.linalg.norm(vel, axis=-1).max()
             if not speed < MAX_SPEED_EXCLUSIVE:
                 raise ValueError(
                     f"keyframes: speed reaches {speed:.6g} between t = {self.times[i]:g} and "
