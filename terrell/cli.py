@@ -807,6 +807,8 @@ def run_command(command: Callable[[argparse.Namespace], int], args: argparse.Nam
             return EXIT_INTERRUPTED
         except MemoryError:
             return _error("out of memory (try a smaller --size or fewer objects)")
+        except BrokenPipeError:
+            raise  # not an error of the command: main() ends quietly
         except OSError as exc:
             where = f"{exc.filename}: " if getattr(exc, "filename", None) else ""
             return _error(f"{where}{exc.strerror or exc}")
@@ -855,7 +857,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         "view": _cmd_view,
         "sweep": _cmd_sweep,
     }
-    return run_command(commands[args.command], args)
+    try:
+        status = run_command(commands[args.command], args)
+        sys.stdout.flush()
+    except BrokenPipeError:  # the reader of our output went away (`terrell ... | head -1`)
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 1
+    return status
 
 
 if __name__ == "__main__":

@@ -184,3 +184,18 @@ def test_too_many_lights_is_one_line_naming_the_field(tmp_path, capsys):
     code, err = _render(tmp_path, scene, capsys)
     assert code == 2 and len(err.strip().splitlines()) == 1
     assert f"{scene}: lights: at most 8" in err
+
+
+def test_a_closed_pipe_on_stdout_is_not_an_error(tmp_path):
+    """`terrell render ... | head -0`: no traceback, no error line."""
+    scene = tmp_path / "s.toml"
+    scene.write_text(
+        "[image]\nwidth = 16\nheight = 12\n[camera]\n[[lights]]\ndirection = [0, 0, -1]\n"
+        '[[objects]]\nshape = "cube"\nposition = [0, 0, -4]\n'
+    )
+    cmd = (
+        f"'{sys.executable}' -m terrell.cli render '{scene}' -o '{tmp_path / 'a.png'}' | head -c 0"
+    )
+    out = subprocess.run(["bash", "-c", cmd], capture_output=True, text=True, timeout=120)
+    assert out.stderr == "", out.stderr
+    assert (tmp_path / "a.png").exists()
