@@ -40,7 +40,7 @@ from typing import TYPE_CHECKING, Protocol
 import numpy as np
 
 from .errors import TerrellError
-from .image import AUTO, AutoExposure, srgb_encode, to_uint8, tone_map, write_image
+from .image import AUTO, AutoExposure, display_uint8, write_image
 
 if TYPE_CHECKING:
     from .rasterizer import Renderer
@@ -312,7 +312,7 @@ def render_frames(
 
 def display_pixels(linear_rgb: np.ndarray, exposure_ev: float) -> np.ndarray:
     """(h, w, 3) uint8 sRGB of a linear frame: the pixels ``terrell render`` writes to a PNG."""
-    return to_uint8(srgb_encode(tone_map(linear_rgb, exposure_ev)))
+    return display_uint8(linear_rgb, exposure_ev)
 
 
 class _VideoExposure:

@@ -21,6 +21,8 @@ __all__ = [
     "AutoExposure",
     "LUMINANCE_WEIGHTS",
     "auto_exposure",
+    "display_uint8",
+    "encode_uint8",
     "log_average_luminance",
     "resolve_exposure",
     "srgb_encode",
@@ -280,7 +282,18 @@ def tone_map(
     (h, w, 3) float
         Display-referred linear sRGB in [0, 1] (encode with :func:`srgb_encode`).
     """
-    rgb = _as_rgb_image(linear_rgb)
+    return np.clip(_tone_map_unclipped(linear_rgb, exposure_ev, background, curve), 0.0, 1.0)
+
+
+def _tone_map_unclipped(linear_rgb, exposure_ev, background, curve) -> np.ndarray:
+    """:func:`tone_map` before its final clip to [0, 1] (a new float64 array; values outside
+    [0, 1] only by rounding). The same floating-point operations as the steps in
+    :func:`tone_map`'s docstring, element by element, done in place and only on the pixels
+    they change: multiplying by s = 1 or dividing by max(peak, 1) = 1 is exact, so skipping
+    those pixels gives the same bits."""
+    rgb = np.asarray(linear_rgb)
+    if rgb.ndim != 3 or rgb.shape[2] != 3:
+        raise ValueError(f"image must have shape (h, w, 3), got {rgb.shape}")
     ev = float(resolve_exposure(exposure_ev, rgb, background))
     if not np.isfinite(ev):
         raise ValueError(f"exposure must be finite, got {ev!r}")
@@ -289,26 +302,42 @@ def tone_map(
     # so that 2**ev never overflows. A pixel whose exposed value still overflows keeps its
     # channel ratios at 1e300 (equally saturated).
     with np.errstate(over="ignore", under="ignore"):
-        c = rgb * float(np.exp2(np.clip(ev, -1100.0, 1000.0)))
-    over = ~np.all(np.isfinite(c), axis=-1)
-    if np.any(over):
+        c = np.multiply(rgb, float(np.exp2(np.clip(ev, -1100.0, 1000.0))), dtype=np.float64)
+    if not np.isfinite(c).all():
+        over = ~np.all(np.isfinite(c), axis=-1)
+        rgb = rgb.astype(np.float64)
         c[over] = rgb[over] / np.abs(rgb[over]).max(axis=-1, keepdims=True) * 1e300
     y = c @ LUMINANCE_WEIGHTS
     lit = y > 0.0
-    y_safe = np.where(lit, y, 1.0)
-    # Step 2: desaturate negative channels towards (Y, Y, Y).
+    all_lit = bool(lit.all())
+    y_safe = y if all_lit else np.where(lit, y, 1.0)
+    y3 = y_safe[..., None]
+    # Step 2: desaturate negative channels towards (Y, Y, Y): c <- Y + s (c - Y).
     neg = c < 0.0
-    denom = np.where(neg, y_safe[..., None] - c, 1.0)  # > Y > 0 where the channel is negative
-    s = np.min(np.where(neg, y_safe[..., None] / denom, 1.0), axis=-1)
-    c = y_safe[..., None] + s[..., None] * (c - y_safe[..., None])
-    # Step 3: the tone curve on luminance, applied as a common scale factor.
-    scale = tone_curve(y_safe, curve) / y_safe  # = Y_d / Y
-    c = c * scale[..., None]
+    c -= y3
+    if neg.any():
+        rows = np.any(neg, axis=-1)
+        n, cn, yn = neg[rows], c[rows], y_safe[rows][:, None]
+        # Y - c_k > Y > 0 where the channel is negative (cn holds c - Y).
+        s = np.min(np.where(n, yn / np.where(n, -cn, 1.0), 1.0), axis=-1)
+        c[rows] = s[:, None] * cn
+    c += y3
+    # Step 3: the tone curve on luminance, applied as a common scale factor Y_d / Y.
+    if curve == "log-logistic":
+        with np.errstate(under="ignore"):
+            lp = np.exp(CONTRAST * np.log(y_safe))  # y_safe > 0
+        scale = lp / (lp + _curve_scale(CONTRAST)) / y_safe
+    else:
+        scale = tone_curve(y_safe, curve) / y_safe
+    c *= scale[..., None]
     # Step 4: bring channels above 1 back into range keeping the ratios.
-    peak = np.max(c, axis=-1)
-    c = c / np.maximum(peak, 1.0)[..., None]
-    c = np.where(lit[..., None], c, 0.0)
-    return np.clip(c, 0.0, 1.0)
+    peak = np.maximum(np.maximum(c[..., 0], c[..., 1]), c[..., 2])
+    bright = peak > 1.0
+    if bright.any():
+        c[bright] /= peak[bright][:, None]
+    if not all_lit:
+        c[~lit] = 0.0
+    return c
 
 
 def srgb_encode(linear01: np.ndarray) -> np.ndarray:
@@ -345,6 +374,86 @@ def to_uint8(encoded01: np.ndarray) -> np.ndarray:
     """
     v = np.clip(np.asarray(encoded01, dtype=np.float64), 0.0, 1.0)
     return np.rint(v * 255.0).astype(np.uint8)
+
+
+#: Buckets of the display-linear range [0, 1] in the 8-bit encoding table (a power of two,
+#: so that the bucket index floor(L * 2**12) is exact); each holds at most one step of the
+#: 8-bit output (the narrowest step, at the dark end, is 1 / (255 * 12.92) = 3.0e-4 wide).
+_ENCODE_BUCKETS = 2**12
+_encode_table: tuple[np.ndarray, np.ndarray] | None = None
+
+
+def _encode_thresholds() -> np.ndarray:
+    """(255,) float64: for k = 1..255 the smallest float64 L in [0, 1] with
+    to_uint8(srgb_encode(L)) >= k, found by bisection on the bit patterns (the order of
+    non-negative float64 is the order of their bits as int64)."""
+    lo = np.zeros(255, dtype=np.int64)  # encodes below k
+    hi = np.full(255, np.float64(1.0).view(np.int64))  # encodes to >= k
+    k = np.arange(1, 256)
+    while np.any(hi - lo > 1):
+        mid = lo + (hi - lo) // 2
+        above = to_uint8(srgb_encode(mid.view(np.float64))) >= k
+        hi = np.where(above, mid, hi)
+        lo = np.where(above, lo, mid)
+    return hi.view(np.float64)
+
+
+def _encode_lookup() -> tuple[np.ndarray, np.ndarray]:
+    """The 8-bit encoding table: per bucket i (lower edge e_i = i / _ENCODE_BUCKETS, and one
+    more bucket for L >= 1) the output at e_i and the next step's threshold (inf if none)."""
+    global _encode_table
+    if _encode_table is None:
+        with np.errstate(under="ignore"):  # the bisection passes through subnormals
+            thresholds = _encode_thresholds()
+        edges = np.arange(_ENCODE_BUCKETS + 1, dtype=np.float64) / _ENCODE_BUCKETS
+        base = np.searchsorted(thresholds, edges, side="right")
+        upper = np.append(thresholds, np.inf)
+        # One step per bucket at most, so that one comparison finds the output.
+        if not np.all(upper[np.minimum(base + 1, 255)][:-1] >= edges[1:]):
+            raise AssertionError("sRGB table: a bucket holds two steps of the 8-bit output")
+        _encode_table = (base.astype(np.uint8), upper[base])
+    return _encode_table
+
+
+def encode_uint8(linear01: np.ndarray) -> np.ndarray:
+    """``to_uint8(srgb_encode(linear01))``, bit for bit, by table look-up.
+
+    The 8-bit output is a step function of the display-linear value; its 255 steps are
+    computed once (float64, by bisection with :func:`srgb_encode` and :func:`to_uint8`), and
+    each value is found in a table of ``2**12`` buckets of [0, 1] with one comparison.
+    NaN gives 0.
+
+    Parameters
+    ----------
+    linear01 : (...) float
+        Display-referred linear values (clipped to [0, 1]).
+
+    Returns
+    -------
+    (...) uint8
+    """
+    lin = np.asarray(linear01, dtype=np.float64)
+    base, upper = _encode_lookup()
+    with np.errstate(over="ignore", invalid="ignore"):
+        t = lin * float(_ENCODE_BUCKETS)  # exact below 1: a power of two
+        np.minimum(t, float(_ENCODE_BUCKETS), out=t)
+        i = t.astype(np.intp)  # floor for t >= 0; NaN and t < 0 are clipped to bucket 0
+        np.clip(i, 0, _ENCODE_BUCKETS, out=i)
+        out = base[i]
+        out += lin >= upper[i]
+    return out
+
+
+def display_uint8(
+    linear_rgb: np.ndarray,
+    exposure_ev: float | str = AUTO,
+    background=None,
+    curve: str = "log-logistic",
+) -> np.ndarray:
+    """(h, w, 3) uint8: ``to_uint8(srgb_encode(tone_map(linear_rgb, exposure_ev, background,
+    curve)))`` bit for bit (:func:`tone_map` without its copies, :func:`encode_uint8`): the
+    pixels of a PNG."""
+    return encode_uint8(_tone_map_unclipped(linear_rgb, exposure_ev, background, curve))
 
 
 _FORMATS = {".npy": "npy", ".png": "png", ".jpg": "jpeg", ".jpeg": "jpeg"}
@@ -405,7 +514,7 @@ def write_image(
     if kind == "npy":
         np.save(target, rgb.astype(np.float32))
         return
-    pixels = to_uint8(srgb_encode(tone_map(rgb, exposure_ev, background)))
+    pixels = display_uint8(rgb, exposure_ev, background)
     image = Image.fromarray(pixels)
     if kind == "png":
         image.save(target, format="PNG")

@@ -253,3 +253,89 @@ def test_write_rejects_non_finite(tmp_path, bad):
 def test_write_rejects_bad_shape(tmp_path):
     with pytest.raises(ValueError):
         im.write_image(tmp_path / "a.png", np.zeros((2, 2)))
+
+
+# The fast display path (display_uint8, encode_uint8) against the formulas done plainly.
+
+
+def _reference_tone_map(rgb, ev):
+    """tone_map's docstring steps 1-4, in float64 on whole arrays, one step after the other."""
+    rgb = np.asarray(rgb, dtype=np.float64)
+    with np.errstate(over="ignore", under="ignore"):
+        c = rgb * float(np.exp2(np.clip(ev, -1100.0, 1000.0)))
+    over = ~np.all(np.isfinite(c), axis=-1)
+    c[over] = rgb[over] / np.abs(rgb[over]).max(axis=-1, keepdims=True) * 1e300
+    y = c @ im.LUMINANCE_WEIGHTS
+    lit = y > 0.0
+    y = np.where(lit, y, 1.0)[..., None]
+    neg = c < 0.0
+    s = np.min(np.where(neg, y / np.where(neg, y - c, 1.0), 1.0), axis=-1, keepdims=True)
+    c = y + s * (c - y)
+    p = im.CONTRAST
+    with np.errstate(under="ignore"):
+        lp = np.exp(p * np.log(y))
+    c = c * (lp / (lp + im.MID_GREY**p * (1.0 - im.MID_GREY) / im.MID_GREY) / y)
+    c = c / np.maximum(np.max(c, axis=-1, keepdims=True), 1.0)
+    return np.clip(np.where(lit[..., None], c, 0.0), 0.0, 1.0)
+
+
+def _reference_uint8(display_linear):
+    lin = np.clip(display_linear, 0.0, 1.0)
+    with np.errstate(under="ignore"):
+        v = np.where(lin <= 0.0031308, 12.92 * lin, 1.055 * lin ** (1.0 / 2.4) - 0.055)
+        return np.rint(255.0 * v).astype(np.uint8)
+
+
+def _edge_case_images():
+    rng = np.random.default_rng(7)
+    background = np.array([0.02, 0.03, 0.05], dtype=np.float32)
+    wide = _wide_random_image(seed=3, shape=(24, 32)).astype(np.float32)
+    wide[:4] = background  # the background colour, exactly
+    wide[4, :8] = 0.0
+    wide[5, :8] = -1.0  # negative luminance: black
+    wide[6, :8] = [3e38, 1e38, -2e38]  # overflows once exposed
+    wide[7, :8] = [1e-45, 0.0, 1e-45]  # subnormal float32
+    return [
+        (np.zeros((8, 8, 3)), None),
+        (-rng.uniform(0, 1, (8, 8, 3)), None),
+        (10.0 ** rng.uniform(20, 38, (8, 8, 3)), None),
+        (wide, background),
+        (_wide_random_image(seed=4, shape=(20, 20)), None),
+        (rng.uniform(0, 1, (20, 20, 3)), None),
+    ]
+
+
+@pytest.mark.parametrize("case", range(6))
+@pytest.mark.parametrize("ev", [-30.0, -3.0, 0.0, 2.5, 40.0, 1000.0, im.AUTO])
+def test_display_uint8_is_the_reference_formula_bit_for_bit(case, ev):
+    rgb, background = _edge_case_images()[case]
+    expected_ev = im.resolve_exposure(ev, rgb, background)
+    reference = _reference_tone_map(rgb, expected_ev)
+    np.testing.assert_array_equal(im.tone_map(rgb, ev, background), reference)
+    pixels = im.display_uint8(rgb, ev, background)
+    assert pixels.dtype == np.uint8 and pixels.shape == rgb.shape
+    np.testing.assert_array_equal(pixels, _reference_uint8(reference))
+
+
+def test_encode_uint8_is_the_srgb_formula_at_every_step_and_between():
+    steps = im._encode_thresholds()
+    assert steps.shape == (255,) and np.all(np.diff(steps) > 0.0)
+    below = np.nextafter(steps, 0.0)
+    assert np.array_equal(_reference_uint8(steps), np.arange(1, 256))
+    assert np.array_equal(_reference_uint8(below), np.arange(0, 255))
+    rng = np.random.default_rng(11)
+    values = np.concatenate(
+        [
+            steps,
+            below,
+            np.nextafter(steps, 2.0),
+            np.linspace(0.0, 1.0, 2**20 + 1),  # every bucket edge and more
+            10.0 ** rng.uniform(-12, 0, 10**5),
+            rng.uniform(0, 1, 10**5),
+            [0.0, -0.0, 5e-324, 0.0031308, 1.0, np.nextafter(1.0, 0.0), -1.0, 1.5, 1e300],
+        ]
+    )
+    reference = _reference_uint8(values)
+    assert np.all(np.diff(_reference_uint8(np.sort(values[values >= 0]))) >= 0)  # monotone
+    np.testing.assert_array_equal(im.encode_uint8(values), reference)
+    assert im.encode_uint8(np.array([np.nan]))[0] == 0
