@@ -105,11 +105,18 @@ def tone_curve(luminance: np.ndarray, curve: str = "log-logistic") -> np.ndarray
 def background_mask(linear_rgb: np.ndarray, background=None) -> np.ndarray:
     """``(h, w)`` bool: the pixels exactly equal to ``background`` (float32 linear RGB, the
     colour the renderer clears to); all False without a background."""
-    rgb = _as_rgb_image(linear_rgb)
+    rgb = np.asarray(linear_rgb)
+    if rgb.ndim != 3 or rgb.shape[2] != 3:
+        raise ValueError(f"image must have shape (h, w, 3), got {rgb.shape}")
     if background is None:
         return np.zeros(rgb.shape[:2], dtype=bool)
-    bg = np.asarray(background, dtype=np.float32).astype(np.float64)
-    return np.all(rgb.astype(np.float32).astype(np.float64) == bg, axis=-1)
+    # float32 == float32 is == of their (exact) float64 values; one channel at a time.
+    bg = np.asarray(background, dtype=np.float32)
+    rgb = rgb.astype(np.float32, copy=False)
+    mask = rgb[..., 0] == bg[0]
+    mask &= rgb[..., 1] == bg[1]
+    mask &= rgb[..., 2] == bg[2]
+    return mask
 
 
 def _key_luminances(linear_rgb: np.ndarray, background=None) -> np.ndarray | None:
@@ -118,7 +125,7 @@ def _key_luminances(linear_rgb: np.ndarray, background=None) -> np.ndarray | Non
     their 99th percentile; None when no pixel is lit."""
     rgb = _as_rgb_image(linear_rgb)
     y = rgb @ LUMINANCE_WEIGHTS
-    keep = ~background_mask(rgb, background)
+    keep = ~background_mask(linear_rgb, background)
     if not np.any(keep & (y > 0.0)):
         keep = np.ones_like(keep)
     y = y[keep]
