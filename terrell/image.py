@@ -343,7 +343,7 @@ def _tone_map_unclipped(linear_rgb, exposure_ev, background, curve) -> np.ndarra
     if bright.any():
         c[bright] /= peak[bright][:, None]
     if not all_lit:
-        c[~lit] = 0.0
+        np.copyto(c, 0.0, where=~lit[..., None])
     return c
 
 
