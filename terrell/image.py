@@ -292,12 +292,15 @@ def tone_map(
     return np.clip(_tone_map_unclipped(linear_rgb, exposure_ev, background, curve), 0.0, 1.0)
 
 
-def _tone_map_unclipped(linear_rgb, exposure_ev, background, curve) -> np.ndarray:
+def _tone_map_unclipped(
+    linear_rgb, exposure_ev, background, curve, rows: int = 16, each_rows=None
+) -> np.ndarray:
     """:func:`tone_map` before its final clip to [0, 1] (a new float64 array; values outside
     [0, 1] only by rounding). The same floating-point operations as the steps in
     :func:`tone_map`'s docstring, element by element, done in place and only on the pixels
     they change: multiplying by s = 1 or dividing by max(peak, 1) = 1 is exact, so skipping
-    those pixels gives the same bits."""
+    those pixels gives the same bits. ``each_rows(start, c_rows)`` is called on each block of
+    ``rows`` rows once it is done."""
     rgb = np.asarray(linear_rgb)
     if rgb.ndim != 3 or rgb.shape[2] != 3:
         raise ValueError(f"image must have shape (h, w, 3), got {rgb.shape}")
@@ -315,6 +318,16 @@ def _tone_map_unclipped(linear_rgb, exposure_ev, background, curve) -> np.ndarra
         rgb = rgb.astype(np.float64)
         c[over] = rgb[over] / np.abs(rgb[over]).max(axis=-1, keepdims=True) * 1e300
     y = c @ LUMINANCE_WEIGHTS
+    for start in range(0, c.shape[0], rows):
+        _compress(c[start : start + rows], y[start : start + rows], curve)
+        if each_rows is not None:
+            each_rows(start, c[start : start + rows])
+    return c
+
+
+def _compress(c: np.ndarray, y: np.ndarray, curve: str) -> None:
+    """Steps 2-4 of :func:`tone_map` in place on exposed rows ``c`` (k, w, 3) of luminance
+    ``y`` (k, w) (a few rows at a time, so that the temporaries stay in the cache)."""
     lit = y > 0.0
     all_lit = bool(lit.all())
     y_safe = y if all_lit else np.where(lit, y, 1.0)
@@ -344,7 +357,6 @@ def _tone_map_unclipped(linear_rgb, exposure_ev, background, curve) -> np.ndarra
         c[bright] /= peak[bright][:, None]
     if not all_lit:
         np.copyto(c, 0.0, where=~lit[..., None])
-    return c
 
 
 def srgb_encode(linear01: np.ndarray) -> np.ndarray:
@@ -460,7 +472,13 @@ def display_uint8(
     """(h, w, 3) uint8: ``to_uint8(srgb_encode(tone_map(linear_rgb, exposure_ev, background,
     curve)))`` bit for bit (:func:`tone_map` without its copies, :func:`encode_uint8`): the
     pixels of a PNG."""
-    return encode_uint8(_tone_map_unclipped(linear_rgb, exposure_ev, background, curve))
+    out = np.empty(np.shape(linear_rgb), dtype=np.uint8)
+
+    def encode_rows(start: int, c_rows: np.ndarray) -> None:
+        out[start : start + c_rows.shape[0]] = encode_uint8(c_rows)
+
+    _tone_map_unclipped(linear_rgb, exposure_ev, background, curve, each_rows=encode_rows)
+    return out
 
 
 _FORMATS = {".npy": "npy", ".png": "png", ".jpg": "jpeg", ".jpeg": "jpeg"}
