@@ -125,6 +125,15 @@ def test_a_keyframe_step_that_overflows_float64_is_refused_without_a_warning(tmp
         _refused(path, "objects[0].motion.keyframes", "speed reaches inf")
 
 
+def test_a_spin_rate_that_overflows_float64_is_refused_without_a_warning(tmp_path):
+    """Found by the long fuzz profile: spin = {rate = -1e300}."""
+    spin = "position = [0.0, 0.0, -5.0]\nspin = {rate = -1e+300}\n"
+    path = _write(tmp_path, CAM + LIGHT + '[[objects]]\nshape = "cube"\n' + spin)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        _refused(path, "objects[0].spin", "faster than light")
+
+
 def test_hyperbolic_motion_whose_speed_rounds_to_1(gl):
     motion = HyperbolicMotion([0.0, 0.0, -10.0], [0.0, 0.0, 0.0], [1.0, 0.0, 0.0])
     t = 1e9  # u = 1e9: |v| = u / sqrt(1 + u^2) is 1.0 in float64

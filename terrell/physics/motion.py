@@ -1271,4 +1271,5 @@ def spinning_vertex_speed(
         [[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]
     )
     rp = np.vstack([pts, corners]) @ np.asarray(spin.rotation(tau)).T
-    return float(np.linalg.norm(beta + np.cross(omega, rp), axis=1).max())
+    with np.errstate(over="ignore", invalid="ignore"):  # a huge rate: inf, refused by callers
+        return float(np.linalg.norm(beta + np.cross(omega, rp), axis=1).max())
