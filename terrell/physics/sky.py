@@ -14,6 +14,14 @@ steradian) are seen with density N η²/4π: crowded and blue ahead, sparse and 
 A point source's received flux is its radiance times its solid angle: the radiance of the
 blackbody at ηT (η⁴ times brighter bolometrically) over a solid angle 1/η² as large, so the
 bolometric flux goes as η².
+
+Effect switches (docs/appearance.md), as for every emitter: the radiance of each star and
+texel goes through :func:`terrell.physics.effects.colour_effect_ln_xyz` (gain η⁴), the
+aberrated solid angle Ω/η² stays (geometry, as the objects' aberrated sizes do). The
+"measured" view shows each star where it is at the camera's time in the camera's frame: for
+a point at rest in the world its direction k with the part along the motion contracted by
+1/γ (the limit R → ∞ of ``effects.measured_positions``), rest colours; the "classical" view
+shows k itself, rest colours.
 """
 
 from __future__ import annotations
@@ -23,7 +31,9 @@ from functools import lru_cache
 
 import numpy as np
 
+from ..tolerances import SPEED_EPS
 from . import spectra
+from .effects import colour_effect_ln_xyz
 from .light import camera_frame_directions
 from .projection import FrameCamera
 
@@ -37,6 +47,9 @@ __all__ = [
     "blackbody_luminance",
     "star_flux_xyz",
     "cone_fraction_seen",
+    "cone_fraction_measured",
+    "measured_directions",
+    "sky_directions",
     "pixel_coordinates",
     "pixel_solid_angle",
     "splat_stars",
@@ -156,13 +169,62 @@ def seen_directions(
     return Q / np.linalg.norm(Q, axis=1, keepdims=True), eta
 
 
-def star_flux_xyz(field: StarField, eta: np.ndarray) -> np.ndarray:
+def measured_directions(world_directions: np.ndarray, beta: np.ndarray) -> np.ndarray:
+    """Camera-frame unit directions ``(n, 3)`` of points at rest in the world infinitely far
+    along ``world_directions`` ``(n, 3)``, at the camera's time in the frame moving with
+    ``beta`` (the "measured" view): k with its part along n = β/|β| contracted by 1/γ."""
+    k = np.asarray(world_directions, dtype=np.float64)
+    beta = np.asarray(beta, dtype=np.float64)
+    b = float(np.linalg.norm(beta))
+    if b < SPEED_EPS:
+        return k / np.linalg.norm(k, axis=1, keepdims=True)
+    n = beta / b
+    inv_gamma = np.sqrt((1.0 - b) * (1.0 + b))
+    m = k - (1.0 - inv_gamma) * (k @ n)[:, None] * n
+    return m / np.linalg.norm(m, axis=1, keepdims=True)
+
+
+def sky_directions(
+    world_directions: np.ndarray, beta: np.ndarray, view: str = "seen"
+) -> tuple[np.ndarray, np.ndarray]:
+    """Camera-frame unit directions ``(n, 3)`` and Doppler factors ``(n,)`` of sources
+    infinitely far in a view ("seen": :func:`seen_directions`; "measured":
+    :func:`measured_directions`, η = 1; "classical": the world directions, η = 1)."""
+    k = np.asarray(world_directions, dtype=np.float64)
+    if view == "seen":
+        return seen_directions(k, beta)
+    if view == "measured":
+        return measured_directions(k, beta), np.ones(len(k))
+    if view == "classical":
+        return k / np.linalg.norm(k, axis=1, keepdims=True), np.ones(len(k))
+    raise ValueError(f"sky_directions: unknown view {view!r}")
+
+
+def star_flux_xyz(
+    field: StarField, eta: np.ndarray, doppler: bool = True, searchlight: bool = True
+) -> np.ndarray:
     """Received XYZ flux ``(n, 3)`` (radiance unit × sr) of each star seen with Doppler
-    factor ``eta`` ``(n,)``: the blackbody at ηT over the aberrated solid angle Ω/η²."""
+    factor ``eta`` ``(n,)``: the blackbody at ηT over the aberrated solid angle Ω/η².
+
+    ``doppler`` / ``searchlight`` False: the disc's radiance switched as every emitter's
+    (:func:`terrell.physics.effects.colour_effect_ln_xyz`, gain η⁴) — without Doppler
+    XYZ_B(T) η⁴, without searchlight XYZ_B(ηT) at the luminance Y_B(T) — still over Ω/η².
+    """
     eta = np.asarray(eta, dtype=np.float64)
-    shifted = eta * field.temperatures / REFERENCE_TEMPERATURE
-    xyz = spectra.blackbody_xyz(REFERENCE_TEMPERATURE, shifted)
-    return xyz * (field.solid_angles / eta**2)[:, None]
+    t = field.temperatures / REFERENCE_TEMPERATURE
+    ln_shifted = np.log(spectra.blackbody_xyz(REFERENCE_TEMPERATURE, eta * t))
+    ln_rest = np.log(spectra.blackbody_xyz(REFERENCE_TEMPERATURE, t))
+    ln_xyz = colour_effect_ln_xyz(ln_shifted, ln_rest, 4.0 * np.log(eta), doppler, searchlight)
+    return np.exp(ln_xyz) * (field.solid_angles / eta**2)[:, None]
+
+
+def cone_fraction_measured(cos_half_angle: float, beta: float) -> float:
+    """The share of stars uniform in the world within half angle θ_m < 90° of the direction
+    of motion in the measured view: (1 − cos θ)/2 with tan θ = tan θ_m / γ (the contraction
+    of :func:`measured_directions`)."""
+    c = float(cos_half_angle)
+    tan_world = np.sqrt(1.0 - c * c) / c * np.sqrt((1.0 - beta) * (1.0 + beta))
+    return 0.5 * (1.0 - 1.0 / np.sqrt(1.0 + tan_world**2))
 
 
 def cone_fraction_seen(cos_half_angle: float, beta: float) -> float:
@@ -194,8 +256,16 @@ def pixel_solid_angle(cam: FrameCamera, directions: np.ndarray) -> np.ndarray:
     return np.maximum(cos_axis, 0.0) ** 3 / f_px**2
 
 
-def splat_stars(cam: FrameCamera, field: StarField) -> np.ndarray:
-    """The star pass's picture ``(height, width, 3)`` linear sRGB, CPU reference.
+def splat_stars(
+    cam: FrameCamera,
+    field: StarField,
+    doppler: bool = True,
+    searchlight: bool = True,
+    view: str = "seen",
+) -> np.ndarray:
+    """The star pass's picture ``(height, width, 3)`` linear sRGB, CPU reference, with the
+    effect switches ``doppler``, ``searchlight`` and ``view`` (:func:`sky_directions`,
+    :func:`star_flux_xyz`).
 
     Each star in front of the camera is spread over the 2 × 2 pixels around its position
     with bilinear (tent) weights (1 − |dx|)(1 − |dy|), which add up to 1, so that the image
@@ -204,9 +274,10 @@ def splat_stars(cam: FrameCamera, field: StarField) -> np.ndarray:
     img = np.zeros((cam.height, cam.width, 3))
     if len(field) == 0:
         return img
-    seen, eta = seen_directions(field.directions, cam.velocity)
+    seen, eta = sky_directions(field.directions, cam.velocity, view)
     px, front = pixel_coordinates(cam, seen)
-    radiance = star_flux_xyz(field, eta) / np.maximum(pixel_solid_angle(cam, seen), 1e-300)[:, None]
+    flux = star_flux_xyz(field, eta, doppler, searchlight)
+    radiance = flux / np.maximum(pixel_solid_angle(cam, seen), 1e-300)[:, None]
     rgb = spectra.xyz_to_linear_srgb(radiance)
     base = np.floor(px - 0.5).astype(np.int64)  # the pixel whose centre is left/above
     for oy in (0, 1):
@@ -258,13 +329,26 @@ def map_colour_temperature(xyz: np.ndarray) -> np.ndarray:
     return np.exp(np.interp(r, ratio, log_t))
 
 
-def shifted_map_xyz(xyz: np.ndarray, temperature: np.ndarray, eta: np.ndarray) -> np.ndarray:
+def shifted_map_xyz(
+    xyz: np.ndarray,
+    temperature: np.ndarray,
+    eta: np.ndarray,
+    doppler: bool = True,
+    searchlight: bool = True,
+) -> np.ndarray:
     """XYZ ``(n, 3)`` received from map texels of rest XYZ ``(n, 3)`` and colour temperature
     ``(n,)`` seen with Doppler factor ``eta`` ``(n,)``: each component scaled by the
     blackbody's, XYZ ⊙ XYZ_B(ηT) / XYZ_B(T) (exact for a texel of a blackbody's colour:
-    the blackbody at ηT, brightness included; docs/sky.md)."""
+    the blackbody at ηT, brightness included; docs/sky.md).
+
+    ``doppler`` / ``searchlight`` False: the scale switched as every emitter's
+    (:func:`terrell.physics.effects.colour_effect_ln_xyz` against the texel, gain η⁴):
+    without Doppler XYZ η⁴, without searchlight the shifted XYZ at the texel's own Y."""
     t = np.asarray(temperature, dtype=np.float64) / REFERENCE_TEMPERATURE
     eta = np.asarray(eta, dtype=np.float64)
     rest = spectra.blackbody_xyz(REFERENCE_TEMPERATURE, t)
     seen = spectra.blackbody_xyz(REFERENCE_TEMPERATURE, eta * t)
-    return np.asarray(xyz, dtype=np.float64) * seen / rest
+    ln_scale = colour_effect_ln_xyz(
+        np.log(seen / rest), np.zeros_like(rest), 4.0 * np.log(eta), doppler, searchlight
+    )
+    return np.asarray(xyz, dtype=np.float64) * np.exp(ln_scale)

@@ -31,11 +31,17 @@ def render_view(renderer, scene, time: float | None = None, size=None, **options
     The static scene of :func:`terrell.scene.views.view_scene` is rendered (camera and
     objects at rest: plain perspective, rest-frame colours), its meshes' GPU buffers released
     afterwards (they are rebuilt each frame). The result's ``camera`` is the scene's own at t̂.
+    The sky of the measured view is drawn at the directions contracted along the camera's
+    velocity (docs/sky.md), that of the classical view at rest.
     """
     static = view_scene(scene, time)
+    cam = frame_camera(scene, time, size)
+    if scene.effects.view == "measured":  # the sky's directions contracted (rasterizer/sky.py)
+        renderer.sky.measured_velocity = cam.velocity
     try:
         result = renderer.render(static, time=0.0, size=size, **options)
     finally:
+        renderer.sky.measured_velocity = None
         for obj in static.objects:
             renderer.forget_mesh(obj.mesh)
-    return dataclasses.replace(result, camera=frame_camera(scene, time, size))
+    return dataclasses.replace(result, camera=cam)

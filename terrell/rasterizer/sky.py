@@ -15,11 +15,13 @@ import numpy as np
 from ..physics import spectra
 from ..physics.sky import REFERENCE_TEMPERATURE, map_colour_temperature, star_field
 from ..scene.sky import FAINTEST_FLUX, Sky
+from ..tolerances import SPEED_EPS
 from .context import GLExtras
+from .effects import effect_defines
 from .lut import SpectralLUT
 from .programs import ShaderVariants, set_uniform
 
-__all__ = ["SkyPass", "MAP_UNIT"]
+__all__ = ["SkyPass", "MAP_UNIT", "contraction_uniform"]
 
 #: Texture unit of the environment map.
 MAP_UNIT = 4
@@ -37,6 +39,19 @@ def map_texels(rgb: np.ndarray) -> np.ndarray:
     return np.concatenate([xyz, log_t[:, None]], axis=1).reshape(*rgb.shape[:2], 4).astype("f4")
 
 
+def contraction_uniform(velocity: np.ndarray | None) -> tuple[float, float, float, float]:
+    """``u_contraction`` of the sky shaders: (n, 1/γ) of the measured view's camera velocity,
+    (0, 0, 0, 1) (no contraction) without one or at rest."""
+    if velocity is None:
+        return (0.0, 0.0, 0.0, 1.0)
+    beta = np.asarray(velocity, dtype=np.float64)
+    b = float(np.linalg.norm(beta))
+    if b < SPEED_EPS:
+        return (0.0, 0.0, 0.0, 1.0)
+    n = beta / b
+    return (float(n[0]), float(n[1]), float(n[2]), float(np.sqrt((1.0 - b) * (1.0 + b))))
+
+
 class SkyPass:
     """GPU resources of the sky: the star vertex buffer and the map texture, kept while the
     scene's sky stays the same."""
@@ -48,6 +63,9 @@ class SkyPass:
         self._stars: tuple[tuple, moderngl.Buffer, int] | None = None
         self._map: tuple[int, np.ndarray, moderngl.Texture] | None = None
         self._vaos: dict[tuple[int, int], moderngl.VertexArray] = {}
+        #: The measured view's camera velocity (world frame; :func:`render_view` sets it while
+        #: it draws the static scene): the sky at the directions contracted along it by 1/γ.
+        self.measured_velocity: np.ndarray | None = None
 
     def draw(self, scene, fbo: moderngl.Framebuffer, uniforms: dict[str, object]) -> bool:
         """Draw ``scene.sky`` (if any) into ``fbo`` behind what is drawn; ``uniforms``: the
@@ -57,6 +75,8 @@ class SkyPass:
             return False
         row = self.lut.row(_ROW_KEY)
         self.lut.sync()
+        defines = effect_defines(scene)
+        uniforms = {**uniforms, "u_contraction": contraction_uniform(self.measured_velocity)}
         ctx = self.ctx
         fbo.use()
         fbo.depth_mask = False
@@ -65,9 +85,9 @@ class SkyPass:
         ctx.depth_func = ">="  # reversed Z: only where the depth is still the far 0
         try:
             if sky.map_image is not None:
-                self._draw_map(sky, row, uniforms)
+                self._draw_map(sky, row, uniforms, defines)
             if sky.stars and sky.star_count > 0:
-                self._draw_stars(sky, row, uniforms)
+                self._draw_stars(sky, row, uniforms, defines)
         finally:
             ctx.blend_func = moderngl.DEFAULT_BLENDING
             ctx.disable(moderngl.BLEND)
@@ -75,8 +95,10 @@ class SkyPass:
             fbo.depth_mask = True
         return True
 
-    def _program(self, vertex: str, fragment: str, row: int, uniforms: dict, brightness: float):
-        prog = self.programs.program(vertex, fragment)
+    def _program(
+        self, vertex: str, fragment: str, row: int, uniforms: dict, brightness: float, defines
+    ):
+        prog = self.programs.program(vertex, fragment, defines=defines)
         for name, value in uniforms.items():
             set_uniform(prog, name, value)
         set_uniform(prog, "u_row", row)
@@ -91,7 +113,7 @@ class SkyPass:
             vao = self._vaos[key] = self.ctx.vertex_array(prog, content)
         return vao
 
-    def _draw_map(self, sky: Sky, row: int, uniforms: dict) -> None:
+    def _draw_map(self, sky: Sky, row: int, uniforms: dict, defines: tuple[str, ...]) -> None:
         image = sky.map_image
         if self._map is None or self._map[1] is not image:
             if self._map is not None:
@@ -105,13 +127,13 @@ class SkyPass:
             tex.anisotropy = 16.0
             self._map = (id(image), image, tex)
         prog = self._program(
-            "fullscreen.vert.glsl", "sky_map.frag.glsl", row, uniforms, sky.map_brightness
+            "fullscreen.vert.glsl", "sky_map.frag.glsl", row, uniforms, sky.map_brightness, defines
         )
         self._map[2].use(MAP_UNIT)
         set_uniform(prog, "u_map", MAP_UNIT)
         self._vao(prog, None).render(moderngl.TRIANGLES, vertices=3)
 
-    def _draw_stars(self, sky: Sky, row: int, uniforms: dict) -> None:
+    def _draw_stars(self, sky: Sky, row: int, uniforms: dict, defines: tuple[str, ...]) -> None:
         key = (sky.star_count, sky.seed)
         if self._stars is None or self._stars[0] != key:
             self._release_stars()
@@ -130,7 +152,12 @@ class SkyPass:
                 len(field),
             )
         prog = self._program(
-            "sky_stars.vert.glsl", "sky_stars.frag.glsl", row, uniforms, sky.star_brightness
+            "sky_stars.vert.glsl",
+            "sky_stars.frag.glsl",
+            row,
+            uniforms,
+            sky.star_brightness,
+            defines,
         )
         self.ctx.point_size = 2.0  # the 2 x 2 pixels around each star (the tent splat)
         self.gl.multisample(False)  # each fragment covers its pixel's samples, the flux kept
