@@ -129,11 +129,10 @@ def test_gpu_stars_match_the_cpu_splat(gl):
         np.testing.assert_allclose(got, want, rtol=GPU_RTOL, atol=GPU_ATOL_OF_MAX * want.max())
 
 
-@pytest.mark.parametrize("sign", [1.0, -1.0])
-def test_gpu_star_colour_is_its_blackbody_at_eta_t(gl, sign):
-    # One star, the camera moving towards it (away from it) and looking at it: the pixels
-    # around the image centre hold the blackbody at ηT, η = sqrt((1 ± β)/(1 ∓ β)), with the
-    # flux Ω Y(ηT)/η² (one pixel's solid angle 1/f_px² at the centre).
+def single_star_flux(gl, speed: float, effects=None):
+    """One star (seed 8), the camera moving towards it with ``speed`` (away for < 0) and
+    looking at it, 31 x 31 pixels: (the star, the XYZ flux its pixels sum to, with one
+    pixel's solid angle 1/f_px² at the centre). Asserts that it is a sharp point."""
     field = ps.star_field(1, seed=8)
     k = field.directions[0]
     up = np.cross(k, [0.0, 0.0, 1.0])
@@ -142,13 +141,22 @@ def test_gpu_star_colour_is_its_blackbody_at_eta_t(gl, sign):
     def vec(v):
         return [float(x) for x in v]
 
-    camera = f"velocity = {vec(sign * BETA * k)}\nforward = {vec(k)}\nup = {vec(up)}\nfov_y = 40"
+    camera = f"velocity = {vec(speed * k)}\nforward = {vec(k)}\nup = {vec(up)}\nfov_y = 40"
     scene = _scene("stars = true\nstar_count = 1\nseed = 8", camera, size=(31, 31))
+    if effects is not None:
+        scene = scene.replace(effects=effects)
     image = _render(gl, scene).image.astype(np.float64)
     cam = frame_camera(scene, None, None)
     assert np.count_nonzero(image.max(axis=-1)) <= 4  # a sharp point
     xyz = spectra.linear_srgb_to_xyz(image.reshape(-1, 3)).sum(axis=0)
-    flux = xyz / (cam.focal * cam.height / 2.0) ** 2
+    return field, xyz / (cam.focal * cam.height / 2.0) ** 2
+
+
+@pytest.mark.parametrize("sign", [1.0, -1.0])
+def test_gpu_star_colour_is_its_blackbody_at_eta_t(gl, sign):
+    # The pixels around the image centre hold the blackbody at ηT, η = sqrt((1 ± β)/(1 ∓ β)),
+    # with the flux Ω Y(ηT)/η².
+    field, flux = single_star_flux(gl, sign * BETA)
     eta = np.sqrt((1 + sign * BETA) / (1 - sign * BETA))
     want = spectra.blackbody_xyz(field.temperatures[0], eta)
     np.testing.assert_allclose(spectra.xyz_to_xy(flux), spectra.xyz_to_xy(want), atol=1e-3)

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from test_sky import single_star_flux
 
 from terrell.physics import sky as ps
 from terrell.physics import spectra
@@ -72,21 +73,7 @@ def test_cpu_star_flux_under_the_colour_switches(effects):
 def test_gpu_star_straight_ahead_under_each_switch(gl, effects):
     # One star, the camera flying towards it at 0.9c and looking at it: the pixels sum to the
     # flux of _expected_flux (chromaticity 1e-3, luminance 2e-3), a sharp point.
-    field = ps.star_field(1, seed=8)
-    k = field.directions[0]
-    up = np.cross(k, [0.0, 0.0, 1.0])
-    up /= np.linalg.norm(up)
-
-    def vec(v):
-        return [float(x) for x in v]
-
-    camera = f"velocity = {vec(BETA * k)}\nforward = {vec(k)}\nup = {vec(up)}\nfov_y = 40"
-    scene = _scene(camera, effects, size=(31, 31), sky="stars = true\nstar_count = 1\nseed = 8")
-    image = gl.render(scene).image.astype(np.float64)
-    cam = frame_camera(scene, None, None)
-    assert np.count_nonzero(image.max(axis=-1)) <= 4
-    flux = spectra.linear_srgb_to_xyz(image.reshape(-1, 3)).sum(axis=0)
-    flux /= (cam.focal * cam.height / 2.0) ** 2
+    field, flux = single_star_flux(gl, BETA, effects)
     want = _expected_flux(field.temperatures[0], field.solid_angles[0], effects)
     np.testing.assert_allclose(spectra.xyz_to_xy(flux), spectra.xyz_to_xy(want), atol=1e-3)
     assert flux[1] == pytest.approx(want[1], rel=2e-3)
