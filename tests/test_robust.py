@@ -75,6 +75,30 @@ def test_an_object_without_a_retarded_time_is_warned_about_and_not_drawn(gl):
     np.testing.assert_array_equal(result.image, alone)  # the frame is the cube's alone
 
 
+def test_moving_scene_near_t2_warns_about_the_rocket_and_renders(gl):
+    # tests/data/scenes/moving.toml near t̂ = 2: the hyperbolic "rocket" (z = 0.25 − 5√(1 +
+    # 0.04 (t − 3.75)²)) sends light toward +z only along z − t < −3.5, and the camera's z − t
+    # is −t̂ ≈ −2: no light it emitted reaches the camera. A warning naming it, not a raw
+    # ValueError from the motion table; the other three objects are drawn.
+    base = load_scene("tests/data/scenes/moving.toml")
+    image = dataclasses.replace(base.image, width=16, height=12, samples=1)
+    for t_hat in (1.9, 1.99, 2.0, 2.01, 2.1):
+        scene = dataclasses.replace(
+            base, image=image, camera=dataclasses.replace(base.camera, time=t_hat)
+        )
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            result = gl.render(scene)
+        unseen = [str(w.message) for w in caught if issubclass(w.category, SceneWarning)]
+        assert any("objects[2]: no retarded time" in m and "'rocket'" in m for m in unseen), (
+            t_hat,
+            unseen,
+        )
+        primitives = {o.name: o.primitives for o in result.objects}
+        assert primitives["rocket"] == 0 and np.all(np.isfinite(result.image)), t_hat
+        assert all(primitives[n] >= 0 for n in ("passing", "train", "drone"))
+
+
 def test_an_integer_of_more_than_4300_digits(tmp_path):
     path = _write(tmp_path, CAM + "time = " + "9" * 5000 + "\n" + CUBE)
     _refused(path, None, "integer literal has more than")
