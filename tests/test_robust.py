@@ -99,6 +99,25 @@ def test_moving_scene_near_t2_warns_about_the_rocket_and_renders(gl):
         assert all(primitives[n] >= 0 for n in ("passing", "train", "drone"))
 
 
+def test_an_orbit_too_small_for_the_motion_table_is_a_scene_error(gl):
+    # An orbit of radius 1e-300 at 0.9c turns 1e299 times per unit time: the frame's motion
+    # table (1024 samples over the cube's light delays, about 1.7) cannot follow it, and the
+    # vertices' retarded times converged to nothing after every iteration of the budget.
+    orbit = 'motion = {type = "orbit", centre = [0.0, 0.0, -6.0], radius = R, speed = 0.9}\n'
+    text = SMALL + CAM + LIGHT + '[[objects]]\nshape = "cube"\n' + orbit
+    with pytest.raises(SceneError) as info:
+        gl.render(loads_scene(text.replace("R", "1e-300"), path="orbit.toml"))
+    msg = str(info.value)
+    assert "\n" not in msg and msg.startswith("orbit.toml: objects[0].motion.radius: "), msg
+    smallest = float(msg.split("radius >= ")[1].split(" ")[0])
+    # 8 steps of a table spanning the cube's delays ≈ its diameter √3: r = 8 Δd v / 2π
+    step = math.sqrt(3.0) / 1023
+    assert smallest == pytest.approx(8 * step * 0.9 / (2 * math.pi), rel=0.05)
+    # the renderer is as good as before, and an orbit it follows still converges
+    result = gl.render(loads_scene(text.replace("R", "1.0")))
+    assert result.objects[0].retarded.unconverged == 0 and np.all(np.isfinite(result.image))
+
+
 def test_an_integer_of_more_than_4300_digits(tmp_path):
     path = _write(tmp_path, CAM + "time = " + "9" * 5000 + "\n" + CUBE)
     _refused(path, None, "integer literal has more than")

@@ -31,6 +31,7 @@ from ..tolerances import MOTION_TABLE_SAMPLES
 __all__ = [
     "MotionTable",
     "NoRetardedTime",
+    "UnresolvedMotion",
     "delay_window",
     "classify_motion",
     "fixed_rotation",
@@ -41,6 +42,20 @@ MOTION_KIND = {"static": 0, "uniform": 1, "tabulated": 2}
 SPIN_KIND = {"fixed": 0, "constant": 1, "tabulated": 2}
 #: Longest light-travel delay searched for a retarded time (units of time, c = 1).
 MAX_DELAY = 1e12
+
+
+#: Fewest motion-table samples per turn of an orbit: below it the table (a cubic Hermite
+#: spline of the samples) aliases the orbit, and the retarded times of the vertices, solved on
+#: a position and velocity that no longer follow any worldline, do not converge.
+SAMPLES_PER_TURN = 8
+
+
+class UnresolvedMotion(ValueError):
+    """The motion changes faster than this frame's motion table resolves (an orbit whose
+    period is shorter than :data:`SAMPLES_PER_TURN` table steps): ``field`` is the motion's
+    field to change, the message the smallest value this frame resolves."""
+
+    field = "motion.radius"
 
 
 class NoRetardedTime(ValueError):
@@ -137,6 +152,22 @@ def delay_window(motion, radius: float, camera_position: np.ndarray, t_hat: floa
     return max(0.0, bracket(-radius)[0]), bracket(radius)[1]
 
 
+def _check_resolved(motion, step: float, span: float) -> None:
+    """Raise :class:`UnresolvedMotion` for an orbit of period 2π r / v shorter than
+    :data:`SAMPLES_PER_TURN` table steps of ``step``; ``span``: the table's delays (time)."""
+    omega = float(getattr(motion, "angular_speed", 0.0))  # CircularOrbit: ω = v / r
+    if not omega * SAMPLES_PER_TURN * step > 2.0 * np.pi:
+        return
+    smallest = SAMPLES_PER_TURN * step * motion.speed / (2.0 * np.pi)
+    raise UnresolvedMotion(
+        f"orbit radius {motion.radius:.3g} is too small to follow: its period "
+        f"{2.0 * np.pi / omega:.3g} is shorter than {SAMPLES_PER_TURN} steps of this frame's "
+        f"motion table ({step:.3g} each; the object's light delays span "
+        f"{span:.3g}), which follows orbits of radius >= {smallest:.3g} only; for an orbit "
+        "that small give the object no motion (at rest on the centre)"
+    )
+
+
 @dataclass
 class MotionTable:
     """A tabulated motion for one object and frame.
@@ -167,6 +198,7 @@ class MotionTable:
         pad = 1e-3 * (d_max - d_min) + 1e-6
         d_min, d_max = max(0.0, d_min - pad), d_max + pad
         d = np.linspace(d_min, d_max, samples)
+        _check_resolved(motion, float(d[1] - d[0]), d_max - d_min)
         t = t_hat - d
         data = np.zeros((3, samples, 4))
         data[0, :, :3] = motion.position(t) - np.asarray(camera_position, dtype=np.float64)

@@ -17,7 +17,14 @@ from ..errors import RenderError
 from ..physics.motion import inverse_gamma_of, spinning_vertex_speed
 from ..physics.projection import FrameCamera
 from .frame_guard import ObjectSceneError
-from .motion_table import MOTION_KIND, SPIN_KIND, MotionTable, classify_motion, fixed_rotation
+from .motion_table import (
+    MOTION_KIND,
+    SPIN_KIND,
+    MotionTable,
+    UnresolvedMotion,
+    classify_motion,
+    fixed_rotation,
+)
 from .resource_cache import ResourceCache
 
 __all__ = ["MovingObjects", "RetardedStats", "SOLVER_CODE", "GUESS_CODE"]
@@ -155,7 +162,10 @@ class MovingObjects:
             )
             self._dummy_table.bind_to_storage_buffer(MOTION_TABLE_BINDING)
         else:
-            table = MotionTable.build(motion, spin, radius, f, t_hat)
+            try:
+                table = MotionTable.build(motion, spin, radius, f, t_hat)
+            except UnresolvedMotion as exc:
+                raise ObjectSceneError(obj, exc.field, str(exc)) from None
             data = np.ascontiguousarray(table.data, dtype="f4").tobytes()
             if state.table is None or state.table.size != len(data):
                 if state.table is not None:
