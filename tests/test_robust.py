@@ -280,10 +280,45 @@ def test_a_frame_failing_midway_leaves_the_renderer_as_before(gl, good_image):
     scene = Scene(image=loads_scene(GOOD).image, lights=[Light(temperature=3210.0)], objects=[obj])
     with pytest.raises(RuntimeError, match="only known"):
         gl.render(scene, time=0.0, wireframe=True)  # the motion table asks for t < -1
-    assert gl.lut._uploaded == len(gl.lut._rows)  # no row registered but not uploaded
-    assert gl.lut2d._uploaded == len(gl.lut2d._layers)
+    assert not gl.lut.pending  # no row registered but not uploaded
+    assert not gl.lut2d.pending
     assert not gl.ctx.wireframe
     np.testing.assert_array_equal(gl.render(loads_scene(GOOD)).image, good_image)
+
+
+def test_the_doppler_tables_stay_bounded_over_many_temperatures():
+    # 200 frames, each with another material temperature than the last: rows are added every
+    # frame. With the table's bound lowered to 4 rows (LUT_ROWS_KEPT in use), the rows the last
+    # frame did not use are dropped and their slots reused; every frame's colours are those of
+    # a Renderer that renders that frame alone. 12 temperatures in turn keep the spectra's
+    # computation (lut_row, cached) out of the test's time.
+    from terrell.rasterizer import Renderer
+
+    base = loads_scene(GOOD)
+
+    def scene(temperature):
+        obj = dataclasses.replace(base.objects[0], material=Material(temperature=temperature))
+        return dataclasses.replace(base, objects=[obj])
+
+    temperatures = [float(t) for t in np.linspace(2000.0, 12000.0, 12)]
+    bounded, fresh = Renderer(), Renderer()
+    try:
+        bounded.lut._slots.kept = 4
+        rows, sizes, expected = [], [], {}
+        for frame in range(200):
+            temperature = temperatures[(frame * 5) % len(temperatures)]
+            image = bounded.render(scene(temperature)).image
+            rows.append(bounded.lut.rows)
+            sizes.append(bounded.lut._slots.size)
+            if temperature not in expected:
+                expected[temperature] = fresh.render(scene(temperature)).image
+            np.testing.assert_array_equal(image, expected[temperature], err_msg=str(frame))
+        per_frame = rows[0]
+        assert max(rows) <= 4 + per_frame, rows
+        assert max(sizes) <= 4 + per_frame, sizes  # the buffer's rows: slots were reused
+    finally:
+        bounded.release()
+        fresh.release()
 
 
 def test_the_shared_renderer_survives_failed_frames():

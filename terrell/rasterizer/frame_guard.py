@@ -51,10 +51,13 @@ def recover(renderer) -> None:
 
 
 def restores_on_failure(method):
-    """Decorate a frame method of a Renderer: on any exception, :func:`recover`, re-raise."""
+    """Decorate a frame method of a Renderer: the spectral tables begin a frame (rows the last
+    frame did not use may be dropped, lut.py); on any exception, :func:`recover`, re-raise."""
 
     @functools.wraps(method)
     def wrapper(self, *args, **kwargs):
+        self.lut.begin_frame()
+        self.lut2d.begin_frame()
         try:
             return method(self, *args, **kwargs)
         except ObjectSceneError as exc:

@@ -35,6 +35,9 @@ LUT_2D_UNIT = 2
 
 __all__ = [
     "LUT_BINDING",
+    "LUT_ROWS_KEPT",
+    "LUT_2D_LAYERS_KEPT",
+    "TableSlots",
     "LUT_2D_UNIT",
     "SpectralLUT",
     "emission_key",
@@ -114,32 +117,108 @@ def lut_row(key: RowKey) -> np.ndarray:
     return spectra.doppler_lut(spectrum_of(key), DOPPLER_LUT_SAMPLES, DOPPLER_LUT_LOG_ETA_RANGE)
 
 
+#: Rows of the 1-D tables kept for later frames (64 KiB each); beyond it, the rows the last
+#: frame did not use are dropped when the next frame begins.
+LUT_ROWS_KEPT = 256
+#: Layers of the 2-D tables kept for later frames (7.9 MB each), likewise.
+LUT_2D_LAYERS_KEPT = 4
+
+
+class TableSlots:
+    """Slots of a table, one per key: the same slot for a key from frame to frame, slots of
+    dropped keys reused.
+
+    A long session that asks for a new spectrum each frame (a temperature animated, scenes
+    built in a loop) keeps at most ``kept`` keys plus those of one frame: when a frame begins
+    with more than ``kept``, the keys that the previous frame did not ask for are dropped.
+    """
+
+    def __init__(self, kept: int):
+        self.kept = kept
+        self.slots: dict[object, int] = {}
+        self.pending: set = set()  # keys added since the last upload
+        self._free: list[int] = []
+        self._used: set = set()  # keys asked for since the frame began
+        self.size = 0  # slots in the uploaded table
+
+    def slot(self, key) -> tuple[int, bool]:
+        """The key's slot, and whether it was added now."""
+        self._used.add(key)
+        if key in self.slots:
+            return self.slots[key], False
+        slot = self._free.pop() if self._free else len(self.slots) + len(self._free)
+        self.slots[key] = slot
+        self.pending.add(key)
+        return slot, True
+
+    def begin_frame(self) -> None:
+        """Drop the keys the last frame did not ask for, if more than ``kept`` are held."""
+        if len(self.slots) > self.kept:
+            for key in [k for k in self.slots if k not in self._used]:
+                self._free.append(self.slots.pop(key))
+                self.pending.discard(key)
+        self._used = set()
+
+    def rollback(self) -> None:
+        """Forget the keys added since the last upload."""
+        for key in self.pending:
+            self._free.append(self.slots.pop(key))
+        self.pending = set()
+
+    def uploaded(self, n: int | None = None) -> None:
+        """The table on the GPU now holds every key, in ``n`` slots (default: as many as
+        the highest slot needs)."""
+        self.pending = set()
+        self.size = max(self.slots.values(), default=-1) + 1 if n is None else n
+
+
 class SpectralLUT:
     """A storage buffer of Doppler tables, grown on demand: ``(rows, DOPPLER_LUT_SAMPLES, 4)
-    float32``, ln XYZ in the first three components."""
+    float32``, ln XYZ in the first three components. Bounded: see :class:`TableSlots` and
+    :data:`LUT_ROWS_KEPT`."""
 
     def __init__(self, ctx: moderngl.Context):
         self.ctx = ctx
-        self._rows: dict[RowKey, int] = {}
-        self._uploaded = 0
+        self._slots = TableSlots(LUT_ROWS_KEPT)
         self.buffer: moderngl.Buffer | None = None
+
+    @property
+    def rows(self) -> int:
+        """Rows held (the table's size in rows is at most this plus the free ones)."""
+        return len(self._slots.slots)
+
+    @property
+    def pending(self) -> set:
+        """Keys added since the last upload."""
+        return set(self._slots.pending)
 
     def row(self, key: RowKey) -> int:
         """Row of a spectrum in the table (computed when first asked for: a key whose
         spectrum cannot be computed raises here and is not added)."""
-        if key not in self._rows:
+        if key not in self._slots.slots:
             lut_row(key)
-            self._rows[key] = len(self._rows)
-        return self._rows[key]
+        return self._slots.slot(key)[0]
+
+    def begin_frame(self) -> None:
+        """A frame begins: drop the rows the last one did not use, beyond LUT_ROWS_KEPT."""
+        self._slots.begin_frame()
 
     def rollback(self) -> None:
         """Forget the rows added since the last upload (after a failed frame)."""
-        self._rows = {k: r for k, r in self._rows.items() if r < self._uploaded}
+        self._slots.rollback()
 
     def sync(self) -> None:
-        """Upload the table if rows were added since the last upload, and bind it."""
-        if self.buffer is None or self._uploaded != len(self._rows):
-            n = max(1, len(self._rows))
+        """Upload the rows added since the last upload (the whole table if it grew), and bind
+        it."""
+        slots = self._slots
+        n = max(1, max(slots.slots.values(), default=0) + 1)
+        if self.buffer is not None and n <= slots.size:
+            for key in slots.pending:  # into the slots of dropped rows
+                row = np.zeros((DOPPLER_LUT_SAMPLES, 4), dtype="f4")
+                row[:, :3] = lut_row(key)
+                self.buffer.write(row.tobytes(), offset=slots.slots[key] * row.nbytes)
+            slots.uploaded(n=slots.size)
+        elif self.buffer is None or slots.pending:
             limit = int(self.ctx.info.get("GL_MAX_SHADER_STORAGE_BLOCK_SIZE") or 1 << 24)
             if n * DOPPLER_LUT_SAMPLES * 16 > limit:
                 raise RenderError(
@@ -148,12 +227,12 @@ class SpectralLUT:
                     f"{limit // (DOPPLER_LUT_SAMPLES * 16)}: use fewer distinct temperatures"
                 )
             data = np.zeros((n, DOPPLER_LUT_SAMPLES, 4), dtype="f4")
-            for key, r in self._rows.items():
+            for key, r in slots.slots.items():
                 data[r, :, :3] = lut_row(key)
             if self.buffer is not None:
                 self.buffer.release()
             self.buffer = self.ctx.buffer(data.tobytes())
-            self._uploaded = len(self._rows)
+            slots.uploaded(n=n)
         self.buffer.bind_to_storage_buffer(LUT_BINDING)
 
     def uniforms(self) -> dict[str, object]:
@@ -186,32 +265,46 @@ class SpectralLUT2D:
 
     def __init__(self, ctx: moderngl.Context):
         self.ctx = ctx
-        self._layers: dict[tuple, int] = {}
-        self._uploaded = -1
+        self._slots = TableSlots(LUT_2D_LAYERS_KEPT)
         self.texture: moderngl.TextureArray | None = None
+
+    @property
+    def layers(self) -> int:
+        """Layers held."""
+        return len(self._slots.slots)
+
+    @property
+    def pending(self) -> set:
+        """Keys added since the last upload."""
+        return set(self._slots.pending)
 
     def layer(self, material, light) -> int:
         """Layer of a material's (or a surface key's) reflection under a blackbody light
         (computed when first asked for)."""
         key = (_surface(material), _light(light))
-        if key not in self._layers:
+        if key not in self._slots.slots:
             lut_layer_2d(*key)  # raises here for a spectrum that cannot be computed
-            self._layers[key] = len(self._layers)
-        return self._layers[key]
+        return self._slots.slot(key)[0]
+
+    def begin_frame(self) -> None:
+        """A frame begins: drop the layers the last one did not use, beyond the bound."""
+        self._slots.begin_frame()
 
     def rollback(self) -> None:
         """Forget the layers added since the last upload (after a failed frame)."""
-        self._layers = {k: i for k, i in self._layers.items() if i < self._uploaded}
+        self._slots.rollback()
 
     def sync(self) -> None:
-        if self.texture is not None and self._uploaded == len(self._layers):
+        slots = self._slots
+        if self.texture is not None and not slots.pending:
             return
-        if self._layers:
+        if slots.slots:
             n_eta, n_light = DOPPLER_LUT_2D_SAMPLES
-            data = np.zeros((len(self._layers), n_light, n_eta, 4), dtype="f4")
-            for key, i in self._layers.items():
+            n = max(slots.slots.values()) + 1
+            data = np.zeros((n, n_light, n_eta, 4), dtype="f4")
+            for key, i in slots.slots.items():
                 data[i, :, :, :3] = lut_layer_2d(*key)
-            size = (n_eta, n_light, len(self._layers))
+            size = (n_eta, n_light, n)
         else:
             data = np.zeros((1, 2, 2, 4), dtype="f4")
             size = (2, 2, 1)
@@ -219,12 +312,12 @@ class SpectralLUT2D:
             self.texture.release()
         self.texture = self.ctx.texture_array(size, 4, data.tobytes(), dtype="f4")
         self.texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
-        self._uploaded = len(self._layers)
+        slots.uploaded()
 
     def uniforms(self) -> dict[str, object]:
         lo, hi = DOPPLER_LUT_2D_LOG_ETA_RANGE
         lo_l, hi_l = DOPPLER_LUT_2D_LOG_ETA_LIGHT_RANGE
-        if not self._layers:
+        if not self._slots.slots:
             return {"u_lut2d_range": (lo, hi, lo_l, hi_l), "u_lut2d_samples": (2, 2)}
         return {
             "u_lut2d_range": (float(lo), float(hi), float(lo_l), float(hi_l)),
