@@ -172,7 +172,26 @@ class TableSlots:
         self.size = max(self.slots.values(), default=-1) + 1 if n is None else n
 
 
-class SpectralLUT:
+class _SlottedTable:
+    """What both tables do with their :class:`TableSlots` (``self._slots``)."""
+
+    _slots: TableSlots
+
+    @property
+    def pending(self) -> set:
+        """Keys added since the last upload."""
+        return set(self._slots.pending)
+
+    def begin_frame(self) -> None:
+        """A frame begins: drop what the last one did not use, beyond the table's bound."""
+        self._slots.begin_frame()
+
+    def rollback(self) -> None:
+        """Forget what was added since the last upload (after a failed frame)."""
+        self._slots.rollback()
+
+
+class SpectralLUT(_SlottedTable):
     """A storage buffer of Doppler tables, grown on demand: ``(rows, DOPPLER_LUT_SAMPLES, 4)
     float32``, ln XYZ in the first three components. Bounded: see :class:`TableSlots` and
     :data:`LUT_ROWS_KEPT`."""
@@ -187,25 +206,12 @@ class SpectralLUT:
         """Rows held (the table's size in rows is at most this plus the free ones)."""
         return len(self._slots.slots)
 
-    @property
-    def pending(self) -> set:
-        """Keys added since the last upload."""
-        return set(self._slots.pending)
-
     def row(self, key: RowKey) -> int:
         """Row of a spectrum in the table (computed when first asked for: a key whose
         spectrum cannot be computed raises here and is not added)."""
         if key not in self._slots.slots:
             lut_row(key)
         return self._slots.slot(key)[0]
-
-    def begin_frame(self) -> None:
-        """A frame begins: drop the rows the last one did not use, beyond LUT_ROWS_KEPT."""
-        self._slots.begin_frame()
-
-    def rollback(self) -> None:
-        """Forget the rows added since the last upload (after a failed frame)."""
-        self._slots.rollback()
 
     def sync(self) -> None:
         """Upload the rows added since the last upload (the whole table if it grew), and bind
@@ -257,7 +263,7 @@ def lut_layer_2d(surface: reflectance.SurfaceKey, light: reflectance.LightKey) -
     return reflectance.doppler_lut_2d_of_surface(surface, light)
 
 
-class SpectralLUT2D:
+class SpectralLUT2D(_SlottedTable):
     """A texture array of 2-D Doppler tables (ln η × ln η_L), one layer per (surface, T_L) pair.
 
     Only moving objects' reflections need them; without any, a 2×2 placeholder is bound.
@@ -273,11 +279,6 @@ class SpectralLUT2D:
         """Layers held."""
         return len(self._slots.slots)
 
-    @property
-    def pending(self) -> set:
-        """Keys added since the last upload."""
-        return set(self._slots.pending)
-
     def layer(self, material, light) -> int:
         """Layer of a material's (or a surface key's) reflection under a blackbody light
         (computed when first asked for)."""
@@ -285,14 +286,6 @@ class SpectralLUT2D:
         if key not in self._slots.slots:
             lut_layer_2d(*key)  # raises here for a spectrum that cannot be computed
         return self._slots.slot(key)[0]
-
-    def begin_frame(self) -> None:
-        """A frame begins: drop the layers the last one did not use, beyond the bound."""
-        self._slots.begin_frame()
-
-    def rollback(self) -> None:
-        """Forget the layers added since the last upload (after a failed frame)."""
-        self._slots.rollback()
 
     def sync(self) -> None:
         slots = self._slots
