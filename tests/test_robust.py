@@ -75,6 +75,49 @@ def test_an_object_without_a_retarded_time_is_warned_about_and_not_drawn(gl):
     np.testing.assert_array_equal(result.image, alone)  # the frame is the cube's alone
 
 
+def test_moving_scene_near_t2_warns_about_the_rocket_and_renders(gl):
+    # tests/data/scenes/moving.toml near t̂ = 2: the hyperbolic "rocket" (z = 0.25 − 5√(1 +
+    # 0.04 (t − 3.75)²)) sends light toward +z only along z − t < −3.5, and the camera's z − t
+    # is −t̂ ≈ −2: no light it emitted reaches the camera. A warning naming it, not a raw
+    # ValueError from the motion table; the other three objects are drawn.
+    base = load_scene("tests/data/scenes/moving.toml")
+    image = dataclasses.replace(base.image, width=16, height=12, samples=1)
+    for t_hat in (1.9, 1.99, 2.0, 2.01, 2.1):
+        scene = dataclasses.replace(
+            base, image=image, camera=dataclasses.replace(base.camera, time=t_hat)
+        )
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            result = gl.render(scene)
+        unseen = [str(w.message) for w in caught if issubclass(w.category, SceneWarning)]
+        assert any("objects[2]: no retarded time" in m and "'rocket'" in m for m in unseen), (
+            t_hat,
+            unseen,
+        )
+        primitives = {o.name: o.primitives for o in result.objects}
+        assert primitives["rocket"] == 0 and np.all(np.isfinite(result.image)), t_hat
+        assert all(primitives[n] >= 0 for n in ("passing", "train", "drone"))
+
+
+def test_an_orbit_too_small_for_the_motion_table_is_a_scene_error(gl):
+    # An orbit of radius 1e-300 at 0.9c turns 1e299 times per unit time: the frame's motion
+    # table (1024 samples over the cube's light delays, about 1.7) cannot follow it, and the
+    # vertices' retarded times converged to nothing after every iteration of the budget.
+    orbit = 'motion = {type = "orbit", centre = [0.0, 0.0, -6.0], radius = R, speed = 0.9}\n'
+    text = SMALL + CAM + LIGHT + '[[objects]]\nshape = "cube"\n' + orbit
+    with pytest.raises(SceneError) as info:
+        gl.render(loads_scene(text.replace("R", "1e-300"), path="orbit.toml"))
+    msg = str(info.value)
+    assert "\n" not in msg and msg.startswith("orbit.toml: objects[0].motion.radius: "), msg
+    smallest = float(msg.split("radius >= ")[1].split(" ")[0])
+    # 8 steps of a table spanning the cube's delays ≈ its diameter √3: r = 8 Δd v / 2π
+    step = math.sqrt(3.0) / 1023
+    assert smallest == pytest.approx(8 * step * 0.9 / (2 * math.pi), rel=0.05)
+    # the renderer is as good as before, and an orbit it follows still converges
+    result = gl.render(loads_scene(text.replace("R", "1.0")))
+    assert result.objects[0].retarded.unconverged == 0 and np.all(np.isfinite(result.image))
+
+
 def test_an_integer_of_more_than_4300_digits(tmp_path):
     path = _write(tmp_path, CAM + "time = " + "9" * 5000 + "\n" + CUBE)
     _refused(path, None, "integer literal has more than")
@@ -258,10 +301,45 @@ def test_a_frame_failing_midway_leaves_the_renderer_as_before(gl, good_image):
     scene = Scene(image=loads_scene(GOOD).image, lights=[Light(temperature=3210.0)], objects=[obj])
     with pytest.raises(RuntimeError, match="only known"):
         gl.render(scene, time=0.0, wireframe=True)  # the motion table asks for t < -1
-    assert gl.lut._uploaded == len(gl.lut._rows)  # no row registered but not uploaded
-    assert gl.lut2d._uploaded == len(gl.lut2d._layers)
+    assert not gl.lut.pending  # no row registered but not uploaded
+    assert not gl.lut2d.pending
     assert not gl.ctx.wireframe
     np.testing.assert_array_equal(gl.render(loads_scene(GOOD)).image, good_image)
+
+
+def test_the_doppler_tables_stay_bounded_over_many_temperatures():
+    # 200 frames, each with another material temperature than the last: rows are added every
+    # frame. With the table's bound lowered to 4 rows (LUT_ROWS_KEPT in use), the rows the last
+    # frame did not use are dropped and their slots reused; every frame's colours are those of
+    # a Renderer that renders that frame alone. 12 temperatures in turn keep the spectra's
+    # computation (lut_row, cached) out of the test's time.
+    from terrell.rasterizer import Renderer
+
+    base = loads_scene(GOOD)
+
+    def scene(temperature):
+        obj = dataclasses.replace(base.objects[0], material=Material(temperature=temperature))
+        return dataclasses.replace(base, objects=[obj])
+
+    temperatures = [float(t) for t in np.linspace(2000.0, 12000.0, 12)]
+    bounded, fresh = Renderer(), Renderer()
+    try:
+        bounded.lut._slots.kept = 4
+        rows, sizes, expected = [], [], {}
+        for frame in range(200):
+            temperature = temperatures[(frame * 5) % len(temperatures)]
+            image = bounded.render(scene(temperature)).image
+            rows.append(bounded.lut.rows)
+            sizes.append(bounded.lut._slots.size)
+            if temperature not in expected:
+                expected[temperature] = fresh.render(scene(temperature)).image
+            np.testing.assert_array_equal(image, expected[temperature], err_msg=str(frame))
+        per_frame = rows[0]
+        assert max(rows) <= 4 + per_frame, rows
+        assert max(sizes) <= 4 + per_frame, sizes  # the buffer's rows: slots were reused
+    finally:
+        bounded.release()
+        fresh.release()
 
 
 def test_the_shared_renderer_survives_failed_frames():
