@@ -177,6 +177,18 @@ def test_a_spin_rate_that_overflows_float64_is_refused_without_a_warning(tmp_pat
         _refused(path, "objects[0].spin", "faster than light")
 
 
+def test_an_orbit_whose_velocity_norm_rounds_to_1_renders(gl):
+    """Found by the long fuzz profile: speed 1 - 1e-16 on a tilted axis, where |v| formed
+    from the rounded velocity components is 1 (1/γ comes from the orbit's speed)."""
+    orbit = (
+        'motion = {type = "orbit", centre = [0.0, 0.0, -5.0], radius = 1.0, '
+        "speed = 0.9999999999999999, axis = [0.0, 1.0, 1.0]}\n"
+    )
+    scene = loads_scene(SMALL + CAM + LIGHT + '[[objects]]\nshape = "cube"\n' + orbit)
+    image = gl.render(scene).image
+    assert image.shape == (12, 16, 3) and np.all(np.isfinite(image))
+
+
 def test_hyperbolic_motion_whose_speed_rounds_to_1(gl):
     motion = HyperbolicMotion([0.0, 0.0, -10.0], [0.0, 0.0, 0.0], [1.0, 0.0, 0.0])
     t = 1e9  # u = 1e9: |v| = u / sqrt(1 + u^2) is 1.0 in float64

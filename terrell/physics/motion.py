@@ -568,6 +568,11 @@ class CircularOrbit:
         th = self._angle(tt)[:, None]
         return _shape_out(self.speed * (-np.sin(th) * self.e1 + np.cos(th) * self.e2), scalar)
 
+    def inverse_gamma(self, t: float | np.ndarray) -> np.ndarray:
+        """1/γ from the orbital speed (constant): exact where the velocity's norm, formed
+        from its rounded components, reaches 1 in float64 (speed 1 - 1e-16)."""
+        return np.full(np.shape(t), self._inv_gamma, dtype=np.float64)
+
     def acceleration(self, t: float | np.ndarray) -> np.ndarray:
         """d²g/dt² (units of c per unit time): ``(3,)`` or ``(n, 3)``."""
         tt, scalar = _as_times(t)
