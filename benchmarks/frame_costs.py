@@ -4,7 +4,7 @@
 
 Times, least of ``--repeat`` calls each (``ctx.finish()`` inside the timing), the pieces every
 frame of both pipelines pays on the renderer's own render target (``terrell.rasterizer``'s
-``_Target``): the clear of the multisampled float colour and depth buffers, the resolve into
+``RenderTarget``): the clear of the multisampled float colour and depth buffers, the resolve into
 the one-sample image, the read-back of RGB into NumPy and the row flip, the finite check, the
 whole read as ``Renderer`` does it (resolve, read-back into a buffer kept between frames,
 flip, finite check), and for comparison that read as it was before: reading into a new
@@ -69,7 +69,7 @@ def main(argv: list[str] | None = None) -> int:
             ctx.copy_framebuffer(target.resolved, target.fbo)
             ctx.finish()
 
-        def read_rgb():  # _Target.read without the resolve
+        def read_rgb():  # RenderTarget.read without the resolve
             return target.read(shaded=target.resolved is not None)
 
         def read_new_buffer():  # Renderer._read from e103334 until dcb653d

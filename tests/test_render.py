@@ -146,13 +146,13 @@ def test_edge_pass_gives_both_triangles_of_an_edge_its_factor(gl, monkeypatch):
     # Compute shader (2) finds each edge's factor once: the two triangles on an edge get the
     # same value (no cracks), and every edge of the mesh is listed once. (The sphere is seen
     # beside the view: no view culling.)
-    from terrell.rasterizer.renderer import _mesh_edges
+    from terrell.rasterizer.gpu_mesh import mesh_edges
 
     monkeypatch.setattr(gl, "view_culling", False)
 
     sphere = SceneObject.builtin("sphere", 3.0, position=(0.0, 0.0, -5.0))
     tri = sphere.mesh.triangles
-    edges, triangle_edges = _mesh_edges(tri, sphere.mesh.n_vertices)
+    edges, triangle_edges = mesh_edges(tri, sphere.mesh.n_vertices)
     assert len(edges) == 3 * len(tri) // 2  # a closed mesh: every edge on two triangles
     for e in range(3):
         ends = np.sort(np.stack([tri[:, (e + 1) % 3], tri[:, (e + 2) % 3]], 1), axis=1)
@@ -218,16 +218,16 @@ def test_camera_at_rest_program_agrees_with_the_doppler_table_path(gl):
 def test_direct_path_at_rest_equals_the_compute_path(gl, monkeypatch):
     # Camera and objects at rest: the mesh is drawn directly, projected in the vertex stage,
     # without compute passes. It must give the picture and IDs of the compute-shader path.
-    import terrell.rasterizer.renderer as renderer_module
+    import terrell.rasterizer.gpu_mesh as gpu_mesh_module
 
     calls = []
-    draw_direct = renderer_module._GPUMesh.draw_direct
+    draw_direct = gpu_mesh_module.GPUMesh.draw_direct
 
     def counted(self, programs):
         calls.append(self.n_triangles)
         return draw_direct(self, programs)
 
-    monkeypatch.setattr(renderer_module._GPUMesh, "draw_direct", counted)
+    monkeypatch.setattr(gpu_mesh_module.GPUMesh, "draw_direct", counted)
     scene = _demo_like_scene(tessellation="adaptive", wireframe=True)
     direct = gl.render(scene, ids=True)
     # colour, wireframe (one-sample and multisampled) and ID passes
@@ -474,13 +474,13 @@ def test_large_tessellated_draws_are_not_corrupted(gl, monkeypatch):
     # llvmpipe mixes up patches in draws this large; the renderer draws them in batches
     # (docs/conventions.md). Held to the same frame drawn in many small batches. Without view
     # culling, which leaves about 4e4 primitives of this frame.
-    import terrell.rasterizer.renderer as renderer_module
+    import terrell.rasterizer.gpu_mesh as gpu_mesh_module
     from terrell.bench import BenchSettings, table1_scene
 
     monkeypatch.setattr(gl, "view_culling", False)
     scene, time = table1_scene("grid", 0.99, BenchSettings(size=(640, 360)), "adaptive")
     batched = gl.render(scene, time=time, samples=1, ids=True)
-    monkeypatch.setattr(renderer_module, "TESSELLATION_BATCH_PRIMITIVES", 4000)
+    monkeypatch.setattr(gpu_mesh_module, "TESSELLATION_BATCH_PRIMITIVES", 4000)
     small = gl.render(scene, time=time, samples=1, ids=True)
     assert batched.primitives > 300_000
     assert batched.primitives == small.primitives
@@ -788,16 +788,16 @@ def test_frames_with_ids_keep_both_render_targets(gl, monkeypatch):
     # A frame with ids=True draws into its multisampled target, then the one-sample ID target:
     # both stay allocated for the next frame instead of replacing each other (74 MB at
     # 1280x720 with 4 samples, re-made twice a frame before).
-    import terrell.rasterizer.renderer as renderer_module
+    import terrell.rasterizer.targets as targets_module
 
     made = []
-    target = renderer_module._Target
+    target = targets_module.RenderTarget
 
     def counted(*args, **kwargs):
         made.append(args[2:])
         return target(*args, **kwargs)
 
-    monkeypatch.setattr(renderer_module, "_Target", counted)
+    monkeypatch.setattr(targets_module, "RenderTarget", counted)
     sphere = SceneObject.builtin("sphere", 1.0, position=(0.0, 0.0, -4.0))
     scene = _scene([sphere], Camera.uniform(velocity=(0.5, 0.0, 0.0)), [SUN], samples=4)
     first = gl.render(scene, ids=True)

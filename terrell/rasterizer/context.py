@@ -6,6 +6,7 @@ This package (``terrell.rasterizer``) is the only place that imports moderngl.
 from __future__ import annotations
 
 import ctypes
+import functools
 import os
 import sys
 from functools import cache
@@ -184,3 +185,15 @@ def gl_features(ctx: moderngl.Context) -> list[str]:
         "MSAA": int(ctx.max_samples or 0) > 1,
     }
     return [f"{name}: {'yes' if ok else 'no'}" for name, ok in have.items()]
+
+
+def with_context_current(method):
+    """Run a method of an object with a ``ctx`` with that context current (several renderers
+    and windows may coexist)."""
+
+    @functools.wraps(method)
+    def wrapper(self, *args, **kwargs):
+        with self.ctx:
+            return method(self, *args, **kwargs)
+
+    return wrapper

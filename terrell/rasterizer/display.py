@@ -16,9 +16,8 @@ import moderngl
 import numpy as np
 
 from ..image import LUMINANCE_WEIGHTS, tone_map
-from .context import load_shader
+from .context import load_shader, with_context_current
 from .programs import set_uniform
-from .renderer import _current  # run a method with its context current
 
 __all__ = ["Display"]
 
@@ -53,7 +52,7 @@ class Display:
         self.ctx = ctx
         self._setup()
 
-    @_current
+    @with_context_current
     def _setup(self) -> None:
         ctx = self.ctx
         self._tone = ctx.program(
@@ -80,7 +79,7 @@ class Display:
         set_uniform(self._tone, "u_image", _IMAGE_UNIT)
         set_uniform(self._overlay, "u_overlay", _OVERLAY_UNIT)
 
-    @_current
+    @with_context_current
     def show(
         self,
         texture: moderngl.Texture,
@@ -131,7 +130,7 @@ class Display:
         set_uniform(self._tone, "u_exposure_scale", float(2.0 ** float(exposure)))
         self._tone_vao.render(moderngl.TRIANGLES, vertices=3)
 
-    @_current
+    @with_context_current
     def overlay(
         self,
         name: str,
@@ -181,7 +180,7 @@ class Display:
         set_uniform(self._overlay, "u_window", (float(width), float(height)))
         self._overlay_vao.render(moderngl.TRIANGLE_STRIP, vertices=4)
 
-    @_current
+    @with_context_current
     def small_image(self, texture: moderngl.Texture, max_width: int = 160) -> np.ndarray:
         """The frame in ``texture`` reduced on the GPU (mipmaps: box-filtered halvings) to at
         most ``max_width`` pixels wide and read back, ``(h, w, 3) float32``, top row first:
@@ -195,7 +194,7 @@ class Display:
         data = np.frombuffer(texture.read(level=level), np.float32).reshape(h, w, 4)
         return data[::-1, :, :3].copy()
 
-    @_current
+    @with_context_current
     def non_finite_texels(self) -> int:
         """Texels found NaN or infinite (and shown black) since the last call; reads 4 bytes."""
         count = int(np.frombuffer(self._counter.read(4), "u4")[0])
@@ -203,14 +202,14 @@ class Display:
             self._counter.write(bytes(4))
         return count
 
-    @_current
+    @with_context_current
     def screenshot(self, framebuffer: moderngl.Framebuffer) -> np.ndarray:
         """The framebuffer's pixels, ``(h, w, 3) uint8``, first row at the top."""
         width, height = framebuffer.size
         data = framebuffer.read(components=3, alignment=1)
         return np.frombuffer(data, np.uint8).reshape(height, width, 3)[::-1].copy()
 
-    @_current
+    @with_context_current
     def release(self) -> None:
         for obj in (
             self._tone_vao,

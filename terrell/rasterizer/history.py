@@ -65,7 +65,8 @@ def replay_history(
     size : (int, int), optional
         (width, height) of the frame (as given to :meth:`Renderer.render`).
     """
-    from .renderer import _WORKGROUP, _set
+    from .gpu_mesh import WORKGROUP
+    from .programs import set_uniform_on
 
     objects = history_objects(scene)
     if not objects:
@@ -80,8 +81,8 @@ def replay_history(
             motion = r._motion_constants(obj_uniforms, cam_uniforms)
             project = r.programs.compute("project_vertices.comp.glsl", motion)
             for name, value in {**r._camera_caps(cam), **cam_uniforms, **obj_uniforms}.items():
-                _set(project, name, value)
+                set_uniform_on(project, name, value)
             gm.bind("positions", "projected")
-            _set(project, "u_count", gm.n_vertices)
-            project.run(group_x=max(1, -(-gm.n_vertices // _WORKGROUP)))
+            set_uniform_on(project, "u_count", gm.n_vertices)
+            project.run(group_x=max(1, -(-gm.n_vertices // WORKGROUP)))
         r.ctx.memory_barrier()

@@ -25,6 +25,7 @@ from .motion_table import (
     classify_motion,
     fixed_rotation,
 )
+from .programs import mat3_bytes
 from .resource_cache import ResourceCache
 
 __all__ = ["MovingObjects", "RetardedStats", "SOLVER_CODE", "GUESS_CODE"]
@@ -34,10 +35,6 @@ GUESS_CODE = {"current": 0, "previous": 1, "extrapolate": 2}
 #: Storage-buffer binding of the motion table (motion.glsl; a buffer, not a texture: on
 #: llvmpipe a buffer load costs less than a texel fetch, as for the Doppler tables).
 MOTION_TABLE_BINDING = 22
-
-
-def _mat3(m: np.ndarray) -> bytes:
-    return np.ascontiguousarray(np.asarray(m, dtype=np.float64).T, dtype="f4").tobytes()
 
 
 @dataclass
@@ -129,7 +126,7 @@ class MovingObjects:
         u: dict[str, object] = {
             "u_motion_kind": MOTION_KIND[motion_kind],
             "u_spin_kind": SPIN_KIND[spin_kind],
-            "u_rotation": _mat3(fixed_rotation(obj)),
+            "u_rotation": mat3_bytes(fixed_rotation(obj)),
         }
         spin = getattr(obj, "spin", None)
         if spin_kind == "constant":

@@ -18,7 +18,7 @@ uniform is declared with the pattern
 and a program is compiled for each combination the renderer meets, with ``#define
 CONST_<name> <value>`` lines after ``#version``: the compiler folds the branches away. A
 uniform that is a constant in a variant is absent from it, so setting it is skipped
-(``renderer._set``). Variants are compiled on first use and kept until :meth:`release`.
+(:func:`set_uniform_on`). Variants are compiled on first use and kept until :meth:`release`.
 """
 
 from __future__ import annotations
@@ -27,6 +27,7 @@ import weakref
 from collections.abc import Mapping
 
 import moderngl
+import numpy as np
 
 from ..errors import RenderError
 from .context import load_shader
@@ -167,3 +168,26 @@ class ShaderVariants:
         for prog in self._programs.values():
             prog.release()
         self._programs.clear()
+
+
+def set_uniform_on(program: moderngl.Program | tuple, name: str, value) -> None:
+    """:func:`set_uniform`; ``program`` may be a tuple of programs that share the uniform
+    (None entries skipped)."""
+    if isinstance(program, tuple):
+        for p in program:
+            if p is not None:
+                set_uniform_on(p, name, value)
+        return
+    set_uniform(program, name, value)
+
+
+def mat3_bytes(m: np.ndarray) -> bytes:
+    """A row-major (3, 3) matrix as the column-major float32 bytes GLSL expects."""
+    return np.ascontiguousarray(np.asarray(m, dtype=np.float64).T, dtype="f4").tobytes()
+
+
+def caps_bytes(caps: np.ndarray | None) -> bytes:
+    """``u_outside_caps``: the (4, 4) caps of view culling, or caps that cull nothing."""
+    if caps is None:
+        caps = np.tile([0.0, 0.0, 0.0, 1.0], (4, 1))
+    return np.asarray(caps, dtype="f4").tobytes()

@@ -22,9 +22,7 @@ buffer and optional MSAA, then read back.
 from __future__ import annotations
 
 import dataclasses
-import functools
 import math
-from dataclasses import dataclass, field
 
 import moderngl
 import numpy as np
@@ -52,16 +50,23 @@ from ..tolerances import (
     MAX_FRAGMENT_ERROR_FRACTION,
     MAX_FRAGMENT_ERROR_PX,
     SPEED_EPS,
-    TESSELLATION_BATCH_PRIMITIVES,
     VERTEX_SHADING_BELOW_PX,
     VIEW_CULL_MARGIN_PX,
     VIEW_CULL_MAX_SPREAD,
 )
 from .albedo import AlbedoResources
 from .baseline import PlainPipeline, rest_frame_rgb
-from .context import GLExtras, create_context, gl_info, load_shader, register_includes
+from .context import (
+    GLExtras,
+    create_context,
+    gl_info,
+    load_shader,
+    register_includes,
+    with_context_current,
+)
 from .effects import effect_defines, render_view
 from .frame_guard import restores_on_failure, warn_unseen
+from .gpu_mesh import WORKGROUP, GPUMesh
 from .lut import (
     LUT_2D_UNIT,
     SpectralLUT,
@@ -71,51 +76,18 @@ from .lut import (
     reflected_key,
 )
 from .motion_table import NoRetardedTime, classify_motion
-from .moving import MovingObjects, RetardedStats
-from .programs import ShaderVariants, set_uniform
+from .moving import MovingObjects
+from .programs import ShaderVariants, caps_bytes, mat3_bytes, set_uniform_on
 from .resource_cache import ResourceCache
+from .result import ObjectStats, RenderResult
 from .sky import SkyPass
+from .targets import RenderTarget, RenderTargets
 
 __all__ = ["Renderer", "RenderResult", "ObjectStats", "MAX_LIGHTS"]
 
 _MODE_CODE = {"off": 0, "adaptive": 1, "outline": 2}
-_WORKGROUP = 64
 _WIREFRAME_DEPTH_SCALE = 1.0005
-_KEPT_TARGETS = 2  # render targets kept between frames (_render_target)
 _GBUFFER_UNIT = 3  # texture unit of the draws' samples in the deferred pass (2: the 2-D LUT)
-#: The shaders' storage-buffer bindings of a mesh's buffers (the tessellated lists are also
-#: bound to binding 8 in turn for their draws).
-STORAGE_BINDINGS = {
-    "positions": 0,
-    "projected": 1,
-    "ibo": 2,  # the triangles
-    "factors": 3,
-    "normals": 4,
-    "plain_list": 7,
-    "tess_list": 8,
-    "plain_draw": 9,
-    "tess_draw": 10,
-    "plain_elements": 11,
-    "tess_factors": 12,
-    "wrap_list": 13,
-    "wrap_factors": 14,
-    "wrap_draw": 15,
-    "edge_factors": 17,
-    "edges": 18,
-    "triangle_edges": 19,
-}
-#: The buffers compute shader (2) writes the draw split into.
-_SPLIT_BUFFERS = (
-    "plain_elements",
-    "tess_factors",
-    "plain_list",
-    "tess_list",
-    "plain_draw",
-    "tess_draw",
-    "wrap_list",
-    "wrap_factors",
-    "wrap_draw",
-)
 #: One material record of the deferred pass (std430 layout of DeferredMaterial).
 _DEFERRED_MATERIAL = np.dtype(
     [
@@ -126,388 +98,6 @@ _DEFERRED_MATERIAL = np.dtype(
         ("layers_reflected", "i4", MAX_LIGHTS),
     ]
 )
-
-
-@dataclass
-class ObjectStats:
-    """What the GPU did for one object in one frame.
-
-    Attributes
-    ----------
-    name : str
-        The object's name (``SceneObject.name``).
-    triangles : int
-        Triangles of its mesh.
-    primitives : int
-        Triangles rasterized after tessellation and view culling (GL_PRIMITIVES_GENERATED).
-    retarded : RetardedStats or None
-        For a moving object, the retarded-time work: solver, initial guess, vertices, mean
-        and largest iterations per vertex, vertices that did not converge (not drawn).
-    """
-
-    name: str
-    triangles: int
-    primitives: int  # triangles rasterized after tessellation (GL_PRIMITIVES_GENERATED)
-    retarded: RetardedStats | None = None  # moving objects: the retarded-time work
-    visible: bool = True  # some sample of it passed the depth test (an occlusion query)
-
-
-@dataclass
-class RenderResult:
-    """A rendered frame.
-
-    Attributes
-    ----------
-    image : (height, width, 3) float32
-        Linear scene-referred RGB (radiance unit: the 6500 K blackbody's luminance).
-    camera : FrameCamera
-        The frame's camera: position, velocity, orientation, image size and time t̂.
-    tessellation : str
-        The mode the frame was drawn with: ``"adaptive"``, ``"outline"`` or ``"off"``.
-    objects : list of ObjectStats
-        One per scene object, in scene order.
-    object_ids, triangle_ids : (height, width) int32 or None
-        With ``render(..., ids=True)``: the object index and the mesh triangle seen at each
-        pixel centre, -1 for none. None otherwise.
-    exposure : float or "auto"
-        The scene's ``image.exposure`` (EV stops), used when the frame is written as an 8-bit
-        image (:func:`terrell.write_image`) or shown inline (``_repr_png_``).
-    background : tuple of 3 float
-        The scene's ``image.background`` (left out of the auto exposure's key).
-    texture : moderngl.Texture or None
-        ``render(..., read=False)``: the image left on the GPU (``image`` is None), a
-        (width, height) RGBA float32 texture, bottom row first, valid until the renderer's
-        next frame.
-    """
-
-    image: np.ndarray | None
-    camera: FrameCamera
-    tessellation: str
-    objects: list[ObjectStats] = field(default_factory=list)
-    object_ids: np.ndarray | None = None
-    triangle_ids: np.ndarray | None = None
-    exposure: float | str = "auto"
-    background: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    texture: moderngl.Texture | None = None
-
-    def __repr__(self) -> str:
-        w, h = self.camera.width, self.camera.height
-        return (
-            f"RenderResult({w}x{h}, t={self.camera.time:g}, tessellation={self.tessellation!r}, "
-            f"objects={len(self.objects)}, triangles={self.triangles}, "
-            f"primitives={self.primitives})"
-        )
-
-    def _repr_png_(self) -> bytes:
-        """The tone-mapped sRGB PNG of the frame (Jupyter shows it inline)."""
-        import io
-
-        from ..image import write_image
-
-        buffer = io.BytesIO()
-        write_image(buffer, self.image, self.exposure, format="png", background=self.background)
-        return buffer.getvalue()
-
-    @property
-    def primitives(self) -> int:
-        """Triangles rasterized after tessellation, summed over the objects."""
-        return sum(o.primitives for o in self.objects)
-
-    @property
-    def triangles(self) -> int:
-        """Mesh triangles, summed over the objects."""
-        return sum(o.triangles for o in self.objects)
-
-
-def _mesh_edges(triangles: np.ndarray, n_vertices: int) -> tuple[np.ndarray, np.ndarray]:
-    """The distinct edges of a mesh and each triangle's edges.
-
-    Parameters
-    ----------
-    triangles : (m, 3) int
-    n_vertices : int
-
-    Returns
-    -------
-    edges : (e, 2) uint32
-        Vertex pairs, the lower index first.
-    triangle_edges : (m, 3) uint32
-        Per triangle, the edge opposite each corner (between corners i+1 and i+2).
-    """
-    tri = np.asarray(triangles, dtype=np.int64).reshape(-1, 3)
-    pairs = np.stack([tri[:, [1, 2, 0]], tri[:, [2, 0, 1]]], axis=-1).reshape(-1, 2)
-    pairs.sort(axis=1)
-    keys, inverse = np.unique(pairs[:, 0] * max(n_vertices, 1) + pairs[:, 1], return_inverse=True)
-    edges = np.stack([keys // max(n_vertices, 1), keys % max(n_vertices, 1)], axis=1)
-    return edges.astype(np.uint32), inverse.reshape(-1, 3).astype(np.uint32)
-
-
-def _flat_triangle_fraction(mesh: Mesh) -> float:
-    """The fraction of the mesh's triangles whose three vertex normals are equal to
-    DEFERRED_NORMAL_MERGE of their largest component (as the deferred pass merges records)."""
-    if mesh.n_triangles == 0:
-        return 0.0
-    corners = np.asarray(mesh.normals, dtype=np.float64)[np.asarray(mesh.triangles)]  # (m, 3, 3)
-    spread = np.abs(corners - corners[:, :1]).max(axis=(1, 2))
-    scale = np.abs(corners[:, 0]).max(axis=1)
-    return float(np.mean(spread <= DEFERRED_NORMAL_MERGE * scale))
-
-
-class _GPUMesh:
-    """Vertex, index and work buffers of one mesh."""
-
-    def __init__(self, ctx: moderngl.Context, mesh: Mesh):
-        self.ctx = ctx
-        n, m = mesh.n_vertices, mesh.n_triangles
-        pos = np.ascontiguousarray(mesh.positions, dtype="f4")
-        nrm = np.ascontiguousarray(mesh.normals, dtype="f4")
-        self.n_vertices, self.n_triangles = n, m
-        self.vbo = ctx.buffer(np.hstack([pos, nrm]).tobytes())
-        self.ibo = ctx.buffer(np.ascontiguousarray(mesh.triangles, dtype="u4").tobytes())
-        self.positions = ctx.buffer(np.hstack([pos, np.ones((n, 1), "f4")]).tobytes())
-        self.normals = ctx.buffer(np.hstack([nrm, np.zeros((n, 1), "f4")]).tobytes())
-        self.projected = ctx.buffer(reserve=max(1, n) * 48)
-        self.radius = float(np.linalg.norm(mesh.positions, axis=1).max()) if n else 0.0
-        #: most triangles are flat (deferred shading's density threshold, _is_deferred)
-        self.flat_faces = _flat_triangle_fraction(mesh) >= 0.5
-        self.factors = ctx.buffer(reserve=max(1, m) * 16)
-        # Compute shader (2)'s edge pass: each edge once, its two triangles share the result.
-        edges, triangle_edges = _mesh_edges(mesh.triangles, n)
-        self.n_edges = len(edges)
-        self.edges = ctx.buffer(np.ascontiguousarray(edges, dtype="u4").tobytes() or bytes(8))
-        self.triangle_edges = ctx.buffer(
-            np.ascontiguousarray(triangle_edges, dtype="u4").tobytes() or bytes(12)
-        )
-        self.edge_factors = ctx.buffer(reserve=max(1, self.n_edges) * 8)
-        # The draw split written by compute shader (2): triangle lists and indirect commands.
-        self.plain_list = ctx.buffer(reserve=max(1, m) * 4)
-        self.tess_list = ctx.buffer(reserve=max(1, m) * 4)
-        self.tess_factors = ctx.buffer(reserve=max(1, m) * 16)
-        self.wrap_list = ctx.buffer(reserve=max(1, m) * 4)
-        self.wrap_factors = ctx.buffer(reserve=max(1, m) * 16)
-        self.plain_elements = ctx.buffer(reserve=max(1, m) * 12)
-        self.plain_draw = ctx.buffer(reserve=40)  # two DrawElementsIndirect commands
-        self.tess_draw = ctx.buffer(reserve=20)  # the command, then the primitive estimate
-        self.wrap_draw = ctx.buffer(reserve=16)
-        self.batch_tessellated = "llvmpipe" in str(ctx.info.get("GL_RENDERER", "")).lower()
-        # Attribute-less vertex arrays, one per (specialised) program: the vertex stages fetch
-        # the corners from the storage buffers.
-        self._vaos: dict[int, moderngl.VertexArray] = {}
-
-    def vao(self, program: moderngl.Program, index: str | None) -> moderngl.VertexArray:
-        """The vertex array of ``program``, indexed by the split's elements (``"split"``, the
-        plain path), by the mesh's own triangles (``"mesh"``, the direct path) or not at all
-        (``None``, the patches)."""
-        key = (id(program), index)
-        vao = self._vaos.get(key)
-        if vao is None:
-            if index == "mesh":
-                content = [(self.vbo, "3f 3f", "in_position", "in_normal")]
-                # skip_errors: a variant that does not shade (IDs, wireframe) has no in_normal
-                vao = self.ctx.vertex_array(
-                    program, content, index_buffer=self.ibo, skip_errors=True
-                )
-            elif index == "split":
-                vao = self.ctx.vertex_array(
-                    program, [], index_buffer=self.plain_elements, index_element_size=4
-                )
-            else:
-                vao = self.ctx.vertex_array(program, [])
-            self._vaos[key] = vao
-        return vao
-
-    _ARRAYS_RESET = np.array([0, 1, 0, 0], dtype="u4").tobytes()
-    _TESS_RESET = np.array([0, 1, 0, 0, 0], dtype="u4").tobytes()
-
-    def bind(self, *names: str) -> None:
-        """Bind these buffers to their storage-buffer bindings (STORAGE_BINDINGS)."""
-        for name in names:
-            getattr(self, name).bind_to_storage_buffer(STORAGE_BINDINGS[name])
-
-    def reset_draws(self) -> None:
-        """Zero the indirect commands' counts (compute shader (2) fills them)."""
-        m = self.n_triangles
-        self.plain_draw.write(np.array([0, 1, 0, 0, 0, 0, 1, 3 * m, 0, 0], dtype="u4").tobytes())
-        self.tess_draw.write(self._TESS_RESET)
-        self.wrap_draw.write(self._ARRAYS_RESET)
-        self.bind(*_SPLIT_BUFFERS)
-
-    def draw(self, programs: tuple) -> None:
-        """Draw the four lists of the split (indirect draws): the plain triangles directly
-        (those smaller than a pixel shaded at their corners), the tessellated ones as patches,
-        and those that may wrap around the camera as patches with the fragment check.
-
-        ``programs`` is (tessellated, plain, tessellated with the wrap check, plain shaded at
-        the corners), uniforms set.
-        """
-        self.bind("positions", "projected", "ibo", "factors", "normals", "plain_list", "plain_draw")
-        self.vao(programs[1], "split").render_indirect(self.plain_draw, moderngl.TRIANGLES, count=1)
-        self.vao(programs[3], "split").render_indirect(
-            self.plain_draw, moderngl.TRIANGLES, count=1, first=1
-        )
-        self.tess_list.bind_to_storage_buffer(STORAGE_BINDINGS["tess_list"])
-        self._draw_patches(self.vao(programs[0], None), self.tess_draw, self.tess_factors)
-        self.wrap_list.bind_to_storage_buffer(STORAGE_BINDINGS["tess_list"])  # its turn
-        self._draw_patches(self.vao(programs[2], None), self.wrap_draw, self.wrap_factors)
-
-    def draw_direct(self, programs: tuple) -> None:
-        """The direct path: the whole mesh with its own index buffer, projected in the vertex
-        stage (camera and object at rest; ``programs[1]`` specialised with ``u_direct``)."""
-        self.vao(programs[1], "mesh").render(moderngl.TRIANGLES)
-
-    def _draw_patches(self, patches, command: moderngl.Buffer, factors: moderngl.Buffer) -> None:
-        if not self.batch_tessellated:
-            patches.render_indirect(command, moderngl.PATCHES, count=1)
-            return
-        # Mesa's llvmpipe corrupts tessellated draws that generate more than ~1e5 primitives
-        # (patches get mixed up, nondeterministically with several threads): draw the list in
-        # batches of at most TESSELLATION_BATCH_PRIMITIVES estimated primitives.
-        n = int(np.frombuffer(command.read(), "u4")[0]) // 3
-        if n == 0:
-            return
-        f = np.frombuffer(factors.read(n * 16), "f4").reshape(-1, 4)
-        estimate = 1.5 * np.ceil(f[:, 3]) ** 2 + f[:, :3].sum(axis=1) + 1.0
-        batch = np.floor(np.cumsum(estimate) / TESSELLATION_BATCH_PRIMITIVES).astype(np.int64)
-        cuts = np.flatnonzero(np.diff(batch)) + 1
-        for start, stop in zip(np.r_[0, cuts], np.r_[cuts, n], strict=True):
-            patches.render(moderngl.PATCHES, vertices=3 * int(stop - start), first=3 * int(start))
-
-    def estimated_primitives(self) -> tuple[int, int]:
-        """Primitives the last split will draw, all and those of the tessellated triangles:
-        its plain triangles and the tessellated ones' estimate (compute shader (2), as
-        :meth:`_draw_patches` estimates them; reads the GPU)."""
-        plain = np.frombuffer(self.plain_draw.read(), "u4")
-        tessellated = int(np.frombuffer(self.tess_draw.read(), "u4")[4])
-        return (int(plain[0]) + int(plain[5])) // 3 + tessellated, tessellated
-
-    def draw_counts(self) -> tuple[int, int, int, int]:
-        """(plain, tessellated, tessellated that may wrap, plain shaded at the corners)
-        triangle counts of the last split (reads the GPU)."""
-        plain = np.frombuffer(self.plain_draw.read(), "u4")
-        tess, wrap = (
-            int(np.frombuffer(b.read(), "u4")[0]) // 3 for b in (self.tess_draw, self.wrap_draw)
-        )
-        return int(plain[0]) // 3, tess, wrap, int(plain[5]) // 3
-
-    def release(self) -> None:
-        for vao in self._vaos.values():
-            vao.release()
-        self._vaos.clear()
-        for obj in (
-            self.plain_list,
-            self.plain_elements,
-            self.tess_list,
-            self.tess_factors,
-            self.wrap_list,
-            self.wrap_factors,
-            self.plain_draw,
-            self.tess_draw,
-            self.wrap_draw,
-            self.vbo,
-            self.ibo,
-            self.positions,
-            self.normals,
-            self.projected,
-            self.factors,
-            self.edges,
-            self.triangle_edges,
-            self.edge_factors,
-        ):
-            obj.release()
-
-
-class _Target:
-    """Multisampled float colour + float depth framebuffer and its resolve target.
-
-    The colour attachment is a texture, so that the deferred pass can read its samples."""
-
-    def __init__(self, ctx: moderngl.Context, gl: GLExtras, size: tuple[int, int], samples: int):
-        self.key = (size, samples)
-        self.ctx, self.gl = ctx, gl
-        self.color = ctx.texture(size, 4, samples=samples, dtype="f4")
-        #: the samples the driver allocated (llvmpipe gives 4 for 2): the deferred pass reads
-        #: them all
-        self.allocated_samples = gl.texture_samples(self.color) if samples > 0 else 0
-        self.depth_placeholder = ctx.depth_renderbuffer(size, samples=samples)
-        self.fbo = ctx.framebuffer([self.color], self.depth_placeholder)
-        self.depth = gl.attach_float_depth(self.fbo, size, samples)
-        self.resolved_color = self.resolved = None
-        self._readback: np.ndarray | None = None  # read()'s buffer
-        if samples > 0:
-            self._make_resolved()
-
-    def _make_resolved(self) -> None:
-        self.resolved_color = self.ctx.texture(self.key[0], 4, dtype="f4")
-        self.resolved = self.ctx.framebuffer([self.resolved_color])
-
-    def shaded_output(self) -> moderngl.Framebuffer:
-        """The one-sample framebuffer the deferred pass writes the image into."""
-        if self.resolved is None:
-            self._make_resolved()
-        return self.resolved
-
-    def resolve(self, shaded: bool = False) -> tuple[moderngl.Framebuffer, moderngl.Texture]:
-        """The one-sample image and its texture: resolved from the multisampled colour, or
-        (``shaded``) as the deferred pass wrote it."""
-        if shaded:
-            return self.resolved, self.resolved_color
-        if self.key[1] > 0:
-            self.ctx.copy_framebuffer(self.resolved, self.fbo)
-            return self.resolved, self.resolved_color
-        return self.fbo, self.color
-
-    def read(self, shaded: bool = False) -> np.ndarray:
-        """The image (:meth:`resolve`) read back, top row first."""
-        w, h = self.key[0]
-        src, _ = self.resolve(shaded)
-        # RGB only, so that the flip below copies whole rows (4.7 ms less a 1280x720 frame
-        # on llvmpipe than dropping alpha here), into a buffer kept for the next frame (a new
-        # 11 MB one each frame cost 2.3 ms more: the allocation's page faults)
-        if self._readback is None:
-            self._readback = np.empty((h, w, 3), dtype="f4")
-        src.read_into(self._readback, components=3, dtype="f4")
-        return self._readback[::-1].copy()  # GL rows start at the bottom
-
-    def release(self) -> None:
-        self.fbo.release()
-        self.gl.delete_renderbuffer(self.depth)
-        for obj in (self.color, self.depth_placeholder, self.resolved, self.resolved_color):
-            if obj is not None:
-                obj.release()
-
-
-def _current(method):
-    """Run a Renderer method with its context current (several renderers may coexist)."""
-
-    @functools.wraps(method)
-    def wrapper(self, *args, **kwargs):
-        with self.ctx:
-            return method(self, *args, **kwargs)
-
-    return wrapper
-
-
-def _mat3(m: np.ndarray) -> bytes:
-    """A row-major (3, 3) matrix as the column-major bytes GLSL expects."""
-    return np.ascontiguousarray(np.asarray(m, dtype=np.float64).T, dtype="f4").tobytes()
-
-
-def _caps_bytes(caps: np.ndarray | None) -> bytes:
-    """``u_outside_caps``: the (4, 4) caps of view culling, or caps that cull nothing."""
-    if caps is None:
-        caps = np.tile([0.0, 0.0, 0.0, 1.0], (4, 1))
-    return np.asarray(caps, dtype="f4").tobytes()
-
-
-def _set(program: moderngl.Program | tuple, name: str, value) -> None:
-    """:func:`programs.set_uniform`; ``program`` may be a tuple of programs that share the
-    uniform."""
-    if isinstance(program, tuple):
-        for p in program:
-            if p is not None:
-                _set(p, name, value)
-        return
-    set_uniform(program, name, value)
 
 
 class Renderer:
@@ -532,7 +122,7 @@ class Renderer:
         self._owns_ctx = ctx is None
         self._setup()
 
-    @_current
+    @with_context_current
     def _setup(self) -> None:
         """GL state, programs and tables (the context current: it may be another's)."""
         self.gl = GLExtras(self.ctx)
@@ -570,8 +160,8 @@ class Renderer:
         self.albedo = AlbedoResources(self.ctx)  # vertex colours and textures (albedo.py)
         self.lut2d.sync()
         #: the meshes' GPU buffers, released once the program drops the Mesh (weak keys)
-        self._meshes: ResourceCache[_GPUMesh] = ResourceCache(self._release_mesh)
-        self._targets: dict[tuple, _Target] = {}  # by (size, samples), least recent first
+        self._meshes: ResourceCache[GPUMesh] = ResourceCache(self._release_mesh)
+        self._targets = RenderTargets(self.ctx, self.gl)
         self._plain: PlainPipeline | None = None
         self._deferred_buffer: moderngl.Buffer | None = None
         self._fullscreen_vaos: dict[int, moderngl.VertexArray] = {}  # by program
@@ -585,11 +175,11 @@ class Renderer:
 
     # -- resources -------------------------------------------------------------------------
 
-    def _gpu_mesh(self, mesh: Mesh) -> _GPUMesh:
+    def _gpu_mesh(self, mesh: Mesh) -> GPUMesh:
         gm = self._meshes.get(mesh)
-        return gm if gm is not None else self._meshes.put(mesh, _GPUMesh(self.ctx, mesh))
+        return gm if gm is not None else self._meshes.put(mesh, GPUMesh(self.ctx, mesh))
 
-    def _release_mesh(self, gm: _GPUMesh) -> None:
+    def _release_mesh(self, gm: GPUMesh) -> None:
         if self._plain is not None:
             self._plain.forget(gm)
         gm.release()
@@ -600,20 +190,9 @@ class Renderer:
             self._queries.append(self.ctx.query(primitives=True, samples=True))
         return self._queries[index]
 
-    def _render_target(self, size: tuple[int, int], samples: int) -> _Target:
-        """The render target of this size and sample count, the last two kept (a frame with
-        ``ids=True`` uses two: its multisampled colour and the one-sample ID pass)."""
-        samples = min(samples, self.ctx.max_samples) if samples > 1 else 0
-        key = (size, samples)
-        target = self._targets.pop(key, None)
-        if target is None:
-            target = _Target(self.ctx, self.gl, size, samples)
-            # moderngl rebinds the framebuffer bound before; never leave a deleted one bound
-            target.fbo.use()
-            while len(self._targets) >= _KEPT_TARGETS:
-                self._targets.pop(next(iter(self._targets))).release()  # least recently used
-        self._targets[key] = target  # most recently used last
-        return target
+    def _render_target(self, size: tuple[int, int], samples: int) -> RenderTarget:
+        """The render target of this size and sample count (targets.py: the last two kept)."""
+        return self._targets.get(size, samples)
 
     def forget_history(self) -> None:
         """Forget the retarded-time history of moving objects (initial guesses 2 and 3)."""
@@ -637,9 +216,7 @@ class Renderer:
 
     def _release_resources(self) -> None:
         self.forget_meshes()
-        for target in self._targets.values():
-            target.release()
-        self._targets.clear()
+        self._targets.release()
         self.lut.release()
         self.lut2d.release()
         self.moving.release()
@@ -655,7 +232,7 @@ class Renderer:
             self._deferred_buffer = None
         self.programs.release()
 
-    @_current
+    @with_context_current
     def info(self) -> dict[str, object]:
         """GL renderer, version and limits."""
         return gl_info(self.ctx)
@@ -675,7 +252,7 @@ class Renderer:
             "u_beta": b,
             "u_gamma": g,
             "u_inv_gamma2": inv_g2,
-            "u_view": _mat3(cam.view_rotation()),
+            "u_view": mat3_bytes(cam.view_rotation()),
             "u_proj": (cam.focal / cam.aspect, cam.focal, cam.near),
             "u_viewport": (float(cam.width), float(cam.height)),
             "u_max_factor": float(max_factor),
@@ -698,7 +275,7 @@ class Renderer:
         if self._caps[0] is not cam:
             cap_axis, cap = behind_camera_cap(cam)
             outside = outside_view_caps(cam, VIEW_CULL_MARGIN_PX) if self.view_culling else None
-            caps = {"u_behind_cap": (*cap_axis, cap), "u_outside_caps": _caps_bytes(outside)}
+            caps = {"u_behind_cap": (*cap_axis, cap), "u_outside_caps": caps_bytes(outside)}
             self._caps = (cam, caps)
         return self._caps[1]
 
@@ -818,7 +395,7 @@ class Renderer:
 
     def _run_compute(
         self,
-        gm: _GPUMesh,
+        gm: GPUMesh,
         uniforms: dict[str, object],
         mode: str,
         motion: dict,
@@ -831,24 +408,24 @@ class Renderer:
             return
         project, edges, factors = self._compute_programs(motion, mode)
         for name, value in {**self._camera_caps(cam), **uniforms}.items():
-            _set((project, edges, factors), name, value)
+            set_uniform_on((project, edges, factors), name, value)
         gm.bind("positions", "projected", "ibo", "factors")
         gm.bind("edge_factors", "edges", "triangle_edges")  # compute shader (2)'s edge pass
-        _set(project, "u_count", gm.n_vertices)
-        project.run(group_x=max(1, -(-gm.n_vertices // _WORKGROUP)))
+        set_uniform_on(project, "u_count", gm.n_vertices)
+        project.run(group_x=max(1, -(-gm.n_vertices // WORKGROUP)))
         self.ctx.memory_barrier(moderngl.SHADER_STORAGE_BARRIER_BIT)
         if edges is not None:
-            _set(edges, "u_count", gm.n_edges)
-            edges.run(group_x=max(1, -(-gm.n_edges // _WORKGROUP)))
+            set_uniform_on(edges, "u_count", gm.n_edges)
+            edges.run(group_x=max(1, -(-gm.n_edges // WORKGROUP)))
             self.ctx.memory_barrier(moderngl.SHADER_STORAGE_BARRIER_BIT)
-        _set(factors, "u_count", gm.n_triangles)
+        set_uniform_on(factors, "u_count", gm.n_triangles)
         gm.reset_draws()
-        factors.run(group_x=max(1, -(-gm.n_triangles // _WORKGROUP)))
+        factors.run(group_x=max(1, -(-gm.n_triangles // WORKGROUP)))
         # the lists feed storage reads and the indirect commands feed the draws
         self.ctx.memory_barrier(moderngl.ALL_BARRIER_BITS)
 
     def _object_uniforms(
-        self, scene: Scene, obj, gm: _GPUMesh, cam: FrameCamera, advance: bool
+        self, scene: Scene, obj, gm: GPUMesh, cam: FrameCamera, advance: bool
     ) -> dict[str, object]:
         settings = getattr(scene, "retarded_time", None)
         uniforms = self.moving.uniforms(obj, gm.n_vertices, gm.radius, cam, settings, advance)
@@ -860,7 +437,7 @@ class Renderer:
             if self.view_culling and uniform_motion:
                 velocity = np.asarray(uniforms["u_object_velocity"], dtype=np.float64)
                 caps = outside_view_caps(cam, VIEW_CULL_MARGIN_PX, velocity)
-            uniforms["u_outside_caps"] = _caps_bytes(caps)
+            uniforms["u_outside_caps"] = caps_bytes(caps)
         return uniforms
 
     def _max_factor(self, scene: Scene) -> int:
@@ -887,7 +464,7 @@ class Renderer:
             "u_light_to": to_light.tobytes(),
             "u_light_intensity": intensity.tobytes(),
             "u_row_light": light_rows.tobytes(),
-            "u_xyz_to_rgb": _mat3(spectra.XYZ_TO_LINEAR_SRGB),
+            "u_xyz_to_rgb": mat3_bytes(spectra.XYZ_TO_LINEAR_SRGB),
         }
 
     def _material_uniforms(self, scene: Scene, material, moving: bool) -> dict[str, object]:
@@ -924,7 +501,7 @@ class Renderer:
             "u_emission": float(material.emission),
         }
 
-    @_current
+    @with_context_current
     @restores_on_failure
     def render(
         self,
@@ -1057,7 +634,7 @@ class Renderer:
                 uniforms["u_deferred_slot"] = len(deferred_materials)
                 deferred_materials.append({**mat, **obj_uniforms})
             for name, value in {**uniforms, "u_depth_scale": 1.0}.items():
-                _set(prog, name, value)
+                set_uniform_on(prog, name, value)
             with self._primitives_query(len(drawn)):
                 draw(prog)
             drawn.append((obj, gm.n_triangles, retarded))
@@ -1065,7 +642,7 @@ class Renderer:
                 constants = self._draw_constants(motion, False, False, "wireframe", direct)
                 prog = self._draw_programs(constants, ())
                 for name, value in {**uniforms, "u_depth_scale": _WIREFRAME_DEPTH_SCALE}.items():
-                    _set(prog, name, value)
+                    set_uniform_on(prog, name, value)
                 # Twice: as with one sample, where each line pixel covers all its samples,
                 # then multisampled. The second alone leaves a pixel a resolve of a sample or
                 # two of the line, which the tone map all but erases on a bright surface
@@ -1127,12 +704,12 @@ class Renderer:
             prog = self._draw_programs(constants, ())
             uniforms = {**cam_uniforms, **obj_uniforms, "u_depth_scale": 1.0}
             for name, value in {**uniforms, "u_object_index": index}.items():
-                _set(prog, name, value)
+                set_uniform_on(prog, name, value)
             (gm.draw_direct if direct else gm.draw)(prog)
         data = target.read()
         return data[..., 0].astype(np.int32), data[..., 1].astype(np.int32)
 
-    def _begin_frame(self, scene: Scene, target: _Target) -> None:
+    def _begin_frame(self, scene: Scene, target: RenderTarget) -> None:
         target.fbo.use()
         bg = tuple(float(c) for c in scene.image.background)
         target.fbo.clear(*bg, -1.0, depth=0.0)  # alpha -1: a shaded sample (deferred pass)
@@ -1145,7 +722,7 @@ class Renderer:
         motion: dict,
         material: dict,
         gouraud: bool,
-        gm: _GPUMesh,
+        gm: GPUMesh,
         cam: FrameCamera,
         pass_runs: bool,
     ) -> bool:
@@ -1182,7 +759,7 @@ class Renderer:
         return primitives >= DEFERRED_PRIMITIVES_PER_PIXEL * pixels
 
     def _deferred_pass(
-        self, scene: Scene, target: _Target, frame_uniforms: dict, materials: list[dict]
+        self, scene: Scene, target: RenderTarget, frame_uniforms: dict, materials: list[dict]
     ) -> None:
         """Shade the records the draws wrote (deferred.frag.glsl) into the one-sample image."""
         records = np.zeros(len(materials), dtype=_DEFERRED_MATERIAL)
@@ -1217,9 +794,9 @@ class Renderer:
             defines=("DEFERRED_RESOLVE", *effect_defines(scene)),
         )
         for name, value in frame_uniforms.items():
-            _set(prog, name, value)
-        _set(prog, "u_gbuffer", _GBUFFER_UNIT)
-        _set(prog, "u_record_merge", DEFERRED_NORMAL_MERGE)
+            set_uniform_on(prog, name, value)
+        set_uniform_on(prog, "u_gbuffer", _GBUFFER_UNIT)
+        set_uniform_on(prog, "u_record_merge", DEFERRED_NORMAL_MERGE)
         target.color.use(_GBUFFER_UNIT)
         target.shaded_output().use()
         self.ctx.disable(moderngl.DEPTH_TEST)
@@ -1229,13 +806,13 @@ class Renderer:
         vao.render(moderngl.TRIANGLES, vertices=3)
 
     @staticmethod
-    def _read(target: _Target, shaded: bool = False) -> np.ndarray:
+    def _read(target: RenderTarget, shaded: bool = False) -> np.ndarray:
         image = target.read(shaded)
         if not np.all(np.isfinite(image)):  # the shaders guard against this; never hide it
             raise RenderError("the GPU produced non-finite pixel values")
         return image
 
-    @_current
+    @with_context_current
     @restores_on_failure
     def render_plain(
         self,
@@ -1301,7 +878,7 @@ class Renderer:
             background=scene.image.background,
         )
 
-    @_current
+    @with_context_current
     @restores_on_failure
     def project(
         self,

@@ -7,7 +7,7 @@
 // CPU reference: terrell/physics/motion.py, terrell/physics/retarded.py and
 // terrell/rasterizer/motion_table.py (the table layout and its interpolation).
 
-#ifdef CONST_u_motion_kind  // a specialised program (render/programs.py): folded away
+#ifdef CONST_u_motion_kind  // a specialised program (rasterizer/programs.py): folded away
 const int u_motion_kind = CONST_u_motion_kind;
 #else
 uniform int u_motion_kind;  // 0 at rest, 1 uniform velocity, 2 tabulated
@@ -17,19 +17,19 @@ uniform vec3 u_object_velocity;   // kind 1: beta
 uniform float u_object_inv_gamma; // kind 1: 1/gamma, formed in float64
 uniform double u_proper_time_now; // kind 1: the object's proper time at t^
 // kind 2: rows 0 (g - f, tau), 1 (beta, 1/gamma), 2 (spin quaternion), one after another:
-// row r's sample i at motion_table[r * u_table_samples + i] (render/moving.py)
+// row r's sample i at motion_table[r * u_table_samples + i] (rasterizer/moving.py)
 layout(std430, binding = 22) readonly buffer MotionTableData { vec4 motion_table[]; };
 uniform int u_table_samples;
 uniform double u_table_start;     // delay of sample 0
 uniform double u_table_step;      // delay between samples
-#ifdef CONST_u_spin_kind  // a specialised program (render/programs.py): folded away
+#ifdef CONST_u_spin_kind  // a specialised program (rasterizer/programs.py): folded away
 const int u_spin_kind = CONST_u_spin_kind;
 #else
 uniform int u_spin_kind;  // 0 fixed (u_rotation), 1 constant spin, 2 tabulated (row 2)
 #endif
 uniform vec3 u_spin_axis;
 uniform float u_spin_rate;        // rad per unit proper time
-#ifdef CONST_u_solver  // a specialised program (render/programs.py): folded away
+#ifdef CONST_u_solver  // a specialised program (rasterizer/programs.py): folded away
 const int u_solver = CONST_u_solver;
 #else
 uniform int u_solver;  // 0 closed form, 1 Newton, 2 fixed point (eq 14)

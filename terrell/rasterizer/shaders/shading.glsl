@@ -21,12 +21,12 @@ uniform int u_row_emission;                 // 1-D LUT row of B(lambda, T_s)
 uniform int u_layer_reflected[MAX_LIGHTS];  // 2-D LUT layer of the moving-object reflection
 uniform vec4 u_phong;                       // (ambient, diffuse, specular, shininess)
 uniform float u_emission;
-#ifdef CONST_u_gouraud  // a specialised program (render/programs.py): folded away
+#ifdef CONST_u_gouraud  // a specialised program (rasterizer/programs.py): folded away
 const int u_gouraud = CONST_u_gouraud;
 #else
 uniform int u_gouraud;  // 1: relativistic Gouraud, 0: Phong per pixel
 #endif
-#ifdef CONST_u_has_emission  // a specialised program (render/programs.py): folded away
+#ifdef CONST_u_has_emission  // a specialised program (rasterizer/programs.py): folded away
 const int u_has_emission = CONST_u_has_emission;
 #else
 uniform int u_has_emission;  // 1: the material emits (u_emission > 0)
@@ -100,7 +100,7 @@ uniform vec3 u_rest_emission_rgb;
 #endif
 
 // ln XYZ over (ln eta, ln eta_light), spectra.doppler_lut_2d (a texture array: its 7.9 MB
-// layers would fill a storage buffer's guaranteed size after a few; render/lut.py)
+// layers would fill a storage buffer's guaranteed size after a few; rasterizer/lut.py)
 uniform sampler2DArray u_lut2d;
 uniform vec4 u_lut2d_range;      // (ln eta lo, hi, ln eta_light lo, hi)
 uniform ivec2 u_lut2d_samples;   // (n_eta, n_eta_light)

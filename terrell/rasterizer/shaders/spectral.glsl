@@ -2,7 +2,7 @@
 // Row r of u_lut holds ln XYZ of one rest-frame spectrum's received radiance
 // eta^5 L(lambda' eta) integrated against the CIE 1931 CMFs, sampled uniformly in ln eta.
 // CPU reference: terrell/physics/spectra.py (doppler_lut, lookup_doppler_lut).
-// Row r's sample i at doppler_lut[r * u_lut_samples + i] (render/lut.py: a storage buffer,
+// Row r's sample i at doppler_lut[r * u_lut_samples + i] (rasterizer/lut.py: a storage buffer,
 // which llvmpipe reads faster than a texture; the shader interpolates itself either way).
 layout(std430, binding = 20) readonly buffer DopplerLUT { vec4 doppler_lut[]; };
 uniform vec2 u_lut_range;  // (ln eta_min, ln eta_max)

@@ -26,19 +26,19 @@ const float SHADED = -1.0;  // alpha of a shaded colour; records carry their slo
 layout(std430, binding = 7) readonly buffer PlainList { uint plain_list[]; };
 layout(std430, binding = 9) readonly buffer PlainDraw { uint plain_draw[10]; };
 
-#ifdef CONST_u_wireframe  // a specialised program (render/programs.py): folded away
+#ifdef CONST_u_wireframe  // a specialised program (rasterizer/programs.py): folded away
 const int u_wireframe = CONST_u_wireframe;
 #else
 uniform int u_wireframe;
 #endif
 uniform vec3 u_wireframe_color;
-#ifdef CONST_u_output_ids  // a specialised program (render/programs.py): folded away
+#ifdef CONST_u_output_ids  // a specialised program (rasterizer/programs.py): folded away
 const int u_output_ids = CONST_u_output_ids;
 #else
 uniform int u_output_ids;  // 1: write (object index, triangle index) instead of colour
 #endif
 uniform int u_object_index;
-#ifdef CONST_u_plain_path  // a specialised program (render/programs.py): folded away
+#ifdef CONST_u_plain_path  // a specialised program (rasterizer/programs.py): folded away
 const int u_plain_path = CONST_u_plain_path;
 #else
 uniform int u_plain_path;  // 1: drawn by the plain (untessellated) path

@@ -17,7 +17,7 @@ layout(local_size_x = 64) in;
 #include "projected.glsl"
 layout(std430, binding = 1) readonly buffer ProjectedVertices { Projected projected[]; };
 // The edge pass's results: (factor, flags EDGE_*) per edge, the edges as vertex pairs, and per
-// triangle its edges opposite corners 0, 1, 2 (render/renderer.py, _mesh_edges).
+// triangle its edges opposite corners 0, 1, 2 (rasterizer/gpu_mesh.py, mesh_edges).
 layout(std430, binding = 17) buffer EdgeFactors { vec2 edge_factors[]; };
 #ifdef EDGE_PASS
 layout(std430, binding = 0) readonly buffer Positions { vec4 positions[]; };
@@ -58,7 +58,7 @@ layout(std430, binding = 15) buffer WrapDraw { uint wrap_draw[4]; };
 #endif
 
 uniform uint u_count;          // number of triangles (edges in the edge pass)
-#ifdef CONST_u_mode  // a specialised program (render/programs.py): folded away
+#ifdef CONST_u_mode  // a specialised program (rasterizer/programs.py): folded away
 const int u_mode = CONST_u_mode;
 #else
 uniform int u_mode;  // 0 off, 1 adaptive (eq 10), 2 outline (eq 11)

@@ -1,0 +1,245 @@
+"""A mesh's GPU buffers: vertices, triangles, compute shader (1)'s projected vertices and
+compute shader (2)'s tessellation factors and draw split (PAPER.md §3.4, fig. 6), and the
+draws of the split's four lists."""
+
+from __future__ import annotations
+
+import moderngl
+import numpy as np
+
+from ..scene.meshes import Mesh
+from ..tolerances import DEFERRED_NORMAL_MERGE, TESSELLATION_BATCH_PRIMITIVES
+
+__all__ = ["GPUMesh", "STORAGE_BINDINGS", "WORKGROUP", "mesh_edges"]
+
+WORKGROUP = 64  # local_size_x of the compute shaders
+#: The shaders' storage-buffer bindings of a mesh's buffers (the tessellated lists are also
+#: bound to binding 8 in turn for their draws).
+STORAGE_BINDINGS = {
+    "positions": 0,
+    "projected": 1,
+    "ibo": 2,  # the triangles
+    "factors": 3,
+    "normals": 4,
+    "plain_list": 7,
+    "tess_list": 8,
+    "plain_draw": 9,
+    "tess_draw": 10,
+    "plain_elements": 11,
+    "tess_factors": 12,
+    "wrap_list": 13,
+    "wrap_factors": 14,
+    "wrap_draw": 15,
+    "edge_factors": 17,
+    "edges": 18,
+    "triangle_edges": 19,
+}
+#: The buffers compute shader (2) writes the draw split into.
+_SPLIT_BUFFERS = (
+    "plain_elements",
+    "tess_factors",
+    "plain_list",
+    "tess_list",
+    "plain_draw",
+    "tess_draw",
+    "wrap_list",
+    "wrap_factors",
+    "wrap_draw",
+)
+
+
+def mesh_edges(triangles: np.ndarray, n_vertices: int) -> tuple[np.ndarray, np.ndarray]:
+    """The distinct edges of a mesh and each triangle's edges.
+
+    Parameters
+    ----------
+    triangles : (m, 3) int
+    n_vertices : int
+
+    Returns
+    -------
+    edges : (e, 2) uint32
+        Vertex pairs, the lower index first.
+    triangle_edges : (m, 3) uint32
+        Per triangle, the edge opposite each corner (between corners i+1 and i+2).
+    """
+    tri = np.asarray(triangles, dtype=np.int64).reshape(-1, 3)
+    pairs = np.stack([tri[:, [1, 2, 0]], tri[:, [2, 0, 1]]], axis=-1).reshape(-1, 2)
+    pairs.sort(axis=1)
+    keys, inverse = np.unique(pairs[:, 0] * max(n_vertices, 1) + pairs[:, 1], return_inverse=True)
+    edges = np.stack([keys // max(n_vertices, 1), keys % max(n_vertices, 1)], axis=1)
+    return edges.astype(np.uint32), inverse.reshape(-1, 3).astype(np.uint32)
+
+
+def flat_triangle_fraction(mesh: Mesh) -> float:
+    """The fraction of the mesh's triangles whose three vertex normals are equal to
+    DEFERRED_NORMAL_MERGE of their largest component (as the deferred pass merges records)."""
+    if mesh.n_triangles == 0:
+        return 0.0
+    corners = np.asarray(mesh.normals, dtype=np.float64)[np.asarray(mesh.triangles)]  # (m, 3, 3)
+    spread = np.abs(corners - corners[:, :1]).max(axis=(1, 2))
+    scale = np.abs(corners[:, 0]).max(axis=1)
+    return float(np.mean(spread <= DEFERRED_NORMAL_MERGE * scale))
+
+
+class GPUMesh:
+    """Vertex, index and work buffers of one mesh."""
+
+    def __init__(self, ctx: moderngl.Context, mesh: Mesh):
+        self.ctx = ctx
+        n, m = mesh.n_vertices, mesh.n_triangles
+        pos = np.ascontiguousarray(mesh.positions, dtype="f4")
+        nrm = np.ascontiguousarray(mesh.normals, dtype="f4")
+        self.n_vertices, self.n_triangles = n, m
+        self.vbo = ctx.buffer(np.hstack([pos, nrm]).tobytes())
+        self.ibo = ctx.buffer(np.ascontiguousarray(mesh.triangles, dtype="u4").tobytes())
+        self.positions = ctx.buffer(np.hstack([pos, np.ones((n, 1), "f4")]).tobytes())
+        self.normals = ctx.buffer(np.hstack([nrm, np.zeros((n, 1), "f4")]).tobytes())
+        self.projected = ctx.buffer(reserve=max(1, n) * 48)
+        self.radius = float(np.linalg.norm(mesh.positions, axis=1).max()) if n else 0.0
+        #: most triangles are flat (deferred shading's density threshold, _is_deferred)
+        self.flat_faces = flat_triangle_fraction(mesh) >= 0.5
+        self.factors = ctx.buffer(reserve=max(1, m) * 16)
+        # Compute shader (2)'s edge pass: each edge once, its two triangles share the result.
+        edges, triangle_edges = mesh_edges(mesh.triangles, n)
+        self.n_edges = len(edges)
+        self.edges = ctx.buffer(np.ascontiguousarray(edges, dtype="u4").tobytes() or bytes(8))
+        self.triangle_edges = ctx.buffer(
+            np.ascontiguousarray(triangle_edges, dtype="u4").tobytes() or bytes(12)
+        )
+        self.edge_factors = ctx.buffer(reserve=max(1, self.n_edges) * 8)
+        # The draw split written by compute shader (2): triangle lists and indirect commands.
+        self.plain_list = ctx.buffer(reserve=max(1, m) * 4)
+        self.tess_list = ctx.buffer(reserve=max(1, m) * 4)
+        self.tess_factors = ctx.buffer(reserve=max(1, m) * 16)
+        self.wrap_list = ctx.buffer(reserve=max(1, m) * 4)
+        self.wrap_factors = ctx.buffer(reserve=max(1, m) * 16)
+        self.plain_elements = ctx.buffer(reserve=max(1, m) * 12)
+        self.plain_draw = ctx.buffer(reserve=40)  # two DrawElementsIndirect commands
+        self.tess_draw = ctx.buffer(reserve=20)  # the command, then the primitive estimate
+        self.wrap_draw = ctx.buffer(reserve=16)
+        self.batch_tessellated = "llvmpipe" in str(ctx.info.get("GL_RENDERER", "")).lower()
+        # Attribute-less vertex arrays, one per (specialised) program: the vertex stages fetch
+        # the corners from the storage buffers.
+        self._vaos: dict[int, moderngl.VertexArray] = {}
+
+    def vao(self, program: moderngl.Program, index: str | None) -> moderngl.VertexArray:
+        """The vertex array of ``program``, indexed by the split's elements (``"split"``, the
+        plain path), by the mesh's own triangles (``"mesh"``, the direct path) or not at all
+        (``None``, the patches)."""
+        key = (id(program), index)
+        vao = self._vaos.get(key)
+        if vao is None:
+            if index == "mesh":
+                content = [(self.vbo, "3f 3f", "in_position", "in_normal")]
+                # skip_errors: a variant that does not shade (IDs, wireframe) has no in_normal
+                vao = self.ctx.vertex_array(
+                    program, content, index_buffer=self.ibo, skip_errors=True
+                )
+            elif index == "split":
+                vao = self.ctx.vertex_array(
+                    program, [], index_buffer=self.plain_elements, index_element_size=4
+                )
+            else:
+                vao = self.ctx.vertex_array(program, [])
+            self._vaos[key] = vao
+        return vao
+
+    _ARRAYS_RESET = np.array([0, 1, 0, 0], dtype="u4").tobytes()
+    _TESS_RESET = np.array([0, 1, 0, 0, 0], dtype="u4").tobytes()
+
+    def bind(self, *names: str) -> None:
+        """Bind these buffers to their storage-buffer bindings (STORAGE_BINDINGS)."""
+        for name in names:
+            getattr(self, name).bind_to_storage_buffer(STORAGE_BINDINGS[name])
+
+    def reset_draws(self) -> None:
+        """Zero the indirect commands' counts (compute shader (2) fills them)."""
+        m = self.n_triangles
+        self.plain_draw.write(np.array([0, 1, 0, 0, 0, 0, 1, 3 * m, 0, 0], dtype="u4").tobytes())
+        self.tess_draw.write(self._TESS_RESET)
+        self.wrap_draw.write(self._ARRAYS_RESET)
+        self.bind(*_SPLIT_BUFFERS)
+
+    def draw(self, programs: tuple) -> None:
+        """Draw the four lists of the split (indirect draws): the plain triangles directly
+        (those smaller than a pixel shaded at their corners), the tessellated ones as patches,
+        and those that may wrap around the camera as patches with the fragment check.
+
+        ``programs`` is (tessellated, plain, tessellated with the wrap check, plain shaded at
+        the corners), uniforms set.
+        """
+        self.bind("positions", "projected", "ibo", "factors", "normals", "plain_list", "plain_draw")
+        self.vao(programs[1], "split").render_indirect(self.plain_draw, moderngl.TRIANGLES, count=1)
+        self.vao(programs[3], "split").render_indirect(
+            self.plain_draw, moderngl.TRIANGLES, count=1, first=1
+        )
+        self.tess_list.bind_to_storage_buffer(STORAGE_BINDINGS["tess_list"])
+        self._draw_patches(self.vao(programs[0], None), self.tess_draw, self.tess_factors)
+        self.wrap_list.bind_to_storage_buffer(STORAGE_BINDINGS["tess_list"])  # its turn
+        self._draw_patches(self.vao(programs[2], None), self.wrap_draw, self.wrap_factors)
+
+    def draw_direct(self, programs: tuple) -> None:
+        """The direct path: the whole mesh with its own index buffer, projected in the vertex
+        stage (camera and object at rest; ``programs[1]`` specialised with ``u_direct``)."""
+        self.vao(programs[1], "mesh").render(moderngl.TRIANGLES)
+
+    def _draw_patches(self, patches, command: moderngl.Buffer, factors: moderngl.Buffer) -> None:
+        if not self.batch_tessellated:
+            patches.render_indirect(command, moderngl.PATCHES, count=1)
+            return
+        # Mesa's llvmpipe corrupts tessellated draws that generate more than ~1e5 primitives
+        # (patches get mixed up, nondeterministically with several threads): draw the list in
+        # batches of at most TESSELLATION_BATCH_PRIMITIVES estimated primitives.
+        n = int(np.frombuffer(command.read(), "u4")[0]) // 3
+        if n == 0:
+            return
+        f = np.frombuffer(factors.read(n * 16), "f4").reshape(-1, 4)
+        estimate = 1.5 * np.ceil(f[:, 3]) ** 2 + f[:, :3].sum(axis=1) + 1.0
+        batch = np.floor(np.cumsum(estimate) / TESSELLATION_BATCH_PRIMITIVES).astype(np.int64)
+        cuts = np.flatnonzero(np.diff(batch)) + 1
+        for start, stop in zip(np.r_[0, cuts], np.r_[cuts, n], strict=True):
+            patches.render(moderngl.PATCHES, vertices=3 * int(stop - start), first=3 * int(start))
+
+    def estimated_primitives(self) -> tuple[int, int]:
+        """Primitives the last split will draw, all and those of the tessellated triangles:
+        its plain triangles and the tessellated ones' estimate (compute shader (2), as
+        :meth:`_draw_patches` estimates them; reads the GPU)."""
+        plain = np.frombuffer(self.plain_draw.read(), "u4")
+        tessellated = int(np.frombuffer(self.tess_draw.read(), "u4")[4])
+        return (int(plain[0]) + int(plain[5])) // 3 + tessellated, tessellated
+
+    def draw_counts(self) -> tuple[int, int, int, int]:
+        """(plain, tessellated, tessellated that may wrap, plain shaded at the corners)
+        triangle counts of the last split (reads the GPU)."""
+        plain = np.frombuffer(self.plain_draw.read(), "u4")
+        tess, wrap = (
+            int(np.frombuffer(b.read(), "u4")[0]) // 3 for b in (self.tess_draw, self.wrap_draw)
+        )
+        return int(plain[0]) // 3, tess, wrap, int(plain[5]) // 3
+
+    def release(self) -> None:
+        for vao in self._vaos.values():
+            vao.release()
+        self._vaos.clear()
+        for obj in (
+            self.plain_list,
+            self.plain_elements,
+            self.tess_list,
+            self.tess_factors,
+            self.wrap_list,
+            self.wrap_factors,
+            self.plain_draw,
+            self.tess_draw,
+            self.wrap_draw,
+            self.vbo,
+            self.ibo,
+            self.positions,
+            self.normals,
+            self.projected,
+            self.factors,
+            self.edges,
+            self.triangle_edges,
+            self.edge_factors,
+        ):
+            obj.release()
