@@ -71,6 +71,8 @@ class MovingObjects:
         #: by scene object (weakly: released once the program drops the object)
         self._states: ResourceCache[_History] = ResourceCache(_History.release)
         self._dummy_table = ctx.buffer(np.zeros((3, 2, 4), "f4").tobytes())
+        #: by mesh: the vertices the spin check uses (_spin_check_points)
+        self._spin_points: ResourceCache[np.ndarray] = ResourceCache(lambda _: None)
 
     def forget_history(self) -> None:
         """Drop every object's retarded-time history (the next frame starts from guess 1)."""
@@ -145,7 +147,7 @@ class MovingObjects:
             return u
         motion = obj.motion
         if spin_kind == "constant":
-            self._check_spin_speed(obj, motion, spin, t_hat)
+            self._check_spin_speed(obj, self._spin_check_points(obj.mesh), motion, spin, t_hat)
         state = self._state(obj, n_vertices)
         if motion_kind == "uniform":
             origin = np.asarray(motion.position(t_hat), dtype=np.float64) - f
@@ -204,10 +206,27 @@ class MovingObjects:
             state.times = [t_hat, *state.times][:2]
         return u
 
+    def _spin_check_points(self, mesh) -> np.ndarray:
+        """The points of ``mesh`` that :func:`spinning_vertex_speed` checks, once per mesh: its
+        sample of at most 4096 vertices and the corners of the mesh's bounding box (given these
+        it checks exactly the same points as given every vertex)."""
+        points = self._spin_points.get(mesh)
+        if points is None:
+            positions = np.asarray(mesh.positions)
+            sample = (
+                positions[:: max(1, len(positions) // 4096)] if len(positions) > 4096 else positions
+            )
+            lo, hi = positions.min(axis=0), positions.max(axis=0)
+            corners = np.array(
+                [[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]
+            )
+            points = self._spin_points.put(mesh, np.vstack([sample, corners]).astype(np.float64))
+        return points
+
     @staticmethod
-    def _check_spin_speed(obj, motion, spin, t_hat: float) -> None:
+    def _check_spin_speed(obj, points: np.ndarray, motion, spin, t_hat: float) -> None:
         """Refuse a spin that moves vertices faster than light (eq 13 would be meaningless)."""
-        speed = spinning_vertex_speed(obj.mesh.positions, motion, spin, t_hat)
+        speed = spinning_vertex_speed(points, motion, spin, t_hat)
         if not speed < 1.0:
             raise ObjectSceneError(
                 obj,

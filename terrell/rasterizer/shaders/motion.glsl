@@ -42,6 +42,10 @@ struct MotionState {
     vec3 beta;        // dg/dt
     float inv_gamma;  // 1/gamma(t)
     double proper_time;
+    // the rates of change with the delay d (d/dd = -d/dt), for Newton's F'(d)
+    dvec3 origin_rate;     // -beta, of the interpolant
+    vec3 beta_rate;        // -dbeta/dt
+    float inv_gamma_rate;  // -d(1/gamma)/dt
 };
 
 MotionState motion_at(double d) {
@@ -70,11 +74,23 @@ MotionState motion_at(double d) {
         vec4 b = mix(b0, b1, float(s));
         m.beta = b.xyz;
         m.inv_gamma = b.w;
+        // the interpolants' derivatives in d (the Hermite basis' derivatives / step)
+        double g00 = 6.0 * s2 - 6.0 * s;
+        double g10 = 3.0 * s2 - 4.0 * s + 1.0;
+        double g11 = 3.0 * s2 - 2.0 * s;
+        dvec4 rate = (g00 * (dvec4(a0) - dvec4(a1)) + g10 * m0 + g11 * m1) / u_table_step;
+        m.origin_rate = rate.xyz;
+        vec4 b_rate = (b1 - b0) / float(u_table_step);
+        m.beta_rate = b_rate.xyz;
+        m.inv_gamma_rate = b_rate.w;
     } else {
         m.origin = u_origin_now - dvec3(u_object_velocity) * d;
         m.beta = u_object_velocity;
         m.inv_gamma = u_object_inv_gamma;
         m.proper_time = u_proper_time_now - d * double(u_object_inv_gamma);
+        m.origin_rate = -dvec3(u_object_velocity);
+        m.beta_rate = vec3(0.0);
+        m.inv_gamma_rate = 0.0;
     }
     return m;
 }
@@ -115,6 +131,23 @@ mat3 spin_at(double d, MotionState m) {
     return u_rotation;
 }
 
+// d(R P)/dd of the rotated point RP = R P: constant spin turns at u_spin_rate per unit proper
+// time, d tau/dd = -1/gamma; a tabulated spin by the difference of its two samples (a slope
+// for Newton's step only: the iteration converges to the root of the exact F either way).
+vec3 spin_rate_at(double d, MotionState m, vec3 P, vec3 RP) {
+    if (u_spin_kind == 1) {
+        return -(u_spin_rate * m.inv_gamma) * cross(u_spin_axis, RP);
+    }
+    if (u_spin_kind == 2) {
+        double u = (d - u_table_start) / u_table_step;
+        int i = clamp(int(floor(u)), 0, u_table_samples - 2);
+        mat3 r0 = quaternion_rotation(normalize(motion_table[2 * u_table_samples + i]));
+        mat3 r1 = quaternion_rotation(normalize(motion_table[2 * u_table_samples + i + 1]));
+        return (r1 * P - r0 * P) / float(u_table_step);
+    }
+    return vec3(0.0);
+}
+
 // Eq 13 relative to the camera: h(t) - f = g - f + R P + (1/gamma - 1)(n.RP) n, written as
 // - (beta.RP) beta / (1 + 1/gamma), which is stable at beta -> 0 and beta -> 1.
 dvec3 emission_offset_d(vec3 P, double d) {
@@ -123,18 +156,35 @@ dvec3 emission_offset_d(vec3 P, double d) {
     return m.origin + dvec3(RP - dot(m.beta, RP) / (1.0 + m.inv_gamma) * m.beta);
 }
 
+// The same and its rate of change with the delay, dh/dd (= -dh/dt, the point's velocity
+// reversed): the derivative of each term of eq 13 (CPU twin:
+// terrell/physics/retarded.py, emission_offset_rate).
+dvec3 emission_offset_and_rate(vec3 P, double d, out dvec3 rate) {
+    MotionState m = motion_at(d);
+    vec3 RP = spin_at(d, m) * P;
+    vec3 RP_rate = spin_rate_at(d, m, P, RP);
+    float k_den = 1.0 + m.inv_gamma;
+    float k = dot(m.beta, RP) / k_den;  // the contraction term is -k beta
+    float k_rate = (dot(m.beta_rate, RP) + dot(m.beta, RP_rate)) / k_den
+                   - k * m.inv_gamma_rate / k_den;
+    rate = m.origin_rate + dvec3(RP_rate - k_rate * m.beta - k * m.beta_rate);
+    return m.origin + dvec3(RP - k * m.beta);
+}
+
 vec3 emission_offset(vec3 P, float d) {
     return vec3(emission_offset_d(P, double(d)));
 }
 
-// The retarded delay d of object-frame point P: d = |h(t^ - d) - f(t^)| (eq 14, 15).
-// Returns d; iterations and convergence through out parameters.
-float retarded_delay(vec3 P, float d0, out int iterations, out bool converged) {
+// The retarded delay d of object-frame point P: d = |h(t^ - d) - f(t^)| (eq 14, 15), and the
+// emission offset r = h(t^ - d) - f(t^) there. Returns d; iterations and convergence through
+// out parameters.
+float retarded_delay(vec3 P, float d0, out int iterations, out bool converged, out vec3 r_out) {
     iterations = 0;
     converged = false;
     if (u_motion_kind == 0) {
         converged = true;
-        return length(relative_position(P));
+        r_out = relative_position(P);
+        return length(r_out);
     }
     if (u_solver == 0) {
         // Uniform motion, no spin: r(d) = r0 - beta d, |r(d)| = d (PAPER.md §5).
@@ -146,7 +196,9 @@ float retarded_delay(vec3 P, float d0, out int iterations, out bool converged) {
         double root = sqrt(b * b + a * c);
         iterations = 1;
         converged = true;
-        return float(b <= 0.0 ? (root - b) / a : c / (b + root));
+        double d = b <= 0.0 ? (root - b) / a : c / (b + root);
+        r_out = vec3(r0 - beta * d);
+        return float(d);
     }
     // Tabulated motion: the delay window [start, end] provably holds the solution
     // (motion_table.delay_window); guesses and iterates are kept inside it.
@@ -157,26 +209,31 @@ float retarded_delay(vec3 P, float d0, out int iterations, out bool converged) {
         hi = u_table_start + u_table_step * double(u_table_samples - 1);
     }
     double d = clamp(double(d0), lo, hi);
+    dvec3 r;
     for (int k = 0; k < u_max_iterations; ++k) {
         iterations = k + 1;
-        dvec3 r = emission_offset_d(P, d);
+        dvec3 rate;
+        r = emission_offset_and_rate(P, d, rate);
         double len = length(r);
         double next;
         if (u_solver == 2) {
             next = len;  // eq 14
         } else {
-            // Newton on F(d) = d - |r(d)|; F'(d) = 1 + r^.dh/dt, dh/dt by a difference.
-            double eps = 1e-4 * (1.0 + d);
-            dvec3 velocity = (r - emission_offset_d(P, d + eps)) / eps;
-            double slope = 1.0 + dot(r, velocity) / max(len, 1e-30);
+            // Newton on F(d) = d - |r(d)|: F'(d) = 1 - r^.dr/dd
+            double slope = 1.0 - dot(r, rate) / max(len, 1e-30);
             next = d - (d - len) / max(slope, 1e-4);
         }
         next = clamp(next, lo, hi);
+        // r at the new delay to first order (its error, |r''| (next - d)^2 / 2 < |r''| delta^2,
+        // is far below the iteration's own)
+        r += rate * (next - d);
         if (abs(next - d) < double(u_delta)) {  // eq 15
             converged = true;
+            r_out = vec3(r);
             return float(next);
         }
         d = next;
     }
+    r_out = vec3(r);
     return float(d);
 }

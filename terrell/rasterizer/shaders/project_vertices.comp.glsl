@@ -43,8 +43,7 @@ void main() {
         } else if (u_initial_guess == 2 && u_history_frames == 1) {
             d0 = h.x + u_since_last;
         }
-        d = retarded_delay(P, d0, iterations, converged);
-        r = emission_offset(P, d);
+        d = retarded_delay(P, d0, iterations, converged, r);
         history[i] = u_history_shift != 0 ? vec2(d, h.x) : vec2(d, h.y);
         atomicAdd(counters[0], uint(iterations));
         atomicMax(counters[2], uint(iterations));

@@ -44,8 +44,7 @@ void main() {
         d = length(q);
     } else {
         int iterations;
-        d = retarded_delay(P, d, iterations, converged);
-        q = emission_offset(P, d);
+        d = retarded_delay(P, d, iterations, converged, q);
     }
     v_valid = converged ? 1.0 : 0.0;
     v_xyz = u_gouraud != 0 ? surface_xyz(q, N, d) : vec3(0.0);

@@ -183,8 +183,9 @@ vec3 midpoint_offset(vec3 P, float delay_a, float delay_b) {
     }
     int iterations;
     bool converged;
-    float d = retarded_delay(P, 0.5 * (delay_a + delay_b), iterations, converged);
-    return emission_offset(P, d);
+    vec3 r;
+    retarded_delay(P, 0.5 * (delay_a + delay_b), iterations, converged, r);
+    return r;
 }
 
 // The factor of the edge between vertices a and b and its EDGE_* flags.
