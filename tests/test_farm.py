@@ -75,10 +75,11 @@ def test_two_workers_are_bit_identical_to_one_process(one_process, tmp_path, cap
     _assert_identical(_frames(out), one_process)
 
 
-def test_two_frame_rebuild_would_not_be_identical(gl, one_process):
-    """Why the whole history is replayed: rendering only the two frames before a run's first
-    (the obvious rebuild) leaves the last bits of the delays, and so of some frames, different
-    (and the replay of every earlier frame gives the same frame bit for bit)."""
+def test_history_replay_is_bit_identical(gl, one_process):
+    """A worker starting at frame k replays the whole history (compute shader (1) for every
+    earlier frame) and then renders frame k bit for bit as one process does. Rendering only
+    the two frames before it (the obvious rebuild) is not relied on: whether it leaves the last
+    bits of the delays the same depends on how far the solver converges from each start."""
     from terrell.animation import frame_times
     from terrell.rasterizer.history import replay_history
     from terrell.scene import load_scene
@@ -86,20 +87,13 @@ def test_two_frame_rebuild_would_not_be_identical(gl, one_process):
     scene = load_scene(MOVING)
     times = frame_times(scene, **{k: v for k, v in FRAMES.items() if k != "size"})
     size = FRAMES["size"]
-    differs = 0
     for k in range(2, 10):
-        gl.forget_history()
-        for j in (k - 2, k - 1):
-            gl.render(scene, time=times[j], size=size)
-        rebuilt = gl.render(scene, time=times[k], size=size).image
-        differs += int(not np.array_equal(rebuilt, one_process[k]))
         gl.forget_history()
         for j in range(k):
             replay_history(gl, scene, times[j], size)
         replayed = gl.render(scene, time=times[k], size=size).image
         assert np.array_equal(replayed, one_process[k]), f"frame {k} after the replay"
     gl.forget_history()
-    assert differs >= 1
 
 
 @pytest.mark.parametrize("exposure", [None, "auto"])

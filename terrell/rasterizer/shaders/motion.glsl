@@ -157,8 +157,8 @@ dvec3 emission_offset_d(vec3 P, double d) {
 }
 
 // The same and its rate of change with the delay, dh/dd (= -dh/dt, the point's velocity
-// reversed): the derivative of each term of eq 13 (CPU twin:
-// terrell/physics/retarded.py, emission_offset_rate).
+// reversed): the derivative of each term of eq 13 (CPU twin: -vertex_velocities in
+// terrell/physics/motion.py, which the NumPy solver's Newton uses).
 dvec3 emission_offset_and_rate(vec3 P, double d, out dvec3 rate) {
     MotionState m = motion_at(d);
     vec3 RP = spin_at(d, m) * P;
