@@ -10,9 +10,21 @@ import numpy as np
 from ..scene.meshes import Mesh
 from ..tolerances import DEFERRED_NORMAL_MERGE, TESSELLATION_BATCH_PRIMITIVES
 
-__all__ = ["GPUMesh", "STORAGE_BINDINGS", "WORKGROUP", "mesh_edges"]
+__all__ = ["GPUMesh", "MeshUses", "STORAGE_BINDINGS", "WORKGROUP", "mesh_edges"]
 
 WORKGROUP = 64  # local_size_x of the compute shaders
+#: A mesh's buffers that do not change from frame to frame (shared by its uses).
+_VERTEX_BUFFERS = (
+    "vbo",
+    "ibo",
+    "positions",
+    "normals",
+    "radius",
+    "flat_faces",
+    "n_edges",
+    "edges",
+    "triangle_edges",
+)
 #: The shaders' storage-buffer bindings of a mesh's buffers (the tessellated lists are also
 #: bound to binding 8 in turn for their draws).
 STORAGE_BINDINGS = {
@@ -83,30 +95,42 @@ def flat_triangle_fraction(mesh: Mesh) -> float:
 
 
 class GPUMesh:
-    """Vertex, index and work buffers of one mesh."""
+    """Vertex, index and work buffers of one mesh.
 
-    def __init__(self, ctx: moderngl.Context, mesh: Mesh):
+    The work buffers (compute shader (1)'s projected vertices, compute shader (2)'s factors
+    and draw split) hold one object's frame. Objects that share a mesh each get their own
+    work buffers (:class:`MeshUses`), which share the first one's vertex and index buffers
+    (``shared``), so that every object's compute stages can run before any draw.
+    """
+
+    def __init__(self, ctx: moderngl.Context, mesh: Mesh | None, shared: GPUMesh | None = None):
         self.ctx = ctx
-        n, m = mesh.n_vertices, mesh.n_triangles
-        pos = np.ascontiguousarray(mesh.positions, dtype="f4")
-        nrm = np.ascontiguousarray(mesh.normals, dtype="f4")
+        source = mesh if shared is None else shared
+        n, m = source.n_vertices, source.n_triangles
         self.n_vertices, self.n_triangles = n, m
-        self.vbo = ctx.buffer(np.hstack([pos, nrm]).tobytes())
-        self.ibo = ctx.buffer(np.ascontiguousarray(mesh.triangles, dtype="u4").tobytes())
-        self.positions = ctx.buffer(np.hstack([pos, np.ones((n, 1), "f4")]).tobytes())
-        self.normals = ctx.buffer(np.hstack([nrm, np.zeros((n, 1), "f4")]).tobytes())
+        self.owns_vertices = shared is None
+        if shared is None:
+            pos = np.ascontiguousarray(mesh.positions, dtype="f4")
+            nrm = np.ascontiguousarray(mesh.normals, dtype="f4")
+            self.vbo = ctx.buffer(np.hstack([pos, nrm]).tobytes())
+            self.ibo = ctx.buffer(np.ascontiguousarray(mesh.triangles, dtype="u4").tobytes())
+            self.positions = ctx.buffer(np.hstack([pos, np.ones((n, 1), "f4")]).tobytes())
+            self.normals = ctx.buffer(np.hstack([nrm, np.zeros((n, 1), "f4")]).tobytes())
+            self.radius = float(np.linalg.norm(mesh.positions, axis=1).max()) if n else 0.0
+            #: most triangles are flat (deferred shading's density threshold, _is_deferred)
+            self.flat_faces = flat_triangle_fraction(mesh) >= 0.5
+            # Compute shader (2)'s edge pass: each edge once, its two triangles share the result.
+            edges, triangle_edges = mesh_edges(mesh.triangles, n)
+            self.n_edges = len(edges)
+            self.edges = ctx.buffer(np.ascontiguousarray(edges, dtype="u4").tobytes() or bytes(8))
+            self.triangle_edges = ctx.buffer(
+                np.ascontiguousarray(triangle_edges, dtype="u4").tobytes() or bytes(12)
+            )
+        else:
+            for name in _VERTEX_BUFFERS:
+                setattr(self, name, getattr(shared, name))
         self.projected = ctx.buffer(reserve=max(1, n) * 48)
-        self.radius = float(np.linalg.norm(mesh.positions, axis=1).max()) if n else 0.0
-        #: most triangles are flat (deferred shading's density threshold, _is_deferred)
-        self.flat_faces = flat_triangle_fraction(mesh) >= 0.5
         self.factors = ctx.buffer(reserve=max(1, m) * 16)
-        # Compute shader (2)'s edge pass: each edge once, its two triangles share the result.
-        edges, triangle_edges = mesh_edges(mesh.triangles, n)
-        self.n_edges = len(edges)
-        self.edges = ctx.buffer(np.ascontiguousarray(edges, dtype="u4").tobytes() or bytes(8))
-        self.triangle_edges = ctx.buffer(
-            np.ascontiguousarray(triangle_edges, dtype="u4").tobytes() or bytes(12)
-        )
         self.edge_factors = ctx.buffer(reserve=max(1, self.n_edges) * 8)
         # The draw split written by compute shader (2): triangle lists and indirect commands.
         self.plain_list = ctx.buffer(reserve=max(1, m) * 4)
@@ -232,14 +256,30 @@ class GPUMesh:
             self.plain_draw,
             self.tess_draw,
             self.wrap_draw,
-            self.vbo,
-            self.ibo,
-            self.positions,
-            self.normals,
             self.projected,
             self.factors,
-            self.edges,
-            self.triangle_edges,
             self.edge_factors,
         ):
             obj.release()
+        if self.owns_vertices:
+            for name in ("vbo", "ibo", "positions", "normals", "edges", "triangle_edges"):
+                getattr(self, name).release()
+
+
+class MeshUses:
+    """The GPU buffers of one mesh for each object of a frame that uses it: use ``k`` is the
+    k-th object's (made when first needed); all share use 0's vertex and index buffers."""
+
+    def __init__(self, ctx: moderngl.Context, mesh: Mesh):
+        self.ctx = ctx  # not the mesh: the cache holds it weakly
+        self.uses = [GPUMesh(ctx, mesh)]
+
+    def use(self, k: int) -> GPUMesh:
+        while len(self.uses) <= k:
+            self.uses.append(GPUMesh(self.ctx, None, shared=self.uses[0]))
+        return self.uses[k]
+
+    def release(self) -> None:
+        for gm in reversed(self.uses):  # use 0 owns the shared buffers: last
+            gm.release()
+        self.uses.clear()

@@ -65,9 +65,6 @@ def replay_history(
     size : (int, int), optional
         (width, height) of the frame (as given to :meth:`Renderer.render`).
     """
-    from .gpu_mesh import WORKGROUP
-    from .programs import set_uniform_on
-
     objects = history_objects(scene)
     if not objects:
         return
@@ -75,14 +72,8 @@ def replay_history(
     r = renderer
     with r.ctx:
         cam_uniforms = r._camera_uniforms(cam, r._max_factor(scene))
-        for obj in objects:
-            gm = r._gpu_mesh(obj.mesh)
-            obj_uniforms = r._object_uniforms(scene, obj, gm, cam, advance=True)
-            motion = r._motion_constants(obj_uniforms, cam_uniforms)
-            project = r.programs.compute("project_vertices.comp.glsl", motion)
-            for name, value in {**r._camera_caps(cam), **cam_uniforms, **obj_uniforms}.items():
-                set_uniform_on(project, name, value)
-            gm.bind("positions", "projected")
-            set_uniform_on(project, "u_count", gm.n_vertices)
-            project.run(group_x=max(1, -(-gm.n_vertices // WORKGROUP)))
-        r.ctx.memory_barrier()
+        keep = {id(obj) for obj in objects}
+        plans = [
+            p for p in r._plan_frame(scene, cam, cam_uniforms, advance=True) if id(p.obj) in keep
+        ]
+        r._run_compute(plans, cam, cam_uniforms, scene.image.tessellation, project_only=True)

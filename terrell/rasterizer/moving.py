@@ -55,6 +55,7 @@ class _History:
     buffer: moderngl.Buffer
     times: list[float] = field(default_factory=list)  # most recent first, at most two
     table: moderngl.Buffer | None = None  # MotionTable.data, (3, samples, 4) float32
+    table_in_use: bool = False  # this frame's motion is tabulated (else closed form)
 
     def release(self) -> None:
         self.buffer.release()
@@ -67,7 +68,8 @@ class MovingObjects:
 
     def __init__(self, ctx: moderngl.Context):
         self.ctx = ctx
-        self.counters = ctx.buffer(reserve=16)
+        #: the frame's retarded-time counters, four per moving object (begin_frame)
+        self.counters = ctx.buffer(reserve=16 * 16)
         #: by scene object (weakly: released once the program drops the object)
         self._states: ResourceCache[_History] = ResourceCache(_History.release)
         self._dummy_table = ctx.buffer(np.zeros((3, 2, 4), "f4").tobytes())
@@ -143,7 +145,6 @@ class MovingObjects:
                 u_object_inv_gamma=1.0,
                 u_proper_time_now=float(t_hat),  # a clock at rest in the world shows t
             )
-            self._dummy_table.bind_to_storage_buffer(MOTION_TABLE_BINDING)
             return u
         motion = obj.motion
         if spin_kind == "constant":
@@ -159,7 +160,7 @@ class MovingObjects:
                 u_object_inv_gamma=float(inverse_gamma_of(beta)),
                 u_proper_time_now=float(motion.proper_time(t_hat)),
             )
-            self._dummy_table.bind_to_storage_buffer(MOTION_TABLE_BINDING)
+            state.table_in_use = False
         else:
             try:
                 table = MotionTable.build(motion, spin, radius, f, t_hat)
@@ -171,7 +172,7 @@ class MovingObjects:
                     state.table.release()
                 state.table = self.ctx.buffer(reserve=len(data))
             state.table.write(data)
-            state.table.bind_to_storage_buffer(MOTION_TABLE_BINDING)
+            state.table_in_use = True
             origin = np.asarray(motion.position(t_hat), dtype=np.float64) - f
             u.update(
                 u_offset=tuple(origin),
@@ -199,9 +200,6 @@ class MovingObjects:
             u_since_last=float(since_last),
             u_extrapolation=float(extrapolation),
         )
-        state.buffer.bind_to_storage_buffer(5)
-        self.counters.write(np.zeros(4, "u4").tobytes())
-        self.counters.bind_to_storage_buffer(6)
         if advance and not same_frame:
             state.times = [t_hat, *state.times][:2]
         return u
@@ -235,8 +233,39 @@ class MovingObjects:
                 "slow the spin or the object",
             )
 
-    def read_counters(self, obj, n_vertices: int, settings) -> RetardedStats:
-        total, unconverged, most, _ = np.frombuffer(self.counters.read(), "u4")
+    def outside_view(self, obj, radius: float, cam: FrameCamera) -> bool:
+        """Whether every point ``obj`` can show this frame lies beyond one edge of the image."""
+        return False
+
+    def begin_frame(self, slots: int) -> None:
+        """Zero the counters of ``slots`` moving objects (one write for the frame)."""
+        size = 16 * max(1, slots)
+        if self.counters.size < size:
+            self.counters.release()
+            self.counters = self.ctx.buffer(reserve=2 * size)
+        self.counters.write(bytes(size))
+
+    def bind(self, obj) -> None:
+        """Bind ``obj``'s retarded-time history (binding 5), the frame's counters (6) and its
+        motion table (22) for its compute stages and draws."""
+        state = self._states.get(obj)
+        table = None
+        if state is not None:
+            state.buffer.bind_to_storage_buffer(5)
+            if state.table_in_use:
+                table = state.table
+        self.counters.bind_to_storage_buffer(6)
+        (table or self._dummy_table).bind_to_storage_buffer(MOTION_TABLE_BINDING)
+
+    def read_counters(self, slots: int) -> np.ndarray:
+        """The frame's counters, ``(slots, 4)`` uint32 (one read, after every dispatch)."""
+        if slots == 0:
+            return np.zeros((0, 4), "u4")
+        return np.frombuffer(self.counters.read(16 * slots), "u4").reshape(slots, 4)
+
+    def stats(self, obj, n_vertices: int, settings, counters: np.ndarray) -> RetardedStats:
+        """``obj``'s :class:`RetardedStats` from its row of :meth:`read_counters`."""
+        total, unconverged, most, _ = (int(c) for c in counters)
         return RetardedStats(
             solver=self.solver_for(obj, settings),
             initial_guess=getattr(settings, "initial_guess", "extrapolate"),

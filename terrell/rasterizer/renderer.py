@@ -56,6 +56,7 @@ from ..tolerances import (
 )
 from .albedo import AlbedoResources
 from .baseline import PlainPipeline, rest_frame_rgb
+from .compute_pass import ComputePass, all_at_rest
 from .context import (
     GLExtras,
     create_context,
@@ -66,7 +67,9 @@ from .context import (
 )
 from .effects import effect_defines, render_view
 from .frame_guard import restores_on_failure, warn_unseen
-from .gpu_mesh import WORKGROUP, GPUMesh
+from .frame_plan import ObjectPlan
+from .frame_profile import NO_PROFILE
+from .gpu_mesh import GPUMesh, MeshUses
 from .lut import (
     LUT_2D_UNIT,
     SpectralLUT,
@@ -148,10 +151,13 @@ class Renderer:
         self.view_culling = True
         register_includes(self.ctx)
         self.programs = ShaderVariants(self.ctx)
+        self.compute = ComputePass(self.ctx, self.programs)
+        #: a FrameProfile (frame_profile.py) to record where each frame's time goes
+        self.profile = NO_PROFILE
         # The most common variants (an object at rest, Phong) now, so that a broken shader
         # fails here; the others are compiled when first needed.
         rest = {"u_motion_kind": 0}
-        self._compute_programs(rest, "adaptive")
+        self.compute.programs_for(rest, "adaptive")
         self._draw_programs(self._draw_constants(rest, gouraud=False, emission=False), ())
         self.lut = SpectralLUT(self.ctx)
         self.lut2d = SpectralLUT2D(self.ctx)
@@ -160,7 +166,7 @@ class Renderer:
         self.albedo = AlbedoResources(self.ctx)  # vertex colours and textures (albedo.py)
         self.lut2d.sync()
         #: the meshes' GPU buffers, released once the program drops the Mesh (weak keys)
-        self._meshes: ResourceCache[GPUMesh] = ResourceCache(self._release_mesh)
+        self._meshes: ResourceCache[MeshUses] = ResourceCache(self._release_mesh)
         self._targets = RenderTargets(self.ctx, self.gl)
         self._plain: PlainPipeline | None = None
         self._deferred_buffer: moderngl.Buffer | None = None
@@ -175,14 +181,18 @@ class Renderer:
 
     # -- resources -------------------------------------------------------------------------
 
-    def _gpu_mesh(self, mesh: Mesh) -> GPUMesh:
-        gm = self._meshes.get(mesh)
-        return gm if gm is not None else self._meshes.put(mesh, GPUMesh(self.ctx, mesh))
+    def _gpu_mesh(self, mesh: Mesh, use: int = 0) -> GPUMesh:
+        """The buffers of ``mesh`` for its ``use``-th object in a frame (gpu_mesh.py)."""
+        uses = self._meshes.get(mesh)
+        if uses is None:
+            uses = self._meshes.put(mesh, MeshUses(self.ctx, mesh))
+        return uses.use(use)
 
-    def _release_mesh(self, gm: GPUMesh) -> None:
+    def _release_mesh(self, uses: MeshUses) -> None:
         if self._plain is not None:
-            self._plain.forget(gm)
-        gm.release()
+            for gm in uses.uses:
+                self._plain.forget(gm)
+        uses.release()
 
     def _primitives_query(self, index: int) -> moderngl.Query:
         """The reusable primitives-generated query of a frame's ``index``-th draw."""
@@ -321,16 +331,11 @@ class Renderer:
             "u_deferred": int(deferred and colour),
         }
 
-    @staticmethod
-    def _all_at_rest(motion: dict) -> bool:
-        """The object and the camera are both at rest (from :meth:`_motion_constants`)."""
-        return motion["u_motion_kind"] == 0 and "u_beta" in motion
-
     def _is_direct(self, motion: dict) -> bool:
         """Camera and object at rest: the mesh is drawn directly with the ordinary
         perspective transform in the vertex stage, without compute passes (eq 3-7 reduce to
         it, and no edge needs splitting)."""
-        return self.direct_at_rest and self._all_at_rest(motion)
+        return self.direct_at_rest and all_at_rest(motion)
 
     def _draw_programs(self, constants: dict, defines: tuple[str, ...]) -> tuple:
         """(tessellated, plain, tessellated with the wrap check, plain shaded at the corners)
@@ -373,56 +378,60 @@ class Renderer:
 
     def _colour_defines(self, motion: dict) -> tuple[str, ...]:
         """An object at rest seen by a camera at rest: η = 1, the colours are constants."""
-        return ("REST_FRAME_COLOURS",) if self._all_at_rest(motion) else ()
+        return ("REST_FRAME_COLOURS",) if all_at_rest(motion) else ()
 
-    def _compute_programs(self, motion: dict, mode: str) -> tuple:
-        if self._all_at_rest(motion):
-            # Camera and object at rest: the projection is the ordinary perspective, every
-            # edge is drawn exactly straight and eq 10/11 find nothing to split (S = S'
-            # exactly); the factor pass only needs to split the draw.
-            mode = "off"
-        project = self.programs.compute("project_vertices.comp.glsl", motion)
-        constants = {**motion, "u_mode": _MODE_CODE[mode]}
-        factors = self.programs.compute("tessellation_factors.comp.glsl", constants)
-        edges = None
-        if mode != "off":
-            edges = self.programs.compute(
-                "tessellation_factors.comp.glsl", constants, defines=("EDGE_PASS",)
-            )
-        return project, edges, factors
+    # -- the frame's plan (frame_plan.py) ----------------------------------------------------
 
-    # -- rendering -------------------------------------------------------------------------
+    def _plan_frame(
+        self, scene: Scene, cam: FrameCamera, cam_uniforms: dict, advance: bool, force: bool = False
+    ) -> list[ObjectPlan]:
+        """Each object's plan: its buffers, uniforms, specialisation and path (the CPU side
+        of the frame, before any dispatch). ``force``: the compute stages also for the
+        direct path and culled objects (:meth:`project` reads their results)."""
+        uses: dict[int, int] = {}  # by mesh: objects so far (each gets its own work buffers)
+        plans = []
+        slots = 0
+        for index, obj in enumerate(scene.objects):
+            k = uses.get(id(obj.mesh), 0)
+            uses[id(obj.mesh)] = k + 1
+            plan = ObjectPlan(index, obj, self._gpu_mesh(obj.mesh, k))
+            with self.profile.object(obj.name):
+                try:
+                    plan.uniforms = self._object_uniforms(scene, obj, plan.gpu, cam, advance)
+                except NoRetardedTime as exc:  # it cannot be seen at this t̂: warn, draw nothing
+                    if force:
+                        raise
+                    if advance:
+                        warn_unseen(scene, obj, exc)
+                    plan.unseen = True
+                    plans.append(plan)
+                    continue
+                plan.motion = self._motion_constants(plan.uniforms, cam_uniforms)
+                plan.moving = plan.uniforms["u_motion_kind"] != 0
+                if plan.moving:
+                    plan.counter_slot = slots
+                    plan.uniforms["u_counter_slot"] = slots
+                    slots += 1
+                plan.direct = self._is_direct(plan.motion) and not force
+                if self.view_culling and not force:
+                    plan.culled = self.moving.outside_view(obj, plan.gpu.radius, cam)
+            plans.append(plan)
+        self.moving.begin_frame(slots)
+        return plans
 
     def _run_compute(
         self,
-        gm: GPUMesh,
-        uniforms: dict[str, object],
-        mode: str,
-        motion: dict,
+        plans: list[ObjectPlan],
         cam: FrameCamera,
-        force: bool = False,
+        cam_uniforms: dict,
+        mode: str,
+        project_only: bool = False,
     ) -> None:
-        """Compute shaders (1) and (2) for one object; nothing for the direct path unless
-        ``force`` (:meth:`project` reads their results)."""
-        if self._is_direct(motion) and not force:
-            return
-        project, edges, factors = self._compute_programs(motion, mode)
-        for name, value in {**self._camera_caps(cam), **uniforms}.items():
-            set_uniform_on((project, edges, factors), name, value)
-        gm.bind("positions", "projected", "ibo", "factors")
-        gm.bind("edge_factors", "edges", "triangle_edges")  # compute shader (2)'s edge pass
-        set_uniform_on(project, "u_count", gm.n_vertices)
-        project.run(group_x=max(1, -(-gm.n_vertices // WORKGROUP)))
-        self.ctx.memory_barrier(moderngl.SHADER_STORAGE_BARRIER_BIT)
-        if edges is not None:
-            set_uniform_on(edges, "u_count", gm.n_edges)
-            edges.run(group_x=max(1, -(-gm.n_edges // WORKGROUP)))
-            self.ctx.memory_barrier(moderngl.SHADER_STORAGE_BARRIER_BIT)
-        set_uniform_on(factors, "u_count", gm.n_triangles)
-        gm.reset_draws()
-        factors.run(group_x=max(1, -(-gm.n_triangles // WORKGROUP)))
-        # the lists feed storage reads and the indirect commands feed the draws
-        self.ctx.memory_barrier(moderngl.ALL_BARRIER_BITS)
+        """The compute stages of every planned object (compute_pass.py)."""
+        frame = {**self._camera_caps(cam), **cam_uniforms}
+        self.compute.run(
+            plans, frame, mode, lambda p: self.moving.bind(p.obj), self.profile, project_only
+        )
 
     def _object_uniforms(
         self, scene: Scene, obj, gm: GPUMesh, cam: FrameCamera, advance: bool
@@ -562,27 +571,53 @@ class Renderer:
         target = self._render_target(
             (cam.width, cam.height), scene.image.samples if samples is None else samples
         )
-        max_factor = self._max_factor(scene)
-        cam_uniforms = self._camera_uniforms(cam, max_factor)
-        shading = self._shading_uniforms(scene)
-        materials = [
-            self._material_uniforms(scene, obj.material, classify_motion(obj)[0] != "static")
-            for obj in scene.objects
-        ]
-        albedos = [  # per-pixel albedo: vertex colours, textures (albedo.py)
-            self.albedo.prepare(
-                scene, obj, self.lut, self.lut2d, classify_motion(obj)[0] != "static"
-            )
-            for obj in scene.objects
-        ]
-        self.lut.sync()
-        self.lut2d.sync()
+        profile = self.profile
+        profile.begin_frame()
+        try:
+            with profile.stage("prepare"):
+                cam_uniforms = self._camera_uniforms(cam, self._max_factor(scene))
+                plans = self._plan_frame(scene, cam, cam_uniforms, advance=True)
+                shading = self._shading_uniforms(scene)  # the lights' Doppler-table rows
+                looks = [self._object_look(scene, p) for p in plans]  # the materials' rows
+                self.lut.sync()
+                self.lut2d.sync()
+                frame_uniforms = self._frame_uniforms(scene, cam_uniforms, shading)
+            self._run_compute(plans, cam, cam_uniforms, mode)
+            self._begin_frame(scene, target)
+            with profile.stage("draw"):
+                deferred = self._draw_pass(scene, plans, looks, frame_uniforms, cam, wire)
+            with profile.stage("sky"):  # behind the objects (rasterizer/sky.py)
+                self.sky.draw(scene, target.fbo, frame_uniforms)
+            if deferred:
+                with profile.stage("deferred"):
+                    self._deferred_pass(scene, target, frame_uniforms, deferred)
+            self.last_frame_deferred = len(deferred)
+            with profile.stage("finish"):
+                result = RenderResult(
+                    image=None,
+                    camera=cam,
+                    tessellation=mode,
+                    objects=self._frame_stats(scene, plans),
+                    exposure=scene.image.exposure,
+                    background=scene.image.background,
+                )
+                shaded = bool(deferred)
+                if read:
+                    result.image = self._read(target, shaded)
+                else:
+                    result.texture = target.resolve(shaded)[1]
+        finally:
+            profile.end_frame()
+        if ids:
+            result.object_ids, result.triangle_ids = self._render_ids(scene, cam, mode)
+        warn_frame(scene, result, stacklevel=5)  # render, 2 decorators, caller
+        return result
 
-        ctx = self.ctx
-        self._begin_frame(scene, target)
-        ctx.patch_vertices = 3
+    def _frame_uniforms(self, scene: Scene, cam_uniforms: dict, shading: dict) -> dict:
+        """The uniforms every draw of the frame shares: camera, lights, Doppler tables (once
+        every row of the frame is in them)."""
         self.lut2d.texture.use(LUT_2D_UNIT)
-        frame_uniforms = {
+        return {
             **cam_uniforms,
             **shading,
             **self.lut.uniforms(),
@@ -590,33 +625,48 @@ class Renderer:
             "u_lut2d": LUT_2D_UNIT,
             "u_wireframe_color": tuple(float(c) for c in scene.image.wireframe_color),
         }
+
+    def _object_look(self, scene: Scene, plan: ObjectPlan):
+        """(material uniforms, albedo) of a drawn object (its Doppler-table rows; albedo.py:
+        vertex colours and textures), None for one not drawn."""
+        if not plan.draws:
+            return None
+        obj = plan.obj
+        moving = classify_motion(obj)[0] != "static"
+        mat = self._material_uniforms(scene, obj.material, moving)
+        albedo = self.albedo.prepare(scene, obj, self.lut, self.lut2d, moving)
+        return mat, albedo
+
+    def _draw_pass(
+        self,
+        scene: Scene,
+        plans: list[ObjectPlan],
+        looks: list,
+        frame_uniforms: dict,
+        cam: FrameCamera,
+        wire: bool,
+    ) -> list[dict[str, object]]:
+        """Draw every planned object (its primitives query around its draw); returns the
+        materials of those shaded in the deferred pass, by slot."""
+        ctx = self.ctx
+        ctx.patch_vertices = 3
         gouraud = getattr(scene.image, "shading", "phong") == "gouraud"
-        drawn = []  # (object, triangles, retarded-time stats) in the order of the queries
         deferred_materials: list[dict[str, object]] = []  # by slot
-        for obj, mat, albedo in zip(scene.objects, materials, albedos, strict=True):
-            gm = self._gpu_mesh(obj.mesh)
-            try:
-                obj_uniforms = self._object_uniforms(scene, obj, gm, cam, advance=True)
-            except NoRetardedTime as exc:  # it cannot be seen at this t̂: warn, draw nothing
-                warn_unseen(scene, obj, exc)
-                with self._primitives_query(len(drawn)):
+        for plan, look in zip(plans, looks, strict=True):
+            if look is None:  # unseen or culled: an empty query keeps the stats in order
+                with self._primitives_query(plan.index):
                     pass
-                drawn.append((obj, gm.n_triangles, None))
                 continue
-            motion = self._motion_constants(obj_uniforms, cam_uniforms)
-            self._run_compute(gm, {**cam_uniforms, **obj_uniforms}, mode, motion, cam)
-            retarded = None
-            if obj_uniforms["u_motion_kind"] != 0:
-                settings = getattr(scene, "retarded_time", None)
-                retarded = self.moving.read_counters(obj, gm.n_vertices, settings)
+            mat, albedo = look
+            gm, motion, obj_uniforms = plan.gpu, plan.motion, plan.uniforms
+            self.moving.bind(plan.obj)
             defines = self._colour_defines(motion) + effect_defines(scene)
             if albedo is not None:  # shaded per pixel, in the draws
                 defines += albedo.defines
                 mat = {**mat, **albedo.uniforms}
                 self.albedo.bind(albedo)
             emits = float(mat["u_emission"]) > 0.0
-            direct = self._is_direct(motion)
-            draw = gm.draw_direct if direct else gm.draw
+            draw = gm.draw_direct if plan.direct else gm.draw
             deferred = albedo is None and self._is_deferred(
                 motion, mat, gouraud, gm, cam, pass_runs=bool(deferred_materials)
             )
@@ -624,7 +674,7 @@ class Renderer:
                 motion,
                 gouraud and albedo is None,
                 emits,
-                direct=direct,
+                direct=plan.direct,
                 n_lights=len(scene.lights),
                 deferred=deferred,
             )
@@ -635,77 +685,76 @@ class Renderer:
                 deferred_materials.append({**mat, **obj_uniforms})
             for name, value in {**uniforms, "u_depth_scale": 1.0}.items():
                 set_uniform_on(prog, name, value)
-            with self._primitives_query(len(drawn)):
+            with self._primitives_query(plan.index):
                 draw(prog)
-            drawn.append((obj, gm.n_triangles, retarded))
             if wire:
-                constants = self._draw_constants(motion, False, False, "wireframe", direct)
-                prog = self._draw_programs(constants, ())
-                for name, value in {**uniforms, "u_depth_scale": _WIREFRAME_DEPTH_SCALE}.items():
-                    set_uniform_on(prog, name, value)
-                # Twice: as with one sample, where each line pixel covers all its samples,
-                # then multisampled. The second alone leaves a pixel a resolve of a sample or
-                # two of the line, which the tone map all but erases on a bright surface
-                # (Reinhard compresses 75 % and 100 % of a bright radiance to nearly the
-                # same grey): the overlay looked dotted; the first alone drops the segments
-                # shorter than a pixel (the diamond-exit rule), which dense tessellations
-                # are made of.
-                ctx.wireframe = True
-                ctx.depth_func = ">="
-                self.gl.multisample(False)
-                draw(prog)
-                self.gl.multisample(True)
-                draw(prog)
-                ctx.wireframe = False
-                ctx.depth_func = ">"
-        self.sky.draw(scene, target.fbo, frame_uniforms)  # behind the objects (rasterizer/sky.py)
-        if deferred_materials:
-            self._deferred_pass(scene, target, frame_uniforms, deferred_materials)
-        self.last_frame_deferred = len(deferred_materials)
-        # read after every draw is queued: reading a query waits for its draw
-        queries = [self._primitives_query(i) for i in range(len(drawn))]
-        stats = [
-            ObjectStats(obj.name, triangles, int(q.primitives), retarded, q.samples > 0)
-            for q, (obj, triangles, retarded) in zip(queries, drawn, strict=True)
-        ]
-        shaded = bool(deferred_materials)
-        result = RenderResult(
-            image=self._read(target, shaded) if read else None,
-            camera=cam,
-            tessellation=mode,
-            objects=stats,
-            exposure=scene.image.exposure,
-            background=scene.image.background,
-            texture=None if read else target.resolve(shaded)[1],
-        )
-        if ids:
-            result.object_ids, result.triangle_ids = self._render_ids(scene, cam, mode)
-        warn_frame(scene, result, stacklevel=5)  # render, 2 decorators, caller
-        return result
+                self._draw_wireframe(plan, uniforms, draw)
+        return deferred_materials
+
+    def _draw_wireframe(self, plan: ObjectPlan, uniforms: dict, draw) -> None:
+        """The wireframe overlay of one object's draw."""
+        ctx = self.ctx
+        constants = self._draw_constants(plan.motion, False, False, "wireframe", plan.direct)
+        prog = self._draw_programs(constants, ())
+        for name, value in {**uniforms, "u_depth_scale": _WIREFRAME_DEPTH_SCALE}.items():
+            set_uniform_on(prog, name, value)
+        # Twice: as with one sample, where each line pixel covers all its samples, then
+        # multisampled. The second alone leaves a pixel a resolve of a sample or two of the
+        # line, which the tone map all but erases on a bright surface (Reinhard compresses
+        # 75 % and 100 % of a bright radiance to nearly the same grey): the overlay looked
+        # dotted; the first alone drops the segments shorter than a pixel (the diamond-exit
+        # rule), which dense tessellations are made of.
+        ctx.wireframe = True
+        ctx.depth_func = ">="
+        self.gl.multisample(False)
+        draw(prog)
+        self.gl.multisample(True)
+        draw(prog)
+        ctx.wireframe = False
+        ctx.depth_func = ">"
+
+    def _frame_stats(self, scene: Scene, plans: list[ObjectPlan]) -> list[ObjectStats]:
+        """Each object's statistics: its primitives query and retarded-time counters, read
+        once every draw is queued (one wait for the GPU, then the rest are ready)."""
+        settings = getattr(scene, "retarded_time", None)
+        slots = sum(p.moving for p in plans)
+        self.profile.sync("counters")
+        counters = self.moving.read_counters(slots)
+        stats = []
+        for plan in plans:
+            query = self._primitives_query(plan.index)
+            self.profile.sync("query")
+            retarded = None
+            if plan.moving:
+                row = np.zeros(4, "u4") if plan.culled else counters[plan.counter_slot]
+                retarded = self.moving.stats(plan.obj, plan.gpu.n_vertices, settings, row)
+            primitives, visible = (
+                (query.primitives, query.samples > 0) if plan.draws else (0, False)
+            )
+            triangles = plan.gpu.n_triangles
+            stats.append(ObjectStats(plan.obj.name, triangles, int(primitives), retarded, visible))
+        return stats
 
     def _render_ids(self, scene: Scene, cam: FrameCamera, mode: str):
         """Identification pass; the compute buffers of every object are recomputed."""
         target = self._render_target((cam.width, cam.height), 0)
+        cam_uniforms = self._camera_uniforms(cam, self._max_factor(scene))
+        plans = self._plan_frame(scene, cam, cam_uniforms, advance=False)
+        self._run_compute(plans, cam, cam_uniforms, mode)
         target.fbo.use()
         target.fbo.clear(-1.0, -1.0, 0.0, 0.0, depth=0.0)
         self.ctx.enable(moderngl.DEPTH_TEST)
         self.ctx.depth_func = ">"
-        cam_uniforms = self._camera_uniforms(cam, self._max_factor(scene))
-        for index, obj in enumerate(scene.objects):
-            gm = self._gpu_mesh(obj.mesh)
-            try:
-                obj_uniforms = self._object_uniforms(scene, obj, gm, cam, advance=False)
-            except NoRetardedTime:  # warned by the main pass
+        for plan in plans:
+            if not plan.draws:
                 continue
-            motion = self._motion_constants(obj_uniforms, cam_uniforms)
-            self._run_compute(gm, {**cam_uniforms, **obj_uniforms}, mode, motion, cam)
-            direct = self._is_direct(motion)
-            constants = self._draw_constants(motion, False, False, "ids", direct)
+            self.moving.bind(plan.obj)
+            constants = self._draw_constants(plan.motion, False, False, "ids", plan.direct)
             prog = self._draw_programs(constants, ())
-            uniforms = {**cam_uniforms, **obj_uniforms, "u_depth_scale": 1.0}
-            for name, value in {**uniforms, "u_object_index": index}.items():
+            uniforms = {**cam_uniforms, **plan.uniforms, "u_depth_scale": 1.0}
+            for name, value in {**uniforms, "u_object_index": plan.index}.items():
                 set_uniform_on(prog, name, value)
-            (gm.draw_direct if direct else gm.draw)(prog)
+            (plan.gpu.draw_direct if plan.direct else plan.gpu.draw)(prog)
         data = target.read()
         return data[..., 0].astype(np.int32), data[..., 1].astype(np.int32)
 
@@ -913,12 +962,11 @@ class Renderer:
         mode = tessellation or scene.image.tessellation
         cam = frame_camera(scene, time, size)
         cam_uniforms = self._camera_uniforms(cam, self._max_factor(scene))
+        plans = self._plan_frame(scene, cam, cam_uniforms, advance=advance, force=True)
+        self._run_compute(plans, cam, cam_uniforms, mode)
         out = []
-        for obj in scene.objects:
-            gm = self._gpu_mesh(obj.mesh)
-            obj_uniforms = self._object_uniforms(scene, obj, gm, cam, advance=advance)
-            motion = self._motion_constants(obj_uniforms, cam_uniforms)
-            self._run_compute(gm, {**cam_uniforms, **obj_uniforms}, mode, motion, cam, force=True)
+        for plan in plans:
+            gm = plan.gpu
             proj = np.frombuffer(gm.projected.read(), "f4").reshape(-1, 12)[: gm.n_vertices]
             fac = np.frombuffer(gm.factors.read(), "f4").reshape(-1, 4)[: gm.n_triangles]
             out.append(

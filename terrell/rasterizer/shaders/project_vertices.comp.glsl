@@ -11,9 +11,11 @@ layout(std430, binding = 0) readonly buffer Positions { vec4 positions[]; };
 #include "projected.glsl"
 layout(std430, binding = 1) writeonly buffer ProjectedVertices { Projected projected[]; };
 layout(std430, binding = 5) buffer DelayHistory { vec2 history[]; };  // (last, before last)
-layout(std430, binding = 6) buffer Counters { uint counters[]; };  // iterations, unconverged, max
+// per object (u_counter_slot): iterations, unconverged, largest iterations, unused
+layout(std430, binding = 6) buffer Counters { uint counters[]; };
 
 uniform uint u_count;
+uniform int u_counter_slot;     // this object's four counters in Counters
 uniform int u_initial_guess;    // 0 current (t^), 1 previous frame, 2 extrapolate from two
 uniform int u_history_frames;   // how many earlier frames the history holds (0, 1, 2)
 uniform float u_since_last;     // t^ - t^_last
@@ -45,10 +47,11 @@ void main() {
         }
         d = retarded_delay(P, d0, iterations, converged, r);
         history[i] = u_history_shift != 0 ? vec2(d, h.x) : vec2(d, h.y);
-        atomicAdd(counters[0], uint(iterations));
-        atomicMax(counters[2], uint(iterations));
+        uint slot = 4u * uint(u_counter_slot);
+        atomicAdd(counters[slot], uint(iterations));
+        atomicMax(counters[slot + 2u], uint(iterations));
         if (!converged) {
-            atomicAdd(counters[1], 1u);
+            atomicAdd(counters[slot + 1u], 1u);
         }
     }
     vec4 Qe = camera_frame(r);
