@@ -28,6 +28,7 @@ __all__ = [
     "seen_half_space_cap",
     "outside_view_caps",
     "outside_view",
+    "balls_outside_view",
     "arc_reaches_cap",
     "contains_direction",
     "crossing_edge_factor",
@@ -502,3 +503,40 @@ def triangle_tessellation_factors(
     if view_margin_px is not None:
         out[outside_view(dirs, outside_view_caps(cam, view_margin_px))] = 0.0
     return out
+
+
+def balls_outside_view(centres: np.ndarray, radius: float, caps: np.ndarray) -> bool:
+    """Whether every point of the balls lies in one of the caps (object view culling).
+
+    A ball of ``radius`` about c (relative to the camera event, c ≠ 0) is seen from the camera
+    as the cone of directions within asin(radius / |c|) of ĉ; the cone lies in the cap
+    {d : k·d > c₀} when its angle from k plus that half-angle is below acos c₀. A set of balls
+    that bounds every point an object can show (its emission points at all the delays its
+    vertices can have, :meth:`MovingObjects.outside_view`) shows nothing in the view when all
+    its balls lie in the same cap of :func:`outside_view_caps`.
+
+    Parameters
+    ----------
+    centres : (n, 3) float
+        Ball centres relative to the camera event (world frame).
+    radius : float
+        Their common radius (>= 0).
+    caps : (m, 4) float
+        Rows (k, c₀), k unit.
+
+    Returns
+    -------
+    bool
+        False when a ball holds the camera or reaches every cap's boundary.
+    """
+    c = np.asarray(centres, dtype=np.float64).reshape(-1, 3)
+    dist = np.linalg.norm(c, axis=1)
+    if len(c) == 0 or not np.all(np.isfinite(dist)) or np.any(dist <= radius):
+        return False
+    half = np.arcsin(np.minimum(1.0, radius / dist))  # (n,)
+    axes = c / dist[:, None]
+    k = np.asarray(caps, dtype=np.float64)[:, :3]
+    cap_angle = np.arccos(np.clip(np.asarray(caps, dtype=np.float64)[:, 3], -1.0, 1.0))  # (m,)
+    angle = np.arccos(np.clip(axes @ k.T, -1.0, 1.0))  # (n, m)
+    inside = angle + half[:, None] < cap_angle[None, :]
+    return bool(np.any(np.all(inside, axis=0)))

@@ -28,6 +28,7 @@ interpolate them. Errors are stated in ``docs/retarded-time.md``.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -60,6 +61,7 @@ __all__ = [
     "VELOCITY_INTERPOLATIONS",
     "RetardedSolution",
     "retarded_time_uniform",
+    "uniform_delay_window",
     "retarded_time_fixed_point",
     "retarded_time_newton",
     "initial_guess",
@@ -749,3 +751,44 @@ def retarded_time_window(
         margin = 1e-3 + 0.01 * (t_hat - earliest)
     del spin
     return earliest - float(margin), t_hat
+
+
+def uniform_delay_window(
+    offset: np.ndarray, velocity: np.ndarray, inv_gamma2: float, radius: float
+) -> tuple[float, float] | None:
+    """Delays [d_min, d_max] that any point within ``radius`` of a uniformly moving origin can
+    have (the closed form of :func:`retarded_time_window` for uniform motion).
+
+    With o = g(t̂) − f(t̂) and g(t̂ − d) = o − β d, a point within ρ of the origin has its delay
+    between the fixed points of d ↦ |o − β d| ∓ ρ (each map is |β|-Lipschitz, so each has
+    exactly one, PAPER.md §5): squared, (1 − β²) d² + 2 (o·β ± ρ) d + ρ² − |o|² = 0, whose
+    positive root (one of each sign, as ρ < |o|) is taken in the form without cancellation.
+
+    Parameters
+    ----------
+    offset : (3,) float
+        o, the origin relative to the camera event at t̂.
+    velocity : (3,) float
+        β, |β| < 1.
+    inv_gamma2 : float
+        1 − β², formed without cancellation.
+    radius : float
+        ρ >= 0.
+
+    Returns
+    -------
+    (float, float) or None
+        None when the camera is within ρ of the origin (every delay from 0 is possible).
+    """
+    o = np.asarray(offset, dtype=np.float64)
+    beta = np.asarray(velocity, dtype=np.float64)
+    c = (radius - float(np.linalg.norm(o))) * (radius + float(np.linalg.norm(o)))
+    if not c < 0.0:
+        return None
+    ob = float(o @ beta)
+
+    def positive_root(b: float) -> float:  # a d^2 + 2 b d + c = 0, a > 0 > c
+        disc = math.sqrt(b * b - inv_gamma2 * c)
+        return -c / (b + disc) if b > 0.0 else (disc - b) / inv_gamma2
+
+    return positive_root(radius + ob), positive_root(ob - radius)

@@ -15,7 +15,8 @@ import numpy as np
 
 from ..errors import RenderError
 from ..physics.motion import inverse_gamma_of, spinning_vertex_speed
-from ..physics.projection import FrameCamera
+from ..physics.projection import FrameCamera, balls_outside_view
+from ..physics.retarded import uniform_delay_window
 from .frame_guard import ObjectSceneError
 from .motion_table import (
     MOTION_KIND,
@@ -32,6 +33,8 @@ __all__ = ["MovingObjects", "RetardedStats", "SOLVER_CODE", "GUESS_CODE"]
 
 SOLVER_CODE = {"closed-form": 0, "newton": 1, "fixed-point": 2}
 GUESS_CODE = {"current": 0, "previous": 1, "extrapolate": 2}
+#: Delays sampled across a uniform motion's window for object view culling.
+_CULL_SAMPLES = 33
 #: Storage-buffer binding of the motion table (motion.glsl; a buffer, not a texture: on
 #: llvmpipe a buffer load costs less than a texel fetch, as for the Doppler tables).
 MOTION_TABLE_BINDING = 22
@@ -56,6 +59,7 @@ class _History:
     times: list[float] = field(default_factory=list)  # most recent first, at most two
     table: moderngl.Buffer | None = None  # MotionTable.data, (3, samples, 4) float32
     table_in_use: bool = False  # this frame's motion is tabulated (else closed form)
+    motion_table: MotionTable | None = None  # this frame's (float64, for object culling)
 
     def release(self) -> None:
         self.buffer.release()
@@ -75,6 +79,13 @@ class MovingObjects:
         self._dummy_table = ctx.buffer(np.zeros((3, 2, 4), "f4").tobytes())
         #: by mesh: the vertices the spin check uses (_spin_check_points)
         self._spin_points: ResourceCache[np.ndarray] = ResourceCache(lambda _: None)
+
+    def skip_frame(self, obj) -> None:
+        """``obj`` is not dispatched this frame (culled): its history no longer holds the
+        last frames' delays, so the next frame starts from guess 1."""
+        state = self._states.get(obj)
+        if state is not None:
+            state.times.clear()
 
     def forget_history(self) -> None:
         """Drop every object's retarded-time history (the next frame starts from guess 1)."""
@@ -161,6 +172,7 @@ class MovingObjects:
                 u_proper_time_now=float(motion.proper_time(t_hat)),
             )
             state.table_in_use = False
+            state.motion_table = None
         else:
             try:
                 table = MotionTable.build(motion, spin, radius, f, t_hat)
@@ -173,6 +185,7 @@ class MovingObjects:
                 state.table = self.ctx.buffer(reserve=len(data))
             state.table.write(data)
             state.table_in_use = True
+            state.motion_table = table
             origin = np.asarray(motion.position(t_hat), dtype=np.float64) - f
             u.update(
                 u_offset=tuple(origin),
@@ -233,9 +246,40 @@ class MovingObjects:
                 "slow the spin or the object",
             )
 
-    def outside_view(self, obj, radius: float, cam: FrameCamera) -> bool:
-        """Whether every point ``obj`` can show this frame lies beyond one edge of the image."""
-        return False
+    def outside_view(self, obj, uniforms: dict, radius: float, cam: FrameCamera, caps) -> bool:
+        """Whether every point ``obj`` can show this frame lies beyond one edge of the image
+        (object view culling: nothing of it is dispatched).
+
+        Each vertex's emission point lies within ``radius`` (its mesh's, about the object's
+        origin: eq 13 only contracts) of the origin at its retarded time, and that time lies
+        in the delay window of its motion (motion_table.delay_window); so the object shows
+        nothing in the view when balls about the origin at sampled delays of the window, with
+        the radius grown by half the distance between samples, all lie beyond the same edge
+        (:func:`~terrell.physics.projection.balls_outside_view`, ``caps``:
+        :func:`~terrell.physics.projection.outside_view_caps` in the world frame). An object
+        at rest has one ball; uniform motion the closed-form window
+        (:func:`~terrell.physics.retarded.uniform_delay_window`); tabulated motion the samples
+        of this frame's table, which cover its window.
+        """
+        kind = int(uniforms["u_motion_kind"])
+        if kind == 0:
+            centres = np.asarray([uniforms["u_offset"]], dtype=np.float64)
+            return balls_outside_view(centres, radius, caps)
+        if kind == 1:
+            origin = np.asarray(uniforms["u_origin_now"], dtype=np.float64)
+            beta = np.asarray(uniforms["u_object_velocity"], dtype=np.float64)
+            inv_gamma = float(uniforms["u_object_inv_gamma"])
+            window = uniform_delay_window(origin, beta, inv_gamma * inv_gamma, radius)
+            if window is None:
+                return False
+            d = np.linspace(window[0], window[1], _CULL_SAMPLES)
+            slack = 0.5 * float(np.linalg.norm(beta)) * (d[1] - d[0])
+            return balls_outside_view(origin - d[:, None] * beta, radius + slack, caps)
+        state = self._states.get(obj)
+        table = None if state is None else state.motion_table
+        if table is None:
+            return False
+        return balls_outside_view(table.data[0, :, :3], radius + 0.5 * table.step, caps)
 
     def begin_frame(self, slots: int) -> None:
         """Zero the counters of ``slots`` moving objects (one write for the frame)."""

@@ -176,6 +176,7 @@ class Renderer:
         # driver for the context's lifetime.
         self._queries: list[moderngl.Query] = []
         self._caps: tuple[FrameCamera | None, dict[str, object]] = (None, {})  # _camera_caps
+        self._world_caps_of: tuple[FrameCamera | None, np.ndarray] = (None, np.zeros((0, 4)))
         #: Number of objects the last frame shaded in the deferred pass.
         self.last_frame_deferred = 0
 
@@ -276,6 +277,12 @@ class Renderer:
                 MAX_FRAGMENT_ERROR_FRACTION * math.hypot(cam.width, cam.height),
             ),
         }
+
+    def _world_caps(self, cam: FrameCamera) -> np.ndarray:
+        """The world-frame directions seen beyond each image edge (object view culling)."""
+        if self._world_caps_of[0] is not cam:
+            self._world_caps_of = (cam, outside_view_caps(cam, VIEW_CULL_MARGIN_PX))
+        return self._world_caps_of[1]
 
     def _camera_caps(self, cam: FrameCamera) -> dict[str, object]:
         """Compute shader (2)'s caps of the camera ``cam``: the directions seen behind it and
@@ -414,7 +421,11 @@ class Renderer:
                     slots += 1
                 plan.direct = self._is_direct(plan.motion) and not force
                 if self.view_culling and not force:
-                    plan.culled = self.moving.outside_view(obj, plan.gpu.radius, cam)
+                    plan.culled = self.moving.outside_view(
+                        obj, plan.uniforms, plan.gpu.radius, cam, self._world_caps(cam)
+                    )
+                    if plan.culled:
+                        self.moving.skip_frame(obj)
             plans.append(plan)
         self.moving.begin_frame(slots)
         return plans

@@ -1,0 +1,228 @@
+"""The frame of moving objects (issue: moving objects at the price of static ones): the
+retarded-time Newton with the analytic slope, the compute stages run for all objects before
+the draws, object view culling, and the frame profile."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+from conftest import compare_images
+
+from terrell.physics.motion import (
+    CircularOrbit,
+    ConstantSpin,
+    HyperbolicMotion,
+    KeyframedSpin,
+    UniformVelocity,
+    vertex_positions,
+)
+from terrell.physics.projection import balls_outside_view, outside_view_caps, project_points
+from terrell.physics.retarded import solve_retarded_times, uniform_delay_window
+from terrell.rasterizer.frame_profile import NO_PROFILE, STAGES, FrameProfile
+from terrell.rasterizer.motion_table import delay_window
+from terrell.scene import (
+    Camera,
+    ImageSettings,
+    Light,
+    Material,
+    RetardedTimeSettings,
+    Scene,
+    SceneObject,
+    meshes,
+)
+from terrell.scene.framing import frame_camera
+
+
+def _turn_y(angle: float) -> np.ndarray:
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+
+
+SUN = Light(direction=np.array([-0.3, -1.0, -0.5]) / np.linalg.norm([-0.3, -1.0, -0.5]))
+LIT = Material(temperature=6000.0, ambient=0.2, diffuse=0.8, specular=0.3, shininess=20.0)
+
+
+def _scene(objects, camera, width=64, height=48, samples=1, guess="extrapolate"):
+    return Scene(
+        image=ImageSettings(width=width, height=height, samples=samples),
+        camera=camera,
+        lights=[SUN],
+        objects=list(objects),
+        retarded_time=RetardedTimeSettings(solver="newton", initial_guess=guess),
+    )
+
+
+# -- the solver's analytic slope ---------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "motion, spin",
+    [
+        # accelerated: the slope's dβ/dd and d(1/γ)/dd terms
+        (HyperbolicMotion((-4.0, 0.0, -12.0), (0.3, 0.0, 0.0), (0.4, 0.0, 0.0)), None),
+        # a keyframed spin: the slope from the table's two samples
+        (
+            CircularOrbit((0.0, 0.0, -9.0), 4.0, 0.85),
+            KeyframedSpin([0.0, 50.0], [np.eye(3), _turn_y(np.pi / 2)]),
+        ),
+    ],
+    ids=["hyperbolic", "keyframed spin"],
+)
+def test_gpu_retarded_times_match_numpy_for_accelerated_and_keyframed_motion(gl, motion, spin):
+    obj = SceneObject.builtin("cube", 1.0, motion=motion, spin=spin)
+    scene = _scene([obj], Camera.uniform(time=3.0), guess="current")
+    got = gl.project(scene)[0]
+    cam = frame_camera(scene)
+    P = obj.mesh.positions.astype(float)
+    ref = solve_retarded_times(
+        P, obj.motion, obj.spin, cam.position, cam.time, "newton", delta=1e-10
+    )
+    assert got["converged"].all() and got["iterations"].max() <= 8
+    # float32 delays of about 10: 2e-5 is a few units in their last place
+    np.testing.assert_allclose(cam.time - got["delay"], ref.time, atol=2e-5)
+    h = vertex_positions(P, ref.time, obj.motion, obj.spin) - cam.position
+    np.testing.assert_allclose(got["emission_offset"], h, atol=1e-4)
+
+
+# -- object view culling: its physics --------------------------------------------------------
+
+
+def test_uniform_delay_window_is_the_brackets_of_the_general_window():
+    rng = np.random.default_rng(7)
+    checked = 0
+    for _ in range(100):
+        v = rng.normal(size=3)
+        v *= rng.uniform(0.0, 0.999) / np.linalg.norm(v)
+        motion = UniformVelocity(rng.normal(size=3) * 10.0, v)
+        f, t_hat, rho = rng.normal(size=3), rng.uniform(-5.0, 5.0), rng.uniform(0.0, 2.0)
+        offset = motion.position(t_hat) - f
+        if np.linalg.norm(offset) <= rho:
+            assert uniform_delay_window(offset, v, 1.0 - v @ v, rho) is None
+            continue
+        got = uniform_delay_window(offset, v, 1.0 - v @ v, rho)
+        want = delay_window(motion, rho, f, t_hat)  # regula falsi to 1e-10 (1 + d)
+        np.testing.assert_allclose(got, want, rtol=0, atol=1e-9 * (1.0 + want[1]))
+        checked += 1
+    assert checked > 80
+
+
+def test_balls_outside_view_only_when_no_point_is_in_the_picture():
+    # Independent check: points sampled in the balls, projected with the camera's aberration
+    # (project_points), are all beyond the image whenever the balls are declared outside.
+    rng = np.random.default_rng(3)
+    cam = frame_camera(
+        _scene([], Camera.uniform(velocity=(0.0, 0.0, -0.6), fov_y=50.0), width=160, height=90)
+    )
+    caps = outside_view_caps(cam, 0.0)
+    outside = inside = 0
+    for _ in range(300):
+        centre = rng.normal(size=3) * 6.0
+        radius = rng.uniform(0.05, 1.5)
+        centres = centre + np.cumsum(rng.normal(size=(5, 3)) * 0.3, axis=0)
+        if not balls_outside_view(centres, radius, caps):
+            inside += 1
+            continue
+        outside += 1
+        u = rng.normal(size=(400, 3))
+        u *= (radius * rng.uniform(0.0, 1.0, (400, 1)) ** (1 / 3)) / np.linalg.norm(
+            u, axis=1, keepdims=True
+        )
+        points = (centres[rng.integers(0, 5, 400)] + u) + cam.position
+        clip, _ = project_points(points, cam)
+        w = clip[:, 3]
+        ndc = clip[:, :2] / np.where(w > 0.0, w, 1.0)[:, None]
+        seen = (w > 0.0) & np.all(np.abs(ndc) <= 1.0, axis=1)
+        assert not seen.any()
+    assert outside > 30 and inside > 30
+    # a ball around the camera is never outside
+    assert not balls_outside_view(np.zeros((1, 3)), 1.0, caps)
+
+
+# -- object view culling and the stage-by-stage compute in the renderer -----------------------
+
+
+def _leaving_scene():
+    # A cube that flies out of the view to the right, a sphere on an orbit that leaves it, and
+    # a cube at rest beside the view: each culled at some t̂, drawn at others.
+    cube = dataclasses.replace(
+        SceneObject.builtin("cube", 1.0, motion=UniformVelocity((-2.0, 0.0, -8.0), (0.8, 0, 0))),
+        material=LIT,
+    )
+    orbiter = dataclasses.replace(
+        SceneObject.builtin(
+            "sphere",
+            0.6,
+            motion=CircularOrbit((0.0, 0.0, -10.0), 7.0, 0.7),
+            spin=ConstantSpin((0.0, 1.0, 0.0), 0.3),
+        ),
+        material=LIT,
+    )
+    aside = dataclasses.replace(
+        SceneObject.builtin("cube", 0.5, position=(14, 0, -6)), material=LIT
+    )
+    return _scene([cube, orbiter, aside], Camera.uniform(fov_y=40.0), width=96, height=64)
+
+
+@pytest.mark.filterwarnings("ignore:camera. no object is in view")  # the frames it leaves
+def test_object_view_culling_leaves_every_picture_unchanged(gl, monkeypatch):
+    scene = _leaving_scene()
+    culled_frames = 0
+    for t in (0.0, 6.0, 12.0, 18.0, 24.0, 30.0):
+        monkeypatch.setattr(gl, "view_culling", True)
+        gl.forget_history()
+        culled = gl.render(scene, time=t)
+        monkeypatch.setattr(gl, "view_culling", False)
+        gl.forget_history()
+        full = gl.render(scene, time=t)
+        # float rounding only (another order of the draws): 1e-5
+        compare_images(f"object-culling-{t:g}", culled.image, full.image, atol=1e-5)
+        for a, b in zip(culled.objects, full.objects, strict=True):
+            if a.primitives == 0 and b.primitives > 0:
+                culled_frames += 1
+                assert not b.visible  # what was culled showed no sample
+    assert culled_frames >= 3
+
+
+def test_objects_sharing_a_mesh_render_as_with_their_own_meshes(gl):
+    # The compute stages of every object run before any draw: objects that share a mesh each
+    # need their own work buffers (gpu_mesh.MeshUses).
+    car = dataclasses.replace(
+        SceneObject.builtin("cube", spin=ConstantSpin((0.0, 1.0, 0.0), 0.1032371)),
+        mesh=meshes.train(0.3, cars=1),
+        material=LIT,
+    )
+    shared = [
+        dataclasses.replace(car, motion=CircularOrbit((0.0, 0.0, -32.0), 20.0, 0.9, phase_deg=p))
+        for p in (-90.0, -72.8, -55.6)  # the first three cars of examples/fig14
+    ]
+    own = [dataclasses.replace(o, mesh=o.mesh.scaled(1.0)) for o in shared]
+    assert len({id(o.mesh) for o in shared}) == 1 and len({id(o.mesh) for o in own}) == 3
+    camera = Camera.uniform(position=(0.0, 6.0, 0.0), forward=(0.0, -0.2, -0.98), fov_y=50.0)
+    a = gl.render(_scene(shared, camera, width=96, height=54), time=1.0)
+    gl.forget_history()
+    b = gl.render(_scene(own, camera, width=96, height=54), time=1.0)
+    gl.forget_history()
+    assert a.image.max() > 0.05
+    np.testing.assert_array_equal(a.image, b.image)
+    assert [o.primitives for o in a.objects] == [o.primitives for o in b.objects]
+
+
+def test_frame_profile_counts_the_stages_and_one_counter_read(gl):
+    scene = _leaving_scene()
+    gl.render(scene, time=6.0)
+    profile = FrameProfile(gl.ctx)
+    gl.profile = profile
+    try:
+        result = gl.render(scene, time=6.2)
+    finally:
+        gl.profile = NO_PROFILE
+    (frame,) = profile.frames
+    assert set(frame["stage_ms"]) <= set(STAGES)
+    assert {"prepare", "project", "factors", "draw", "finish"} <= set(frame["stage_ms"])
+    assert all(ms >= 0.0 for ms in frame["stage_ms"].values())
+    assert set(frame["object_cpu_ms"]) == {o.name for o in scene.objects}
+    # the counters of every moving object in one read; one primitives query per object
+    assert frame["syncs"]["counters"] == 1
+    assert frame["syncs"]["query"] == len(result.objects)
