@@ -49,6 +49,7 @@ from typing import Any
 
 import numpy as np
 
+from .bench_stages import TABLE4_HEADER
 from .physics.light import camera_frame_directions
 from .physics.motion import (
     CircularOrbit,
@@ -530,6 +531,10 @@ def cases(
                     out.append(
                         Case(3, name, scene, t0, beta, "adaptive", "phong", motion, None, notes)
                     )
+    if 4 in tables:
+        from .bench_stages import table4_cases
+
+        out.extend(table4_cases(settings, objects))
     return out
 
 
@@ -889,7 +894,18 @@ def run_bench(
         for index, case in enumerate(cases(tables, settings, objects)):
             if on_start is not None:
                 on_start(index, case)
-            rec = measure(renderer, case, settings)
+            if case.table == 4:
+                from .bench_stages import measure_stages
+
+                with renderer.ctx:
+                    timer = renderer.ctx.query(time=True)
+
+                def timed(call, timer=timer):
+                    return _timed(renderer.ctx, timer, call)[:2]
+
+                rec = measure_stages(renderer, case, settings, timed)
+            else:
+                rec = measure(renderer, case, settings)
             _add_rest_ratio(rec, records)
             records.append(rec)
             if on_record is not None:
@@ -945,11 +961,19 @@ _TABLES = {
     1: ("Table 1: moving camera, objects at rest", TABLE1_HEADER),
     2: ("Table 2: camera at rest, moving objects (adaptive tessellation)", TABLE2_HEADER),
     3: ("Table 3: the retarded-time budget (table 2's scenes, Phong)", TABLE3_HEADER),
+    4: (
+        "Table 4: where a frame of moving objects spends its time (stages profiled)",
+        TABLE4_HEADER,
+    ),
 }
 
 
 def format_row(rec: dict[str, Any]) -> str:
     """One Markdown table row of a record."""
+    if rec["table"] == 4:
+        from .bench_stages import format_stages_row
+
+        return format_stages_row(rec)
     cover = None if rec.get("coverage") is None else 100.0 * rec["coverage"]
     common = (
         f"| {rec['primitives']:,} | {_f(rec['frame_ms'], '.1f')} | {_f(rec['fps'], '.1f')} "
@@ -1084,7 +1108,7 @@ def main(
         settings.samples = samples
     if settings.frames < 1 or settings.warmup < 0:
         raise ValueError("--frames must be >= 1 and --warmup >= 0")
-    tables = (1, 2, 3) if table == "all" else (int(table),)
+    tables = (1, 2, 3, 4) if table == "all" else (int(table),)
     n_rows = len(cases(tables, settings, objects))
 
     from .rasterizer import Renderer

@@ -63,9 +63,10 @@ def add_bench_arguments(b: argparse.ArgumentParser) -> None:
     b.add_argument("--warmup", type=int, help="untimed frames first (default 3; quick 1)")
     b.add_argument(
         "--table",
-        choices=("1", "2", "3", "all"),
+        choices=("1", "2", "3", "4", "all"),
         default="all",
-        help="1, 2: the paper's tables; 3: the retarded-time budget (default all)",
+        help="1, 2: the paper's tables; 3: the retarded-time budget; 4: where a frame of "
+        "moving objects spends its time (default all)",
     )
     b.add_argument("--samples", type=int, choices=(1, 2, 4, 8), help="MSAA samples (default 4)")
     b.add_argument(
@@ -153,6 +154,7 @@ examples:
   terrell bench --quick             # 256x144, a few frames: about 15 s on llvmpipe
   terrell bench                     # the full tables at 1280x720: minutes
   terrell bench --table 2 --objects cube,sphere --frames 10 --size 640x360
+  terrell bench --table 4 --size 640x360    # moving objects: stage by stage
   terrell bench --json > run.json
 
 What each column means: docs/benchmarks.md.

@@ -16,6 +16,7 @@ interpolation. :meth:`MotionTable.state_at` is the exact CPU emulation (float64)
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -168,21 +169,62 @@ def _check_resolved(motion, step: float, span: float) -> None:
     )
 
 
+#: A table samples the motion ahead of its frame's delay window for the frames that follow
+#: (:meth:`MotionTable.for_frame` reuses it while their windows fit): this many window widths
+#: towards shorter delays (later emission times, where a forward animation's windows move)
+#: and half that towards longer ones.
+LOOKAHEAD_WINDOWS = 2.0
+#: The most samples a table with its lookahead may have (the lookahead shrinks to fit).
+MAX_TABLE_SAMPLES = 8192
+
+
+def _power_of_two_at_most(x: float) -> float:
+    return 2.0 ** math.floor(math.log2(x))
+
+
 @dataclass
 class MotionTable:
-    """A tabulated motion for one object and frame.
+    """A tabulated motion for one object, valid for the frames whose delay windows it covers.
+
+    Samples lie at world times on a grid of spacing ``step`` (a power of two, at most the
+    delay window's width over MOTION_TABLE_SAMPLES − 1) at multiples of it, so that a table
+    built for one frame and one reused from an earlier frame hold the same samples where
+    they overlap: a frame's picture does not depend on which frames came before.
 
     Attributes
     ----------
     start, step : float
-        Delay of sample 0 and between samples.
+        Delay of sample 0 and between samples, at this frame's t̂.
     data : (3, samples, 4) float64
-        The three rows described in the module docstring.
+        The three rows described in the module docstring; row 0 relative to
+        ``camera_position``.
+    time0 : float
+        World time of sample 0 (samples i at time0 − i·step).
+    camera_position : (3,) float
+        f at the frame the table was built for; ``shift`` = that − f(t̂) is added to row 0.
+    shift : (3,) float
+    window : (float, float)
+        This frame's delay window (padded), inside [start, start + step (samples − 1)].
     """
 
     start: float
     step: float
     data: np.ndarray
+    time0: float = 0.0
+    camera_position: np.ndarray | None = None
+    shift: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    window: tuple[float, float] = (0.0, 0.0)
+
+    def window_origins(self, most: int = 64) -> tuple[np.ndarray, float]:
+        """At most ``most`` origins g − f(t̂) of this frame's window and how far (<=) any
+        origin of the window is from the nearest of them (the speed is < 1)."""
+        lo = max(0, int(math.floor((self.window[0] - self.start) / self.step)))
+        hi = min(self.samples - 1, int(math.ceil((self.window[1] - self.start) / self.step)))
+        every = max(1, -(-(hi - lo + 1) // most))
+        picked = np.arange(lo, hi + 1, every)
+        if picked[-1] != hi:
+            picked = np.append(picked, hi)
+        return self.data[0, picked, :3] + np.asarray(self.shift), 0.5 * every * self.step
 
     @classmethod
     def build(
@@ -193,15 +235,28 @@ class MotionTable:
         camera_position: np.ndarray,
         t_hat: float,
         samples: int = MOTION_TABLE_SAMPLES,
+        window: tuple[float, float] | None = None,
     ) -> MotionTable:
-        d_min, d_max = delay_window(motion, radius, camera_position, t_hat)
+        """The table of one frame (``window``: its delay window if known), with samples
+        ahead of it for the next frames (LOOKAHEAD_WINDOWS)."""
+        d_min, d_max = window or delay_window(motion, radius, camera_position, t_hat)
         pad = 1e-3 * (d_max - d_min) + 1e-6
         d_min, d_max = max(0.0, d_min - pad), d_max + pad
-        d = np.linspace(d_min, d_max, samples)
-        _check_resolved(motion, float(d[1] - d[0]), d_max - d_min)
-        t = t_hat - d
-        data = np.zeros((3, samples, 4))
-        data[0, :, :3] = motion.position(t) - np.asarray(camera_position, dtype=np.float64)
+        step = _power_of_two_at_most((d_max - d_min) / (samples - 1))
+        _check_resolved(motion, step, d_max - d_min)
+        width = d_max - d_min
+        ahead = LOOKAHEAD_WINDOWS * width
+        while True:  # times of the first and last samples on the grid of multiples of step
+            t_last = math.floor((t_hat - d_max - 0.5 * ahead) / step) * step
+            t_first = math.ceil((t_hat - d_min + ahead) / step) * step
+            n = int(round((t_first - t_last) / step)) + 1
+            if n <= MAX_TABLE_SAMPLES or ahead == 0.0:
+                break
+            ahead = 0.0 if ahead < width else 0.5 * ahead
+        t = t_first - step * np.arange(n)
+        f = np.asarray(camera_position, dtype=np.float64)
+        data = np.zeros((3, n, 4))
+        data[0, :, :3] = motion.position(t) - f
         tau = np.asarray(motion.proper_time(t), dtype=np.float64)
         data[0, :, 3] = tau
         data[1, :, :3] = motion.velocity(t)
@@ -214,7 +269,83 @@ class MotionTable:
             data[2, 1:] *= np.cumprod(signs)[:, None]
         else:
             data[2, :, 0] = 1.0
-        return cls(start=float(d_min), step=float(d[1] - d[0]), data=data)
+        return cls(
+            start=float(t_hat - t_first),
+            step=float(step),
+            data=data,
+            time0=float(t_first),
+            camera_position=f.copy(),
+            window=(d_min, d_max),
+        )
+
+    @classmethod
+    def for_frame(
+        cls,
+        previous: MotionTable | None,
+        motion,
+        spin,
+        radius: float,
+        camera_position: np.ndarray,
+        t_hat: float,
+    ) -> MotionTable:
+        """This frame's table: ``previous`` moved to t̂ where it serves (:meth:`follow`),
+        else a new one."""
+        if previous is not None:
+            table = previous.follow(motion, radius, camera_position, t_hat)
+            if table is not None:
+                return table
+        return cls.build(motion, spin, radius, camera_position, t_hat)
+
+    def follow(
+        self, motion, radius: float, camera_position: np.ndarray, t_hat: float
+    ) -> MotionTable | None:
+        """This table at another frame (t̂, f), or None where a new one is needed.
+
+        The frame's delay window (the fixed points of d ↦ |g(t̂ − d) − f| ∓ radius,
+        :func:`delay_window`) is found from the samples themselves, each fixed point
+        bracketed between two samples and refined on the motion; the table serves when it
+        covers the window and a new table for it would have the same spacing (so the frame
+        gets the samples a new table would have)."""
+        f = np.asarray(camera_position, dtype=np.float64)
+        start = float(t_hat - self.time0)
+        delays = start + self.step * np.arange(self.samples)
+        dist = np.linalg.norm(self.data[0, :, :3] + (self.camera_position - f), axis=1)
+        ends = []
+        for offset in (-radius, radius):
+            excess = delays - np.maximum(0.0, dist + offset)  # increasing in d
+            above = np.flatnonzero(excess >= 0.0)
+            if offset < 0.0 and excess[0] >= 0.0:
+                if start > 0.0:
+                    return None  # the window begins before the table
+                ends.append(0.0)
+                continue
+            if len(above) == 0 or above[0] == 0:
+                return None  # the window ends beyond the table
+            i = int(above[0])
+
+            def fun(d: float, offset: float = offset) -> float:
+                return d - max(0.0, float(np.linalg.norm(motion.position(t_hat - d) - f)) + offset)
+
+            lo, hi = _increasing_root(
+                fun, delays[i - 1], delays[i], excess[i - 1], excess[i], 1e-10 * (1.0 + delays[i])
+            )
+            ends.append(lo if offset < 0.0 else hi)
+        d_min, d_max = max(0.0, ends[0]), ends[1]
+        pad = 1e-3 * (d_max - d_min) + 1e-6
+        d_min, d_max = max(0.0, d_min - pad), d_max + pad
+        if _power_of_two_at_most((d_max - d_min) / (MOTION_TABLE_SAMPLES - 1)) != self.step:
+            return None
+        if not (delays[0] <= d_min and d_max <= delays[-1]):
+            return None
+        return MotionTable(
+            start=start,
+            step=self.step,
+            data=self.data,
+            time0=self.time0,
+            camera_position=self.camera_position,
+            shift=tuple(self.camera_position - f),
+            window=(d_min, d_max),
+        )
 
     @property
     def samples(self) -> int:
@@ -233,6 +364,7 @@ class MotionTable:
         h01 = -2 * s**3 + 3 * s**2
         h11 = s**3 - s**2
         p = h00 * a0 + h10 * (-self.step * b0) + h01 * a1 + h11 * (-self.step * b1)
+        p[:, :3] += np.asarray(self.shift)
         b = (1 - s) * b0 + s * b1
         q = (1 - s) * self.data[2, i] + s * self.data[2, i + 1]
         q /= np.linalg.norm(q, axis=1, keepdims=True)

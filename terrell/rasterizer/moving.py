@@ -14,7 +14,7 @@ import moderngl
 import numpy as np
 
 from ..errors import RenderError
-from ..physics.motion import inverse_gamma_of, spinning_vertex_speed
+from ..physics.motion import CircularOrbit, inverse_gamma_of, spinning_vertex_speed
 from ..physics.projection import FrameCamera, balls_outside_view
 from ..physics.retarded import uniform_delay_window
 from .frame_guard import ObjectSceneError
@@ -59,7 +59,9 @@ class _History:
     times: list[float] = field(default_factory=list)  # most recent first, at most two
     table: moderngl.Buffer | None = None  # MotionTable.data, (3, samples, 4) float32
     table_in_use: bool = False  # this frame's motion is tabulated (else closed form)
-    motion_table: MotionTable | None = None  # this frame's (float64, for object culling)
+    motion_table: MotionTable | None = None  # this frame's (float64: culling, the next frame)
+    uploaded: object = None  # the MotionTable.data in ``table``
+    table_of: tuple | None = None  # (motion, spin, radius) of ``motion_table``
 
     def release(self) -> None:
         self.buffer.release()
@@ -79,6 +81,8 @@ class MovingObjects:
         self._dummy_table = ctx.buffer(np.zeros((3, 2, 4), "f4").tobytes())
         #: by mesh: the vertices the spin check uses (_spin_check_points)
         self._spin_points: ResourceCache[np.ndarray] = ResourceCache(lambda _: None)
+        #: by object: (motion, spin, classify_motion's kinds, spin bounded below c for all t)
+        self._kinds: ResourceCache[tuple] = ResourceCache(lambda _: None)
 
     def skip_frame(self, obj) -> None:
         """``obj`` is not dispatched this frame (culled): its history no longer holds the
@@ -135,7 +139,7 @@ class MovingObjects:
             True for the frame's main pass (the history moves on to this t̂); False for
             extra passes of the same frame.
         """
-        motion_kind, spin_kind = classify_motion(obj)
+        motion_kind, spin_kind = self.kinds(obj)
         t_hat = cam.time
         f = np.asarray(cam.position, dtype=np.float64)
         u: dict[str, object] = {
@@ -159,7 +163,9 @@ class MovingObjects:
             return u
         motion = obj.motion
         if spin_kind == "constant":
-            self._check_spin_speed(obj, self._spin_check_points(obj.mesh), motion, spin, t_hat)
+            points = self._spin_check_points(obj.mesh)
+            if not self._spin_always_below_c(obj, points):
+                self._check_spin_speed(obj, points, motion, spin, t_hat)
         state = self._state(obj, n_vertices)
         if motion_kind == "uniform":
             origin = np.asarray(motion.position(t_hat), dtype=np.float64) - f
@@ -175,21 +181,26 @@ class MovingObjects:
             state.motion_table = None
         else:
             try:
-                table = MotionTable.build(motion, spin, radius, f, t_hat)
+                previous = state.motion_table if state.table_of == (motion, spin, radius) else None
+                table = MotionTable.for_frame(previous, motion, spin, radius, f, t_hat)
             except UnresolvedMotion as exc:
                 raise ObjectSceneError(obj, exc.field, str(exc)) from None
-            data = np.ascontiguousarray(table.data, dtype="f4").tobytes()
-            if state.table is None or state.table.size != len(data):
-                if state.table is not None:
-                    state.table.release()
-                state.table = self.ctx.buffer(reserve=len(data))
-            state.table.write(data)
+            if state.uploaded is not table.data:  # a new table (a reused one is on the GPU)
+                data = np.ascontiguousarray(table.data, dtype="f4").tobytes()
+                if state.table is None or state.table.size != len(data):
+                    if state.table is not None:
+                        state.table.release()
+                    state.table = self.ctx.buffer(reserve=len(data))
+                state.table.write(data)
+                state.uploaded = table.data
             state.table_in_use = True
             state.motion_table = table
+            state.table_of = (motion, spin, radius)
             origin = np.asarray(motion.position(t_hat), dtype=np.float64) - f
             u.update(
                 u_offset=tuple(origin),
                 u_table_samples=table.samples,
+                u_table_shift=tuple(float(c) for c in table.shift),
                 u_table_start=table.start,
                 u_table_step=table.step,
             )
@@ -246,6 +257,37 @@ class MovingObjects:
                 "slow the spin or the object",
             )
 
+    def kinds(self, obj) -> tuple[str, str]:
+        """:func:`classify_motion` of ``obj``, kept while its motion and spin stay the same."""
+        return self._kind_entry(obj)[2]
+
+    def _kind_entry(self, obj) -> list:
+        motion, spin = getattr(obj, "motion", None), getattr(obj, "spin", None)
+        entry = self._kinds.get(obj)
+        if entry is None or entry[0] is not motion or entry[1] is not spin:
+            entry = self._kinds.put(obj, [motion, spin, classify_motion(obj), None])
+        return entry
+
+    def _spin_always_below_c(self, obj, points: np.ndarray) -> bool:
+        """Whether no vertex of ``obj`` can reach c at any time: for a motion of constant speed
+        v (uniform, circular), |β + (ω/γ) × R P| <= v + |ω| |P| / γ (a rotation keeps |P|)."""
+        entry = self._kind_entry(obj)
+        if entry[3] is None or entry[3][0] is not obj.mesh:
+            motion, spin = obj.motion, obj.spin
+            if getattr(motion, "is_uniform", False):
+                speed = float(np.linalg.norm(np.asarray(motion.velocity(0.0), dtype=np.float64)))
+            elif isinstance(motion, CircularOrbit):
+                speed = motion.speed
+            else:
+                speed = None
+            safe = False
+            if speed is not None:
+                inv_gamma = float(inverse_gamma_of(np.array([speed, 0.0, 0.0])))
+                reach = float(np.linalg.norm(points, axis=1).max())
+                safe = bool(speed + abs(spin.rate) * reach * inv_gamma < 1.0)
+            entry[3] = (obj.mesh, safe)
+        return entry[3][1]
+
     def outside_view(self, obj, uniforms: dict, radius: float, cam: FrameCamera, caps) -> bool:
         """Whether every point ``obj`` can show this frame lies beyond one edge of the image
         (object view culling: nothing of it is dispatched).
@@ -259,7 +301,7 @@ class MovingObjects:
         :func:`~terrell.physics.projection.outside_view_caps` in the world frame). An object
         at rest has one ball; uniform motion the closed-form window
         (:func:`~terrell.physics.retarded.uniform_delay_window`); tabulated motion the samples
-        of this frame's table, which cover its window.
+        of this frame's table over its window (at most 64 of them).
         """
         kind = int(uniforms["u_motion_kind"])
         if kind == 0:
@@ -279,7 +321,8 @@ class MovingObjects:
         table = None if state is None else state.motion_table
         if table is None:
             return False
-        return balls_outside_view(table.data[0, :, :3], radius + 0.5 * table.step, caps)
+        centres, slack = table.window_origins()
+        return balls_outside_view(centres, radius + slack, caps)
 
     def begin_frame(self, slots: int) -> None:
         """Zero the counters of ``slots`` moving objects (one write for the frame)."""

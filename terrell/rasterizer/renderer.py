@@ -78,7 +78,7 @@ from .lut import (
     light_row_key,
     reflected_key,
 )
-from .motion_table import NoRetardedTime, classify_motion
+from .motion_table import NoRetardedTime
 from .moving import MovingObjects
 from .programs import ShaderVariants, caps_bytes, mat3_bytes, set_uniform_on
 from .resource_cache import ResourceCache
@@ -643,7 +643,7 @@ class Renderer:
         if not plan.draws:
             return None
         obj = plan.obj
-        moving = classify_motion(obj)[0] != "static"
+        moving = self.moving.kinds(obj)[0] != "static"
         mat = self._material_uniforms(scene, obj.material, moving)
         albedo = self.albedo.prepare(scene, obj, self.lut, self.lut2d, moving)
         return mat, albedo

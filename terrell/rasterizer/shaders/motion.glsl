@@ -22,6 +22,7 @@ layout(std430, binding = 22) readonly buffer MotionTableData { vec4 motion_table
 uniform int u_table_samples;
 uniform double u_table_start;     // delay of sample 0
 uniform double u_table_step;      // delay between samples
+uniform dvec3 u_table_shift;      // f at the table's frame - f(t^), added to row 0
 #ifdef CONST_u_spin_kind  // a specialised program (rasterizer/programs.py): folded away
 const int u_spin_kind = CONST_u_spin_kind;
 #else
@@ -69,7 +70,7 @@ MotionState motion_at(double d) {
         dvec4 m0 = -u_table_step * dvec4(b0);
         dvec4 m1 = -u_table_step * dvec4(b1);
         dvec4 p = h00 * dvec4(a0) + h10 * m0 + h01 * dvec4(a1) + h11 * m1;
-        m.origin = p.xyz;
+        m.origin = p.xyz + u_table_shift;
         m.proper_time = p.w;
         vec4 b = mix(b0, b1, float(s));
         m.beta = b.xyz;
