@@ -226,3 +226,56 @@ def test_frame_profile_counts_the_stages_and_one_counter_read(gl):
     # the counters of every moving object in one read; one primitives query per object
     assert frame["syncs"]["counters"] == 1
     assert frame["syncs"]["query"] == len(result.objects)
+
+
+# -- back-face culling ---------------------------------------------------------------------
+
+
+def test_closed_meshes_are_recognised():
+    from terrell.rasterizer.gpu_mesh import closed_outward
+
+    assert closed_outward(meshes.cube()) and closed_outward(meshes.uv_sphere())
+    assert closed_outward(meshes.train(1.0, cars=2))
+    assert not closed_outward(meshes.grid())  # a sheet
+    cube = meshes.cube()
+    inside_out = dataclasses.replace(cube, triangles=cube.triangles[:, ::-1].copy())
+    assert not closed_outward(inside_out)
+    open_box = dataclasses.replace(cube, triangles=cube.triangles[2:].copy())
+    assert not closed_outward(open_box)
+
+
+@pytest.mark.parametrize(
+    "case", ["at rest, camera moving", "orbit with spin", "camera inside the cube"]
+)
+def test_back_face_culling_leaves_the_picture_unchanged(gl, monkeypatch, case):
+    # The triangles of a closed surface seen from behind are hidden by its front: leaving them
+    # out changes no pixel beyond the samples of silhouette edges (MSAA off here), and halves
+    # what is drawn; with the camera inside, nothing is left out. (Deferred shading off in
+    # both: "auto" chooses it by the primitives drawn per pixel, which the culling halves.)
+    monkeypatch.setattr(gl, "deferred_shading", False)
+    if case == "at rest, camera moving":
+        sphere = SceneObject.builtin("sphere", 1.0, position=(0.0, 0.0, -4.0), material=LIT)
+        scene = _scene([sphere], Camera.uniform(velocity=(0.3, 0.0, -0.9)), 96, 64)
+    elif case == "orbit with spin":
+        car = dataclasses.replace(
+            SceneObject.builtin("cube", spin=ConstantSpin((0.0, 1.0, 0.0), 0.1032371)),
+            mesh=meshes.train(0.3, cars=1),
+            material=LIT,
+            motion=CircularOrbit((0.0, 0.0, -32.0), 20.0, 0.9, phase_deg=-72.8),
+        )
+        camera = Camera.uniform(position=(0.0, 6.0, 0.0), forward=(0.0, -0.2, -0.98), fov_y=50.0)
+        scene = _scene([car], camera, 96, 64)
+    else:
+        room = SceneObject.builtin("cube", 10.0, position=(0.0, 0.0, 0.0), material=LIT)
+        scene = _scene([room], Camera.uniform(velocity=(0.5, 0.0, 0.0)), 96, 64)
+    culled = gl.render(scene, time=1.0)
+    gl.forget_history()
+    monkeypatch.setattr(gl, "back_face_culling", False)
+    full = gl.render(scene, time=1.0)
+    gl.forget_history()
+    assert full.image.max() > 0.05
+    compare_images(f"back-faces-{case}", culled.image, full.image, atol=1e-5, max_bad=0.002)
+    if case == "camera inside the cube":
+        assert culled.primitives == full.primitives
+    else:
+        assert culled.primitives < 0.65 * full.primitives

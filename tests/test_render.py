@@ -218,7 +218,11 @@ def test_camera_at_rest_program_agrees_with_the_doppler_table_path(gl):
 def test_direct_path_at_rest_equals_the_compute_path(gl, monkeypatch):
     # Camera and objects at rest: the mesh is drawn directly, projected in the vertex stage,
     # without compute passes. It must give the picture and IDs of the compute-shader path.
+    # (Back faces are culled by the rasterizer on the direct path, after the primitives query
+    # counts them, and by compute shader (2) on the other: compared without.)
     import terrell.rasterizer.gpu_mesh as gpu_mesh_module
+
+    monkeypatch.setattr(gl, "back_face_culling", False)
 
     calls = []
     draw_direct = gpu_mesh_module.GPUMesh.draw_direct
@@ -253,6 +257,7 @@ def test_triangles_smaller_than_a_pixel_are_shaded_at_their_corners(gl, monkeypa
     # to the corner-shaded list; the picture equals per-pixel Phong within the shading's
     # variation across a pixel, and the identification pass names the same triangles.
     monkeypatch.setattr(gl, "deferred_shading", False)  # a deferred record needs no corners
+    monkeypatch.setattr(gl, "back_face_culling", False)  # the far side's triangles too
     sphere = SceneObject.builtin("sphere", 1.0, position=(0.0, 0.0, -6.0))
     sphere.material = Material(temperature=5000.0, specular=0.6, shininess=40.0)
     scene = _scene([sphere], Camera.uniform(velocity=(0.6, 0.0, 0.0)), [SUN])

@@ -110,8 +110,9 @@ def test_an_orbit_too_small_for_the_motion_table_is_a_scene_error(gl):
     msg = str(info.value)
     assert "\n" not in msg and msg.startswith("orbit.toml: objects[0].motion.radius: "), msg
     smallest = float(msg.split("radius >= ")[1].split(" ")[0])
-    # 8 steps of a table spanning the cube's delays ≈ its diameter √3: r = 8 Δd v / 2π
-    step = math.sqrt(3.0) / 1023
+    # 8 steps of a table spanning the cube's delays ≈ its diameter √3: r = 8 Δd v / 2π, the
+    # step the power of two at most √3 / 1023 (motion_table.MotionTable)
+    step = 2.0 ** math.floor(math.log2(math.sqrt(3.0) / 1023))
     assert smallest == pytest.approx(8 * step * 0.9 / (2 * math.pi), rel=0.05)
     # the renderer is as good as before, and an orbit it follows still converges
     result = gl.render(loads_scene(text.replace("R", "1.0")))

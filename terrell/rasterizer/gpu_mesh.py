@@ -21,6 +21,7 @@ _VERTEX_BUFFERS = (
     "normals",
     "radius",
     "flat_faces",
+    "closed",
     "n_edges",
     "edges",
     "triangle_edges",
@@ -94,6 +95,32 @@ def flat_triangle_fraction(mesh: Mesh) -> float:
     return float(np.mean(spread <= DEFERRED_NORMAL_MERGE * scale))
 
 
+def closed_outward(mesh: Mesh) -> bool:
+    """Whether ``mesh`` is a closed surface wound counter-clockwise seen from outside: with
+    its corners welded by position (creases split vertices for their normals), every
+    directed edge appears once and its reverse once (a closed, consistently oriented
+    2-manifold), and the enclosed signed volume is positive."""
+    if mesh.n_triangles == 0:
+        return False
+    positions = np.asarray(mesh.positions, dtype=np.float64)
+    _, welded = np.unique(positions, axis=0, return_inverse=True)
+    tri = welded.reshape(-1)[np.asarray(mesh.triangles, dtype=np.int64)]
+    if np.any((tri[:, 0] == tri[:, 1]) | (tri[:, 1] == tri[:, 2]) | (tri[:, 2] == tri[:, 0])):
+        return False
+    n = int(tri.max()) + 1
+    a, b = tri.reshape(-1), tri[:, [1, 2, 0]].reshape(-1)
+    keys = np.sort(a * n + b)
+    if np.any(keys[1:] == keys[:-1]):
+        return False  # a directed edge twice: not consistently oriented
+    reverse = b * n + a
+    index = np.searchsorted(keys, reverse)
+    if np.any(index >= len(keys)) or np.any(keys[np.minimum(index, len(keys) - 1)] != reverse):
+        return False  # an edge with one triangle: open
+    p = positions[np.asarray(mesh.triangles)]
+    volume = np.einsum("ij,ij->i", p[:, 0], np.cross(p[:, 1], p[:, 2])).sum() / 6.0
+    return bool(volume > 0.0)
+
+
 class GPUMesh:
     """Vertex, index and work buffers of one mesh.
 
@@ -119,6 +146,8 @@ class GPUMesh:
             self.radius = float(np.linalg.norm(mesh.positions, axis=1).max()) if n else 0.0
             #: most triangles are flat (deferred shading's density threshold, _is_deferred)
             self.flat_faces = flat_triangle_fraction(mesh) >= 0.5
+            #: a closed surface wound counter-clockwise from outside (back-face culling)
+            self.closed = closed_outward(mesh)
             # Compute shader (2)'s edge pass: each edge once, its two triangles share the result.
             edges, triangle_edges = mesh_edges(mesh.triangles, n)
             self.n_edges = len(edges)

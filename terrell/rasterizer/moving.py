@@ -288,41 +288,49 @@ class MovingObjects:
             entry[3] = (obj.mesh, safe)
         return entry[3][1]
 
-    def outside_view(self, obj, uniforms: dict, radius: float, cam: FrameCamera, caps) -> bool:
-        """Whether every point ``obj`` can show this frame lies beyond one edge of the image
-        (object view culling: nothing of it is dispatched).
+    def bounds(self, obj, uniforms: dict, radius: float) -> tuple[np.ndarray, float] | None:
+        """Balls that hold every point ``obj`` can show this frame: ``(centres (n, 3), radius)``
+        relative to the camera event (world frame), or None where they hold the camera.
 
         Each vertex's emission point lies within ``radius`` (its mesh's, about the object's
         origin: eq 13 only contracts) of the origin at its retarded time, and that time lies
-        in the delay window of its motion (motion_table.delay_window); so the object shows
-        nothing in the view when balls about the origin at sampled delays of the window, with
-        the radius grown by half the distance between samples, all lie beyond the same edge
-        (:func:`~terrell.physics.projection.balls_outside_view`, ``caps``:
-        :func:`~terrell.physics.projection.outside_view_caps` in the world frame). An object
-        at rest has one ball; uniform motion the closed-form window
-        (:func:`~terrell.physics.retarded.uniform_delay_window`); tabulated motion the samples
-        of this frame's table over its window (at most 64 of them).
+        in the delay window of its motion (motion_table.delay_window): balls about the
+        origin at sampled delays of the window, the radius grown by half the distance
+        between samples, hold them all. An object at rest has one ball; uniform motion the
+        closed-form window (:func:`~terrell.physics.retarded.uniform_delay_window`);
+        tabulated motion the samples of this frame's table over its window (at most 64).
         """
         kind = int(uniforms["u_motion_kind"])
         if kind == 0:
-            centres = np.asarray([uniforms["u_offset"]], dtype=np.float64)
-            return balls_outside_view(centres, radius, caps)
-        if kind == 1:
+            centres, grown = np.asarray([uniforms["u_offset"]], dtype=np.float64), radius
+        elif kind == 1:
             origin = np.asarray(uniforms["u_origin_now"], dtype=np.float64)
             beta = np.asarray(uniforms["u_object_velocity"], dtype=np.float64)
             inv_gamma = float(uniforms["u_object_inv_gamma"])
             window = uniform_delay_window(origin, beta, inv_gamma * inv_gamma, radius)
             if window is None:
-                return False
+                return None
             d = np.linspace(window[0], window[1], _CULL_SAMPLES)
             slack = 0.5 * float(np.linalg.norm(beta)) * (d[1] - d[0])
-            return balls_outside_view(origin - d[:, None] * beta, radius + slack, caps)
-        state = self._states.get(obj)
-        table = None if state is None else state.motion_table
-        if table is None:
-            return False
-        centres, slack = table.window_origins()
-        return balls_outside_view(centres, radius + slack, caps)
+            centres, grown = origin - d[:, None] * beta, radius + slack
+        else:
+            state = self._states.get(obj)
+            table = None if state is None else state.motion_table
+            if table is None:
+                return None
+            centres, slack = table.window_origins()
+            grown = radius + slack
+        if not np.all(np.linalg.norm(centres, axis=1) > grown):
+            return None
+        return centres, grown
+
+    @staticmethod
+    def outside_view(bounds: tuple[np.ndarray, float] | None, caps: np.ndarray) -> bool:
+        """Whether every point of :meth:`bounds` lies beyond one edge of the image (object
+        view culling: nothing of the object is dispatched;
+        :func:`~terrell.physics.projection.balls_outside_view`, ``caps``:
+        :func:`~terrell.physics.projection.outside_view_caps` in the world frame)."""
+        return bounds is not None and balls_outside_view(bounds[0], bounds[1], caps)
 
     def begin_frame(self, slots: int) -> None:
         """Zero the counters of ``slots`` moving objects (one write for the frame)."""

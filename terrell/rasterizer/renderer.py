@@ -149,6 +149,11 @@ class Renderer:
         #: tolerances.VIEW_CULL_MARGIN_PX of the image (compute shader (2)); False: draw
         #: them all (the picture is the same).
         self.view_culling = True
+        #: Leave out the untessellated triangles seen from behind of closed meshes (every
+        #: edge shared by two triangles, wound counter-clockwise seen from outside) while
+        #: the camera is outside them: a closed opaque surface hides them (compute shader
+        #: (2)); False: draw them (the picture is the same).
+        self.back_face_culling = True
         register_includes(self.ctx)
         self.programs = ShaderVariants(self.ctx)
         self.compute = ComputePass(self.ctx, self.programs)
@@ -420,12 +425,14 @@ class Renderer:
                     plan.uniforms["u_counter_slot"] = slots
                     slots += 1
                 plan.direct = self._is_direct(plan.motion) and not force
+                bounds = self.moving.bounds(obj, plan.uniforms, plan.gpu.radius)
                 if self.view_culling and not force:
-                    plan.culled = self.moving.outside_view(
-                        obj, plan.uniforms, plan.gpu.radius, cam, self._world_caps(cam)
-                    )
+                    plan.culled = self.moving.outside_view(bounds, self._world_caps(cam))
                     if plan.culled:
                         self.moving.skip_frame(obj)
+                # a closed mesh seen from outside: its triangles seen from behind are hidden
+                cull_back = self.back_face_culling and plan.gpu.closed and bounds is not None
+                plan.uniforms["u_cull_back"] = int(cull_back)
             plans.append(plan)
         self.moving.begin_frame(slots)
         return plans
@@ -696,8 +703,14 @@ class Renderer:
                 deferred_materials.append({**mat, **obj_uniforms})
             for name, value in {**uniforms, "u_depth_scale": 1.0}.items():
                 set_uniform_on(prog, name, value)
+            cull = plan.direct and plan.uniforms["u_cull_back"]  # (compute shader (2) does
+            if cull:  # the others' culling) the direct path's: the rasterizer's
+                ctx.front_face, ctx.cull_face = "ccw", "back"
+                ctx.enable(moderngl.CULL_FACE)
             with self._primitives_query(plan.index):
                 draw(prog)
+            if cull:
+                ctx.disable(moderngl.CULL_FACE)
             if wire:
                 self._draw_wireframe(plan, uniforms, draw)
         return deferred_materials

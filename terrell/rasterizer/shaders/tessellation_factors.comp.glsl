@@ -75,6 +75,9 @@ uniform vec4 u_outside_caps[4];  // (k, c) per edge of the image (right, left, t
                                // widened by tolerances.VIEW_CULL_MARGIN_PX (projection.py:
                                // outside_view_caps); (0, 0, 0, 1) culls nothing
 uniform float u_view_cull_max_spread;  // tolerances.VIEW_CULL_MAX_SPREAD
+uniform int u_cull_back;  // 1: a closed mesh wound counter-clockwise from outside, the camera
+                          // outside it (frame_plan.py): its plain triangles seen from behind
+                          // are hidden by the surface in front of them
 
 // S' is where the straight edge shows the midpoint: the rasterizer interpolates
 // perspective-correctly, so that is the projection of the clip-space midpoint of the ends (the
@@ -331,6 +334,25 @@ bool smaller_than_shading_limit(uint t) {
     return longest < u_vertex_shading_px;
 }
 
+// Whether plain triangle t is seen from behind: all corners in front of the camera and its
+// image wound clockwise (pixels, y down: counter-clockwise on the screen is front-facing).
+// A light ray leaves a surface point towards the camera from its outer side exactly where the
+// apparent image keeps the surface's orientation, so on a closed opaque surface a triangle
+// seen from behind is hidden (the projection only fixes where; eq 3-7).
+bool seen_from_behind(uint t) {
+    vec2 px[3];
+    for (int i = 0; i < 3; ++i) {
+        vec4 c = projected[triangles[3u * t + uint(i)]].clip;
+        if (c.w <= u_front_w) {
+            return false;
+        }
+        px[i] = pixel_from_clip(c);
+    }
+    vec2 a = px[1] - px[0];
+    vec2 b = px[2] - px[0];
+    return a.x * b.y - a.y * b.x > 0.0;
+}
+
 shared uint s_count[4];
 shared uint s_base[4];
 shared uint s_primitives;
@@ -356,9 +378,13 @@ void main() {
         if (f.x != 0.0 || f.y != 0.0 || f.z != 0.0) {
             bool plain = f.x == 1.0 && f.y == 1.0 && f.z == 1.0 && f.w <= 1.0;
             list = plain ? 0 : (wraps ? 2 : 1);
-            if (list == 0 && u_vertex_shading_px > 0.0 && smaller_than_shading_limit(t)) {
+            if (list == 0 && u_cull_back != 0 && seen_from_behind(t)) {
+                list = -1;
+            } else if (list == 0 && u_vertex_shading_px > 0.0 && smaller_than_shading_limit(t)) {
                 list = 3;
             }
+        }
+        if (list >= 0) {
             slot = atomicAdd(s_count[list], 1u);
             if (list == 1 || list == 2) {
                 float inner = ceil(f.w);
