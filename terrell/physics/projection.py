@@ -512,7 +512,7 @@ def balls_outside_view(centres: np.ndarray, radius: float, caps: np.ndarray) -> 
     as the cone of directions within asin(radius / |c|) of ĉ; the cone lies in the cap
     {d : k·d > c₀} when its angle from k plus that half-angle is below acos c₀. A set of balls
     that bounds every point an object can show (its emission points at all the delays its
-    vertices can have, :meth:`MovingObjects.outside_view`) shows nothing in the view when all
+    vertices can have: the renderer's object culling) shows nothing in the view when all
     its balls lie in the same cap of :func:`outside_view_caps`.
 
     Parameters

@@ -1,22 +1,29 @@
 """The relativistic rasterizer: GPU resources owned here, synced from the scene each frame.
 
-Per object and frame (PAPER.md §3.4, fig. 6):
+A frame (:meth:`Renderer.render`, PAPER.md §3.4, fig. 6) is these passes:
 
-1. compute shader (1) projects every vertex once (eq 3–7) into an SSBO;
-2. compute shader (2) computes each edge's tessellation factor from its ends and midpoint
-   (eq 10 / 11), then per triangle the inner factor, and splits the draw into four lists
-   with indirect commands (docs/conventions.md);
-3. the lists are drawn: untessellated triangles directly, the others as patches (the control
+1. **plan** (CPU, :mod:`~terrell.rasterizer.frame_plan`): each object's buffers, uniforms,
+   motion table and path — unseen, culled (:meth:`MovingObjects.bounds`), direct (camera
+   and object at rest) or computed — and its material's Doppler-table rows;
+2. **compute** (:mod:`~terrell.rasterizer.compute_pass`): compute shader (1) projects every
+   vertex once (eq 3–7, retarded time eq 14–15), compute shader (2) computes each edge's
+   tessellation factor (eq 10 / 11), then per triangle the inner factor, the culling and the
+   split of the draw into four lists with indirect commands (docs/conventions.md), each stage
+   for all objects before the next;
+3. **draw**: the lists (untessellated triangles directly, the others as patches: the control
    stage reads the factors, the hardware tessellator splits, the evaluation stage
-   interpolates in the object frame and projects, eq 3–8);
-4. the fragment stage shades with Phong in the world frame and shifts the spectrum exactly —
-   or, for dense objects at rest (camera moving) or in uniform motion, writes a record that a
-   full-screen deferred pass shades after the draws (:attr:`Renderer.deferred_shading`).
+   interpolates in the object frame and projects), shaded with Phong in the world frame and
+   the exact spectral shift — or, for dense objects at rest (camera moving) or in uniform
+   motion, writing a record;
+4. **sky** (:mod:`~terrell.rasterizer.sky`) behind the objects;
+5. **deferred**: a full-screen pass shading the records (:attr:`Renderer.deferred_shading`);
+6. **finish**: statistics (one read of the counters and queries), resolve and read-back.
 
-A camera and an object both at rest skip 1–2 (the direct path). Every stage is compiled per
-combination of per-draw settings (:mod:`terrell.rasterizer.programs`). The image is rendered
-into a float framebuffer (linear scene-referred RGB) with a 32-bit float reversed-Z depth
-buffer and optional MSAA, then read back.
+Every stage is compiled per combination of per-draw settings
+(:mod:`terrell.rasterizer.programs`). The image is rendered into a float framebuffer (linear
+scene-referred RGB) with a 32-bit float reversed-Z depth buffer and optional MSAA
+(:mod:`~terrell.rasterizer.targets`). A :class:`~terrell.rasterizer.frame_profile.FrameProfile`
+set as :attr:`Renderer.profile` times the passes.
 """
 
 from __future__ import annotations
