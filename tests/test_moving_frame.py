@@ -245,7 +245,14 @@ def test_closed_meshes_are_recognised():
 
 
 @pytest.mark.parametrize(
-    "case", ["at rest, camera moving", "orbit with spin", "camera inside the cube"]
+    "case",
+    [
+        "at rest, camera moving",
+        "orbit with spin",
+        "camera inside the cube",
+        "long train passing",  # the camera within its bounding sphere, outside its box
+        "passing the long train",
+    ],
 )
 def test_back_face_culling_leaves_the_picture_unchanged(gl, monkeypatch, case):
     # The triangles of a closed surface seen from behind are hidden by its front: leaving them
@@ -265,9 +272,24 @@ def test_back_face_culling_leaves_the_picture_unchanged(gl, monkeypatch, case):
         )
         camera = Camera.uniform(position=(0.0, 6.0, 0.0), forward=(0.0, -0.2, -0.98), fov_y=50.0)
         scene = _scene([car], camera, 96, 64)
-    else:
+    elif case == "camera inside the cube":
         room = SceneObject.builtin("cube", 10.0, position=(0.0, 0.0, 0.0), material=LIT)
         scene = _scene([room], Camera.uniform(velocity=(0.5, 0.0, 0.0)), 96, 64)
+    else:
+        train = dataclasses.replace(
+            SceneObject.builtin("cube", position=(0.0, 0.0, -6.0)),
+            mesh=meshes.train(0.5, cars=3),
+            material=LIT,
+        )
+        if case == "long train passing":
+            train = dataclasses.replace(
+                train, motion=UniformVelocity((4.0, 0.0, -6.0), (-0.9, 0, 0))
+            )
+            camera = Camera.uniform(fov_y=60.0)
+        else:
+            camera = Camera.uniform(velocity=(0.9, 0.0, 0.0), fov_y=60.0)
+        scene = _scene([train], camera, 96, 64)
+        assert np.linalg.norm(train.mesh.positions, axis=1).max() > 6.0  # the sphere holds f
     culled = gl.render(scene, time=1.0)
     gl.forget_history()
     monkeypatch.setattr(gl, "back_face_culling", False)

@@ -22,6 +22,7 @@ _VERTEX_BUFFERS = (
     "radius",
     "flat_faces",
     "closed",
+    "box",
     "n_edges",
     "edges",
     "triangle_edges",
@@ -148,6 +149,12 @@ class GPUMesh:
             self.flat_faces = flat_triangle_fraction(mesh) >= 0.5
             #: a closed surface wound counter-clockwise from outside (back-face culling)
             self.closed = closed_outward(mesh)
+            #: the object-frame bounding box, (2, 3): its lower and upper corners
+            self.box = (
+                np.stack([mesh.positions.min(axis=0), mesh.positions.max(axis=0)]).astype(float)
+                if n
+                else np.zeros((2, 3))
+            )
             # Compute shader (2)'s edge pass: each edge once, its two triangles share the result.
             edges, triangle_edges = mesh_edges(mesh.triangles, n)
             self.n_edges = len(edges)

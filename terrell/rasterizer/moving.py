@@ -325,6 +325,31 @@ class MovingObjects:
         return centres, grown
 
     @staticmethod
+    def camera_outside_box(uniforms: dict, box: np.ndarray) -> bool:
+        """Whether the camera's event lies outside the object's bounding box ``(2, 3)`` in the
+        object's rest frame, for an object at rest or in uniform motion without spin (None of
+        the others: False). In the rest frame the object is its mesh, turned by its fixed
+        rotation, and the camera's event is the boost of its offset from the origin at t̂,
+        Δx = f − g(t̂): Δx + (γ − 1)(Δx·n̂) n̂ (simultaneous in the world frame, Δt = 0)."""
+        kind = int(uniforms["u_motion_kind"])
+        if kind == 0:
+            dx = -np.asarray(uniforms["u_offset"], dtype=np.float64)
+        elif kind == 1 and int(uniforms["u_spin_kind"]) == 0:
+            dx = -np.asarray(uniforms["u_origin_now"], dtype=np.float64)
+            beta = np.asarray(uniforms["u_object_velocity"], dtype=np.float64)
+            b = float(np.linalg.norm(beta))
+            if b > 0.0:
+                n = beta / b
+                inv_gamma = float(uniforms["u_object_inv_gamma"])
+                dx = dx + (1.0 / inv_gamma - 1.0) * float(dx @ n) * n
+        else:
+            return False
+        rotation = np.frombuffer(uniforms["u_rotation"], "f4").reshape(3, 3)  # column-major R
+        p = rotation @ dx  # R^T dx: the column-major bytes read row-major are R^T
+        margin = 1e-5 * (1.0 + float(np.abs(box).max()) + float(np.abs(dx).max()))
+        return bool(np.any(p < box[0] - margin) or np.any(p > box[1] + margin))
+
+    @staticmethod
     def outside_view(bounds: tuple[np.ndarray, float] | None, caps: np.ndarray) -> bool:
         """Whether every point of :meth:`bounds` lies beyond one edge of the image (object
         view culling: nothing of the object is dispatched;

@@ -438,7 +438,14 @@ class Renderer:
                     if plan.culled:
                         self.moving.skip_frame(obj)
                 # a closed mesh seen from outside: its triangles seen from behind are hidden
-                cull_back = self.back_face_culling and plan.gpu.closed and bounds is not None
+                cull_back = (
+                    self.back_face_culling
+                    and plan.gpu.closed
+                    and (
+                        bounds is not None
+                        or self.moving.camera_outside_box(plan.uniforms, plan.gpu.box)
+                    )
+                )
                 plan.uniforms["u_cull_back"] = int(cull_back)
             plans.append(plan)
         self.moving.begin_frame(slots)
