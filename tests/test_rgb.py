@@ -85,14 +85,24 @@ def test_doppler_shifted_rgb_albedo_matches_the_spectral_integral(gl, rgb, beta)
     assert _lab_delta_e(got_xyz, want, white) <= 0.5
 
 
-@pytest.mark.parametrize("beta", [0.6, 0.9])
-def test_moving_rgb_object_matches_the_spectral_integral_in_its_frame(gl, beta):
-    # The cube approaches the camera head on; the light travels along -z, so in the cube's
-    # frame it arrives head on too, with eta_L = gamma (1 + beta); the camera sees the face
-    # with eta = sqrt((1 + beta) / (1 - beta)) (shaded with the 2-D table).
-    rgb = (0.2, 0.5, 0.8)
-    eta = np.sqrt((1 + beta) / (1 - beta))
-    eta_light = (1 + beta) / np.sqrt(1 - beta**2)
+@pytest.mark.parametrize(
+    ("rgb", "rapidity"),
+    [
+        ((0.2, 0.5, 0.8), np.arctanh(0.6)),
+        ((0.2, 0.5, 0.8), np.arctanh(0.9)),
+        # where the table with step 1/50 everywhere erred most (ΔE 2.5, 5.4, 1.8;
+        # docs/accuracy.md): ln eta = ln eta_L = the rapidity, approaching or receding
+        ((0.0, 1.0, 0.0), 0.05),
+        ((1.0, 0.0, 0.0), -0.33),
+        ((0.0, 0.0, 1.0), 0.09),
+    ],
+)
+def test_moving_rgb_object_matches_the_spectral_integral_in_its_frame(gl, rgb, rapidity):
+    # The cube moves along the line of sight; the light travels along -z, so in the cube's
+    # frame it arrives head on too, with eta_L = gamma (1 + beta) = e^rapidity; the camera
+    # sees the face with eta = sqrt((1 + beta) / (1 - beta)) = e^rapidity (2-D table).
+    beta = np.tanh(rapidity)
+    eta = eta_light = np.exp(rapidity)
     scene = _cube_ahead(_matte(rgb), velocity=(0.0, 0.0, beta), time=5.0)
     got = spectra.linear_srgb_to_xyz(gl.render(scene).image[16, 16].astype(np.float64))
     rho = rf.surface_reflectance_of(("rgb", rgb))
@@ -102,23 +112,47 @@ def test_moving_rgb_object_matches_the_spectral_integral_in_its_frame(gl, beta):
     assert _lab_delta_e(got, want, white) <= 0.5
 
 
-@pytest.mark.parametrize("rgb", [(0.9, 0.6, 0.1), (0.0, 1.0, 0.0)])
-def test_rgb_2d_table_matches_its_brute_force_reference(rgb):
-    # The RGB reflectances are steeper than the blackbody ones, so the 2-D table's step of
-    # 1/50 in ln eta errs more (docs/appearance.md: measured on 4000 points, |ln eta|,
-    # |ln eta_L| <= 1.5: median dE 0.02, worst 2.5 for pure green, 0.95 for this orange).
-    rho = rf.surface_reflectance_of(("rgb", rgb))
-    ranges = (spectra.DOPPLER_LUT_2D_LOG_ETA_RANGE, spectra.DOPPLER_LUT_2D_LOG_ETA_LIGHT_RANGE)
-    lut = rf.doppler_lut_2d_of_surface(("rgb", rgb), 6500.0)
-    rng = np.random.default_rng(7)
-    x, y = rng.uniform(-1.5, 1.5, 400), rng.uniform(-1.5, 1.5, 400)
-    got = spectra.lookup_doppler_lut_2d(lut, ranges, x, y)
-    want = spectra.doppler_shifted_reflectance_xyz(rho, 6500.0, np.exp(x), np.exp(y))
+#: Where a 2-D table is held to ΔE: the reflection of the white albedo above this Y (project
+#: units; the unit 6500 K light on white is Y = 0.98). Below it a float32 pixel is 0 at any
+#: exposure up to +60 EV.
+_VISIBLE_Y = 1e-30
+
+
+@pytest.mark.parametrize(
+    "surface",
+    [
+        ("rgb", (1.0, 0.0, 0.0)),
+        ("rgb", (0.0, 1.0, 0.0)),
+        ("rgb", (0.0, 0.0, 1.0)),
+        ("rgb", (1.0, 1.0, 1.0)),
+        ("temperature", 5000.0),
+    ],
+)
+def test_2d_table_is_within_half_a_delta_e_over_its_whole_range(surface):
+    # Every cell of the table (ln eta in [-8, 10], refined to 1/400 for |ln eta| <= 0.8) at
+    # its centre and a quarter point, the worst places for linear interpolation, each with
+    # random ln eta_L over the whole [-5.5, 5.5]; the table as stored on the GPU (float32).
+    # CIE76 ΔE*ab against the float64 spectral integral, CIELAB relative to the white albedo
+    # shifted the same way. Measured max (docs/accuracy.md): 0.32, 0.24, 0.23, 0.27, 0.14; the
+    # step 1/50 everywhere gave 5.4, 2.6, 1.8, 0.26, 0.22.
+    grid = spectra.lut_2d_log_eta_grid()
+    cells = np.concatenate([0.5 * (grid[1:] + grid[:-1]), 0.25 * grid[1:] + 0.75 * grid[:-1]])
+    rng = np.random.default_rng(11)
+    x = np.repeat(cells, 2)
+    y = rng.uniform(*spectra.DOPPLER_LUT_2D_LOG_ETA_LIGHT_RANGE, x.size)
     white_rho = rf.surface_reflectance_of(("rgb", (1.0, 1.0, 1.0)))
     white = spectra.doppler_shifted_reflectance_xyz(white_rho, 6500.0, np.exp(x), np.exp(y))
+    seen = white[:, 1] > _VISIBLE_Y
+    assert seen.mean() > 0.7  # most of the table is visible
+    x, y, white = x[seen], y[seen], white[seen]
+    rho = rf.surface_reflectance_of(surface)
+    lut = rf.doppler_lut_2d_of_surface(surface, 6500.0).astype(np.float32)
+    ranges = (spectra.DOPPLER_LUT_2D_LOG_ETA_RANGE, spectra.DOPPLER_LUT_2D_LOG_ETA_LIGHT_RANGE)
+    got = spectra.lookup_doppler_lut_2d(lut, ranges, x, y)
+    want = spectra.doppler_shifted_reflectance_xyz(rho, 6500.0, np.exp(x), np.exp(y))
     delta_e = _lab_delta_e(got, want, white)
-    assert np.median(delta_e) < 0.05
-    assert delta_e.max() < 3.0
+    assert delta_e.max() <= 0.5
+    assert np.median(delta_e) < 0.01
 
 
 def test_blackbody_reflection_keeps_its_tables():

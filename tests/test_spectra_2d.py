@@ -7,6 +7,7 @@ import pytest
 
 from terrell.physics import spectra as sp
 from terrell.tolerances import (
+    DOPPLER_LUT_2D_LOG_ETA_FINE,
     DOPPLER_LUT_2D_LOG_ETA_LIGHT_RANGE,
     DOPPLER_LUT_2D_LOG_ETA_RANGE,
     DOPPLER_LUT_2D_SAMPLES,
@@ -60,13 +61,27 @@ def test_reference_is_a_light_at_shifted_temperature_dimmed_by_eta_light_squared
 
 # --- building the table ---------------------------------------------------------------------
 def test_default_table_size_and_single_product_layout():
-    n_eta, n_light = DOPPLER_LUT_2D_SAMPLES
-    # At most ~8 MB per (T_s, T_L) pair as a float32 RGBA texture.
-    assert n_eta * n_light * 4 * 4 <= 8.0e6
-    # Same step on both axes: the fast, one-product build applies; ln eta_L = 0 is a row.
-    step = np.diff(DOPPLER_LUT_2D_LOG_ETA_RANGE)[0] / (n_eta - 1)
+    n_coarse, n_light = DOPPLER_LUT_2D_SAMPLES
+    grid = sp.lut_2d_log_eta_grid()
+    # At most ~12.9 MB per (surface, light) pair as a float32 RGBA texture.
+    assert grid.size * n_light * 4 * 4 <= 12.9e6
+    # The coarse step on both axes, the fine band an eighth of it: the fast build applies;
+    # ln eta_L = 0 is a row, ln eta = 0 a column.
+    step = np.diff(DOPPLER_LUT_2D_LOG_ETA_RANGE)[0] / (n_coarse - 1)
     step_l = np.diff(DOPPLER_LUT_2D_LOG_ETA_LIGHT_RANGE)[0] / (n_light - 1)
     assert step == pytest.approx(step_l, rel=1e-12)
+    lo_f, hi_f, r = DOPPLER_LUT_2D_LOG_ETA_FINE
+    steps = np.diff(grid)
+    in_band = (grid[:-1] >= lo_f - 1e-9) & (grid[1:] <= hi_f + 1e-9)
+    np.testing.assert_allclose(steps[in_band], step / r, rtol=1e-9)
+    np.testing.assert_allclose(steps[~in_band], step, rtol=1e-9)
+    assert (
+        grid[0] == DOPPLER_LUT_2D_LOG_ETA_RANGE[0] and grid[-1] == DOPPLER_LUT_2D_LOG_ETA_RANGE[1]
+    )
+    assert np.min(np.abs(grid)) < 1e-12
+    # the band covers every ln eta at which an RGB basis (380-780 nm) meets the CIE table
+    wl, _ = sp.cie_1931_2deg()
+    assert lo_f <= np.log(380.0 / wl[-1]) and np.log(780.0 / wl[0]) <= hi_f
     assert np.min(np.abs(_grid(n_light, DOPPLER_LUT_2D_LOG_ETA_LIGHT_RANGE))) < 1e-12
     # ln eta_L of the light seen by an object at 0.9999c is +-5.3: inside the range.
     rapidity = np.arctanh(0.9999)
@@ -74,13 +89,18 @@ def test_default_table_size_and_single_product_layout():
     assert lo < -rapidity and rapidity < hi
 
 
-@pytest.mark.parametrize("samples", [(17, 9), (17, 10)])  # equal steps / row by row
-def test_table_entries_are_the_reference(samples):
+@pytest.mark.parametrize(
+    ("samples", "fine"),
+    [((17, 9), None), ((17, 10), None), ((17, 9), (-1.0, 2.0, 3)), ((17, 10), (-1.0, 2.0, 3))],
+)  # equal steps / row by row, each without and with a refined band
+def test_table_entries_are_the_reference(samples, fine):
     t_s, t_l = 5000.0, 2000.0
     x_range, y_range = (-4.0, 4.0), (-2.0, 2.0)
-    lut = sp.doppler_lut_2d(t_s, t_l, samples, x_range, y_range)
-    assert lut.shape == (samples[1], samples[0], 3)
-    x, y = np.meshgrid(_grid(samples[0], x_range), _grid(samples[1], y_range))
+    lut = sp.doppler_lut_2d(t_s, t_l, samples, x_range, y_range, fine)
+    grid = sp.lut_2d_log_eta_grid(samples[0], x_range, fine)
+    assert grid.size == samples[0] + (0 if fine is None else 12)  # 6 cells split into 3
+    assert lut.shape == (samples[1], grid.size, 3)
+    x, y = np.meshgrid(grid, _grid(samples[1], y_range))
     ref = sp.doppler_shifted_reflection_xyz(t_s, t_l, np.exp(x.ravel()), np.exp(y.ravel()))
     ref = ref.reshape(lut.shape)
     ok = ref > 1e-290
@@ -90,7 +110,7 @@ def test_table_entries_are_the_reference(samples):
     assert floored.any()
     np.testing.assert_allclose(lut[floored], np.log(1e-300))
     # The lookup at a sample point returns it.
-    got = sp.lookup_doppler_lut_2d(lut, (x_range, y_range), x, y)
+    got = sp.lookup_doppler_lut_2d(lut, (x_range, y_range), x, y, fine)
     np.testing.assert_allclose(got[ok], ref[ok], rtol=1e-12)
 
 
@@ -99,9 +119,9 @@ def test_scaled_product_is_exact_for_extreme_temperatures(t_s, t_l):
     # The one-product build rescales rows and columns and drops scaled terms below 1e-140;
     # every entry above 1e-250 must still be the reference to rounding.
     x_range, y_range = (-8.0, 10.0), (-5.5, 5.5)
-    samples = (37, 23)  # step 0.5 on both axes
-    lut = sp.doppler_lut_2d(t_s, t_l, samples, x_range, y_range)
-    x, y = np.meshgrid(_grid(samples[0], x_range), _grid(samples[1], y_range))
+    samples, fine = (37, 23), (-1.0, 1.0, 2)  # step 0.5 on both axes, 0.25 in the band
+    lut = sp.doppler_lut_2d(t_s, t_l, samples, x_range, y_range, fine)
+    x, y = np.meshgrid(sp.lut_2d_log_eta_grid(*samples[:1], x_range, fine), _grid(23, y_range))
     ref = sp.doppler_shifted_reflection_xyz(t_s, t_l, np.exp(x.ravel()), np.exp(y.ravel()))
     ref = ref.reshape(lut.shape)
     ok = ref > 1e-250
@@ -113,9 +133,10 @@ def test_scaled_product_is_exact_for_extreme_temperatures(t_s, t_l):
 def test_table_at_unit_light_factor_equals_the_1d_reflected_table():
     t_s, t_l = 6500.0, 3000.0
     lut = sp.doppler_lut_2d(t_s, t_l)
-    n_eta, n_light = DOPPLER_LUT_2D_SAMPLES
+    n_light = DOPPLER_LUT_2D_SAMPLES[1]
     row = int(np.argmin(np.abs(_grid(n_light, DOPPLER_LUT_2D_LOG_ETA_LIGHT_RANGE))))
-    one_d = sp.doppler_lut(sp.reflected_spectrum(t_s, t_l), n_eta, DOPPLER_LUT_2D_LOG_ETA_RANGE)
+    xyz = sp.doppler_shifted_xyz(sp.reflected_spectrum(t_s, t_l), np.exp(sp.lut_2d_log_eta_grid()))
+    one_d = np.log(np.maximum(xyz, 1e-300))
     # Same quantity, same samples: ln XYZ agree to rounding (values around -700 .. +5).
     np.testing.assert_allclose(lut[row], one_d, rtol=0.0, atol=1e-10)
     # And the lookups at eta_L = 1 agree with the default 1-D table within both tables'
@@ -132,10 +153,9 @@ def test_table_at_unit_light_factor_equals_the_1d_reflected_table():
 def _cell_centre_sample(rng, m):
     """m random cell centres (the worst place for bilinear interpolation) and m random edge
     midpoints inside eta in [1e-2, 1e2], eta_L in [0.05, 20]."""
-    n_eta, n_light = DOPPLER_LUT_2D_SAMPLES
-    gx = _grid(n_eta, DOPPLER_LUT_2D_LOG_ETA_RANGE)
-    gy = _grid(n_light, DOPPLER_LUT_2D_LOG_ETA_LIGHT_RANGE)
-    cx = np.concatenate([gx[:-1] + 0.5 * (gx[1] - gx[0]), gx])
+    gx = sp.lut_2d_log_eta_grid()
+    gy = _grid(DOPPLER_LUT_2D_SAMPLES[1], DOPPLER_LUT_2D_LOG_ETA_LIGHT_RANGE)
+    cx = np.concatenate([0.5 * (gx[:-1] + gx[1:]), gx])
     cy = np.concatenate([gy[:-1] + 0.5 * (gy[1] - gy[0]), gy])
     cx = cx[(cx >= np.log(1e-2)) & (cx <= np.log(1e2))]
     cy = cy[(cy >= np.log(0.05)) & (cy <= np.log(20.0))]
@@ -155,7 +175,7 @@ def test_table_error_bound():
     thresholds = (1e-200, 1e-12, 1e-6, 1e-3)
     for t_s, t_l in [(1000.0, 20000.0), (6500.0, 6500.0), (20000.0, 1000.0), (3000.0, 6500.0)]:
         lut = sp.doppler_lut_2d(t_s, t_l)
-        assert lut.shape == (DOPPLER_LUT_2D_SAMPLES[1], DOPPLER_LUT_2D_SAMPLES[0], 3)
+        assert lut.shape == (DOPPLER_LUT_2D_SAMPLES[1], sp.lut_2d_log_eta_grid().size, 3)
         assert np.all(np.isfinite(lut))
         x, y = _cell_centre_sample(rng, 3000)
         got = sp.lookup_doppler_lut_2d(lut, RANGES, x, y)
@@ -192,7 +212,7 @@ def test_lookup_is_bilinear_with_linear_extrapolation():
     qy = np.array([0.3, -1.0, 0.71, 2.5, -3.0, 1.0, 0.0, -1.4])
     want = np.exp(a + b * qx[:, None] + c * qy[:, None] + d * (qx * qy)[:, None])
     np.testing.assert_allclose(
-        sp.lookup_doppler_lut_2d(lut, ((lo, hi), (lo_l, hi_l)), qx, qy), want, rtol=1e-13
+        sp.lookup_doppler_lut_2d(lut, ((lo, hi), (lo_l, hi_l)), qx, qy, None), want, rtol=1e-13
     )
     # A cell centre of a rough table is the mean of its four corners (what the GPU's four
     # texel fetches and two mixes give).
@@ -200,16 +220,38 @@ def test_lookup_is_bilinear_with_linear_extrapolation():
     cx = lo + 3.5 * (hi - lo) / (n - 1)
     cy = lo_l + 1.5 * (hi_l - lo_l) / (m - 1)
     mean = 0.25 * (rough[1, 3] + rough[1, 4] + rough[2, 3] + rough[2, 4])
-    got = sp.lookup_doppler_lut_2d(rough, ((lo, hi), (lo_l, hi_l)), cx, cy)
+    got = sp.lookup_doppler_lut_2d(rough, ((lo, hi), (lo_l, hi_l)), cx, cy, None)
     np.testing.assert_allclose(got, np.exp(mean), rtol=1e-13)
     # Broadcasting: one eta_L for many eta.
-    assert sp.lookup_doppler_lut_2d(rough, ((lo, hi), (lo_l, hi_l)), qx, 0.2).shape == (8, 3)
+    assert sp.lookup_doppler_lut_2d(rough, ((lo, hi), (lo_l, hi_l)), qx, 0.2, None).shape == (8, 3)
+
+
+def test_lookup_with_a_refined_band_is_linear_in_each_cell():
+    # On a grid refined in a band a function piecewise linear in ln eta with kinks only at
+    # the samples is reproduced exactly; beyond the ends, linear extrapolation (coarse slope).
+    (lo, hi), fine = (-2.0, 3.0), (-1.0, 1.0, 4)
+    grid = sp.lut_2d_log_eta_grid(11, (lo, hi), fine)  # step 0.5, 0.125 in [-1, 1]
+    assert grid.size == 11 + 3 * 4
+    y = _grid(3, (-1.0, 1.0))
+    values = np.sin(3.0 * grid)  # any values at the samples
+    lut = np.broadcast_to((values[None, :, None] + y[:, None, None]), (3, grid.size, 3))
+    qx = np.array([-2.0, -1.3, -0.93, -0.1, 0.06, 0.99, 1.2, 3.0])
+    want = np.interp(qx, grid, values)[:, None] + 0.4
+    got = sp.lookup_doppler_lut_2d(lut, ((lo, hi), (-1.0, 1.0)), qx, 0.4, fine)
+    np.testing.assert_allclose(np.log(got), np.repeat(want, 3, axis=1), atol=1e-12)
+    beyond = sp.lookup_doppler_lut_2d(lut, ((lo, hi), (-1.0, 1.0)), np.array([3.5]), 0.0, fine)
+    slope = (values[-1] - values[-2]) / 0.5
+    np.testing.assert_allclose(np.log(beyond[0, 0]), values[-1] + 0.5 * slope, atol=1e-12)
+    # a table read with the wrong band is refused, not misread
+    with pytest.raises(ValueError, match="log_eta_fine"):
+        sp.lookup_doppler_lut_2d(lut, ((lo, hi), (-1.0, 1.0)), 0.0, 0.0, (-1.0, 0.5, 4))
 
 
 def test_lookup_is_quiet_for_extreme_values():
-    lut = sp.doppler_lut_2d(1000.0, 20000.0, (33, 23), (-8.0, 8.0), (-5.5, 5.5))
+    lut = sp.doppler_lut_2d(1000.0, 20000.0, (33, 23), (-8.0, 8.0), (-5.5, 5.5), (-1, 1, 4))
     far = np.array([-1e3, -50.0, 0.0, 50.0, 1e3])
-    got = sp.lookup_doppler_lut_2d(lut, ((-8.0, 8.0), (-5.5, 5.5)), far[:, None], far[None, :])
+    ranges = ((-8.0, 8.0), (-5.5, 5.5))
+    got = sp.lookup_doppler_lut_2d(lut, ranges, far[:, None], far[None, :], (-1, 1, 4))
     assert got.shape == (5, 5, 3)
     assert not np.any(np.isnan(got)) and np.all(got >= 0.0)
 
@@ -223,6 +265,12 @@ def test_validation():
         sp.doppler_lut_2d(6500.0, 6500.0, samples=(10,))
     with pytest.raises(ValueError, match="log_eta_range"):
         sp.doppler_lut_2d(6500.0, 6500.0, (5, 5), (1.0, -1.0), (-1.0, 1.0))
+    with pytest.raises(ValueError, match="log_eta_fine"):  # not on the coarse grid
+        sp.doppler_lut_2d(6500.0, 6500.0, (5, 5), (-1.0, 1.0), (-1.0, 1.0), (-0.3, 0.5, 2))
+    with pytest.raises(ValueError, match="log_eta_fine"):  # outside the range
+        sp.lut_2d_log_eta_grid(5, (-1.0, 1.0), (0.0, 1.5, 2))
+    with pytest.raises(ValueError, match="refinement"):
+        sp.lut_2d_log_eta_grid(5, (-1.0, 1.0), (0.0, 0.5, 0))
     with pytest.raises(ValueError, match="lut must"):
         sp.lookup_doppler_lut_2d(np.zeros((4, 3)), RANGES, 0.0, 0.0)
     with pytest.raises(ValueError, match="eta_light"):

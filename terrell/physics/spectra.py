@@ -24,6 +24,7 @@ from importlib import resources
 import numpy as np
 
 from terrell.tolerances import (
+    DOPPLER_LUT_2D_LOG_ETA_FINE,
     DOPPLER_LUT_2D_LOG_ETA_LIGHT_RANGE,
     DOPPLER_LUT_2D_LOG_ETA_RANGE,
     DOPPLER_LUT_2D_SAMPLES,
@@ -56,6 +57,7 @@ __all__ = [
     "emission_spectrum",
     "light_spectrum",
     "linear_srgb_to_xyz",
+    "lut_2d_log_eta_grid",
     "lookup_doppler_lut",
     "lookup_doppler_lut_2d",
     "luminance",
@@ -696,11 +698,13 @@ def doppler_lut_2d(
     samples: tuple[int, int] = DOPPLER_LUT_2D_SAMPLES,
     log_eta_range: tuple[float, float] = DOPPLER_LUT_2D_LOG_ETA_RANGE,
     log_eta_light_range: tuple[float, float] = DOPPLER_LUT_2D_LOG_ETA_LIGHT_RANGE,
+    log_eta_fine: tuple[float, float, int] | None = DOPPLER_LUT_2D_LOG_ETA_FINE,
 ) -> np.ndarray:
     """Tabulate ln XYZ(eta, eta_light) of a reflection shaded in the object frame, for the GPU.
 
-    Entry [j, i] is at ln eta_i = lo + i (hi - lo) / (n_eta - 1) and ln eta_light_j =
-    lo_L + j (hi_L - lo_L) / (n_eta_light - 1) and holds ln(max(XYZ, 1e-300)) of
+    Entry [j, i] is at ln eta_i, column i of :func:`lut_2d_log_eta_grid` (lo + i (hi - lo) /
+    (n_eta - 1) without a refined band), and ln eta_light_j = lo_L + j (hi_L - lo_L) /
+    (n_eta_light - 1) and holds ln(max(XYZ, 1e-300)) of
 
         XYZ = eta^5 eta_light^3 sum cmf(lambda') rho(eta lambda', T_s)
               B(eta eta_light lambda', T_L) d_lambda'
@@ -710,12 +714,14 @@ def doppler_lut_2d(
     It is computed from the exact identities rho(eta lambda, T_s) = rho(lambda, eta T_s) and
     eta^5 eta_light^3 B(eta eta_light lambda, T_L) = eta_light^-2 B(lambda, eta eta_light T_L):
     the sum over wavelengths is a matrix product between rho at the temperatures eta_i T_s
-    and B at eta_i eta_light_j T_L. When both axes have the same step (the defaults) the
-    latter lie on one grid of n_eta + n_eta_light - 1 temperatures and the whole table is one
-    product (0.25-0.45 s for the defaults); otherwise it is built row by row (slower).
+    and B at eta_i eta_light_j T_L. When the ln eta_light step is r times every ln eta step
+    (the defaults: r = 1 on the coarse grid, 4 in the band) the latter lie on r grids of
+    temperatures and the table is r products (0.6-1.3 s for the defaults); otherwise it is
+    built row by row (slower).
 
-    With the defaults (901 x 551 samples, ln eta in [-8, 10], ln eta_light in [-5.5, 5.5],
-    step 1/50; 7.9 MB as float32 RGBA) the measured worst relative XYZ error of the lookup for
+    With the defaults (901 x 551 coarse samples, ln eta in
+    [-8, 10], ln eta_light in [-5.5, 5.5], step 1/50, 1/400 for |ln eta| <= 0.8: 1461 x 551,
+    12.9 MB as float32 RGBA) the measured worst relative XYZ error of the lookup for
     eta in [1e-2, 1e2] and eta_light in [0.05, 20], over (T_s, T_L) in 1000-20000 K, is
     4.5e-2 counting every component above 1e-200, 3.3e-3 above 1e-12, 2.4e-3 above 1e-6 and
     1.9e-3 above 1e-3 (project units); see ``docs/shading.md``, also for the extrapolation
@@ -728,19 +734,22 @@ def doppler_lut_2d(
     light_temperature : float
         T_L in K, > 0.
     samples : (2,) int, optional
-        (n_eta, n_eta_light), each >= 2.
+        (n_eta, n_eta_light) of the coarse grid, each >= 2.
     log_eta_range : (2,) float, optional
         (lo, hi) of ln eta, lo < hi.
     log_eta_light_range : (2,) float, optional
         (lo_L, hi_L) of ln eta_light, lo_L < hi_L.
+    log_eta_fine : (lo_f, hi_f, r) or None, optional
+        The band of ln eta (on the coarse grid) whose cells are split into r; None: none.
 
     Returns
     -------
-    (n_eta_light, n_eta, 3) float
-        ln X, ln Y, ln Z (finite); rows are eta_light, columns eta.
+    (n_eta_light, n_columns, 3) float
+        ln X, ln Y, ln Z (finite); rows are eta_light, columns the ln eta of
+        :func:`lut_2d_log_eta_grid`.
     """
     t_s = float(_positive("surface_temperature", surface_temperature))
-    log_eta, log_eta_l = _lut_2d_grids(samples, log_eta_range, log_eta_light_range)
+    log_eta, log_eta_l = _lut_2d_grids(samples, log_eta_range, log_eta_light_range, log_eta_fine)
     wavelength, _ = _load_cmf()
     with np.errstate(under="ignore"):
         # (n_eta, k): rho(lambda_k, eta_i T_s) = rho(eta_i lambda_k, T_s).
@@ -754,6 +763,7 @@ def doppler_lut_2d_of(
     samples: tuple[int, int] = DOPPLER_LUT_2D_SAMPLES,
     log_eta_range: tuple[float, float] = DOPPLER_LUT_2D_LOG_ETA_RANGE,
     log_eta_light_range: tuple[float, float] = DOPPLER_LUT_2D_LOG_ETA_LIGHT_RANGE,
+    log_eta_fine: tuple[float, float, int] | None = DOPPLER_LUT_2D_LOG_ETA_FINE,
 ) -> np.ndarray:
     """:func:`doppler_lut_2d` of any reflectance spectrum rho(lambda) (e.g. an RGB albedo's,
     :mod:`terrell.physics.reflectance`): the same table layout, read the same way.
@@ -766,7 +776,7 @@ def doppler_lut_2d_of(
     light_temperature : float or Spectrum
         T_L in K, or the light's spectrum at unit intensity (defined for every positive
         wavelength, e.g. D65 with its blackbody tails).
-    samples, log_eta_range, log_eta_light_range
+    samples, log_eta_range, log_eta_light_range, log_eta_fine
         As :func:`doppler_lut_2d`.
 
     Returns
@@ -774,7 +784,7 @@ def doppler_lut_2d_of(
     (n_eta_light, n_eta, 3) float
         ln X, ln Y, ln Z (finite).
     """
-    log_eta, log_eta_l = _lut_2d_grids(samples, log_eta_range, log_eta_light_range)
+    log_eta, log_eta_l = _lut_2d_grids(samples, log_eta_range, log_eta_light_range, log_eta_fine)
     wavelength, _ = _load_cmf()
     with np.errstate(under="ignore"):
         rho = np.asarray(reflectance(wavelength[None, :] * np.exp(log_eta)[:, None]), np.float64)
@@ -785,13 +795,64 @@ def _lut_2d_grids(
     samples: tuple[int, int],
     log_eta_range: tuple[float, float],
     log_eta_light_range: tuple[float, float],
+    log_eta_fine: tuple[float, float, int] | None,
 ) -> tuple[np.ndarray, np.ndarray]:
     if len(samples) != 2:
         raise ValueError("samples must be (n_eta, n_eta_light)")
     return (
-        _lut_grid(samples[0], log_eta_range, "samples[0]"),
+        lut_2d_log_eta_grid(samples[0], log_eta_range, log_eta_fine),
         _lut_grid(samples[1], log_eta_light_range, "samples[1]"),
     )
+
+
+def _fine_band(
+    samples: int, log_eta_range: tuple[float, float], log_eta_fine: tuple[float, float, int] | None
+) -> tuple[float, float, float, int, int, int]:
+    """(lo, hi, coarse step, coarse index of the band's start, coarse cells in it,
+    refinement) of a 2-D table's ln eta axis; a band of refinement 1 (or None) is empty."""
+    coarse = _lut_grid(samples, log_eta_range, "samples[0]")
+    lo, hi = float(coarse[0]), float(coarse[-1])
+    step = (hi - lo) / (coarse.size - 1)
+    if log_eta_fine is None:
+        return lo, hi, step, 0, 0, 1
+    lo_f, hi_f, refinement = log_eta_fine
+    if int(refinement) != refinement or refinement < 1:
+        raise ValueError("log_eta_fine's refinement must be an integer >= 1")
+    start, stop = (lo_f - lo) / step, (hi_f - lo) / step
+    if (
+        not (0.0 <= start < stop <= coarse.size - 1)
+        or max(abs(start - round(start)), abs(stop - round(stop))) > 1e-6
+    ):
+        raise ValueError(
+            f"log_eta_fine ({lo_f}, {hi_f}) must lie inside log_eta_range on its coarse grid"
+        )
+    return lo, hi, step, round(start), round(stop) - round(start), int(refinement)
+
+
+def lut_2d_log_eta_grid(
+    samples: int = DOPPLER_LUT_2D_SAMPLES[0],
+    log_eta_range: tuple[float, float] = DOPPLER_LUT_2D_LOG_ETA_RANGE,
+    log_eta_fine: tuple[float, float, int] | None = DOPPLER_LUT_2D_LOG_ETA_FINE,
+) -> np.ndarray:
+    """The ln eta samples of a 2-D Doppler table (its columns).
+
+    ``samples`` points spaced uniformly over ``log_eta_range`` (the coarse grid, step h), each
+    coarse cell inside the band ``log_eta_fine = (lo_f, hi_f, r)`` (on the coarse grid) split
+    into r: step h / r there. The samples are uniform in the warped coordinate
+    w(x) = (x - lo) + (r - 1)(clip(x, lo_f, hi_f) - lo_f) (step h in w), which is how
+    :func:`lookup_doppler_lut_2d` and the GPU find a cell.
+
+    Returns
+    -------
+    (samples + (r - 1) m,) float
+        Increasing ln eta values; m is the number of coarse cells in the band.
+    """
+    lo, _, step, start, cells, r = _fine_band(samples, log_eta_range, log_eta_fine)
+    coarse = lo + np.arange(int(samples)) * step
+    if cells == 0:
+        return coarse
+    fine = coarse[start] + np.arange(1, cells * r) * (step / r)
+    return np.concatenate([coarse[: start + 1], fine, coarse[start + cells :]])
 
 
 def _lut_2d_of_rho(
@@ -802,31 +863,49 @@ def _lut_2d_of_rho(
     source = light_temperature if callable(light_temperature) else None
     t_l = 1.0 if source else float(_positive("light_temperature", light_temperature))
     n_eta, n_light = log_eta.size, log_eta_l.size
-    step, step_l = log_eta[1] - log_eta[0], log_eta_l[1] - log_eta_l[0]
+    step_l = log_eta_l[1] - log_eta_l[0]
     wavelength, _ = _load_cmf()
     weights = _xyz_weights()
+    # ln eta_i = ln eta_0 + q_i step_l / r for integers q_i (a refined band: r > 1), ln
+    # eta_light_j = lo_L + j step_l: ln eta_i + ln eta_light_j of the rows with q_i = c mod r
+    # lie on one temperature grid of step step_l, offset by c step_l / r.
+    r = max(1, round(step_l / np.min(np.diff(log_eta))))
+    q = (log_eta - log_eta[0]) / (step_l / r)
+    on_lattice = np.max(np.abs(q - np.round(q))) <= 1e-9 * max(1.0, float(q[-1]))
     with np.errstate(under="ignore"):
-        if abs(step - step_l) <= 1e-12 * step:
-            # ln eta_i + ln eta_light_j = lo + lo_L + (i + j) step: one temperature grid.
-            log_sum = log_eta[0] + log_eta_l[0] + np.arange(n_eta + n_light - 1) * step
-            if source is None:
-                planck = blackbody_spectrum(wavelength[:, None], t_l * np.exp(log_sum)[None, :])
-            else:  # e^(5 s) S(lambda e^s): as B(lambda, e^s T) = e^(5 s) B(lambda e^s, T)
-                factor = np.exp(log_sum)[None, :]
-                planck = factor**5 * source(wavelength[:, None] * factor)
-            # Scale every rho row and B column to a maximum of 1 and drop scaled entries below
-            # 1e-140: every product in the sum is then a normal float64 (subnormal products
-            # would slow the product several-fold). A dropped term is below ~1e-137 of the
-            # scaled sum's largest possible term; it matters only for entries far below the
-            # 1e-300 floor (measured: none above 1e-250 changes by more than 1e-12).
-            rho_s, ln_rho_max = _scale_to_unit_max(rho, axis=1)
-            planck_s, ln_planck_max = _scale_to_unit_max(planck, axis=0)
-            # (3 n_eta, k) @ (k, n_eta + n_light - 1): every channel in one product.
-            weighted = (weights.T[:, None, :] * rho_s[None, :, :]).reshape(3 * n_eta, -1)
-            full = (weighted @ planck_s).reshape(3, n_eta, -1)
-            cols = np.arange(n_eta)[None, :] + np.arange(n_light)[:, None]
-            xyz = np.moveaxis(full[:, np.arange(n_eta)[None, :], cols], 0, -1)
-            ln_scale = ln_rho_max[None, :] + ln_planck_max[cols]
+        if on_lattice:
+            q = np.round(q).astype(np.int64)
+            xyz = np.empty((n_light, n_eta, 3))
+            ln_scale = np.empty((n_light, n_eta))
+            for c in range(r):
+                rows = np.flatnonzero(q % r == c)
+                if rows.size == 0:
+                    continue
+                k = q[rows] // r  # coarse index: ln eta = ln eta_0 + c step_l / r + k step_l
+                k0 = int(k.min())
+                n_cols = int(k.max()) - k0 + n_light
+                log_sum = (
+                    log_eta[0] + c * step_l / r + log_eta_l[0] + (k0 + np.arange(n_cols)) * step_l
+                )
+                if source is None:
+                    planck = blackbody_spectrum(wavelength[:, None], t_l * np.exp(log_sum)[None, :])
+                else:  # e^(5 s) S(lambda e^s): as B(lambda, e^s T) = e^(5 s) B(lambda e^s, T)
+                    factor = np.exp(log_sum)[None, :]
+                    planck = factor**5 * source(wavelength[:, None] * factor)
+                # Scale every rho row and B column to a maximum of 1 and drop scaled entries
+                # below 1e-140: every product in the sum is then a normal float64 (subnormal
+                # products would slow the product several-fold). A dropped term is below
+                # ~1e-137 of the scaled sum's largest possible term; it matters only for
+                # entries far below the 1e-300 floor (measured: none above 1e-250 changes by
+                # more than 1e-12).
+                rho_s, ln_rho_max = _scale_to_unit_max(rho[rows], axis=1)
+                planck_s, ln_planck_max = _scale_to_unit_max(planck, axis=0)
+                # (3 rows, k) @ (k, columns): every channel in one product.
+                weighted = (weights.T[:, None, :] * rho_s[None, :, :]).reshape(3 * rows.size, -1)
+                full = (weighted @ planck_s).reshape(3, rows.size, -1)
+                cols = (k - k0)[None, :] + np.arange(n_light)[:, None]
+                xyz[:, rows] = np.moveaxis(full[:, np.arange(rows.size)[None, :], cols], 0, -1)
+                ln_scale[:, rows] = ln_rho_max[None, :] + ln_planck_max[cols]
         else:
             xyz = np.empty((n_light, n_eta, 3))
             for j, y in enumerate(log_eta_l):
@@ -861,10 +940,13 @@ def lookup_doppler_lut_2d(
     ranges: tuple[tuple[float, float], tuple[float, float]],
     log_eta: np.ndarray | float,
     log_eta_light: np.ndarray | float,
+    log_eta_fine: tuple[float, float, int] | None = DOPPLER_LUT_2D_LOG_ETA_FINE,
 ) -> np.ndarray:
     """CPU emulation of the GPU's read of a :func:`doppler_lut_2d` table.
 
-    Per axis, as :func:`lookup_doppler_lut` does: t = (ln eta - lo)(n_eta - 1)/(hi - lo),
+    Per axis, as :func:`lookup_doppler_lut` does: t = w(ln eta)(n_eta - 1)/w(hi), with
+    w(x) = (x - lo) + (r - 1)(clip(x, lo_f, hi_f) - lo_f) the warped coordinate in which the
+    samples are uniform (:func:`lut_2d_log_eta_grid`; w(x) = x - lo without a band),
     i = clip(floor(t), 0, n_eta - 2), f = t - i, and likewise s, j, g for ln eta_light over
     the rows. Then ln XYZ = (1 - f)(1 - g) lut[j, i] + f (1 - g) lut[j, i + 1]
     + (1 - f) g lut[j + 1, i] + f g lut[j + 1, i + 1] (bilinear interpolation of four texel
@@ -882,6 +964,8 @@ def lookup_doppler_lut_2d(
         ln eta values.
     log_eta_light : (...) float
         ln eta_light values; broadcast against ``log_eta``.
+    log_eta_fine : (lo_f, hi_f, r) or None, optional
+        The refined band the table was built with.
 
     Returns
     -------
@@ -899,7 +983,15 @@ def lookup_doppler_lut_2d(
     x, y = np.broadcast_arrays(
         np.asarray(log_eta, dtype=np.float64), np.asarray(log_eta_light, dtype=np.float64)
     )
-    t = (x - lo) * ((n_eta - 1) / (hi - lo))
+    lo_f, hi_f, r = (lo, lo, 1) if log_eta_fine is None else log_eta_fine
+    width = (hi - lo) + (r - 1) * (hi_f - lo_f)  # w(hi)
+    cells = (hi_f - lo_f) * (n_eta - 1) / width  # coarse cells in the band
+    if abs(cells - round(cells)) > 1e-6:
+        raise ValueError(
+            f"a table of {n_eta} columns was not built with log_eta_fine {log_eta_fine}"
+        )
+    w = (x - lo) + (r - 1) * (np.clip(x, lo_f, hi_f) - lo_f)
+    t = w * ((n_eta - 1) / width)
     s = (y - lo_l) * ((n_light - 1) / (hi_l - lo_l))
     i = np.clip(np.floor(t), 0, n_eta - 2).astype(np.intp)
     j = np.clip(np.floor(s), 0, n_light - 2).astype(np.intp)

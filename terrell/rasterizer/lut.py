@@ -8,7 +8,7 @@ The 1-D tables are a storage buffer (``vec4`` per sample, rows one after another
 texture: the shaders interpolate between two samples themselves anyway, and on llvmpipe a
 plain buffer load costs less than a texel fetch (the cube at 0.99c: 80.8 → 72.9 ms a frame,
 CHANGELOG.md); the values read are the same. The 2-D tables of moving objects stay a
-texture array: at 7.9 MB a layer, a storage buffer would hold only 16 of them on llvmpipe
+texture array: at 12.9 MB a layer, a storage buffer would hold only 16 of them on llvmpipe
 (GL_MAX_SHADER_STORAGE_BLOCK_SIZE, 128 MB; OpenGL guarantees 16 MB).
 """
 
@@ -22,6 +22,7 @@ import numpy as np
 from ..errors import RenderError
 from ..physics import reflectance, spectra
 from ..tolerances import (
+    DOPPLER_LUT_2D_LOG_ETA_FINE,
     DOPPLER_LUT_2D_LOG_ETA_LIGHT_RANGE,
     DOPPLER_LUT_2D_LOG_ETA_RANGE,
     DOPPLER_LUT_2D_SAMPLES,
@@ -120,7 +121,7 @@ def lut_row(key: RowKey) -> np.ndarray:
 #: Rows of the 1-D tables kept for later frames (64 KiB each); beyond it, the rows the last
 #: frame did not use are dropped when the next frame begins.
 LUT_ROWS_KEPT = 256
-#: Layers of the 2-D tables kept for later frames (7.9 MB each), likewise.
+#: Layers of the 2-D tables kept for later frames (12.9 MB each), likewise.
 LUT_2D_LAYERS_KEPT = 4
 
 
@@ -263,10 +264,19 @@ def lut_layer_2d(surface: reflectance.SurfaceKey, light: reflectance.LightKey) -
     return reflectance.doppler_lut_2d_of_surface(surface, light)
 
 
+def _layer_shape() -> tuple[int, int]:
+    """(n_eta_light, n_eta) of a 2-D table layer."""
+    n_light = int(DOPPLER_LUT_2D_SAMPLES[1])
+    return n_light, int(spectra.lut_2d_log_eta_grid().size)
+
+
 class SpectralLUT2D(_SlottedTable):
     """A texture array of 2-D Doppler tables (ln η × ln η_L), one layer per (surface, T_L) pair.
 
-    Only moving objects' reflections need them; without any, a 2×2 placeholder is bound.
+    Only moving objects' reflections need them; without any, a 2×2 placeholder is bound. The
+    ln η axis is refined in a band (``DOPPLER_LUT_2D_LOG_ETA_FINE``,
+    :func:`terrell.physics.spectra.lut_2d_log_eta_grid`); the shader finds a column through the
+    warped coordinate of ``lookup_doppler_lut_2d`` (uniform ``u_lut2d_fine``).
     """
 
     def __init__(self, ctx: moderngl.Context):
@@ -292,7 +302,7 @@ class SpectralLUT2D(_SlottedTable):
         if self.texture is not None and not slots.pending:
             return
         if slots.slots:
-            n_eta, n_light = DOPPLER_LUT_2D_SAMPLES
+            n_light, n_eta = _layer_shape()
             n = max(slots.slots.values()) + 1
             data = np.zeros((n, n_light, n_eta, 4), dtype="f4")
             for key, i in slots.slots.items():
@@ -308,13 +318,20 @@ class SpectralLUT2D(_SlottedTable):
         slots.uploaded()
 
     def uniforms(self) -> dict[str, object]:
-        lo, hi = DOPPLER_LUT_2D_LOG_ETA_RANGE
-        lo_l, hi_l = DOPPLER_LUT_2D_LOG_ETA_LIGHT_RANGE
-        if not self._slots.slots:
-            return {"u_lut2d_range": (lo, hi, lo_l, hi_l), "u_lut2d_samples": (2, 2)}
+        lo, hi = (float(v) for v in DOPPLER_LUT_2D_LOG_ETA_RANGE)
+        lo_l, hi_l = (float(v) for v in DOPPLER_LUT_2D_LOG_ETA_LIGHT_RANGE)
+        if not self._slots.slots:  # the 2 x 2 placeholder: uniform
+            return {
+                "u_lut2d_range": (lo, hi, lo_l, hi_l),
+                "u_lut2d_samples": (2, 2),
+                "u_lut2d_fine": (lo, lo, 0.0),
+            }
+        lo_f, hi_f, refinement = DOPPLER_LUT_2D_LOG_ETA_FINE
+        n_light, n_eta = _layer_shape()
         return {
-            "u_lut2d_range": (float(lo), float(hi), float(lo_l), float(hi_l)),
-            "u_lut2d_samples": tuple(int(v) for v in DOPPLER_LUT_2D_SAMPLES),
+            "u_lut2d_range": (lo, hi, lo_l, hi_l),
+            "u_lut2d_samples": (n_eta, n_light),
+            "u_lut2d_fine": (float(lo_f), float(hi_f), float(refinement - 1)),
         }
 
     def release(self) -> None:

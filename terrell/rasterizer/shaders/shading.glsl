@@ -99,14 +99,21 @@ uniform vec3 u_rest_emission_rgb;
 #define MOVING_EMISSION_XYZ(x) doppler_xyz(MATERIAL_ROW_EMISSION, x)
 #endif
 
-// ln XYZ over (ln eta, ln eta_light), spectra.doppler_lut_2d (a texture array: its 7.9 MB
-// layers would fill a storage buffer's guaranteed size after a few; render/lut.py)
+// ln XYZ over (ln eta, ln eta_light), spectra.doppler_lut_2d (a texture array: its 12.9 MB
+// layers would fill a storage buffer's guaranteed size after a few; rasterizer/lut.py)
 uniform sampler2DArray u_lut2d;
 uniform vec4 u_lut2d_range;      // (ln eta lo, hi, ln eta_light lo, hi)
 uniform ivec2 u_lut2d_samples;   // (n_eta, n_eta_light)
+uniform vec3 u_lut2d_fine;       // (lo_f, hi_f, r - 1): ln eta step / r in [lo_f, hi_f]
 
 vec3 doppler_ln_xyz_2d(int layer, float log_eta, float log_eta_light) {
-    vec2 u = vec2((log_eta - u_lut2d_range.x) / (u_lut2d_range.y - u_lut2d_range.x),
+    // the columns are uniform in w = (x - lo) + (r - 1)(clamp(x, lo_f, hi_f) - lo_f)
+    // (spectra.lut_2d_log_eta_grid, lookup_doppler_lut_2d)
+    float w = log_eta - u_lut2d_range.x
+              + u_lut2d_fine.z * (clamp(log_eta, u_lut2d_fine.x, u_lut2d_fine.y) - u_lut2d_fine.x);
+    float w_hi = u_lut2d_range.y - u_lut2d_range.x
+                 + u_lut2d_fine.z * (u_lut2d_fine.y - u_lut2d_fine.x);
+    vec2 u = vec2(w / w_hi,
                   (log_eta_light - u_lut2d_range.z) / (u_lut2d_range.w - u_lut2d_range.z))
              * vec2(u_lut2d_samples - 1);
     ivec2 i = clamp(ivec2(floor(u)), ivec2(0), u_lut2d_samples - 2);
