@@ -164,3 +164,89 @@ def test_scene_material_overrides_the_mesh_colours(tmp_path, trimesh):
         (tmp_path / "s.toml").write_text(head + material)
         obj = load_scene(tmp_path / "s.toml").objects[0]
         assert (object_albedo(obj) is not None) == uses_mesh, material
+
+
+# --- meshes whose parts have their own textures -----------------------------------------------
+GREEN = (40, 190, 60)
+
+
+def _two_part_obj(tmp_path):
+    """Two 1 x 2 quads side by side facing +z, OBJ + MTL, ``usemtl left`` (a 2 x 2 red image)
+    and ``usemtl right`` (a 4 x 4 image, blue with a green 2 x 2 block at its top left)."""
+    from PIL import Image
+
+    Image.fromarray(np.tile(np.array(RED, np.uint8), (2, 2, 1))).save(tmp_path / "left.png")
+    right = np.tile(np.array(BLUE, np.uint8), (4, 4, 1))
+    right[:2, :2] = GREEN
+    Image.fromarray(right).save(tmp_path / "right.png")
+    (tmp_path / "two.mtl").write_text(
+        "newmtl left\nKd 1 1 1\nmap_Kd left.png\nnewmtl right\nKd 1 1 1\nmap_Kd right.png\n"
+    )
+    vertices = "".join(
+        f"v {x} {y} 0\n"
+        for x0 in (-1, 0)
+        for x, y in ((x0, -1), (x0 + 1, -1), (x0 + 1, 1), (x0, 1))
+    )
+    (tmp_path / "two.obj").write_text(
+        "mtllib two.mtl\n" + vertices + "vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nvn 0 0 1\n"
+        "usemtl left\nf 1/1/1 2/2/1 3/3/1\nf 1/1/1 3/3/1 4/4/1\n"
+        "usemtl right\nf 5/1/1 6/2/1 7/3/1\nf 5/1/1 7/3/1 8/4/1\n"
+    )
+    return tmp_path / "two.obj"
+
+
+def _two_primitive_glb(tmp_path, trimesh):
+    """The same two quads as two primitives of a GLB, each with its baseColorTexture."""
+    from PIL import Image
+
+    scene = trimesh.Scene()
+    uv = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+    right = np.tile(np.array(BLUE, np.uint8), (4, 4, 1))
+    right[:2, :2] = GREEN
+    for x0, image in ((-1.0, np.tile(np.array(RED, np.uint8), (2, 2, 1))), (0.0, right)):
+        quad = trimesh.Trimesh(
+            vertices=[[x0, -1, 0], [x0 + 1, -1, 0], [x0 + 1, 1, 0], [x0, 1, 0]],
+            faces=[[0, 1, 2], [0, 2, 3]],
+            process=False,
+        )
+        material = trimesh.visual.material.PBRMaterial(baseColorTexture=Image.fromarray(image))
+        quad.visual = trimesh.visual.TextureVisuals(uv=uv, material=material)
+        scene.add_geometry(quad)
+    path = tmp_path / "two.glb"
+    scene.export(str(path))
+    return path
+
+
+@pytest.mark.parametrize("kind", ["obj", "glb"])
+def test_each_part_of_a_mesh_keeps_its_own_texture(gl, tmp_path, trimesh, kind):
+    path = _two_part_obj(tmp_path) if kind == "obj" else _two_primitive_glb(tmp_path, trimesh)
+    mesh = load_mesh(path)
+    # two layers, both 4 x 4 (the red 2 x 2 image resampled); each part samples its own
+    assert mesh.texture.shape == (2, 4, 4, 4)
+    left = mesh.positions[:, 0] < -0.01
+    right = mesh.positions[:, 0] > 0.01
+    (layer_left,), (layer_right,) = set(mesh.uvs[left, 2]), set(mesh.uvs[right, 2])
+    assert {layer_left, layer_right} == {1.0, 2.0}
+    red, blue = mesh.texture[int(layer_left) - 1], mesh.texture[int(layer_right) - 1]
+    np.testing.assert_array_equal(red[..., :3], np.tile(RED, (4, 4, 1)))
+    assert tuple(blue[1, 1, :3]) == GREEN and tuple(blue[3, 3, :3]) == BLUE
+    for motion in ("rest", "camera"):
+        scene = _face_on(_matte(), **MOTIONS[motion])
+        obj = SceneObject(mesh=mesh, position=(0.0, 0.0, -5.0), material=_matte())
+        scene = scene.replace(objects=[obj])
+        image = gl.render(scene).image
+        cam = frame_camera(scene)
+        # where the magnified texture reads one colour (all four texels around it alike)
+        for point, colour in {
+            (-0.5, 0.0): RED,  # left quad: all red
+            (0.75, -0.5): BLUE,  # right quad, bottom right quadrant
+            (0.25, 0.5): GREEN,  # right quad, top left quadrant
+        }.items():
+            clip, eta = project_points(np.array([[point[0], point[1], -5.0]]), cam)
+            px, py = np.floor(clip_to_pixels(clip, cam.width, cam.height)[0]).astype(int)
+            albedo = rf.srgb_decode(np.array(colour) / 255.0)
+            want = spectra.linear_srgb_to_xyz(_shifted_rgb(albedo, float(eta[0])))
+            white = spectra.linear_srgb_to_xyz(_shifted_rgb((1.0, 1.0, 1.0), float(eta[0])))
+            got = spectra.linear_srgb_to_xyz(image[py, px].astype(np.float64))
+            delta_e = rf.delta_e_cie76(rf.xyz_to_lab(got, white), rf.xyz_to_lab(want, white))
+            assert delta_e < 1.0, (kind, motion, colour, delta_e)

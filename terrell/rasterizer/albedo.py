@@ -2,8 +2,10 @@
 
 An object with vertex colours or a texture (:func:`terrell.scene.appearance.object_albedo`)
 is drawn with the shader define ``ALBEDO_BASIS`` (albedo.glsl): its vertices carry a colour
-and (u, v, textured) in a storage buffer, its texture is an sRGB, mip-mapped, trilinearly
-(and on GPUs other than llvmpipe anisotropically) filtered texture, and each shaded term is
+and (u, v, layer) in a storage buffer; its textures (one per part of the mesh, the layers of a
+texture array: a vertex samples layer ``layer - 1``, none for 0) are decoded from sRGB on the
+CPU to linear half floats, mip-mapped, trilinearly (and on GPUs other than llvmpipe
+anisotropically) filtered, and each shaded term is
 the albedo-weighted sum of the three Mallett-Yuksel basis spectra's terms — three rows of the
 1-D Doppler table per light at rest, three 2-D layers per light when it moves. The basis rows
 are shared by every such object. Such objects are shaded per pixel (no Gouraud, no corner
@@ -17,6 +19,7 @@ from dataclasses import dataclass
 import moderngl
 import numpy as np
 
+from ..physics.reflectance import srgb_decode
 from ..scene.appearance import Albedo, object_albedo
 from .baseline import rest_frame_rgb
 from .lut import SpectralLUT, SpectralLUT2D, emission_key, reflected_key
@@ -29,7 +32,6 @@ ALBEDO_BINDING = 26
 ALBEDO_TEXTURE_UNIT = 6
 _MAX_LIGHTS = 8
 _BASIS = (("rgb", (1.0, 0.0, 0.0)), ("rgb", (0.0, 1.0, 0.0)), ("rgb", (0.0, 0.0, 1.0)))
-_GL_SRGB8_ALPHA8 = 0x8C43
 
 
 @dataclass
@@ -39,7 +41,7 @@ class AlbedoDraw:
     defines: tuple[str, ...]
     uniforms: dict[str, object]
     buffer: moderngl.Buffer
-    texture: moderngl.Texture | None
+    texture: moderngl.TextureArray | None
 
 
 def _release_buffers(per_mesh: dict) -> None:
@@ -56,7 +58,7 @@ class AlbedoResources:
         # by mesh (weakly: released with it), then (material texture, mesh colours used)
         self._albedos: ResourceCache[dict[tuple, tuple[Albedo | None, moderngl.Buffer | None]]]
         self._albedos = ResourceCache(_release_buffers)
-        self._textures: dict[int, tuple[np.ndarray, moderngl.Texture]] = {}  # by id(image)
+        self._textures: dict[int, tuple[np.ndarray, moderngl.TextureArray]] = {}  # by id(image)
         self._llvmpipe = "llvmpipe" in str(ctx.info.get("GL_RENDERER", "")).lower()
 
     def prepare(
@@ -125,13 +127,18 @@ class AlbedoResources:
             albedo = Albedo(tuple(mat.color), albedo.colors, albedo.uvs, albedo.texture)
         return albedo, entry[1]
 
-    def _texture(self, image: np.ndarray) -> moderngl.Texture:
+    def _texture(self, image: np.ndarray) -> moderngl.TextureArray:
+        """The texture array of an sRGB image ``(h, w, 4)`` or stack ``(layers, h, w, 4)``:
+        linear RGBA half floats (the sRGB decode before filtering, as an SRGB8_ALPHA8 texture
+        would do it; 11-bit mantissas, 5e-4 relative), mip-mapped, repeating."""
         entry = self._textures.get(id(image))
         if entry is None or entry[0] is not image:
-            h, w = image.shape[:2]
-            texture = self.ctx.texture(
-                (w, h), 4, np.ascontiguousarray(image).tobytes(), internal_format=_GL_SRGB8_ALPHA8
-            )
+            layers = image[None] if image.ndim == 3 else image
+            n, h, w = layers.shape[:3]
+            linear = np.empty(layers.shape, dtype="f2")
+            linear[..., :3] = srgb_decode(layers[..., :3] / 255.0)
+            linear[..., 3] = layers[..., 3] / 255.0
+            texture = self.ctx.texture_array((w, h, n), 4, linear.tobytes(), dtype="f2")
             texture.build_mipmaps()
             texture.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
             # anisotropic filtering, except on llvmpipe: its anisotropic path blurs magnified

@@ -178,9 +178,11 @@ class Albedo:
     colors : (n, 3) float32
         Linear vertex colours (white where the mesh has none or the material overrides them).
     uvs : (n, 3) float32
-        (u, v, textured) per vertex (v down the image; textured 0: no texel).
-    texture : (h, w, 4) uint8 or None
-        sRGB RGBA image, rows from the top.
+        (u, v, layer) per vertex (v down the image; layer 0: no texel, k: layer k - 1 of
+        ``texture``).
+    texture : (h, w, 4) or (layers, h, w, 4) uint8 or None
+        sRGB RGBA image, rows from the top, or a stack of them (a mesh whose parts have their
+        own textures).
     """
 
     factor: tuple[float, float, float]

@@ -7,9 +7,12 @@ Read from trimesh's visuals (docs/appearance.md):
 * OBJ + MTL: ``Kd`` (taken as linear, like glTF's factor) and ``map_Kd``;
 * PLY (and OFF): per-vertex colours, taken as sRGB-encoded 8-bit values.
 
-Face colours are not read (they would need the vertices split). A file whose pieces carry
-different textures keeps the first piece's texture; the other pieces get their colour factor
-only. Images are sRGB; they are kept as 8-bit RGBA arrays and decoded on the GPU.
+Face colours are not read (they would need the vertices split). A file whose pieces (glTF
+primitives, OBJ ``usemtl`` groups) carry different textures keeps each piece's own: the
+distinct images become the layers of one ``(layers, h, w, 4)`` stack (resampled to the largest
+width and height among them, so that they fit one GPU texture array) and each vertex's third
+UV component names its layer plus one (0: untextured). Images are sRGB; they are kept as 8-bit
+RGBA arrays and decoded when uploaded.
 """
 
 from __future__ import annotations
@@ -20,7 +23,7 @@ import numpy as np
 
 from ..physics.reflectance import srgb_decode
 
-__all__ = ["MeshColours", "combine_pieces", "piece_colours"]
+__all__ = ["MeshColours", "combine_pieces", "piece_colours", "stack"]
 
 
 @dataclass
@@ -32,10 +35,10 @@ class MeshColours:
     colors : (n, 3) float or None
         Linear albedo per vertex (vertex colour times the material's factor).
     uvs : (n, 3) float or None
-        (u, v, textured) per vertex: the file's texture coordinates (glTF convention, v down
-        the image) and 1 where the vertex samples ``texture``, 0 where it does not.
-    texture : (h, w, 4) uint8 or None
-        sRGB RGBA image.
+        (u, v, layer) per vertex: the file's texture coordinates (glTF convention, v down
+        the image) and 1 + the index of the texture layer the vertex samples (0: none).
+    texture : (h, w, 4) or (layers, h, w, 4) uint8 or None
+        sRGB RGBA image (one texture), or a stack of them (a piece's own: (h, w, 4)).
     """
 
     colors: np.ndarray | None = None
@@ -116,7 +119,9 @@ def piece_colours(geom, n_vertices: int, linear_vertex_colours: bool) -> MeshCol
 
 def combine_pieces(pieces: list[MeshColours], sizes: list[int]) -> MeshColours:
     """The colours of pieces concatenated in order (``sizes`` vertices each): white where a
-    piece has no colours, untextured where it has none or another piece's texture."""
+    piece has no colours, untextured where it has no texture; every piece keeps its own
+    texture (one image: ``(h, w, 4)``; several distinct ones: a ``(layers, h, w, 4)`` stack,
+    the vertices' third UV component 1 + their piece's layer)."""
     total = int(sum(sizes))
     out = MeshColours()
     if any(p.colors is not None for p in pieces):
@@ -126,16 +131,53 @@ def combine_pieces(pieces: list[MeshColours], sizes: list[int]) -> MeshColours:
                 for p, n in zip(pieces, sizes, strict=True)
             ]
         )
-    textured = [p for p in pieces if p.texture is not None]
-    first = textured[0].texture if textured else None
+    images: list[np.ndarray] = []  # the distinct textures, in the order the pieces use them
+    layer_of: list[int] = []  # per piece: 1 + its layer, 0 for none
+    for p in pieces:
+        if p.texture is None:
+            layer_of.append(0)
+            continue
+        same = [i for i, im in enumerate(images) if im is p.texture or _same_image(im, p.texture)]
+        if not same:
+            images.append(p.texture)
+            same = [len(images) - 1]
+        layer_of.append(same[0] + 1)
     if any(p.uvs is not None for p in pieces):
         parts = []
-        for p, n in zip(pieces, sizes, strict=True):
+        for p, n, layer in zip(pieces, sizes, layer_of, strict=True):
             uvs = np.zeros((n, 3)) if p.uvs is None else p.uvs.copy()
-            if p.texture is not first:
-                uvs[:, 2] = 0.0  # another texture than the one kept: untextured
+            uvs[:, 2] = float(layer)
             parts.append(uvs)
         out.uvs = np.concatenate(parts)
-        out.texture = first
+        out.texture = None if not images else images[0] if len(images) == 1 else stack(images)
     assert out.colors is None or len(out.colors) == total
     return out
+
+
+def _same_image(a: np.ndarray, b: np.ndarray) -> bool:
+    return a.shape == b.shape and np.array_equal(a, b)
+
+
+def stack(images: list[np.ndarray]) -> np.ndarray:
+    """sRGB RGBA images ``(h_i, w_i, 4) uint8`` as one ``(layers, h, w, 4)`` stack, h and w
+    the largest among them; a smaller image is resampled to that size (Lanczos, on the
+    sRGB-decoded values, re-encoded to 8 bits), which keeps its texture coordinates."""
+    from PIL import Image
+
+    from ..image import srgb_encode
+
+    h = max(im.shape[0] for im in images)
+    w = max(im.shape[1] for im in images)
+    layers = []
+    for im in images:
+        if im.shape[:2] != (h, w):
+            linear = srgb_decode(im[..., :3] / 255.0).astype(np.float32)
+            channels = [
+                np.asarray(Image.fromarray(c, mode="F").resize((w, h), Image.Resampling.LANCZOS))
+                for c in [*np.moveaxis(linear, -1, 0), im[..., 3].astype(np.float32) / 255.0]
+            ]
+            rgb = srgb_encode(np.clip(np.stack(channels[:3], axis=-1), 0.0, 1.0))
+            alpha = np.clip(channels[3], 0.0, 1.0)[..., None]
+            im = np.round(np.concatenate([rgb, alpha], axis=-1) * 255.0).astype(np.uint8)
+        layers.append(im)
+    return np.stack(layers)

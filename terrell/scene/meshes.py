@@ -118,11 +118,12 @@ class Mesh:
         The mesh's own linear RGB albedo per vertex, in [0, 1] (vertex colours times its
         material's colour factor; :mod:`terrell.scene.mesh_colours`).
     uvs : (n, 3) float32 or None
-        (u, v, textured) per vertex: texture coordinates with v counted down the image from
-        its top row, and 1 where the vertex samples ``texture`` (0: it does not; a material
-        texture given in the scene file covers every vertex).
-    texture : (h, w, 4) uint8 or None
-        The mesh's base-colour image, sRGB-encoded RGBA, rows from the top.
+        (u, v, layer) per vertex: texture coordinates with v counted down the image from its
+        top row, and 1 + the index of the ``texture`` layer the vertex samples (0: none; 1 for
+        a single image; a material texture given in the scene file covers every vertex).
+    texture : (h, w, 4) or (layers, h, w, 4) uint8 or None
+        The mesh's base-colour image, sRGB-encoded RGBA, rows from the top; a stack of them
+        when its parts have their own (:mod:`terrell.scene.mesh_colours`).
 
     Raises
     ------
@@ -181,12 +182,16 @@ class Mesh:
         if self.uvs is not None:
             uvs = np.array(self.uvs, dtype=np.float32, order="C", copy=True)
             if uvs.shape != (n, 3) or not np.all(np.isfinite(uvs)):
-                raise MeshError(f"mesh uvs must be finite (u, v, textured) with shape ({n}, 3)")
+                raise MeshError(f"mesh uvs must be finite (u, v, layer) with shape ({n}, 3)")
             object.__setattr__(self, "uvs", _readonly(uvs))
         if self.texture is not None:
             texture = np.array(self.texture, dtype=np.uint8, order="C", copy=True)
-            if texture.ndim != 3 or texture.shape[2] != 4 or min(texture.shape[:2]) < 1:
-                raise MeshError("a mesh texture must be an (h, w, 4) RGBA image")
+            if texture.ndim not in (3, 4) or texture.shape[-1] != 4 or min(texture.shape) < 1:
+                raise MeshError("a mesh texture must be an (h, w, 4) RGBA image or a stack of them")
+            layers = 1 if texture.ndim == 3 else texture.shape[0]
+            layer = self.uvs[:, 2]
+            if layer.min() < 0.0 or layer.max() > layers or np.any(layer != np.round(layer)):
+                raise MeshError(f"mesh uvs' third component must be 0 or a layer 1..{layers}")
             object.__setattr__(self, "texture", _readonly(texture))
 
     @property

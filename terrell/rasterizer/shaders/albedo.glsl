@@ -9,7 +9,8 @@
 #ifdef ALBEDO_BASIS
 struct AlbedoVertex {
     vec4 color;  // linear vertex colour (white where the mesh has none), 1
-    vec4 uv;     // (u, v, textured, 0): v counted down the image from its top row
+    vec4 uv;     // (u, v, layer, 0): v counted down the image from its top row; layer 0: no
+                 // texel, k: layer k - 1 of the texture array (one per part of the mesh)
 };
 layout(std430, binding = 26) readonly buffer AlbedoVertices { AlbedoVertex albedo_vertices[]; };
 uniform vec3 u_albedo_factor;             // the material's color (white if none)
@@ -19,7 +20,7 @@ uniform ivec3 u_row_emission_basis;       // 1-D LUT rows of the basis' emission
 uniform vec3 u_rest_basis_rgb[24];        // REST_FRAME_COLOURS: linear sRGB at rest
 uniform vec3 u_rest_emission_basis_rgb[3];
 #ifdef ALBEDO_TEXTURE
-uniform sampler2D u_albedo_texture;       // SRGB8_ALPHA8, mip-mapped: texels decoded to linear
+uniform sampler2DArray u_albedo_texture;  // linear RGBA (decoded from sRGB), mip-mapped
 #endif
 vec3 g_albedo = vec3(1.0);  // the albedo of the point being shaded (set before shading)
 
@@ -27,8 +28,11 @@ vec3 g_albedo = vec3(1.0);  // the albedo of the point being shaded (set before 
 vec3 albedo_at(vec3 vertex_color, vec3 uv) {
     vec3 texel = vec3(1.0);
 #ifdef ALBEDO_TEXTURE
-    // sampled unconditionally: implicit derivatives need uniform control flow
-    texel = mix(vec3(1.0), texture(u_albedo_texture, uv.xy).rgb, clamp(uv.z, 0.0, 1.0));
+    // sampled unconditionally: implicit derivatives need uniform control flow. The layer is
+    // constant over a triangle (a part's vertices share it); the array read rounds the
+    // interpolated value to the nearest layer.
+    vec3 texel_rgb = texture(u_albedo_texture, vec3(uv.xy, uv.z - 1.0)).rgb;
+    texel = mix(vec3(1.0), texel_rgb, clamp(uv.z, 0.0, 1.0));
 #endif
     return u_albedo_factor * vertex_color * texel;
 }
