@@ -10,7 +10,7 @@ from terrell.errors import SceneError
 from terrell.physics import effects as fx
 from terrell.physics import reflectance as rf
 from terrell.physics import spectra
-from terrell.physics.motion import FixedOrientation, UniformVelocity
+from terrell.physics.motion import ConstantSpin, FixedOrientation, UniformVelocity
 from terrell.scene import Camera, ImageSettings, Light, Material, Scene, SceneObject
 from terrell.scene.appearance import Effects, effects_from_table
 
@@ -175,6 +175,128 @@ def test_measured_times_are_simultaneous_in_the_camera_frame():
     np.testing.assert_allclose(camera_frame[:, 0], 0.0, atol=1e-12)
     x = fx.measured_positions(P, motion, spin, f, beta, t_hat)
     np.testing.assert_allclose(x, camera_frame[:, 1:], atol=1e-12)
+
+
+def _lit_face_scene(
+    view, camera_velocity=(0.0, 0.0, 0.0), velocity=None, euler=(0, 0, 0), time=0.0
+):
+    cube = SceneObject.builtin(
+        "cube", 2.0, position=(0.0, 0.0, -10.0), euler_deg=euler, velocity=velocity
+    )
+    cube.material = Material(temperature=6500.0, ambient=0.0, diffuse=1.0, specular=0.0)
+    return Scene(
+        image=ImageSettings(width=96, height=96, samples=1),
+        camera=Camera.uniform(velocity=camera_velocity, fov_y=30.0, time=time),
+        lights=[Light(direction=np.array([0.0, 0.0, -1.0]), temperature=6500.0)],
+        objects=[cube],
+        effects=Effects(view=view),
+    )
+
+
+def _object_pixels(result):
+    pixels = result.image[result.object_ids == 0].astype(np.float64)
+    assert len(pixels) > 100
+    return pixels
+
+
+def test_measured_view_lights_each_surface_as_its_rest_frame_does(gl):
+    # A cube turned 45 degrees about y, at rest in the world, passed by the camera at 0.9c:
+    # contracted, its two visible faces keep the brightness they have at rest (lit at
+    # cos 45 degrees in their rest frame) -- the contracted shape's normals would give
+    # cos = 1/sqrt(1 + gamma^2) = 0.40 instead of 0.71.
+    at_rest = gl.render(_lit_face_scene("measured", euler=(0, 45, 0)), ids=True)
+    passing = gl.render(
+        _lit_face_scene("measured", camera_velocity=(0.9, 0.0, 0.0), euler=(0, 45, 0)), ids=True
+    )
+    rest_pixels, moving_pixels = _object_pixels(at_rest), _object_pixels(passing)
+    assert np.ptp(rest_pixels[:, 1]) < 1e-3 * rest_pixels[:, 1].max()  # one brightness
+    np.testing.assert_allclose(np.median(moving_pixels, 0), np.median(rest_pixels, 0), rtol=1e-3)
+
+
+def test_measured_view_lights_a_moving_object_with_the_light_aberrated_into_its_frame(gl):
+    # The cube moves across the view at 0.9c; the light travels along -z in the world, so in
+    # the cube's frame it comes from (beta, 0, 1/gamma): its front face is lit at cos = 1/gamma,
+    # as the seen view (in which the renderer shades in the object frame) has it with the
+    # colour switches off.
+    beta = 0.9
+    gamma = 1.0 / np.sqrt(1.0 - beta**2)
+    rest = np.median(_object_pixels(gl.render(_lit_face_scene("measured"), ids=True)), 0)
+    measured = gl.render(_lit_face_scene("measured", velocity=(beta, 0, 0)), ids=True)
+    normals = _face_normals(SceneObject.builtin("cube", 2.0).mesh)
+    front = normals[measured.triangle_ids][:, :, 2] > 0.999
+    front_pixels = measured.image[(measured.object_ids == 0) & front].astype(np.float64)
+    np.testing.assert_allclose(np.median(front_pixels, 0), rest / gamma, rtol=2e-3)
+    seen_scene = _lit_face_scene("seen", velocity=(beta, 0, 0), time=10.0)  # seen ahead
+    seen_scene = seen_scene.replace(effects=Effects(doppler=False, searchlight=False))
+    seen = gl.render(seen_scene, ids=True)
+    seen_front = normals[seen.triangle_ids][:, :, 2] > 0.999
+    seen_pixels = seen.image[(seen.object_ids == 0) & seen_front].astype(np.float64)
+    assert len(seen_pixels) > 100
+    np.testing.assert_allclose(np.median(front_pixels, 0), np.median(seen_pixels, 0), rtol=2e-3)
+
+
+def test_lighting_rotation_keeps_the_rest_frame_angle_of_one_light():
+    from terrell.physics.shading import object_frame_vectors
+    from terrell.scene.views import lighting_rotation
+
+    light = Light(direction=np.array([0.3, -1.0, -0.4]), temperature=6500.0)
+    velocity = np.array([0.5, 0.2, -0.7])
+    q = lighting_rotation([light], velocity)
+    np.testing.assert_allclose(q @ q.T, np.eye(3), atol=1e-12)
+    normals = np.random.default_rng(4).normal(size=(20, 3))
+    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    _, to_light_obj, _ = object_frame_vectors(
+        np.array([[0.0, 0.0, -1.0]]), velocity, light.direction
+    )
+    to_light_world = -light.direction / np.linalg.norm(light.direction)
+    np.testing.assert_allclose(
+        (normals @ q.T) @ to_light_world, normals @ to_light_obj[0], atol=1e-12
+    )
+    np.testing.assert_array_equal(lighting_rotation([light], np.zeros(3)), np.eye(3))
+
+
+@pytest.mark.parametrize("view", ["measured", "classical"])
+def test_a_uniformly_moving_object_costs_one_mesh_build(gl, view):
+    from terrell.rasterizer.effects import view_meshes
+    from terrell.scene.views import ViewMeshes, view_scene
+
+    cube = SceneObject.builtin("cube", 2.0, position=(-3.0, 0.0, -10.0), velocity=(0.8, 0, 0))
+    spinning = SceneObject.builtin(
+        "cube",
+        1.0,
+        position=(2.0, 1.0, -8.0),
+        spin=ConstantSpin((0, 1, 0), 0.5),
+    )
+    scene = _cube_across(view, camera_moves=True).replace(objects=[cube, spinning])
+    meshes = view_meshes(gl)
+    builds = meshes.builds
+    first = gl.render(scene, time=0.0)
+    after_first = meshes.builds
+    assert after_first == builds + 1  # the spinning cube is never kept
+    kept = meshes.meshes()
+    mine = ViewMeshes()
+    view_scene(scene, 0.0, mine)
+    for t in (0.7, 1.9):
+        image = gl.render(scene, time=t).image
+        assert meshes.builds == after_first and meshes.meshes() == kept
+        assert not np.array_equal(image, first.image)  # it moved
+        # the reused mesh, placed by its origin, is where a fresh build puts it
+        cached = view_scene(scene, t, mine).objects[0]
+        fresh = view_scene(scene, t).objects[0]
+        assert mine.builds == 1
+        np.testing.assert_allclose(
+            cached.position + cached.mesh.positions,
+            fresh.position + fresh.mesh.positions,
+            atol=2e-5,
+        )
+        np.testing.assert_allclose(cached.mesh.normals, fresh.mesh.normals, atol=1e-6)
+    # a changed contraction (the camera's velocity) builds a new mesh and drops the old one
+    faster = scene.replace(camera=Camera.uniform(velocity=(-0.95, 0.0, 0.0), fov_y=30.0))
+    gl.render(faster, time=1.0)
+    assert meshes.builds == after_first + (1 if view == "measured" else 0)
+    if view == "measured":
+        assert not (meshes.meshes() & kept)
+    assert isinstance(meshes, ViewMeshes)
 
 
 # -- the classical view --------------------------------------------------------------------

@@ -4,12 +4,13 @@ and the measured/classical views drawn as the static scenes of :mod:`terrell.sce
 from __future__ import annotations
 
 import dataclasses
+import weakref
 
 from ..scene.appearance import Effects
 from ..scene.framing import frame_camera
-from ..scene.views import view_scene
+from ..scene.views import ViewMeshes, view_scene
 
-__all__ = ["effect_defines", "render_view"]
+__all__ = ["effect_defines", "render_view", "view_meshes"]
 
 
 def effect_defines(scene) -> tuple[str, ...]:
@@ -24,17 +25,33 @@ def effect_defines(scene) -> tuple[str, ...]:
     return tuple(defines)
 
 
+#: Per renderer: the static meshes of the measured/classical views kept between frames.
+_VIEW_MESHES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def view_meshes(renderer) -> ViewMeshes:
+    """The :class:`terrell.scene.views.ViewMeshes` that ``renderer``'s views reuse."""
+    meshes = _VIEW_MESHES.get(renderer)
+    if meshes is None:
+        meshes = _VIEW_MESHES[renderer] = ViewMeshes()
+    return meshes
+
+
 def render_view(renderer, scene, time: float | None = None, size=None, **options):
     """Render the measured or classical view of ``scene`` at t̂ (``Renderer.render`` calls
     this when ``scene.effects.view`` is not "seen").
 
     The static scene of :func:`terrell.scene.views.view_scene` is rendered (camera and
-    objects at rest: plain perspective, rest-frame colours), its meshes' GPU buffers released
-    afterwards (they are rebuilt each frame). The result's ``camera`` is the scene's own at t̂.
+    objects at rest: plain perspective, rest-frame colours). The static meshes of uniformly
+    moving objects that do not spin are kept with their GPU buffers while their contraction
+    (velocity relative to the camera), orientation and the lights stay the same
+    (:class:`~terrell.scene.views.ViewMeshes`: such an object costs one build); the others'
+    buffers are released after the frame. The result's ``camera`` is the scene's own at t̂.
     The sky of the measured view is drawn at the directions contracted along the camera's
     velocity (docs/sky.md), that of the classical view at rest.
     """
-    static = view_scene(scene, time)
+    meshes = view_meshes(renderer)
+    static = view_scene(scene, time, meshes)
     cam = frame_camera(scene, time, size)
     if scene.effects.view == "measured":  # the sky's directions contracted (rasterizer/sky.py)
         renderer.sky.measured_velocity = cam.velocity
@@ -42,6 +59,10 @@ def render_view(renderer, scene, time: float | None = None, size=None, **options
         result = renderer.render(static, time=0.0, size=size, **options)
     finally:
         renderer.sky.measured_velocity = None
+        kept = meshes.meshes()
         for obj in static.objects:
-            renderer.forget_mesh(obj.mesh)
+            if obj.mesh not in kept:
+                renderer.forget_mesh(obj.mesh)
+        for mesh in meshes.end_frame():
+            renderer.forget_mesh(mesh)
     return dataclasses.replace(result, camera=cam)
