@@ -715,8 +715,8 @@ def doppler_lut_2d(
     eta^5 eta_light^3 B(eta eta_light lambda, T_L) = eta_light^-2 B(lambda, eta eta_light T_L):
     the sum over wavelengths is a matrix product between rho at the temperatures eta_i T_s
     and B at eta_i eta_light_j T_L. When the ln eta_light step is r times every ln eta step
-    (the defaults: r = 1 on the coarse grid, 4 in the band) the latter lie on r grids of
-    temperatures and the table is r products (0.6-1.3 s for the defaults); otherwise it is
+    (the defaults: 1/50 against 1/50 and 1/400, r = 8) the latter lie on r grids of
+    temperatures and the table is r products (0.9-1.7 s for the defaults); otherwise it is
     built row by row (slower).
 
     With the defaults (901 x 551 coarse samples, ln eta in
@@ -809,7 +809,8 @@ def _fine_band(
     samples: int, log_eta_range: tuple[float, float], log_eta_fine: tuple[float, float, int] | None
 ) -> tuple[float, float, float, int, int, int]:
     """(lo, hi, coarse step, coarse index of the band's start, coarse cells in it,
-    refinement) of a 2-D table's ln eta axis; a band of refinement 1 (or None) is empty."""
+    refinement) of a 2-D table's ln eta axis (None: no band; refinement 1 keeps the grid
+    uniform)."""
     coarse = _lut_grid(samples, log_eta_range, "samples[0]")
     lo, hi = float(coarse[0]), float(coarse[-1])
     step = (hi - lo) / (coarse.size - 1)
