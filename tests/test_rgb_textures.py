@@ -250,3 +250,19 @@ def test_each_part_of_a_mesh_keeps_its_own_texture(gl, tmp_path, trimesh, kind):
             got = spectra.linear_srgb_to_xyz(image[py, px].astype(np.float64))
             delta_e = rf.delta_e_cie76(rf.xyz_to_lab(got, white), rf.xyz_to_lab(want, white))
             assert delta_e < 1.0, (kind, motion, colour, delta_e)
+
+
+def test_a_stack_of_textures_is_bounded_and_keeps_each_image(monkeypatch):
+    from terrell.scene import mesh_colours
+
+    small = np.tile(np.array([*RED, 255], np.uint8), (2, 3, 1))
+    big = np.zeros((8, 12, 4), np.uint8)
+    big[:, :6], big[:, 6:] = (*BLUE, 255), (*GREEN, 255)  # left half blue, right half green
+    layers = mesh_colours.stack([small, big])
+    assert layers.shape == (2, 8, 12, 4)
+    np.testing.assert_array_equal(layers[0], np.tile(small[:1, :1], (8, 12, 1)))  # constant
+    np.testing.assert_array_equal(layers[1], big)  # the largest is kept as it is
+    monkeypatch.setattr(mesh_colours, "MAX_STACK_TEXELS", 2 * 4 * 6)
+    halved = mesh_colours.stack([small, big])
+    assert halved.shape == (2, 4, 6, 4)
+    assert tuple(halved[1, 2, 1, :3]) == BLUE and tuple(halved[1, 2, 4, :3]) == GREEN

@@ -136,8 +136,9 @@ class AlbedoResources:
             layers = image[None] if image.ndim == 3 else image
             n, h, w = layers.shape[:3]
             linear = np.empty(layers.shape, dtype="f2")
-            linear[..., :3] = srgb_decode(layers[..., :3] / 255.0)
-            linear[..., 3] = layers[..., 3] / 255.0
+            for layer, texels in zip(linear, layers, strict=True):  # one layer's temporaries
+                layer[..., :3] = srgb_decode(texels[..., :3] / 255.0)
+                layer[..., 3] = texels[..., 3] / 255.0
             texture = self.ctx.texture_array((w, h, n), 4, linear.tobytes(), dtype="f2")
             texture.build_mipmaps()
             texture.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)

@@ -23,7 +23,7 @@ import numpy as np
 
 from ..physics.reflectance import srgb_decode
 
-__all__ = ["MeshColours", "combine_pieces", "piece_colours", "stack"]
+__all__ = ["MAX_STACK_TEXELS", "MeshColours", "combine_pieces", "piece_colours", "stack"]
 
 
 @dataclass
@@ -158,22 +158,33 @@ def _same_image(a: np.ndarray, b: np.ndarray) -> bool:
     return a.shape == b.shape and np.array_equal(a, b)
 
 
+#: At most this many texels in a stack of textures (256 MB as the GPU's half-float RGBA): a
+#: larger common size is scaled down to fit.
+MAX_STACK_TEXELS = 2**25
+
+
 def stack(images: list[np.ndarray]) -> np.ndarray:
     """sRGB RGBA images ``(h_i, w_i, 4) uint8`` as one ``(layers, h, w, 4)`` stack, h and w
-    the largest among them; a smaller image is resampled to that size (Lanczos, on the
-    sRGB-decoded values, re-encoded to 8 bits), which keeps its texture coordinates."""
+    the largest among them (scaled down, keeping their ratio, to at most
+    :data:`MAX_STACK_TEXELS` in all); an image of another size is resampled to it (on the
+    sRGB-decoded values, re-encoded to 8 bits: bilinear where it grows, as the GPU magnifies,
+    box-averaged where it shrinks, as a mip-map level), which keeps its texture coordinates."""
     from PIL import Image
 
     from ..image import srgb_encode
 
     h = max(im.shape[0] for im in images)
     w = max(im.shape[1] for im in images)
+    scale = min(1.0, float(np.sqrt(MAX_STACK_TEXELS / (len(images) * h * w))))
+    h, w = max(1, int(h * scale)), max(1, int(w * scale))
     layers = []
     for im in images:
         if im.shape[:2] != (h, w):
             linear = srgb_decode(im[..., :3] / 255.0).astype(np.float32)
+            grows = im.shape[0] <= h and im.shape[1] <= w
+            resample = Image.Resampling.BILINEAR if grows else Image.Resampling.BOX
             channels = [
-                np.asarray(Image.fromarray(c, mode="F").resize((w, h), Image.Resampling.LANCZOS))
+                np.asarray(Image.fromarray(c, mode="F").resize((w, h), resample))
                 for c in [*np.moveaxis(linear, -1, 0), im[..., 3].astype(np.float32) / 255.0]
             ]
             rgb = srgb_encode(np.clip(np.stack(channels[:3], axis=-1), 0.0, 1.0))
