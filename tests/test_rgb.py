@@ -113,8 +113,8 @@ def test_moving_rgb_object_matches_the_spectral_integral_in_its_frame(gl, rgb, r
 
 
 #: Where a 2-D table is held to ΔE: the reflection of the white albedo above this Y (project
-#: units; the unit 6500 K light on white is Y = 0.98). Below it a float32 pixel is 0 at any
-#: exposure up to +60 EV.
+#: units; the unit 6500 K light on white is Y = 0.98). Auto exposure lifts at most +80 EV
+#: (terrell.image.AUTO_RANGE_EV): below this Y a pixel stays under 1e-5 of mid-grey.
 _VISIBLE_Y = 1e-30
 
 
@@ -133,7 +133,7 @@ def test_2d_table_is_within_half_a_delta_e_over_its_whole_range(surface):
     # its centre and a quarter point, the worst places for linear interpolation, each with
     # random ln eta_L over the whole [-5.5, 5.5]; the table as stored on the GPU (float32).
     # CIE76 ΔE*ab against the float64 spectral integral, CIELAB relative to the white albedo
-    # shifted the same way. Measured max (docs/accuracy.md): 0.32, 0.24, 0.23, 0.27, 0.14; the
+    # shifted the same way. Measured max (docs/accuracy.md): 0.20, 0.17, 0.17, 0.24, 0.13; the
     # step 1/50 everywhere gave 5.4, 2.6, 1.8, 0.26, 0.22.
     grid = spectra.lut_2d_log_eta_grid()
     cells = np.concatenate([0.5 * (grid[1:] + grid[:-1]), 0.25 * grid[1:] + 0.75 * grid[:-1]])
