@@ -317,17 +317,24 @@ vec4 triangle_factors(uint t, out bool wraps) {
     return reaches_front ? f : vec4(0.0);  // wholly behind the camera: culled
 }
 
-// The draw split, aggregated per work group: one global atomic per group and list.
-// Whether triangle t lies in front of the camera with every edge shorter than
-// u_vertex_shading_px on screen.
-bool smaller_than_shading_limit(uint t) {
-    vec2 px[3];
+// The pixel positions of triangle t's corners; false when one is not in front of the camera.
+bool corner_pixels(uint t, out vec2 px[3]) {
     for (int i = 0; i < 3; ++i) {
         vec4 c = projected[triangles[3u * t + uint(i)]].clip;
         if (c.w <= u_front_w) {
             return false;
         }
         px[i] = pixel_from_clip(c);
+    }
+    return true;
+}
+
+// Whether triangle t lies in front of the camera with every edge shorter than
+// u_vertex_shading_px on screen.
+bool smaller_than_shading_limit(uint t) {
+    vec2 px[3];
+    if (!corner_pixels(t, px)) {
+        return false;
     }
     float longest = max(distance(px[0], px[1]),
                         max(distance(px[1], px[2]), distance(px[2], px[0])));
@@ -341,18 +348,15 @@ bool smaller_than_shading_limit(uint t) {
 // seen from behind is hidden (the projection only fixes where; eq 3-7).
 bool seen_from_behind(uint t) {
     vec2 px[3];
-    for (int i = 0; i < 3; ++i) {
-        vec4 c = projected[triangles[3u * t + uint(i)]].clip;
-        if (c.w <= u_front_w) {
-            return false;
-        }
-        px[i] = pixel_from_clip(c);
+    if (!corner_pixels(t, px)) {
+        return false;
     }
     vec2 a = px[1] - px[0];
     vec2 b = px[2] - px[0];
     return a.x * b.y - a.y * b.x > 0.0;
 }
 
+// The draw split, aggregated per work group: one global atomic per group and list.
 shared uint s_count[4];
 shared uint s_base[4];
 shared uint s_primitives;
