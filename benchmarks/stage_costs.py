@@ -152,7 +152,7 @@ def measure_row(spec: str, settings: bench.BenchSettings, frames: int) -> dict[s
     pass_times: list[float] = []
 
     def deferred_always():
-        original = main._deferred_pass
+        original = main.deferred.run
 
         def timed(*args, **kwargs):
             main.ctx.finish()
@@ -161,11 +161,11 @@ def measure_row(spec: str, settings: bench.BenchSettings, frames: int) -> dict[s
             main.ctx.finish()
             pass_times.append(1e3 * (time.perf_counter() - start))
 
-        main._deferred_pass = timed
+        main.deferred.run = timed
         try:
             with_attr("deferred_shading", True)()
         finally:
-            del main._deferred_pass  # the instance attribute; the method again
+            del main.deferred.run  # the instance attribute; the method again
 
     variants = {
         "as shipped": lambda: main.render(scene, time=t),

@@ -51,9 +51,6 @@ from ..scene.model import Scene, validate_scene
 from ..scene.ranges import MAX_LIGHTS
 from ..tolerances import (
     BEHIND_CAMERA_W,
-    DEFERRED_FLAT_PRIMITIVES_PER_PIXEL,
-    DEFERRED_NORMAL_MERGE,
-    DEFERRED_PRIMITIVES_PER_PIXEL,
     MAX_FRAGMENT_ERROR_FRACTION,
     MAX_FRAGMENT_ERROR_PX,
     SPEED_EPS,
@@ -72,6 +69,7 @@ from .context import (
     register_includes,
     with_context_current,
 )
+from .deferred import DeferredPass
 from .effects import effect_defines, render_view
 from .frame_guard import restores_on_failure, warn_unseen
 from .frame_plan import ObjectPlan
@@ -97,17 +95,6 @@ __all__ = ["Renderer", "RenderResult", "ObjectStats", "MAX_LIGHTS"]
 
 _MODE_CODE = {"off": 0, "adaptive": 1, "outline": 2}
 _WIREFRAME_DEPTH_SCALE = 1.0005
-_GBUFFER_UNIT = 3  # texture unit of the draws' samples in the deferred pass (2: the 2-D LUT)
-#: One material record of the deferred pass (std430 layout of DeferredMaterial).
-_DEFERRED_MATERIAL = np.dtype(
-    [
-        ("phong", "f4", 4),
-        ("emission", "f4", 4),
-        ("motion", "f4", 4),
-        ("rows_reflected", "i4", MAX_LIGHTS),
-        ("layers_reflected", "i4", MAX_LIGHTS),
-    ]
-)
 
 
 class Renderer:
@@ -181,8 +168,7 @@ class Renderer:
         self._meshes: ResourceCache[MeshUses] = ResourceCache(self._release_mesh)
         self._targets = RenderTargets(self.ctx, self.gl)
         self._plain: PlainPipeline | None = None
-        self._deferred_buffer: moderngl.Buffer | None = None
-        self._fullscreen_vaos: dict[int, moderngl.VertexArray] = {}  # by program
+        self.deferred = DeferredPass(self.ctx, self.programs)
         # Primitives-generated queries, one per object of a frame, reused from frame to frame:
         # moderngl cannot delete a query, so one made per draw would stay allocated in the
         # driver for the context's lifetime.
@@ -247,12 +233,7 @@ class Renderer:
         self.albedo.release()
         if self._plain is not None:
             self._plain.release()
-        for vao in self._fullscreen_vaos.values():
-            vao.release()
-        self._fullscreen_vaos.clear()
-        if self._deferred_buffer is not None:
-            self._deferred_buffer.release()
-            self._deferred_buffer = None
+        self.deferred.release()
         self.programs.release()
 
     @with_context_current
@@ -622,7 +603,7 @@ class Renderer:
                 self.sky.draw(scene, target.fbo, frame_uniforms)
             if deferred:
                 with profile.stage("deferred"):
-                    self._deferred_pass(scene, target, frame_uniforms, deferred)
+                    self.deferred.run(scene, target, frame_uniforms, deferred)
             self.last_frame_deferred = len(deferred)
             with profile.stage("finish"):
                 result = RenderResult(
@@ -699,8 +680,8 @@ class Renderer:
                 self.albedo.bind(albedo)
             emits = float(mat["u_emission"]) > 0.0
             draw = gm.draw_direct if plan.direct else gm.draw
-            deferred = albedo is None and self._is_deferred(
-                motion, mat, gouraud, gm, cam, pass_runs=bool(deferred_materials)
+            deferred = albedo is None and self.deferred.wanted(
+                self.deferred_shading, motion, mat, gouraud, gm, cam, bool(deferred_materials)
             )
             constants = self._draw_constants(
                 motion,
@@ -803,94 +784,6 @@ class Renderer:
         self.ctx.enable(moderngl.DEPTH_TEST)
         self.ctx.disable(moderngl.CULL_FACE | moderngl.BLEND)
         self.ctx.depth_func = ">"  # reversed Z: larger depth is nearer
-
-    def _is_deferred(
-        self,
-        motion: dict,
-        material: dict,
-        gouraud: bool,
-        gm: GPUMesh,
-        cam: FrameCamera,
-        pass_runs: bool,
-    ) -> bool:
-        """Whether this object is shaded in the deferred pass (:attr:`deferred_shading`).
-
-        Only an object at rest seen by a moving camera, or one in uniform motion without
-        spin, Phong-shaded and not blinking, can be: its shading needs only each pixel's
-        direction, normal and material (and the object's velocity). ``"auto"`` defers
-        it when the pass runs anyway (``pass_runs``: an object before it was deferred) or when
-        its split draws at least DEFERRED_PRIMITIVES_PER_PIXEL primitives per image pixel
-        (read from compute shader (2), after :meth:`_run_compute`), or, for a mesh of flat
-        faces, once its tessellated triangles make DEFERRED_FLAT_PRIMITIVES_PER_PIXEL.
-        """
-        mode = self.deferred_shading
-        if mode not in (True, False, "auto"):
-            raise RenderError(
-                f"Renderer.deferred_shading: expected True, False or 'auto', got {mode!r}"
-            )
-        if not mode or gouraud:
-            return False
-        kind = motion["u_motion_kind"]
-        if kind == 0 and "u_beta" in motion:
-            return False  # camera and object at rest: the rest-frame colours (direct path)
-        if kind not in (0, 1) or motion.get("u_spin_kind", 0) != 0:
-            return False  # accelerated or spinning: the shading needs each point's delay
-        if material["u_blink"][0] > 0.0:
-            return False  # its clock needs each point's light-travel delay
-        if mode is True or pass_runs:
-            return True
-        primitives, tessellated = gm.estimated_primitives()
-        pixels = cam.width * cam.height
-        if gm.flat_faces and tessellated >= DEFERRED_FLAT_PRIMITIVES_PER_PIXEL * pixels:
-            return True  # the pieces of a flat face: one record in the pass
-        return primitives >= DEFERRED_PRIMITIVES_PER_PIXEL * pixels
-
-    def _deferred_pass(
-        self, scene: Scene, target: RenderTarget, frame_uniforms: dict, materials: list[dict]
-    ) -> None:
-        """Shade the records the draws wrote (deferred.frag.glsl) into the one-sample image."""
-        records = np.zeros(len(materials), dtype=_DEFERRED_MATERIAL)
-        is_moving = [int(mat["u_motion_kind"]) != 0 for mat in materials]
-        for slot, mat in enumerate(materials):
-            records[slot]["phong"] = mat["u_phong"]
-            records[slot]["emission"] = (mat["u_emission"], mat["u_row_emission"], 0.0, 0.0)
-            records[slot]["rows_reflected"] = np.frombuffer(mat["u_row_reflected"], "i4")
-            records[slot]["layers_reflected"] = np.frombuffer(mat["u_layer_reflected"], "i4")
-            if is_moving[slot]:  # uniform motion: the velocity and 1/gamma formed in float64
-                velocity = mat["u_object_velocity"]
-                records[slot]["motion"] = (*velocity, mat["u_object_inv_gamma"])
-            else:
-                records[slot]["motion"] = (0.0, 0.0, 0.0, 1.0)
-        if self._deferred_buffer is None or self._deferred_buffer.size < records.nbytes:
-            if self._deferred_buffer is not None:
-                self._deferred_buffer.release()
-            self._deferred_buffer = self.ctx.buffer(reserve=max(records.nbytes, 4096))
-        self._deferred_buffer.write(records.tobytes())
-        self._deferred_buffer.bind_to_storage_buffer(16)
-        samples = target.allocated_samples
-        prog = self.programs.program(
-            "fullscreen.vert.glsl",
-            "deferred.frag.glsl",
-            constants={
-                "u_motion_kind": 0,
-                "u_n_lights": len(scene.lights),
-                "SAMPLES": samples,
-                "DEFERRED_MOVING": int(any(is_moving)),  # the branches the records need
-                "DEFERRED_REST": int(not all(is_moving)),
-            },
-            defines=("DEFERRED_RESOLVE", *effect_defines(scene)),
-        )
-        for name, value in frame_uniforms.items():
-            set_uniform_on(prog, name, value)
-        set_uniform_on(prog, "u_gbuffer", _GBUFFER_UNIT)
-        set_uniform_on(prog, "u_record_merge", DEFERRED_NORMAL_MERGE)
-        target.color.use(_GBUFFER_UNIT)
-        target.shaded_output().use()
-        self.ctx.disable(moderngl.DEPTH_TEST)
-        vao = self._fullscreen_vaos.get(id(prog))
-        if vao is None:
-            vao = self._fullscreen_vaos[id(prog)] = self.ctx.vertex_array(prog, [])
-        vao.render(moderngl.TRIANGLES, vertices=3)
 
     @staticmethod
     def _read(target: RenderTarget, shaded: bool = False) -> np.ndarray:

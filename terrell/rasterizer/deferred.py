@@ -1,0 +1,147 @@
+"""The deferred pass: dense objects shaded once per pixel after the draws.
+
+An object at rest seen by a moving camera, or one in uniform motion without spin, can be
+shaded from each pixel's direction, normal and material alone; when it is dense
+(:meth:`DeferredPass.wanted`), its draws write a record per sample instead of a colour, and a
+full-screen pass (deferred.frag.glsl) shades each distinct record of a pixel once, with its
+material from a storage buffer of records (:data:`_DEFERRED_MATERIAL`, by slot).
+"""
+
+from __future__ import annotations
+
+import moderngl
+import numpy as np
+
+from ..errors import RenderError
+from ..physics.projection import FrameCamera
+from ..scene.model import Scene
+from ..scene.ranges import MAX_LIGHTS
+from ..tolerances import (
+    DEFERRED_FLAT_PRIMITIVES_PER_PIXEL,
+    DEFERRED_NORMAL_MERGE,
+    DEFERRED_PRIMITIVES_PER_PIXEL,
+)
+from .effects import effect_defines
+from .gpu_mesh import GPUMesh
+from .programs import ShaderVariants, set_uniform_on
+from .targets import RenderTarget
+
+__all__ = ["DeferredPass"]
+
+_GBUFFER_UNIT = 3  # texture unit of the draws' samples in the deferred pass (2: the 2-D LUT)
+#: One material record of the deferred pass (std430 layout of DeferredMaterial).
+_DEFERRED_MATERIAL = np.dtype(
+    [
+        ("phong", "f4", 4),
+        ("emission", "f4", 4),
+        ("motion", "f4", 4),
+        ("rows_reflected", "i4", MAX_LIGHTS),
+        ("layers_reflected", "i4", MAX_LIGHTS),
+    ]
+)
+
+
+class DeferredPass:
+    """The deferred pass's program variants, records buffer and vertex arrays."""
+
+    def __init__(self, ctx: moderngl.Context, programs: ShaderVariants):
+        self.ctx, self.programs = ctx, programs
+        self._records: moderngl.Buffer | None = None
+        self._vaos: dict[int, moderngl.VertexArray] = {}  # by program
+
+    def release(self) -> None:
+        for vao in self._vaos.values():
+            vao.release()
+        self._vaos.clear()
+        if self._records is not None:
+            self._records.release()
+            self._records = None
+
+    @staticmethod
+    def wanted(
+        mode: bool | str,
+        motion: dict,
+        material: dict,
+        gouraud: bool,
+        gm: GPUMesh,
+        cam: FrameCamera,
+        pass_runs: bool,
+    ) -> bool:
+        """Whether this object is shaded in the deferred pass (``mode``:
+        :attr:`Renderer.deferred_shading`).
+
+        Only an object at rest seen by a moving camera, or one in uniform motion without
+        spin, Phong-shaded and not blinking, can be: its shading needs only each pixel's
+        direction, normal and material (and the object's velocity). ``"auto"`` defers
+        it when the pass runs anyway (``pass_runs``: an object before it was deferred) or when
+        its split draws at least DEFERRED_PRIMITIVES_PER_PIXEL primitives per image pixel
+        (read from compute shader (2), after the compute pass), or, for a mesh of flat
+        faces, once its tessellated triangles make DEFERRED_FLAT_PRIMITIVES_PER_PIXEL.
+        """
+        if mode not in (True, False, "auto"):
+            raise RenderError(
+                f"Renderer.deferred_shading: expected True, False or 'auto', got {mode!r}"
+            )
+        if not mode or gouraud:
+            return False
+        kind = motion["u_motion_kind"]
+        if kind == 0 and "u_beta" in motion:
+            return False  # camera and object at rest: the rest-frame colours (direct path)
+        if kind not in (0, 1) or motion.get("u_spin_kind", 0) != 0:
+            return False  # accelerated or spinning: the shading needs each point's delay
+        if material["u_blink"][0] > 0.0:
+            return False  # its clock needs each point's light-travel delay
+        if mode is True or pass_runs:
+            return True
+        primitives, tessellated = gm.estimated_primitives()
+        pixels = cam.width * cam.height
+        if gm.flat_faces and tessellated >= DEFERRED_FLAT_PRIMITIVES_PER_PIXEL * pixels:
+            return True  # the pieces of a flat face: one record in the pass
+        return primitives >= DEFERRED_PRIMITIVES_PER_PIXEL * pixels
+
+    def run(
+        self, scene: Scene, target: RenderTarget, frame_uniforms: dict, materials: list[dict]
+    ) -> None:
+        """Shade the records the draws wrote (deferred.frag.glsl) into the one-sample image."""
+        records = np.zeros(len(materials), dtype=_DEFERRED_MATERIAL)
+        is_moving = [int(mat["u_motion_kind"]) != 0 for mat in materials]
+        for slot, mat in enumerate(materials):
+            records[slot]["phong"] = mat["u_phong"]
+            records[slot]["emission"] = (mat["u_emission"], mat["u_row_emission"], 0.0, 0.0)
+            records[slot]["rows_reflected"] = np.frombuffer(mat["u_row_reflected"], "i4")
+            records[slot]["layers_reflected"] = np.frombuffer(mat["u_layer_reflected"], "i4")
+            if is_moving[slot]:  # uniform motion: the velocity and 1/gamma formed in float64
+                velocity = mat["u_object_velocity"]
+                records[slot]["motion"] = (*velocity, mat["u_object_inv_gamma"])
+            else:
+                records[slot]["motion"] = (0.0, 0.0, 0.0, 1.0)
+        if self._records is None or self._records.size < records.nbytes:
+            if self._records is not None:
+                self._records.release()
+            self._records = self.ctx.buffer(reserve=max(records.nbytes, 4096))
+        self._records.write(records.tobytes())
+        self._records.bind_to_storage_buffer(16)
+        samples = target.allocated_samples
+        prog = self.programs.program(
+            "fullscreen.vert.glsl",
+            "deferred.frag.glsl",
+            constants={
+                "u_motion_kind": 0,
+                "u_n_lights": len(scene.lights),
+                "SAMPLES": samples,
+                "DEFERRED_MOVING": int(any(is_moving)),  # the branches the records need
+                "DEFERRED_REST": int(not all(is_moving)),
+            },
+            defines=("DEFERRED_RESOLVE", *effect_defines(scene)),
+        )
+        for name, value in frame_uniforms.items():
+            set_uniform_on(prog, name, value)
+        set_uniform_on(prog, "u_gbuffer", _GBUFFER_UNIT)
+        set_uniform_on(prog, "u_record_merge", DEFERRED_NORMAL_MERGE)
+        target.color.use(_GBUFFER_UNIT)
+        target.shaded_output().use()
+        self.ctx.disable(moderngl.DEPTH_TEST)
+        vao = self._vaos.get(id(prog))
+        if vao is None:
+            vao = self._vaos[id(prog)] = self.ctx.vertex_array(prog, [])
+        vao.render(moderngl.TRIANGLES, vertices=3)
