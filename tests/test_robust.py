@@ -99,23 +99,116 @@ def test_moving_scene_near_t2_warns_about_the_rocket_and_renders(gl):
         assert all(primitives[n] >= 0 for n in ("passing", "train", "drone"))
 
 
-def test_an_orbit_too_small_for_the_motion_table_is_a_scene_error(gl):
-    # An orbit of radius 1e-300 at 0.9c turns 1e299 times per unit time: the frame's motion
-    # table (1024 samples over the cube's light delays, about 1.7) cannot follow it, and the
-    # vertices' retarded times converged to nothing after every iteration of the budget.
+def test_an_orbit_too_small_for_the_motion_table_is_a_scene_error(gl, tmp_path):
+    # An orbit of radius 1e-3 at 0.9c turns 143 times per unit time: the frame's motion
+    # table (1024 samples over the object's light delays, about 2) cannot follow it, and the
+    # vertices' retarded times converged to nothing after every iteration of the budget. The
+    # object (a sliver 1e-6 wide along the orbit's axis) is thin enough for eq 13 to keep its
+    # vertices slower than light on that orbit (test_an_orbit_whose_vertices_outrun_light...).
+    (tmp_path / "rod.obj").write_text("v 0 -1 0\nv 0 1 0\nv 1e-6 0 0\nf 1 2 3\n")
     orbit = 'motion = {type = "orbit", centre = [0.0, 0.0, -6.0], radius = R, speed = 0.9}\n'
-    text = SMALL + CAM + LIGHT + '[[objects]]\nshape = "cube"\n' + orbit
+    text = SMALL + CAM + LIGHT + '[[objects]]\nmesh = "rod.obj"\n' + orbit
+    path = _write(tmp_path, text.replace("R", "1e-3"), "orbit.toml")
     with pytest.raises(SceneError) as info:
-        gl.render(loads_scene(text.replace("R", "1e-300"), path="orbit.toml"))
+        gl.render(load_scene(path))
     msg = str(info.value)
-    assert "\n" not in msg and msg.startswith("orbit.toml: objects[0].motion.radius: "), msg
+    assert "\n" not in msg and msg.startswith(f"{path}: objects[0].motion.radius: "), msg
     smallest = float(msg.split("radius >= ")[1].split(" ")[0])
-    # 8 steps of a table spanning the cube's delays ≈ its diameter √3: r = 8 Δd v / 2π
-    step = math.sqrt(3.0) / 1023
+    # 8 steps of a table spanning the rod's delays ≈ its length 2: r = 8 Δd v / 2π
+    step = 2.0 / 1023
     assert smallest == pytest.approx(8 * step * 0.9 / (2 * math.pi), rel=0.05)
     # the renderer is as good as before, and an orbit it follows still converges
-    result = gl.render(loads_scene(text.replace("R", "1.0")))
+    cube = SMALL + CAM + LIGHT + '[[objects]]\nshape = "cube"\n' + orbit.replace("R", "4.0")
+    result = gl.render(loads_scene(cube))
     assert result.objects[0].retarded.unconverged == 0 and np.all(np.isfinite(result.image))
+
+
+def _orbiting_cube(radius: float, speed: float = 0.9, extra: str = "", phase: float = 0.0) -> str:
+    return (
+        SMALL
+        + CAM
+        + extra
+        + LIGHT
+        + '[[objects]]\nshape = "cube"\nmotion = {type = "orbit", centre = [0.0, 0.0, -15.0], '
+        + f"radius = {radius!r}, speed = {speed!r}, phase = {phase!r}}}\n"
+    )
+
+
+def _smallest_radius(speed: float, rho: float) -> float:
+    """k v³ ρ / (1 − v), k = γ / (γ + 1): where eq 13's outer vertex reaches c."""
+    gamma = 1.0 / math.sqrt(1.0 - speed * speed)
+    return gamma / (gamma + 1.0) * speed**3 * rho / (1.0 - speed)
+
+
+def test_the_vertex_speed_of_an_orbit_is_that_of_the_tabulated_vertex_worldlines():
+    """The closed form v (1 + k v² ρ / r) against central differences of the vertices'
+    worldlines as the renderer evaluates them (the motion table's CPU twin), over one turn."""
+    from terrell.physics.motion import CircularOrbit, ConstantSpin, FixedOrientation
+    from terrell.physics.retarded import tabulate_motion
+    from terrell.physics.vertex_speed import orbiting_vertex_speed, spinning_orbit_vertex_speed
+    from terrell.scene.model import euler_rotation
+
+    corners = np.array([[x, y, z] for x in (-0.5, 0.5) for y in (-0.5, 0.5) for z in (-0.5, 0.5)])
+    rotation = euler_rotation([20.0, 35.0, 0.0])
+    for radius, speed, axis in (
+        (0.05, 0.9, (0, 1, 0)),
+        (2.0, 0.5, (0, 1, 1)),
+        (6.0, 0.99, (1, 0, 0)),
+    ):
+        orbit = CircularOrbit((0.0, 0.0, -8.0), radius, speed, axis=axis)
+        period = 2 * math.pi * radius / speed
+        table = tabulate_motion(orbit, FixedOrientation(rotation), 0.0, period, samples=4097)
+        t = np.linspace(0.0, period, 4001)[1:-1]
+        dt = 1e-4 * period / 4096
+        fastest = 0.0
+        for p in corners:
+            pp = np.repeat(p[None], t.size, axis=0)
+            h1, h0 = table.vertex_positions(pp, t + dt), table.vertex_positions(pp, t - dt)
+            fastest = max(fastest, float(np.linalg.norm(h1 - h0, axis=1).max() / (2 * dt)))
+        closed = orbiting_vertex_speed(corners, orbit, rotation)
+        assert fastest == pytest.approx(closed, rel=1e-4), (radius, speed)
+        # and the sampled check of a spinning object agrees where the spin is zero
+        sampled = spinning_orbit_vertex_speed(
+            corners, orbit, ConstantSpin(axis, 0.0, rotation), 0.0, 4096
+        )
+        assert sampled == pytest.approx(closed, rel=1e-6)
+    # Turning once per orbit (γ v / r per proper time): the rim of a turntable, v (1 + x_r / r).
+    orbit = CircularOrbit((0.0, 0.0, -8.0), 3.0, 0.9)
+    gamma = 1.0 / math.sqrt(1.0 - 0.81)
+    spin = ConstantSpin((0, 1, 0), gamma * 0.9 / 3.0)
+    speed = spinning_orbit_vertex_speed(corners, orbit, spin, 0.0, 256)
+    assert speed == pytest.approx(math.hypot(0.9 * (1 + 0.5 / 3.0), 0.3 * 0.5 / gamma), rel=1e-3)
+
+
+def test_an_orbit_whose_vertices_outrun_light_is_refused_with_the_smallest_radius(tmp_path):
+    """An orbit of radius 0.03 at 0.9c (and up to 3.59) moved the unit cube's outer vertices
+    faster than light (eq 13's contraction along the turning velocity: 12.9c at 0.03); every
+    vertex's retarded time stayed unconverged, with a warning and nothing drawn."""
+    smallest = _smallest_radius(0.9, math.sqrt(0.5))  # the cube's half-diagonal in the plane
+    assert smallest == pytest.approx(3.59, abs=0.01)
+    for radius in (0.03, 1.0, 0.999 * smallest):
+        path = _write(tmp_path, _orbiting_cube(radius))
+        err = _refused(path, "objects[0].motion.radius", "faster than light")
+        assert f"radius must be > {smallest:.4g}" in str(err), str(err)
+    loads_scene(_orbiting_cube(1.001 * smallest))
+    # The examples' orbiting objects on a small orbit: the spinning train car (fig. 14) too.
+    text = open("terrell/examples/fig14_train_circling.toml").read()
+    path = _write(tmp_path, text.replace("radius = 20.0", "radius = 0.05", 1), "fig14.toml")
+    err = _refused(path, "objects[0].motion.radius", "with its spin, moves the object's vertices")
+    load_scene("terrell/examples/fig14_train_circling.toml")
+
+
+@pytest.mark.parametrize("solver", ["newton", "fixed-point"])
+def test_orbits_just_above_the_smallest_radius_converge(gl, solver):
+    # The fixed point converges where d ↦ |h(t̂ − d) − f| is a contraction: vertex speed < 1.
+    radius = 1.02 * _smallest_radius(0.9, math.sqrt(0.5))
+    extra = f'[retarded_time]\nsolver = "{solver}"\n'
+    for phase in (0.0, 90.0, 180.0, 270.0):
+        with warnings.catch_warnings():  # 15 away, the cube is below a pixel of 16 x 12
+            warnings.filterwarnings("ignore", "camera: no object is in view", SceneWarning)
+            result = gl.render(loads_scene(_orbiting_cube(radius, extra=extra, phase=phase)))
+        assert result.objects[0].retarded.unconverged == 0, phase
+        assert np.all(np.isfinite(result.image))
 
 
 def test_an_integer_of_more_than_4300_digits(tmp_path):
@@ -179,13 +272,16 @@ def test_a_spin_rate_that_overflows_float64_is_refused_without_a_warning(tmp_pat
 
 def test_an_orbit_whose_velocity_norm_rounds_to_1_renders(gl):
     """Found by the long fuzz profile: speed 1 - 1e-16 on a tilted axis, where |v| formed
-    from the rounded velocity components is 1 (1/γ comes from the orbit's speed)."""
+    from the rounded velocity components is 1 (1/γ comes from the orbit's speed). The cube
+    is small enough (1e-18) for eq 13 to keep its vertices slower than light on that orbit."""
     orbit = (
         'motion = {type = "orbit", centre = [0.0, 0.0, -5.0], radius = 1.0, '
         "speed = 0.9999999999999999, axis = [0.0, 1.0, 1.0]}\n"
     )
-    scene = loads_scene(SMALL + CAM + LIGHT + '[[objects]]\nshape = "cube"\n' + orbit)
-    image = gl.render(scene).image
+    cube = '[[objects]]\nshape = "cube"\nsize = 1e-18\n'
+    scene = loads_scene(SMALL + CAM + LIGHT + cube + orbit)
+    with pytest.warns(SceneWarning, match="no object is in view"):  # it is 1e-18 across
+        image = gl.render(scene).image
     assert image.shape == (12, 16, 3) and np.all(np.isfinite(image))
 
 

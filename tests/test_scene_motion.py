@@ -230,7 +230,7 @@ def test_inline_motion_and_spin_tables_work():
     text = (
         CAM
         + OBJ
-        + "motion = { type = 'orbit', centre = [0, 0, -10], radius = 3, speed = 0.9 }\n"
+        + "motion = { type = 'orbit', centre = [0, 0, -10], radius = 5, speed = 0.9 }\n"
         + "spin = { axis = [1, 0, 0], rate = 0.1 }\n"
     )
     obj = loads_scene(text).objects[0]
@@ -662,7 +662,7 @@ def test_builtin_accepts_velocity_motion_and_spin(tmp_path):
     assert isinstance(obj.motion, UniformVelocity) and not obj.is_static
     np.testing.assert_allclose(obj.position_at(2.0), [2, 2, 3])
 
-    orbit = CircularOrbit((0, 0, -10), 2.0, 0.9, phase_deg=90.0)
+    orbit = CircularOrbit((0, 0, -10), 8.0, 0.9, phase_deg=90.0)
     spin = ConstantSpin((0, 1, 0), 0.1, initial=euler_rotation([0, 90, 0]))
     obj = SceneObject.builtin("sphere", motion=orbit, spin=spin)
     assert obj.motion is orbit and obj.spin is spin

@@ -1146,6 +1146,7 @@ def vertex_velocities(
         motion.acceleration(tt),
         spin.rotation(tau),
         spin.angular_velocity(tau),
+        inverse_gamma_at(motion, tt),
     )
 
 
@@ -1177,6 +1178,7 @@ def vertex_velocities_from(
     acceleration: np.ndarray,
     rotation: np.ndarray,
     angular_velocity: np.ndarray,
+    inverse_gamma: np.ndarray | None = None,
 ) -> np.ndarray:
     """dh/dt of eq 13 from evaluated β, d²g/dt², R and ω (see :func:`vertex_velocities`).
 
@@ -1187,6 +1189,10 @@ def vertex_velocities_from(
     rotation : (1, 3, 3) or (n, 3, 3) float
     angular_velocity : (1, 3) or (n, 3) float
         Per unit proper time, world axes.
+    inverse_gamma : (1,) or (n,) float, optional
+        1/γ where the motion knows it better than the rounded norm of ``velocity``
+        (:func:`inverse_gamma_at`; speeds whose norm rounds to 1); default
+        :func:`inverse_gamma_of` the velocity.
 
     Returns
     -------
@@ -1198,7 +1204,7 @@ def vertex_velocities_from(
     a = np.broadcast_to(np.asarray(acceleration, dtype=np.float64), (n, 3))
     omega = np.broadcast_to(np.asarray(angular_velocity, dtype=np.float64), (n, 3))
     x = _rotate(np.asarray(rotation, dtype=np.float64), P)
-    s = inverse_gamma_of(v)
+    s = inverse_gamma_of(v) if inverse_gamma is None else np.broadcast_to(inverse_gamma, (n,))
     k = 1.0 / (1.0 + s)
     xdot = np.cross(omega, x) * s[:, None]
     vx = _dot(v, x)

@@ -35,6 +35,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import TerrellError
+from ..physics.vertex_speed import extreme_vertices
 from .mesh_colours import combine_pieces, piece_colours
 
 __all__ = [
@@ -215,6 +216,12 @@ class Mesh:
         """Axis-aligned bounding box ``(2, 3) float64``: row 0 the minimum, row 1 the maximum."""
         box = np.stack([self.positions.min(axis=0), self.positions.max(axis=0)])
         return _readonly(box.astype(np.float64))
+
+    @cached_property
+    def outer_vertices(self) -> np.ndarray:
+        """The vertices a speed check evaluates (``(m, 3) float64``, m <= 538): the outermost
+        along 13 axes and a sample of the rest (terrell.physics.vertex_speed.extreme_vertices)."""
+        return _readonly(extreme_vertices(self.positions))
 
     def scaled(self, factor: float) -> Mesh:
         """Return the mesh scaled uniformly about the object origin.

@@ -40,6 +40,11 @@ from ..physics.motion import (
 )
 from ..physics.reflectance import LIGHT_SPECTRA
 from ..physics.retarded import INITIAL_GUESSES, SOLVERS
+from ..physics.vertex_speed import (
+    orbiting_vertex_speed,
+    smallest_orbit_radius,
+    spinning_orbit_vertex_speed,
+)
 from ..physics.worldlines import (
     KeyframedMotion,
     KeyframedOrientation,
@@ -1350,6 +1355,37 @@ def _validate_spin(obj: Any, where: str, rotation: np.ndarray, camera_time: floa
         )
 
 
+def _validate_orbit_radius(obj: Any, where: str, camera_time: float) -> None:
+    """An orbit whose turning contraction (eq 13) moves a vertex faster than light: refused
+    naming its radius, with the smallest radius where the object does not spin
+    (terrell.physics.vertex_speed)."""
+    orbit, spin = obj.motion, obj.spin
+    if not isinstance(orbit, CircularOrbit):
+        return
+    field_name = f"{where}.motion.radius"
+    what = f"an orbit of radius {orbit.radius:.3g} at speed {orbit.speed!r}"
+    if isinstance(spin, FixedOrientation) or (isinstance(spin, ConstantSpin) and spin.rate == 0):
+        rotation = np.asarray(spin.rotation(0.0), dtype=np.float64)
+        smallest = smallest_orbit_radius(obj.mesh.positions, orbit, rotation)
+        if not orbit.radius > smallest:
+            speed = orbiting_vertex_speed(obj.mesh.positions, orbit, rotation)
+            raise SceneError(
+                f"{what} moves the object's vertices faster than light (up to {speed:.4g}c: "
+                "eq 13 contracts it along its turning velocity); at this speed and size the "
+                f"radius must be > {smallest:.4g}",
+                field_name,
+            )
+        return
+    speed = spinning_orbit_vertex_speed(obj.mesh.outer_vertices, orbit, spin, camera_time)
+    if not speed < 1.0:
+        raise SceneError(
+            f"{what}, with its spin, moves the object's vertices faster than light (up to "
+            f"{speed:.4g}c over a turn from t = {camera_time:g}: eq 13 contracts it along its "
+            "turning velocity); make the radius larger, or the speed or the spin slower",
+            field_name,
+        )
+
+
 def _eval_vector(fn: Any, t: float, field_name: str, what: str) -> np.ndarray:
     try:
         value = fn(t)
@@ -1462,4 +1498,5 @@ def _validate_object(obj: Any, where: str, camera_time: float) -> None:
     rotation = check_rotation_matrix(obj.rotation, f"{where}.rotation")
     _validate_motion(obj, where, position, camera_time)
     _validate_spin(obj, where, rotation, camera_time)
+    _validate_orbit_radius(obj, where, float(camera_time))
     _validate_material(obj.material, f"{where}.material")
