@@ -23,7 +23,10 @@ from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
 from terrell.errors import SceneError, SceneWarning
+from terrell.physics.motion import contract
 from terrell.scene import load_scene
+from terrell.scene.meshes import builtin_mesh
+from terrell.scene.model import euler_rotation
 
 WIDTH, HEIGHT = 16, 12
 SHAPES = ("cube", "sphere", "grid", "train")
@@ -246,6 +249,12 @@ def scenes(draw, meshes: dict[str, str], shapes=SHAPES):
         image["tessellation"] = draw(st.sampled_from(["adaptive", "outline", "off"]))
     if draw(st.integers(0, 4)) == 0:
         image["wireframe"] = True
+        if draw(st.booleans()):
+            image["wireframe_color"] = draw(vectors(scales))
+    if draw(st.integers(0, 5)) == 0:
+        image["max_tessellation"] = draw(mostly(st.sampled_from([1, 2, 64]), bad(0, -1, 1.5)))
+    if draw(st.integers(0, 5)) == 0:
+        image["shading"] = draw(st.sampled_from(["phong", "gouraud"]))
     camera: dict = {}
     if draw(st.booleans()):
         camera["time"] = draw(times)
@@ -274,6 +283,8 @@ def scenes(draw, meshes: dict[str, str], shapes=SHAPES):
             light["temperature"] = draw(temperatures)
         if draw(st.booleans()):
             light["intensity"] = draw(scales)
+        if draw(st.integers(0, 3)) == 0:
+            light["spectrum"] = draw(st.sampled_from(["blackbody", "D65"]))
         lights.append(light)
     n = draw(st.integers(1, 2))
     scene = {
@@ -287,7 +298,71 @@ def scenes(draw, meshes: dict[str, str], shapes=SHAPES):
             "solver": draw(st.sampled_from(["auto", "newton", "fixed-point", "closed-form"])),
             "max_iterations": draw(st.sampled_from([1, 50, 1000])),
         }
+        if draw(st.booleans()):
+            scene["retarded_time"]["tolerance"] = draw(
+                mostly(near(5e-324, 1e-12, 1e-4, 1.0, 1e300), bad(0.0, -1e-4))
+            )
+        if draw(st.booleans()):
+            scene["retarded_time"]["initial_guess"] = draw(
+                st.sampled_from(["current", "previous", "extrapolate"])
+            )
+    if draw(st.integers(0, 7)) == 0:
+        scene["camera"] = draw(camera_keyframes())
+    elif draw(st.integers(0, 5)) == 0:
+        _camera_on_a_vertex(draw, scene)
     return scene
+
+
+@st.composite
+def camera_keyframes(draw):
+    """A camera on keyframes: speeds near c between them, views given or not."""
+    t = draw(st.floats(-5, 5))
+    p = np.array(draw(vectors(st.floats(-2, 2))))
+    keys = []
+    for _ in range(draw(st.integers(2, 3))):
+        key = {"time": t, "position": p.tolist()}
+        if draw(st.booleans()):
+            key["velocity"] = draw(velocities())
+        if draw(st.booleans()):
+            key["forward"], key["up"] = draw(directions()), draw(directions())
+        keys.append(key)
+        dt = draw(st.sampled_from([1e-9, 0.5, 3.0]))
+        step = draw(st.sampled_from([0.3, 0.99, 1.0, 1.5]))  # speed between keyframes
+        t, p = t + dt, p + dt * step * np.array([0.0, 0.0, -1.0])
+    if any("velocity" in k for k in keys):  # all or none
+        for k in keys:
+            k.setdefault("velocity", [0.0, 0.0, 0.0])
+    if any("forward" in k for k in keys):
+        for k in keys:
+            k.setdefault("forward", [0.0, 0.0, -1.0])
+            k.setdefault("up", [0.0, 1.0, 0.0])
+    camera = {"keyframes": keys}
+    if draw(st.booleans()):
+        camera["time"] = draw(st.sampled_from([keys[0]["time"], keys[-1]["time"], t + 10.0]))
+    return camera
+
+
+def _camera_on_a_vertex(draw, scene: dict) -> None:
+    """The camera event on a vertex's event: the camera at t = 0 where eq 12 puts a vertex of
+    a built-in object (at rest or uniformly moving) at t = 0, or at the object's origin."""
+    obj = scene["objects"][0]
+    if "shape" not in obj or "spin" in obj or "motion" in obj:
+        return
+    pick = draw(st.integers(0, 2**16))
+    try:
+        with np.errstate(all="ignore"):
+            mesh = builtin_mesh(obj["shape"], float(obj.get("size", 1.0)), cars=obj.get("cars"))
+            position = np.array(obj.get("position", [0.0, 0.0, 0.0]), dtype=np.float64)
+            rotation = euler_rotation(obj.get("rotation", [0.0, 0.0, 0.0]))
+            velocity = np.array(obj.get("velocity", [0.0, 0.0, 0.0]), dtype=np.float64)
+            vertex = mesh.positions[pick % len(mesh.positions)]
+            offset = contract((rotation @ vertex)[None], velocity[None])[0]
+            at = position if pick % 4 == 0 else position + offset
+    except (ValueError, TypeError, SceneError):  # a field left invalid: the loader's case
+        return
+    if np.all(np.isfinite(at)):
+        scene["camera"] = {k: v for k, v in scene["camera"].items() if k != "time"}
+        scene["camera"]["position"] = at.tolist()
 
 
 def _paths(value, prefix=()):
