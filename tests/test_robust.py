@@ -10,6 +10,7 @@ from __future__ import annotations
 import dataclasses
 import gc
 import math
+import os
 import subprocess
 import sys
 import warnings
@@ -489,3 +490,25 @@ def test_the_cli_prints_one_line_and_exits_2(tmp_path):
     assert proc.returncode == 2
     assert proc.stderr.count("\n") == 1 and proc.stderr.startswith("terrell: error: "), proc.stderr
     assert "camera.velocity" in proc.stderr
+
+
+@pytest.mark.parametrize(
+    "env",
+    [
+        {"__EGL_VENDOR_LIBRARY_FILENAMES": "/nonexistent/egl_vendor.json"},  # no EGL driver
+        {"MESA_GL_VERSION_OVERRIDE": "3.3"},  # a driver older than OpenGL 4.5
+    ],
+)
+def test_without_egl_or_opengl_45_the_cli_says_what_to_install(tmp_path, env):
+    scene = _write(tmp_path, GOOD)
+    proc = subprocess.run(
+        [sys.executable, "-m", "terrell", "render", str(scene), "-o", str(tmp_path / "o.png")],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        env={**os.environ, **env},
+    )
+    assert proc.returncode == 2, proc.stderr
+    assert proc.stderr.count("\n") == 1 and proc.stderr.startswith("terrell: error: "), proc.stderr
+    assert "OpenGL 4.5" in proc.stderr and "apt-get install" in proc.stderr, proc.stderr
+    assert not (tmp_path / "o.png").exists()
