@@ -512,3 +512,18 @@ def test_without_egl_or_opengl_45_the_cli_says_what_to_install(tmp_path, env):
     assert proc.stderr.count("\n") == 1 and proc.stderr.startswith("terrell: error: "), proc.stderr
     assert "OpenGL 4.5" in proc.stderr and "apt-get install" in proc.stderr, proc.stderr
     assert not (tmp_path / "o.png").exists()
+
+
+def test_render_options_beyond_a_scene_file_are_scene_errors(gl, good_image):
+    """terrell.render / Renderer.render with a size or time no scene file could give: a
+    SceneError naming the argument (a raw GL error or a NaN frame time before)."""
+    scene = loads_scene(GOOD)
+    for options, fragment in (
+        ({"size": (0, 0)}, "size: must be an integer from 1 to 16384"),
+        ({"size": (16, 12, 3)}, "size: must be (width, height)"),
+        ({"time": math.nan}, "time: must be finite"),
+        ({"time": 1e300}, "time: must be >= -1000000000"),
+    ):
+        with pytest.raises(SceneError, match=fragment.replace("(", r"\(").replace(")", r"\)")):
+            gl.render(scene, **options)
+    np.testing.assert_array_equal(gl.render(scene, size=(16.0, np.int64(12))).image, good_image)

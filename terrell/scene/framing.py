@@ -10,11 +10,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import SceneError
 from ..physics.light import camera_frame_directions
 from ..physics.motion import AtRest, vertex_positions, vertex_velocities
 from ..physics.projection import FrameCamera
 from ..physics.retarded import retarded_time_newton
-from .model import Scene, SceneObject
+from .model import MAX_IMAGE_SIZE, Scene, SceneObject, check_int, check_time, describe
 
 __all__ = [
     "frame_camera",
@@ -38,10 +39,20 @@ def frame_camera(
         World time t̂ of the frame; default ``scene.camera.time``.
     size : (int, int), optional
         (width, height) in pixels; default the scene's image size.
+
+    Raises
+    ------
+    SceneError
+        For a ``time`` or ``size`` the scene file could not give (field ``time``, ``size``).
     """
     cam = scene.camera
-    t = float(cam.time if time is None else time)
-    width, height = size if size is not None else (scene.image.width, scene.image.height)
+    t = float(cam.time if time is None else check_time(time, "time"))
+    if size is None:
+        width, height = scene.image.width, scene.image.height
+    else:
+        if not isinstance(size, (tuple, list, np.ndarray)) or len(size) != 2:
+            raise SceneError(f"must be (width, height), got {describe(size)}", "size")
+        width, height = (check_int(_integral(n), "size", low=1, high=MAX_IMAGE_SIZE) for n in size)
     return FrameCamera(
         position=cam.position_at(t),
         velocity=cam.velocity_at(t),
@@ -53,6 +64,11 @@ def frame_camera(
         near=float(cam.near),
         time=t,
     )
+
+
+def _integral(n):
+    """``n`` as an int where it is a whole float (a window size from a GUI toolkit)."""
+    return int(n) if isinstance(n, float) and n.is_integer() else n
 
 
 #: Points of an object's surface that :func:`in_view` follows (vertices and points inside
