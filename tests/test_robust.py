@@ -212,6 +212,19 @@ def test_orbits_just_above_the_smallest_radius_converge(gl, solver):
         assert np.all(np.isfinite(result.image))
 
 
+def test_the_closed_form_solver_with_a_keyframed_spin_that_does_not_turn(tmp_path):
+    """Found by the long fuzz profile: the loader took the spin's keyframes (two equal
+    rotations) for a fixed orientation, the renderer tabulates them and refused the closed
+    form with a RenderError."""
+    spin = (
+        "spin = {keyframes = [{time = 0.0, rotation = [0.0, 0.0, 0.0]}, "
+        "{time = 1.0, rotation = [0.0, 0.0, 0.0]}]}\n"
+    )
+    solver = '[retarded_time]\nsolver = "closed-form"\n'
+    path = _write(tmp_path, SMALL + CAM + LIGHT + CUBE + spin + solver)
+    _refused(path, "retarded_time.solver", "'closed-form' needs every object in uniform motion")
+
+
 def test_an_integer_of_more_than_4300_digits(tmp_path):
     path = _write(tmp_path, CAM + "time = " + "9" * 5000 + "\n" + CUBE)
     _refused(path, None, "integer literal has more than")

@@ -1302,9 +1302,12 @@ def _validate_retarded_time(rt: RetardedTimeSettings, objects: Sequence[Any]) ->
 
 
 def _has_linear_vertices(obj: SceneObject) -> bool:
-    """True when every vertex worldline of ``obj`` is a straight line (closed-form solvable)."""
+    """True when every vertex worldline of ``obj`` is a straight line (closed-form solvable)
+    given as one: a keyframed spin whose keyframes do not turn is drawn from its table (the
+    GPU's closed form takes a fixed orientation or a constant spin of rate 0)."""
     uniform = bool(getattr(obj.motion, "is_uniform", False))
-    return uniform and bool(getattr(obj.spin, "is_fixed", False))
+    fixed = isinstance(obj.spin, (FixedOrientation, ConstantSpin)) and obj.spin.is_fixed
+    return uniform and fixed
 
 
 def _validate_motion(obj: Any, where: str, position: np.ndarray, camera_time: float) -> None:
