@@ -146,7 +146,11 @@ def test_the_vertex_speed_of_an_orbit_is_that_of_the_tabulated_vertex_worldlines
     worldlines as the renderer evaluates them (the motion table's CPU twin), over one turn."""
     from terrell.physics.motion import CircularOrbit, ConstantSpin, FixedOrientation
     from terrell.physics.retarded import tabulate_motion
-    from terrell.physics.vertex_speed import orbiting_vertex_speed, spinning_orbit_vertex_speed
+    from terrell.physics.vertex_speed import (
+        orbit_plane_extent,
+        orbiting_vertex_speed,
+        spinning_orbit_vertex_speed,
+    )
     from terrell.scene.model import euler_rotation
 
     corners = np.array([[x, y, z] for x in (-0.5, 0.5) for y in (-0.5, 0.5) for z in (-0.5, 0.5)])
@@ -166,7 +170,7 @@ def test_the_vertex_speed_of_an_orbit_is_that_of_the_tabulated_vertex_worldlines
             pp = np.repeat(p[None], t.size, axis=0)
             h1, h0 = table.vertex_positions(pp, t + dt), table.vertex_positions(pp, t - dt)
             fastest = max(fastest, float(np.linalg.norm(h1 - h0, axis=1).max() / (2 * dt)))
-        closed = orbiting_vertex_speed(corners, orbit, rotation)
+        closed = orbiting_vertex_speed(orbit_plane_extent(corners, orbit, rotation), orbit)
         assert fastest == pytest.approx(closed, rel=1e-4), (radius, speed)
         # and the sampled check of a spinning object agrees where the spin is zero
         sampled = spinning_orbit_vertex_speed(

@@ -73,51 +73,41 @@ def _k(orbit: CircularOrbit) -> float:
     return 1.0 / (1.0 + float(orbit.inverse_gamma(0.0)))  # γ / (γ + 1), stable as v → 1
 
 
-def orbiting_vertex_speed(
-    positions: np.ndarray, orbit: CircularOrbit, rotation: np.ndarray
-) -> float:
+def orbiting_vertex_speed(rho: float, orbit: CircularOrbit) -> float:
     """The largest speed of eq 13's vertices over a whole turn of ``orbit``, without spin:
     v (1 + k v² ρ / r_orbit) (module docstring), units of c.
 
     Parameters
     ----------
-    positions : (n, 3) float
-        Vertex positions P in the object frame.
+    rho : float
+        ρ, the object's extent in the orbit plane (:func:`orbit_plane_extent`).
     orbit : CircularOrbit
-    rotation : (3, 3) float
-        The object's fixed orientation R.
 
     Returns
     -------
     float
     """
     v = orbit.speed
-    rho = orbit_plane_extent(positions, orbit, rotation)
     return v * (1.0 + _k(orbit) * v * v * rho / orbit.radius)
 
 
-def smallest_orbit_radius(
-    positions: np.ndarray, orbit: CircularOrbit, rotation: np.ndarray
-) -> float:
-    """The orbit radius at which eq 13's fastest vertex reaches c: k v³ ρ / (1 − v); the
-    vertices stay slower than light on orbits of larger radius (module docstring).
+def smallest_orbit_radius(rho: float, orbit: CircularOrbit) -> float:
+    """The orbit radius at which eq 13's fastest vertex reaches c, k v³ ρ / (1 − v), for the
+    speed and axis of ``orbit`` (not its radius); the vertices of an object that does not spin
+    stay slower than light on orbits of larger radius (module docstring).
 
     Parameters
     ----------
-    positions : (n, 3) float
-        Vertex positions P in the object frame.
+    rho : float
+        ρ, the object's extent in the orbit plane (:func:`orbit_plane_extent`).
     orbit : CircularOrbit
-        Its speed, axis (and not its radius) enter.
-    rotation : (3, 3) float
-        The object's fixed orientation R.
 
     Returns
     -------
     float
-        In the units of ``positions``.
+        In the units of ``rho``.
     """
     v = orbit.speed
-    rho = orbit_plane_extent(positions, orbit, rotation)
     return _k(orbit) * v**3 * rho / (1.0 - v)
 
 

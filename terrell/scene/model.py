@@ -41,6 +41,7 @@ from ..physics.motion import (
 from ..physics.reflectance import LIGHT_SPECTRA
 from ..physics.retarded import INITIAL_GUESSES, SOLVERS
 from ..physics.vertex_speed import (
+    orbit_plane_extent,
     orbiting_vertex_speed,
     smallest_orbit_radius,
     spinning_orbit_vertex_speed,
@@ -1369,9 +1370,10 @@ def _validate_orbit_radius(obj: Any, where: str, camera_time: float) -> None:
     what = f"an orbit of radius {orbit.radius:.3g} at speed {orbit.speed!r}"
     if isinstance(spin, FixedOrientation) or (isinstance(spin, ConstantSpin) and spin.rate == 0):
         rotation = np.asarray(spin.rotation(0.0), dtype=np.float64)
-        smallest = smallest_orbit_radius(obj.mesh.positions, orbit, rotation)
+        rho = orbit_plane_extent(obj.mesh.positions, orbit, rotation)
+        smallest = smallest_orbit_radius(rho, orbit)
         if not orbit.radius > smallest:
-            speed = orbiting_vertex_speed(obj.mesh.positions, orbit, rotation)
+            speed = orbiting_vertex_speed(rho, orbit)
             raise SceneError(
                 f"{what} moves the object's vertices faster than light (up to {speed:.4g}c: "
                 "eq 13 contracts it along its turning velocity); at this speed and size the "
