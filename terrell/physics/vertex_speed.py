@@ -5,7 +5,7 @@ the object's rest-frame shape contracted along its velocity β. On a circular or
 velocity turns, and the contraction turns with it, so a vertex moves relative to the origin
 even when the object does not spin. Its velocity, for a fixed orientation (x constant) and
 constant speed v (k constant), with the orbit's unit vectors e_r (outwards from the centre) and
-e_t (along the motion), β = v e_t and dβ/dt = a = −v ω e_r, ω = v / r_orbit:
+e_t (along the motion), β = v e_t and dβ/dt = a = −v ω e_r, ω = v / r_orbit::
 
     dh/dt = β − k [(a·x) β + (β·x) a]
           = v (1 + k v ω x_r) e_t + k v² ω x_t e_r,          x_r = x·e_r,  x_t = x·e_t,
@@ -14,14 +14,16 @@ e_t (along the motion), β = v e_t and dβ/dt = a = −v ω e_r, ω = v / r_orbi
 
 with ρ² = x_r² + x_t², the vertex's squared distance from the origin within the orbit plane
 (constant: e_r and e_t turn, x does not). Over one turn x_r runs through [−ρ, ρ], so the vertex
-is fastest on the side away from the centre (x_r = ρ):
+is fastest on the side away from the centre (x_r = ρ)::
 
     max |dh/dt| = v (1 + k v² ρ / r_orbit),
 
 which is below 1 exactly when r_orbit > k v³ ρ / (1 − v). A smaller orbit gives the vertices a
-spacelike worldline: the retarded-time equation d = |h(t̂ − d) − f| then has several roots
-(the vertex crosses the camera's past light cone more than once) and Newton's iteration cycles
-between them. A unit cube (ρ = √2/2) at v = 0.9 about the y axis needs r_orbit > 3.59.
+spacelike worldline: the map d ↦ ``|h(t̂ − d) − f|`` of the retarded-time equation is no
+longer a contraction (the fixed-point iteration fails) and can cross the diagonal several
+times (the vertex on the camera's past light cone more than once). A unit cube (ρ = √2/2) at
+v = 0.9 about the y axis needs r_orbit > 3.59; at radius 0.2 (2.7c) half its vertices have
+three retarded times, and below 0.1 the GPU's Newton iteration converged for none of them.
 
 A spinning object adds ẋ = (ω × x)/γ and the contraction of ẋ along β; spinning at γ v / r_orbit
 about the orbit axis (turning once per orbit, always facing along the track) the two turning
