@@ -147,10 +147,11 @@ def spinning_orbit_vertex_speed(
     points: np.ndarray, orbit: CircularOrbit, spin: Spin, t_start: float, samples: int = 32
 ) -> float:
     """The largest speed of eq 13's vertices of a spinning object at ``samples`` times of one
-    turn of ``orbit`` from ``t_start``, units of c: :func:`~terrell.physics.motion.
-    vertex_velocities_from` at ``points``. At one time dh/dt is an affine function of x, so
-    its largest norm over the object is at a vertex of its convex hull, which
-    :func:`extreme_vertices` (the vertices outermost along 13 axes) approximates from inside.
+    turn of ``orbit`` from ``t_start``, units of c: dh/dt of eq 13
+    (:func:`~terrell.physics.motion.vertex_velocities_from`) at ``points``. At one time dh/dt
+    is an affine function of x, so its largest norm over the object is at a vertex of its
+    convex hull, which :func:`extreme_vertices` (the vertices outermost along 13 axes)
+    approximates from inside.
 
     Parameters
     ----------
