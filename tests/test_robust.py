@@ -482,6 +482,7 @@ def test_the_shared_renderer_survives_failed_frames():
 
 def test_gpu_buffers_of_dropped_meshes_are_released(gl):
     base = loads_scene(GOOD)
+    gc.collect()  # what earlier tests left to the collector (exceptions' frames) goes first
     gl.render(base)
     before = len(gl._meshes)
     sphere = SceneObject.builtin("sphere", position=(0, 0, -4))
