@@ -18,6 +18,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import numbers
+import weakref
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -1344,7 +1345,10 @@ def _validate_spin(obj: Any, where: str, rotation: np.ndarray, camera_time: floa
     check_spin(obj.spin, field_name, taus)
     if isinstance(obj.spin, ConstantSpin) and obj.spin.rate != 0.0:
         for t in sorted({0.0, camera_time}):
-            speed = spinning_vertex_speed(obj.mesh.positions, obj.motion, obj.spin, t)
+            # the outer vertices span the mesh's bounding box, whose corners the check adds:
+            # the same result as all the vertices (the speed is convex in P, its largest
+            # value over the box at a corner), kept with the mesh
+            speed = spinning_vertex_speed(obj.mesh.outer_vertices, obj.motion, obj.spin, t)
             if not speed < 1.0:
                 raise SceneError(
                     f"moves vertices faster than light (speed {speed:.3g} >= 1 at t = {t:g}); "
@@ -1357,6 +1361,12 @@ def _validate_spin(obj: Any, where: str, rotation: np.ndarray, camera_time: floa
             f"does not match {where}.spin at tau = 0 (set both, or build a new SceneObject)",
             f"{where}.rotation",
         )
+
+
+#: By orbit: the (spin, mesh, camera time) of objects on it that passed the spinning-orbit
+#: speed check (weakly: forgotten with the orbit, and an entry never matches a new spin or
+#: mesh).
+_SPINNING_ORBITS_PASSED: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
 def _validate_orbit_radius(obj: Any, where: str, camera_time: float) -> None:
@@ -1381,7 +1391,17 @@ def _validate_orbit_radius(obj: Any, where: str, camera_time: float) -> None:
                 field_name,
             )
         return
+    passed = _SPINNING_ORBITS_PASSED.setdefault(orbit, [])
+    if any(s() is spin and m() is obj.mesh and t == camera_time for s, m, t in passed):
+        return  # checked before (scenes are validated every frame; these objects do not change)
     speed = spinning_orbit_vertex_speed(obj.mesh.outer_vertices, orbit, spin, camera_time)
+    if speed < 1.0:
+        try:
+            entry = (weakref.ref(spin), weakref.ref(obj.mesh), camera_time)
+        except TypeError:  # not weakly referable: checked every time
+            entry = None
+        if entry is not None:
+            passed[:] = [*passed[-7:], entry]
     if not speed < 1.0:
         raise SceneError(
             f"{what}, with its spin, moves the object's vertices faster than light (up to "
