@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 
 import terrell
-from terrell.errors import SceneError, SceneWarning
+from terrell.errors import RenderError, SceneError, SceneWarning
 from terrell.image import tone_map
 from terrell.physics.motion import CallableObjectMotion, HyperbolicMotion
 from terrell.scene import Light, Material, Scene, SceneObject, load_scene, loads_scene
@@ -546,3 +546,13 @@ def test_render_options_beyond_a_scene_file_are_scene_errors(gl, good_image):
         with pytest.raises(SceneError, match=fragment.replace("(", r"\(").replace(")", r"\)")):
             gl.render(scene, **options)
     np.testing.assert_array_equal(gl.render(scene, size=(16.0, np.int64(12))).image, good_image)
+
+
+@pytest.mark.parametrize("samples", [3, 0, -1, 16, 5.5, True, "4"])
+def test_a_frame_with_an_msaa_count_image_samples_refuses_is_refused(gl, samples):
+    # Renderer.render(samples=...) as image.samples allows it (1, 2, 4, 8): 3 was a raw GL
+    # error, 0, -1, 16 and 5.5 were quietly changed; the renderer is as good as before.
+    scene = loads_scene(GOOD)
+    with pytest.raises(RenderError, match="samples: expected one of 1, 2, 4, 8"):
+        gl.render(scene, samples=samples)
+    assert np.all(np.isfinite(gl.render(scene, samples=np.int64(4)).image))

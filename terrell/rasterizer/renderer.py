@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import numbers
 
 import moderngl
 import numpy as np
@@ -47,7 +48,7 @@ from ..physics.projection import (
 )
 from ..scene.framing import frame_camera
 from ..scene.meshes import Mesh
-from ..scene.model import Scene, validate_scene
+from ..scene.model import MSAA_SAMPLES, Scene, validate_scene
 from ..scene.ranges import MAX_LIGHTS
 from ..tolerances import (
     BEHIND_CAMERA_W,
@@ -95,6 +96,16 @@ __all__ = ["Renderer", "RenderResult", "ObjectStats", "MAX_LIGHTS"]
 
 _MODE_CODE = {"off": 0, "adaptive": 1, "outline": 2}
 _WIREFRAME_DEPTH_SCALE = 1.0005
+
+
+def _samples(samples) -> int:
+    """The ``samples`` argument of a frame, as ``image.samples`` allows it."""
+    integral = isinstance(samples, numbers.Integral) and not isinstance(samples, bool)
+    if not (integral and samples in MSAA_SAMPLES):
+        raise RenderError(
+            f"samples: expected one of {', '.join(map(str, MSAA_SAMPLES))}, got {samples!r}"
+        )
+    return int(samples)
 
 
 class Renderer:
@@ -582,7 +593,7 @@ class Renderer:
         wire = scene.image.wireframe if wireframe is None else wireframe
         cam = frame_camera(scene, time, size)
         target = self._render_target(
-            (cam.width, cam.height), scene.image.samples if samples is None else samples
+            (cam.width, cam.height), scene.image.samples if samples is None else _samples(samples)
         )
         profile = self.profile
         profile.begin_frame()
@@ -826,7 +837,7 @@ class Renderer:
         validate_scene(scene)  # as render() does
         cam = frame_camera(scene, time, size)
         target = self._render_target(
-            (cam.width, cam.height), scene.image.samples if samples is None else samples
+            (cam.width, cam.height), scene.image.samples if samples is None else _samples(samples)
         )
         if self._plain is None:
             self._plain = PlainPipeline(
