@@ -301,3 +301,41 @@ def test_back_face_culling_leaves_the_picture_unchanged(gl, monkeypatch, case):
         assert culled.primitives == full.primitives
     else:
         assert culled.primitives < 0.65 * full.primitives
+
+
+# -- motion tables kept from frame to frame ------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "motion",
+    [
+        CircularOrbit((0.0, 0.0, -30.0), 10.0, 0.9),
+        HyperbolicMotion((-5.0, 0.0, -20.0), (0.9, 0.0, 0.0), (-0.2, 0.0, 0.0)),
+    ],
+    ids=["orbit", "braking"],
+)
+@pytest.mark.parametrize("camera_speed", [0.0, 0.5])
+def test_a_kept_motion_table_gives_the_samples_a_new_one_would(motion, camera_speed):
+    # MotionTable.for_frame keeps the last frame's table while it covers the frame's delay
+    # window and a new table would have the same spacing: then its window is the one
+    # delay_window finds, and its interpolated motion equals a new table's (the same samples
+    # on the same time grid; a moving camera's offset added in float64).
+    from terrell.rasterizer.motion_table import MotionTable
+
+    radius = 2.0
+    table, kept = None, 0
+    for k in range(40):
+        t_hat = 10.0 + k / 7.0
+        f = np.array([0.0, camera_speed * t_hat, 0.0])
+        new = MotionTable.build(motion, None, radius, f, t_hat)
+        table = MotionTable.for_frame(table, motion, None, radius, f, t_hat)
+        if table.data is new.data:
+            continue  # built anew
+        kept += 1
+        assert table.step == new.step
+        np.testing.assert_allclose(table.window, new.window, rtol=0, atol=1e-9 * new.window[1])
+        d = np.linspace(*new.window, 257)
+        got, want = table.state_at(d), new.state_at(d)
+        for key in ("origin", "beta", "inv_gamma", "proper_time"):
+            np.testing.assert_allclose(got[key], want[key], rtol=1e-12, atol=1e-12)
+    assert kept >= 20

@@ -308,26 +308,42 @@ class MotionTable:
         gets the samples a new table would have)."""
         f = np.asarray(camera_position, dtype=np.float64)
         start = float(t_hat - self.time0)
-        delays = start + self.step * np.arange(self.samples)
-        dist = np.linalg.norm(self.data[0, :, :3] + (self.camera_position - f), axis=1)
+        origins = self.data[0, :, :3]
+        offset_f = self.camera_position - f
+        n = self.samples
+
+        def excess_at(i: int, offset: float) -> float:  # increasing in i (the delay)
+            d = start + self.step * i
+            return d - max(0.0, math.sqrt(float(np.sum((origins[i] + offset_f) ** 2))) + offset)
+
         ends = []
         for offset in (-radius, radius):
-            excess = delays - np.maximum(0.0, dist + offset)  # increasing in d
-            above = np.flatnonzero(excess >= 0.0)
-            if offset < 0.0 and excess[0] >= 0.0:
-                if start > 0.0:
-                    return None  # the window begins before the table
-                ends.append(0.0)
-                continue
-            if len(above) == 0 or above[0] == 0:
+            if excess_at(0, offset) >= 0.0:
+                if offset < 0.0 and start <= 0.0:
+                    ends.append(0.0)  # the window begins at d = 0, in the table
+                    continue
+                return None  # the window begins before the table, or ends there
+            if excess_at(n - 1, offset) < 0.0:
                 return None  # the window ends beyond the table
-            i = int(above[0])
+            lo_i, hi_i = 0, n - 1  # excess < 0 at lo_i, >= 0 at hi_i: bisect the samples
+            while hi_i - lo_i > 1:
+                mid = (lo_i + hi_i) // 2
+                if excess_at(mid, offset) < 0.0:
+                    lo_i = mid
+                else:
+                    hi_i = mid
 
             def fun(d: float, offset: float = offset) -> float:
                 return d - max(0.0, float(np.linalg.norm(motion.position(t_hat - d) - f)) + offset)
 
+            d_lo, d_hi = start + self.step * lo_i, start + self.step * hi_i
             lo, hi = _increasing_root(
-                fun, delays[i - 1], delays[i], excess[i - 1], excess[i], 1e-10 * (1.0 + delays[i])
+                fun,
+                d_lo,
+                d_hi,
+                excess_at(lo_i, offset),
+                excess_at(hi_i, offset),
+                1e-10 * (1.0 + d_hi),
             )
             ends.append(lo if offset < 0.0 else hi)
         d_min, d_max = max(0.0, ends[0]), ends[1]
@@ -335,7 +351,7 @@ class MotionTable:
         d_min, d_max = max(0.0, d_min - pad), d_max + pad
         if _power_of_two_at_most((d_max - d_min) / (MOTION_TABLE_SAMPLES - 1)) != self.step:
             return None
-        if not (delays[0] <= d_min and d_max <= delays[-1]):
+        if not (start <= d_min and d_max <= start + self.step * (n - 1)):
             return None
         return MotionTable(
             start=start,

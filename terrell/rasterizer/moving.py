@@ -229,20 +229,18 @@ class MovingObjects:
         return u
 
     def _spin_check_points(self, mesh) -> np.ndarray:
-        """The points of ``mesh`` that :func:`spinning_vertex_speed` checks, once per mesh: its
-        sample of at most 4096 vertices and the corners of the mesh's bounding box (given these
-        it checks exactly the same points as given every vertex)."""
+        """The points of ``mesh`` that the spin check needs, once per mesh: the corners of its
+        bounding box. :func:`spinning_vertex_speed` adds those corners to the vertices it
+        is given, and the speed |β + (ω/γ) × R P| is convex in P, so over the box (which holds
+        every vertex) it is largest at a corner: the corners alone give its result."""
         points = self._spin_points.get(mesh)
         if points is None:
-            positions = np.asarray(mesh.positions)
-            sample = (
-                positions[:: max(1, len(positions) // 4096)] if len(positions) > 4096 else positions
-            )
+            positions = np.asarray(mesh.positions, dtype=np.float64)
             lo, hi = positions.min(axis=0), positions.max(axis=0)
-            corners = np.array(
-                [[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]
-            )
-            points = self._spin_points.put(mesh, np.vstack([sample, corners]).astype(np.float64))
+            corners = [
+                [x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])
+            ]
+            points = self._spin_points.put(mesh, np.array(corners))
         return points
 
     @staticmethod
@@ -270,7 +268,9 @@ class MovingObjects:
 
     def _spin_always_below_c(self, obj, points: np.ndarray) -> bool:
         """Whether no vertex of ``obj`` can reach c at any time: for a motion of constant speed
-        v (uniform, circular), |β + (ω/γ) × R P| <= v + |ω| |P| / γ (a rotation keeps |P|)."""
+        v (uniform, circular), |β + (ω/γ) × R P| <= v + |ω| ρ / γ, ρ the vertices' largest
+        distance from the spin axis (in the object frame the axis is R₀ᵀ â, R₀ the initial
+        rotation, whatever the angle: a turn about â keeps the distance from it)."""
         entry = self._kind_entry(obj)
         if entry[3] is None or entry[3][0] is not obj.mesh:
             motion, spin = obj.motion, obj.spin
@@ -283,7 +283,8 @@ class MovingObjects:
             safe = False
             if speed is not None:
                 inv_gamma = float(inverse_gamma_of(np.array([speed, 0.0, 0.0])))
-                reach = float(np.linalg.norm(points, axis=1).max())
+                axis = np.asarray(spin.initial, dtype=np.float64).T @ np.asarray(spin.axis)
+                reach = float(np.linalg.norm(np.cross(points, axis), axis=1).max())
                 safe = bool(speed + abs(spin.rate) * reach * inv_gamma < 1.0)
             entry[3] = (obj.mesh, safe)
         return entry[3][1]
