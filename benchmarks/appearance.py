@@ -38,7 +38,7 @@ def accuracy(n: int = 4000) -> None:
         worst = max(worst, float(np.abs(spectra.xyz_to_linear_srgb(xyz) - rgb).max()))
     print(f"D65 round trip, 200 random albedos: worst |rgb error| {worst:.1e}")
     x, y = rng.uniform(-1.5, 1.5, n), rng.uniform(-1.5, 1.5, n)
-    ranges = (spectra.DOPPLER_LUT_2D_LOG_ETA_RANGE, spectra.DOPPLER_LUT_2D_LOG_ETA_LIGHT_RANGE)
+    ranges = (spectra.DOPPLER_LUT_2D_LOG_ETA_RANGE, spectra.DOPPLER_LUT_2D_LOG_SHIFT_RANGE)
     white_rho = rf.surface_reflectance_of(("rgb", (1.0, 1.0, 1.0)))
     white_1d = spectra.doppler_shifted_xyz(rf.rgb_reflected_spectrum((1, 1, 1), 6500.0), np.exp(x))
     white_2d = spectra.doppler_shifted_reflectance_xyz(white_rho, 6500.0, np.exp(x), np.exp(y))

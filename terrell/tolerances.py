@@ -30,20 +30,30 @@ MAX_FRAGMENT_ERROR_PX = 8.0
 
 #: 2-D Doppler table of the diffuse/ambient reflection shaded in the object frame
 #: (``terrell.physics.spectra.doppler_lut_2d``; error stated in docs/shading.md and
-#: docs/accuracy.md): samples (n_eta, n_eta_light) of the coarse grid and the ranges of ln eta
-#: (object -> camera) and ln eta_light (world -> object, the light's Doppler factor).
-#: ln eta_light in +-5.5 covers an object at 0.99997c; ln eta up to 10 covers camera and
-#: object approaching each other at 0.9999c each (below e^-8 every reflection is black). Both
-#: axes have the coarse step 1/50, which lets the table be built by matrix products.
-DOPPLER_LUT_2D_SAMPLES = (901, 551)
+#: docs/accuracy.md): samples (n_eta, n_shift) of the coarse grid and the ranges of ln eta
+#: (object -> camera) and of the light's total shift ln(eta eta_light) (eta_light the light's
+#: Doppler factor world -> object; the light's spectrum is seen at lambda' eta eta_light, so
+#: its structure moves along this axis only). Both axes have the coarse step 1/50. ln eta up
+#: to 10 covers camera and object approaching each other at 0.9999c each (below e^-8 every
+#: reflection is black); below ln(eta eta_light) = -5 every light is black (its Wien tail),
+#: above 10 its Rayleigh-Jeans tail is linear in ln XYZ to 1e-3, which the linear
+#: extrapolation continues.
+DOPPLER_LUT_2D_SAMPLES = (901, 751)
 DOPPLER_LUT_2D_LOG_ETA_RANGE = (-8.0, 10.0)
+DOPPLER_LUT_2D_LOG_SHIFT_RANGE = (-5.0, 10.0)
+#: The ln eta_light (world -> object) over which the table is held to its stated error: an
+#: object up to 0.99997c relative to the lights.
 DOPPLER_LUT_2D_LOG_ETA_LIGHT_RANGE = (-5.5, 5.5)
 #: (lo, hi, refinement): inside lo <= ln eta <= hi the ln eta step is 1/50 / refinement. There
 #: an RGB reflectance rho(eta lambda') varies across the visible (the basis is tabulated at
 #: 380-780 nm, the CIE table 360-830 nm: |ln eta| < ln(830/380) = 0.78), and ln XYZ bends on a
 #: scale of a few hundredths (red: ΔE 5.4 at step 1/50, 0.2 at 1/400; docs/accuracy.md).
-#: 1461 x 551 texels of float32 RGBA are 12.9 MB per (surface, light) pair.
 DOPPLER_LUT_2D_LOG_ETA_FINE = (-0.8, 0.8, 8)
+#: Likewise for ln(eta eta_light): there CIE D65 (tabulated at 300-780 nm in 5-nm steps, a
+#: steep ultraviolet edge) is seen across the CIE table's 360-830 nm: ln(300/830) = -1.02 to
+#: ln(780/360) = 0.77 (ΔE 0.9 at step 1/100, 0.2 at 1/200). 1461 x 1036 texels of float32 RGBA
+#: are 24.2 MB per (surface, light) pair.
+DOPPLER_LUT_2D_LOG_SHIFT_FINE = (-1.04, 0.86, 4)
 
 #: Moving objects (terrell/physics/motion.py, retarded.py; docs/retarded-time.md).
 #: Hyperbolic motion: |v0 x a_hat| must not exceed this times |v0| (velocity parallel to a).

@@ -13,6 +13,7 @@ from terrell.scene.loader import load_scene
 
 ALBEDOS = [(1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0), (0.2, 0.5, 0.8), (0.9, 0.6, 0.1)]
 LIGHT = Light(direction=np.array([0.0, 0.0, -1.0]), temperature=6500.0)
+D65_LIGHT = Light(direction=np.array([0.0, 0.0, -1.0]), spectrum="D65")
 
 
 def _lab_delta_e(got_xyz, want_xyz, white_xyz):
@@ -53,13 +54,15 @@ def test_delta_e_of_known_colours():
     assert rf.delta_e_cie76(grey, [49.496, 3.0, 4.0]) == pytest.approx(5.0, abs=1e-3)
 
 
-def _cube_ahead(material, velocity=(0.0, 0.0, 0.0), camera_velocity=(0.0, 0.0, 0.0), time=0.0):
+def _cube_ahead(
+    material, velocity=(0.0, 0.0, 0.0), camera_velocity=(0.0, 0.0, 0.0), time=0.0, light=LIGHT
+):
     cube = SceneObject.builtin("cube", 2.0, position=(0.0, 0.0, -8.0), velocity=velocity)
     cube.material = material
     return Scene(
         image=ImageSettings(width=33, height=33, samples=1),
         camera=Camera.uniform(velocity=camera_velocity, fov_y=20.0, time=time),
-        lights=[LIGHT],
+        lights=[light],
         objects=[cube],
     )
 
@@ -119,6 +122,44 @@ _VISIBLE_Y = 1e-30
 
 
 @pytest.mark.parametrize(
+    ("rgb", "rapidity"),
+    [
+        ((0.2, 0.5, 0.8), np.arctanh(0.6)),
+        # where the table over (ln eta, ln eta_L) erred most under D65 head on (ΔE 1.3, 1.8,
+        # 1.6; docs/accuracy.md): receding, the light's total shift 2 x rapidity near -0.8
+        ((1.0, 0.0, 0.0), -0.271),
+        ((0.0, 0.0, 1.0), -0.409),
+        ((0.2, 0.5, 0.8), -0.41),
+    ],
+)
+def test_moving_rgb_object_under_d65_matches_the_spectral_integral(gl, rgb, rapidity):
+    # As above, lit by CIE D65 (unit luminance): its 5-nm structure is seen at lambda' e^(2y).
+    eta = eta_light = np.exp(rapidity)
+    scene = _cube_ahead(
+        _matte(rgb), velocity=(0.0, 0.0, np.tanh(rapidity)), time=5.0, light=D65_LIGHT
+    )
+    got = spectra.linear_srgb_to_xyz(gl.render(scene).image[16, 16].astype(np.float64))
+    rho = rf.surface_reflectance_of(("rgb", rgb))
+    d65 = rf.cie_d65_spectrum
+    want = spectra.doppler_shifted_reflectance_xyz(rho, d65, eta, eta_light)
+    white_rho = rf.surface_reflectance_of(("rgb", (1.0, 1.0, 1.0)))
+    white = spectra.doppler_shifted_reflectance_xyz(white_rho, d65, eta, eta_light)
+    assert _lab_delta_e(got, want, white) <= 0.5
+
+
+#: Where a 2-D table is held to ΔE: the reflection of the white albedo above this Y (project
+#: units; the unit 6500 K light on white is Y = 0.98). Auto exposure lifts at most +80 EV
+#: (terrell.image.AUTO_RANGE_EV): below this Y a pixel stays under 1e-5 of mid-grey.
+_VISIBLE_Y = 1e-30
+
+
+def _cell_points(grid):
+    """Every cell's centre and a quarter point: the worst places for linear interpolation."""
+    return np.concatenate([0.5 * (grid[1:] + grid[:-1]), 0.25 * grid[1:] + 0.75 * grid[:-1]])
+
+
+@pytest.mark.parametrize("light", ["6500", "D65"])
+@pytest.mark.parametrize(
     "surface",
     [
         ("rgb", (1.0, 0.0, 0.0)),
@@ -128,31 +169,98 @@ _VISIBLE_Y = 1e-30
         ("temperature", 5000.0),
     ],
 )
-def test_2d_table_is_within_half_a_delta_e_over_its_whole_range(surface):
-    # Every cell of the table (ln eta in [-8, 10], refined to 1/400 for |ln eta| <= 0.8) at
-    # its centre and a quarter point, the worst places for linear interpolation, each with
-    # random ln eta_L over the whole [-5.5, 5.5]; the table as stored on the GPU (float32).
-    # CIE76 ΔE*ab against the float64 spectral integral, CIELAB relative to the white albedo
-    # shifted the same way. Measured max (docs/accuracy.md): 0.20, 0.17, 0.17, 0.24, 0.13; the
-    # step 1/50 everywhere gave 5.4, 2.6, 1.8, 0.26, 0.22.
-    grid = spectra.lut_2d_log_eta_grid()
-    cells = np.concatenate([0.5 * (grid[1:] + grid[:-1]), 0.25 * grid[1:] + 0.75 * grid[:-1]])
+def test_2d_table_is_within_half_a_delta_e_over_its_whole_range(surface, light):
+    # Every ln eta cell of the table (ln eta in [-8, 10], refined to 1/400 for |ln eta| <=
+    # 0.8) and every cell of the light's total shift s = ln(eta eta_L) (in [-5, 10], 1/200
+    # for s in [-1.04, 0.86]) at its centre and a quarter point, each with random ln eta_L
+    # over [-5.5, 5.5]; the table as stored on the GPU (float32). CIE76 ΔE*ab against the
+    # float64 spectral integral, CIELAB relative to the white albedo shifted the same way.
+    # Measured max (docs/accuracy.md, the sweep of benchmarks/lut_2d_accuracy.py): 6500 K
+    # 0.21, 0.18, 0.20, 0.14, 0.13; D65 0.21, 0.23, 0.16, 0.13, 0.13. The table over
+    # (ln eta, ln eta_L) gave under D65 2.6, 2.9, 2.8, 3.8, 1.9.
     rng = np.random.default_rng(11)
-    x = np.repeat(cells, 2)
-    y = rng.uniform(*spectra.DOPPLER_LUT_2D_LOG_ETA_LIGHT_RANGE, x.size)
+    lo_l, hi_l = spectra.DOPPLER_LUT_2D_LOG_ETA_LIGHT_RANGE
+    x = np.repeat(_cell_points(spectra.lut_2d_log_eta_grid()), 2)
+    y = rng.uniform(lo_l, hi_l, x.size)
+    s = np.repeat(_cell_points(spectra.lut_2d_log_shift_grid()), 2)
+    y_s = rng.uniform(lo_l, hi_l, s.size)
+    x, y = np.concatenate([x, s - y_s]), np.concatenate([y, y_s])
+    source = rf.cie_d65_spectrum if light == "D65" else float(light)
     white_rho = rf.surface_reflectance_of(("rgb", (1.0, 1.0, 1.0)))
-    white = spectra.doppler_shifted_reflectance_xyz(white_rho, 6500.0, np.exp(x), np.exp(y))
+    white = spectra.doppler_shifted_reflectance_xyz(white_rho, source, np.exp(x), np.exp(y))
     seen = white[:, 1] > _VISIBLE_Y
-    assert seen.mean() > 0.7  # most of the table is visible
+    assert seen.mean() > 0.6  # most of the table is visible
     x, y, white = x[seen], y[seen], white[seen]
     rho = rf.surface_reflectance_of(surface)
-    lut = rf.doppler_lut_2d_of_surface(surface, 6500.0).astype(np.float32)
-    ranges = (spectra.DOPPLER_LUT_2D_LOG_ETA_RANGE, spectra.DOPPLER_LUT_2D_LOG_ETA_LIGHT_RANGE)
+    key = "D65" if light == "D65" else float(light)
+    lut = rf.doppler_lut_2d_of_surface(surface, key).astype(np.float32)
+    ranges = (spectra.DOPPLER_LUT_2D_LOG_ETA_RANGE, spectra.DOPPLER_LUT_2D_LOG_SHIFT_RANGE)
     got = spectra.lookup_doppler_lut_2d(lut, ranges, x, y)
-    want = spectra.doppler_shifted_reflectance_xyz(rho, 6500.0, np.exp(x), np.exp(y))
+    want = spectra.doppler_shifted_reflectance_xyz(rho, source, np.exp(x), np.exp(y))
     delta_e = _lab_delta_e(got, want, white)
     assert delta_e.max() <= 0.5
     assert np.median(delta_e) < 0.01
+
+
+_LOOKUP_2D_PROBE = """#version 450
+layout(local_size_x = 64) in;
+{lookup}
+uniform int u_layer;
+uniform int u_n;
+layout(std430, binding = 0) readonly buffer Query {{ vec2 q[]; }};
+layout(std430, binding = 1) writeonly buffer Result {{ vec4 r[]; }};
+void main() {{
+    uint k = gl_GlobalInvocationID.x;
+    if (k < uint(u_n)) r[k] = vec4(doppler_ln_xyz_2d(u_layer, q[k].x, q[k].y), 0.0);
+}}
+"""
+
+
+def test_shader_2d_lookup_is_the_cpu_lookup(gl):
+    # The shader's doppler_ln_xyz_2d, run on the uploaded table (a D65 layer), against
+    # spectra.lookup_doppler_lut_2d of the same float32 table: inside both bands, on the
+    # coarse grid, across band edges and beyond the table's edges (extrapolation).
+    from importlib import resources
+
+    from terrell.rasterizer.lut import LUT_2D_UNIT, SpectralLUT2D
+
+    text = resources.files("terrell.rasterizer").joinpath("shaders/shading.glsl").read_text()
+    start = text.index("uniform sampler2DArray u_lut2d;")
+    end = text.index("\n}\n", text.index("vec3 doppler_ln_xyz_2d(")) + 3
+    rng = np.random.default_rng(5)
+    x = np.concatenate([rng.uniform(-1.2, 1.2, 3000), rng.uniform(-9.0, 11.0, 2000)])
+    y = np.concatenate([rng.uniform(-1.5, 1.5, 3000), rng.uniform(-5.5, 5.5, 2000)])
+    surface = ("rgb", (0.2, 0.5, 0.8))
+    with gl.ctx:
+        tables = SpectralLUT2D(gl.ctx)
+        layer = tables.layer(surface, "D65")
+        tables.sync()
+        tables.texture.use(LUT_2D_UNIT)
+        prog = gl.ctx.compute_shader(_LOOKUP_2D_PROBE.format(lookup=text[start:end]))
+        for name, value in tables.uniforms().items():
+            prog[name].value = value
+        prog["u_lut2d"].value = LUT_2D_UNIT
+        prog["u_layer"].value = layer
+        prog["u_n"].value = x.size
+        query = gl.ctx.buffer(np.stack([x, y], axis=1).astype("f4").tobytes())
+        result = gl.ctx.buffer(reserve=16 * x.size)
+        query.bind_to_storage_buffer(0)
+        result.bind_to_storage_buffer(1)
+        prog.run((x.size + 63) // 64)
+        gl.ctx.memory_barrier()
+        got = np.frombuffer(result.read(), "f4").reshape(-1, 4)[:, :3].astype(np.float64)
+        for obj in (prog, query, result):
+            obj.release()
+        tables.release()
+    lut = rf.doppler_lut_2d_of_surface(surface, "D65").astype(np.float32)
+    ranges = (spectra.DOPPLER_LUT_2D_LOG_ETA_RANGE, spectra.DOPPLER_LUT_2D_LOG_SHIFT_RANGE)
+    x32, y32 = x.astype(np.float32).astype(np.float64), y.astype(np.float32).astype(np.float64)
+    with np.errstate(divide="ignore"):
+        want = np.log(spectra.lookup_doppler_lut_2d(lut, ranges, x32, y32))
+    visible = want[:, 1] > -100.0
+    assert visible.mean() > 0.8
+    # float32 arithmetic on the GPU: the cell coordinate to ~1e-4 of a cell
+    np.testing.assert_allclose(got[visible], want[visible], rtol=0.0, atol=2e-3)
 
 
 def test_blackbody_reflection_keeps_its_tables():

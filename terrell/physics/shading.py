@@ -483,7 +483,7 @@ def received_phong_xyz_fast(
     t_s = reflectance.surface_key(material)
     ranges_2d = (
         spectra.DOPPLER_LUT_2D_LOG_ETA_RANGE,
-        spectra.DOPPLER_LUT_2D_LOG_ETA_LIGHT_RANGE,
+        spectra.DOPPLER_LUT_2D_LOG_SHIFT_RANGE,
     )
     range_1d = spectra.DOPPLER_LUT_LOG_ETA_RANGE
     xyz = np.zeros((eta.shape[0], 3))

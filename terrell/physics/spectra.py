@@ -27,6 +27,8 @@ from terrell.tolerances import (
     DOPPLER_LUT_2D_LOG_ETA_FINE,
     DOPPLER_LUT_2D_LOG_ETA_LIGHT_RANGE,
     DOPPLER_LUT_2D_LOG_ETA_RANGE,
+    DOPPLER_LUT_2D_LOG_SHIFT_FINE,
+    DOPPLER_LUT_2D_LOG_SHIFT_RANGE,
     DOPPLER_LUT_2D_SAMPLES,
     DOPPLER_LUT_LOG_ETA_RANGE,
     DOPPLER_LUT_SAMPLES,
@@ -34,6 +36,7 @@ from terrell.tolerances import (
 
 __all__ = [
     "BOLTZMANN",
+    "DOPPLER_LUT_2D_LOG_ETA_LIGHT_RANGE",
     "FIRST_RADIATION_CONSTANT_L",
     "LINEAR_SRGB_TO_XYZ",
     "PLANCK",
@@ -58,6 +61,7 @@ __all__ = [
     "light_spectrum",
     "linear_srgb_to_xyz",
     "lut_2d_log_eta_grid",
+    "lut_2d_log_shift_grid",
     "lookup_doppler_lut",
     "lookup_doppler_lut_2d",
     "luminance",
@@ -697,35 +701,32 @@ def doppler_lut_2d(
     light_temperature: float,
     samples: tuple[int, int] = DOPPLER_LUT_2D_SAMPLES,
     log_eta_range: tuple[float, float] = DOPPLER_LUT_2D_LOG_ETA_RANGE,
-    log_eta_light_range: tuple[float, float] = DOPPLER_LUT_2D_LOG_ETA_LIGHT_RANGE,
+    log_shift_range: tuple[float, float] = DOPPLER_LUT_2D_LOG_SHIFT_RANGE,
     log_eta_fine: tuple[float, float, int] | None = DOPPLER_LUT_2D_LOG_ETA_FINE,
+    log_shift_fine: tuple[float, float, int] | None = DOPPLER_LUT_2D_LOG_SHIFT_FINE,
 ) -> np.ndarray:
     """Tabulate ln XYZ(eta, eta_light) of a reflection shaded in the object frame, for the GPU.
 
-    Entry [j, i] is at ln eta_i, column i of :func:`lut_2d_log_eta_grid` (lo + i (hi - lo) /
-    (n_eta - 1) without a refined band), and ln eta_light_j = lo_L + j (hi_L - lo_L) /
-    (n_eta_light - 1) and holds ln(max(XYZ, 1e-300)) of
+    Entry [j, i] is at ln eta_i, column i of :func:`lut_2d_log_eta_grid`, and at the light's
+    total shift s_j = ln(eta eta_light), row j of :func:`lut_2d_log_shift_grid` (so ln
+    eta_light = s_j - ln eta_i), and holds ln(max(XYZ, 1e-300)) of
 
         XYZ = eta^5 eta_light^3 sum cmf(lambda') rho(eta lambda', T_s)
               B(eta eta_light lambda', T_L) d_lambda'
 
-    (:func:`doppler_shifted_reflection_xyz`). Read it with :func:`lookup_doppler_lut_2d`.
+    (:func:`doppler_shifted_reflection_xyz`). Read it with :func:`lookup_doppler_lut_2d`. The
+    reflectance's structure moves along the columns only, the light's (D65's 5-nm steps) along
+    the rows only, so each axis is refined where its own spectrum crosses the visible.
 
     It is computed from the exact identities rho(eta lambda, T_s) = rho(lambda, eta T_s) and
-    eta^5 eta_light^3 B(eta eta_light lambda, T_L) = eta_light^-2 B(lambda, eta eta_light T_L):
-    the sum over wavelengths is a matrix product between rho at the temperatures eta_i T_s
-    and B at eta_i eta_light_j T_L. When the ln eta_light step is r times every ln eta step
-    (the defaults: 1/50 against 1/50 and 1/400, r = 8) the latter lie on r grids of
-    temperatures and the table is r products (0.9-1.7 s for the defaults); otherwise it is
-    built row by row (slower).
+    eta^5 eta_light^3 B(eta eta_light lambda, T_L) = eta_light^-2 B(lambda, e^s T_L): the sum
+    over wavelengths is one matrix product between rho at the temperatures eta_i T_s and B at
+    e^(s_j) T_L (0.3-0.6 s for the defaults).
 
-    With the defaults (901 x 551 coarse samples, ln eta in
-    [-8, 10], ln eta_light in [-5.5, 5.5], step 1/50, 1/400 for |ln eta| <= 0.8: 1461 x 551,
-    12.9 MB as float32 RGBA) the measured worst relative XYZ error of the lookup for
-    eta in [1e-2, 1e2] and eta_light in [0.05, 20], over (T_s, T_L) in 1000-20000 K, is
-    4.5e-2 counting every component above 1e-200, 3.3e-3 above 1e-12, 2.4e-3 above 1e-6 and
-    1.9e-3 above 1e-3 (project units); see ``docs/shading.md``, also for the extrapolation
-    beyond the ranges (unreliable below ln eta_light = -5.5).
+    With the defaults (ln eta in [-8, 10], step 1/50, 1/400 for |ln eta| <= 0.8; s in
+    [-5, 10], step 1/50, 1/200 for s in [-1.04, 0.86]: 1461 x 1036, 24.2 MB as float32 RGBA)
+    the error of the lookup is stated in ``docs/shading.md`` and ``docs/accuracy.md``, also
+    for the extrapolation beyond the ranges.
 
     Parameters
     ----------
@@ -734,27 +735,29 @@ def doppler_lut_2d(
     light_temperature : float
         T_L in K, > 0.
     samples : (2,) int, optional
-        (n_eta, n_eta_light) of the coarse grid, each >= 2.
+        (n_eta, n_shift) of the coarse grids, each >= 2.
     log_eta_range : (2,) float, optional
         (lo, hi) of ln eta, lo < hi.
-    log_eta_light_range : (2,) float, optional
-        (lo_L, hi_L) of ln eta_light, lo_L < hi_L.
-    log_eta_fine : (lo_f, hi_f, r) or None, optional
-        The band of ln eta (on the coarse grid) whose cells are split into r; None: none.
+    log_shift_range : (2,) float, optional
+        (lo_s, hi_s) of s = ln(eta eta_light), lo_s < hi_s.
+    log_eta_fine, log_shift_fine : (lo_f, hi_f, r) or None, optional
+        The band of each axis (on its coarse grid) whose cells are split into r; None: none.
 
     Returns
     -------
-    (n_eta_light, n_columns, 3) float
-        ln X, ln Y, ln Z (finite); rows are eta_light, columns the ln eta of
-        :func:`lut_2d_log_eta_grid`.
+    (n_shift_rows, n_eta_columns, 3) float
+        ln X, ln Y, ln Z (finite); rows the s of :func:`lut_2d_log_shift_grid`, columns the
+        ln eta of :func:`lut_2d_log_eta_grid`.
     """
     t_s = float(_positive("surface_temperature", surface_temperature))
-    log_eta, log_eta_l = _lut_2d_grids(samples, log_eta_range, log_eta_light_range, log_eta_fine)
+    log_eta, log_shift = _lut_2d_grids(
+        samples, log_eta_range, log_shift_range, log_eta_fine, log_shift_fine
+    )
     wavelength, _ = _load_cmf()
     with np.errstate(under="ignore"):
         # (n_eta, k): rho(lambda_k, eta_i T_s) = rho(eta_i lambda_k, T_s).
         rho = surface_reflectance(wavelength[None, :], t_s * np.exp(log_eta)[:, None])
-    return _lut_2d_of_rho(rho, light_temperature, log_eta, log_eta_l)
+    return _lut_2d_of_rho(rho, light_temperature, log_eta, log_shift)
 
 
 def doppler_lut_2d_of(
@@ -762,8 +765,9 @@ def doppler_lut_2d_of(
     light_temperature: float,
     samples: tuple[int, int] = DOPPLER_LUT_2D_SAMPLES,
     log_eta_range: tuple[float, float] = DOPPLER_LUT_2D_LOG_ETA_RANGE,
-    log_eta_light_range: tuple[float, float] = DOPPLER_LUT_2D_LOG_ETA_LIGHT_RANGE,
+    log_shift_range: tuple[float, float] = DOPPLER_LUT_2D_LOG_SHIFT_RANGE,
     log_eta_fine: tuple[float, float, int] | None = DOPPLER_LUT_2D_LOG_ETA_FINE,
+    log_shift_fine: tuple[float, float, int] | None = DOPPLER_LUT_2D_LOG_SHIFT_FINE,
 ) -> np.ndarray:
     """:func:`doppler_lut_2d` of any reflectance spectrum rho(lambda) (e.g. an RGB albedo's,
     :mod:`terrell.physics.reflectance`): the same table layout, read the same way.
@@ -776,58 +780,78 @@ def doppler_lut_2d_of(
     light_temperature : float or Spectrum
         T_L in K, or the light's spectrum at unit intensity (defined for every positive
         wavelength, e.g. D65 with its blackbody tails).
-    samples, log_eta_range, log_eta_light_range, log_eta_fine
+    samples, log_eta_range, log_shift_range, log_eta_fine, log_shift_fine
         As :func:`doppler_lut_2d`.
 
     Returns
     -------
-    (n_eta_light, n_eta, 3) float
+    (n_shift_rows, n_eta_columns, 3) float
         ln X, ln Y, ln Z (finite).
     """
-    log_eta, log_eta_l = _lut_2d_grids(samples, log_eta_range, log_eta_light_range, log_eta_fine)
+    log_eta, log_shift = _lut_2d_grids(
+        samples, log_eta_range, log_shift_range, log_eta_fine, log_shift_fine
+    )
     wavelength, _ = _load_cmf()
     with np.errstate(under="ignore"):
         rho = np.asarray(reflectance(wavelength[None, :] * np.exp(log_eta)[:, None]), np.float64)
-    return _lut_2d_of_rho(rho, light_temperature, log_eta, log_eta_l)
+    return _lut_2d_of_rho(rho, light_temperature, log_eta, log_shift)
 
 
 def _lut_2d_grids(
     samples: tuple[int, int],
     log_eta_range: tuple[float, float],
-    log_eta_light_range: tuple[float, float],
+    log_shift_range: tuple[float, float],
     log_eta_fine: tuple[float, float, int] | None,
+    log_shift_fine: tuple[float, float, int] | None,
 ) -> tuple[np.ndarray, np.ndarray]:
     if len(samples) != 2:
-        raise ValueError("samples must be (n_eta, n_eta_light)")
+        raise ValueError("samples must be (n_eta, n_shift)")
     return (
-        lut_2d_log_eta_grid(samples[0], log_eta_range, log_eta_fine),
-        _lut_grid(samples[1], log_eta_light_range, "samples[1]"),
+        _banded_grid(samples[0], log_eta_range, log_eta_fine, "log_eta"),
+        _banded_grid(samples[1], log_shift_range, log_shift_fine, "log_shift"),
     )
 
 
 def _fine_band(
-    samples: int, log_eta_range: tuple[float, float], log_eta_fine: tuple[float, float, int] | None
+    samples: int,
+    log_range: tuple[float, float],
+    fine: tuple[float, float, int] | None,
+    name: str,
 ) -> tuple[float, float, float, int, int, int]:
     """(lo, hi, coarse step, coarse index of the band's start, coarse cells in it,
-    refinement) of a 2-D table's ln eta axis (None: no band; refinement 1 keeps the grid
-    uniform)."""
-    coarse = _lut_grid(samples, log_eta_range, "samples[0]")
+    refinement) of the axis ``name`` ("log_eta" or "log_shift") of a 2-D table (None: no
+    band; refinement 1 keeps the grid uniform)."""
+    coarse = _lut_grid(samples, log_range, "samples[0]" if name == "log_eta" else "samples[1]")
     lo, hi = float(coarse[0]), float(coarse[-1])
     step = (hi - lo) / (coarse.size - 1)
-    if log_eta_fine is None:
+    if fine is None:
         return lo, hi, step, 0, 0, 1
-    lo_f, hi_f, refinement = log_eta_fine
+    lo_f, hi_f, refinement = fine
     if int(refinement) != refinement or refinement < 1:
-        raise ValueError("log_eta_fine's refinement must be an integer >= 1")
+        raise ValueError(f"{name}_fine's refinement must be an integer >= 1")
     start, stop = (lo_f - lo) / step, (hi_f - lo) / step
     if (
         not (0.0 <= start < stop <= coarse.size - 1)
         or max(abs(start - round(start)), abs(stop - round(stop))) > 1e-6
     ):
         raise ValueError(
-            f"log_eta_fine ({lo_f}, {hi_f}) must lie inside log_eta_range on its coarse grid"
+            f"{name}_fine ({lo_f}, {hi_f}) must lie inside {name}_range on its coarse grid"
         )
     return lo, hi, step, round(start), round(stop) - round(start), int(refinement)
+
+
+def _banded_grid(
+    samples: int,
+    log_range: tuple[float, float],
+    fine: tuple[float, float, int] | None,
+    name: str,
+) -> np.ndarray:
+    lo, _, step, start, cells, r = _fine_band(samples, log_range, fine, name)
+    coarse = lo + np.arange(int(samples)) * step
+    if cells == 0:
+        return coarse
+    inner = coarse[start] + np.arange(1, cells * r) * (step / r)
+    return np.concatenate([coarse[: start + 1], inner, coarse[start + cells :]])
 
 
 def lut_2d_log_eta_grid(
@@ -848,79 +872,57 @@ def lut_2d_log_eta_grid(
     (samples + (r - 1) m,) float
         Increasing ln eta values; m is the number of coarse cells in the band.
     """
-    lo, _, step, start, cells, r = _fine_band(samples, log_eta_range, log_eta_fine)
-    coarse = lo + np.arange(int(samples)) * step
-    if cells == 0:
-        return coarse
-    fine = coarse[start] + np.arange(1, cells * r) * (step / r)
-    return np.concatenate([coarse[: start + 1], fine, coarse[start + cells :]])
+    return _banded_grid(samples, log_eta_range, log_eta_fine, "log_eta")
+
+
+def lut_2d_log_shift_grid(
+    samples: int = DOPPLER_LUT_2D_SAMPLES[1],
+    log_shift_range: tuple[float, float] = DOPPLER_LUT_2D_LOG_SHIFT_RANGE,
+    log_shift_fine: tuple[float, float, int] | None = DOPPLER_LUT_2D_LOG_SHIFT_FINE,
+) -> np.ndarray:
+    """The s = ln(eta eta_light) samples of a 2-D Doppler table (its rows), laid out as
+    :func:`lut_2d_log_eta_grid` lays out ln eta.
+
+    Returns
+    -------
+    (samples + (r - 1) m,) float
+        Increasing s values; m is the number of coarse cells in the band.
+    """
+    return _banded_grid(samples, log_shift_range, log_shift_fine, "log_shift")
 
 
 def _lut_2d_of_rho(
-    rho: np.ndarray, light_temperature: float, log_eta: np.ndarray, log_eta_l: np.ndarray
+    rho: np.ndarray, light_temperature: float, log_eta: np.ndarray, log_shift: np.ndarray
 ) -> np.ndarray:
     """The 2-D table from rho(eta_i lambda_k) ``(n_eta, k)`` (see :func:`doppler_lut_2d`);
     the light a blackbody temperature or a spectrum (unit intensity)."""
     source = light_temperature if callable(light_temperature) else None
     t_l = 1.0 if source else float(_positive("light_temperature", light_temperature))
-    n_eta, n_light = log_eta.size, log_eta_l.size
-    step_l = log_eta_l[1] - log_eta_l[0]
     wavelength, _ = _load_cmf()
     weights = _xyz_weights()
-    # ln eta_i = ln eta_0 + q_i step_l / r for integers q_i (a refined band: r > 1), ln
-    # eta_light_j = lo_L + j step_l: ln eta_i + ln eta_light_j of the rows with q_i = c mod r
-    # lie on one temperature grid of step step_l, offset by c step_l / r.
-    r = max(1, round(step_l / np.min(np.diff(log_eta))))
-    q = (log_eta - log_eta[0]) / (step_l / r)
-    on_lattice = np.max(np.abs(q - np.round(q))) <= 1e-9 * max(1.0, float(q[-1]))
+    factor = np.exp(log_shift)[None, :]
     with np.errstate(under="ignore"):
-        if on_lattice:
-            q = np.round(q).astype(np.int64)
-            xyz = np.empty((n_light, n_eta, 3))
-            ln_scale = np.empty((n_light, n_eta))
-            for c in range(r):
-                rows = np.flatnonzero(q % r == c)
-                if rows.size == 0:
-                    continue
-                k = q[rows] // r  # coarse index: ln eta = ln eta_0 + c step_l / r + k step_l
-                k0 = int(k.min())
-                n_cols = int(k.max()) - k0 + n_light
-                log_sum = (
-                    log_eta[0] + c * step_l / r + log_eta_l[0] + (k0 + np.arange(n_cols)) * step_l
-                )
-                if source is None:
-                    planck = blackbody_spectrum(wavelength[:, None], t_l * np.exp(log_sum)[None, :])
-                else:  # e^(5 s) S(lambda e^s): as B(lambda, e^s T) = e^(5 s) B(lambda e^s, T)
-                    factor = np.exp(log_sum)[None, :]
-                    planck = factor**5 * source(wavelength[:, None] * factor)
-                # Scale every rho row and B column to a maximum of 1 and drop scaled entries
-                # below 1e-140: every product in the sum is then a normal float64 (subnormal
-                # products would slow the product several-fold). A dropped term is below
-                # ~1e-137 of the scaled sum's largest possible term; it matters only for
-                # entries far below the 1e-300 floor (measured: none above 1e-250 changes by
-                # more than 1e-12).
-                rho_s, ln_rho_max = _scale_to_unit_max(rho[rows], axis=1)
-                planck_s, ln_planck_max = _scale_to_unit_max(planck, axis=0)
-                # (3 rows, k) @ (k, columns): every channel in one product.
-                weighted = (weights.T[:, None, :] * rho_s[None, :, :]).reshape(3 * rows.size, -1)
-                full = (weighted @ planck_s).reshape(3, rows.size, -1)
-                cols = (k - k0)[None, :] + np.arange(n_light)[:, None]
-                xyz[:, rows] = np.moveaxis(full[:, np.arange(rows.size)[None, :], cols], 0, -1)
-                ln_scale[:, rows] = ln_rho_max[None, :] + ln_planck_max[cols]
-        else:
-            xyz = np.empty((n_light, n_eta, 3))
-            for j, y in enumerate(log_eta_l):
-                factor = np.exp(log_eta + y)[:, None]
-                if source is None:
-                    planck = blackbody_spectrum(wavelength[None, :], t_l * factor)
-                else:
-                    planck = factor**5 * source(wavelength[None, :] * factor)
-                xyz[j] = (rho * planck) @ weights
-            ln_scale = np.zeros((n_light, n_eta))
-    # XYZ = eta_light^-2 * scale * (the sum); floor at 1e-300 before the log, as doppler_lut.
+        if source is None:
+            planck = blackbody_spectrum(wavelength[:, None], t_l * factor)
+        else:  # e^(5 s) S(lambda e^s): as B(lambda, e^s T) = e^(5 s) B(lambda e^s, T)
+            planck = factor**5 * source(wavelength[:, None] * factor)
+        # Scale every rho row and B column to a maximum of 1 and drop scaled entries below
+        # 1e-140: every product in the sum is then a normal float64 (subnormal products would
+        # slow the product several-fold). A dropped term is below ~1e-137 of the scaled sum's
+        # largest possible term; it matters only for entries far below the 1e-300 floor.
+        rho_s, ln_rho_max = _scale_to_unit_max(rho, axis=1)
+        planck_s, ln_planck_max = _scale_to_unit_max(planck, axis=0)
+        # (3 n_eta, k) @ (k, n_shift): every channel in one product.
+        weighted = (weights.T[:, None, :] * rho_s[None, :, :]).reshape(3 * rho.shape[0], -1)
+        xyz = np.moveaxis((weighted @ planck_s).reshape(3, rho.shape[0], -1), 0, -1)
+        xyz = np.swapaxes(xyz, 0, 1)  # (n_shift, n_eta, 3)
+    # XYZ = eta_light^-2 * scale * (the sum), ln eta_light = s - ln eta; floor at 1e-300
+    # before the log, as doppler_lut.
+    ln_scale = ln_planck_max[:, None] + ln_rho_max[None, :]
+    ln_scale = ln_scale - 2.0 * (log_shift[:, None] - log_eta[None, :])
     out = np.full(xyz.shape, np.log(_LUT_FLOOR))
     positive = xyz > 0.0
-    ln_xyz = np.log(np.where(positive, xyz, 1.0)) + (ln_scale - 2.0 * log_eta_l[:, None])[..., None]
+    ln_xyz = np.log(np.where(positive, xyz, 1.0)) + ln_scale[..., None]
     np.copyto(out, np.maximum(ln_xyz, out), where=positive)
     return out
 
@@ -936,37 +938,61 @@ def _scale_to_unit_max(values: np.ndarray, axis: int) -> tuple[np.ndarray, np.nd
     return scaled, np.log(np.squeeze(peak, axis=axis))
 
 
+def _warped_index(
+    v: np.ndarray,
+    log_range: tuple[float, float],
+    fine: tuple[float, float, int] | None,
+    n: int,
+    name: str,
+) -> tuple[np.ndarray, np.ndarray]:
+    """(cell index, fraction) of ``v`` on one banded axis of ``n`` samples: t = w(v)(n - 1) /
+    w(hi), w(v) = (v - lo) + (r - 1)(clip(v, lo_f, hi_f) - lo_f), i = clip(floor(t), 0, n - 2),
+    f = t - i."""
+    lo, hi = log_range
+    lo_f, hi_f, r = (lo, lo, 1) if fine is None else fine
+    width = (hi - lo) + (r - 1) * (hi_f - lo_f)  # w(hi)
+    cells = (hi_f - lo_f) * (n - 1) / width  # coarse cells in the band
+    if abs(cells - round(cells)) > 1e-6:
+        raise ValueError(f"a table axis of {n} samples was not built with {name}_fine {fine}")
+    w = (v - lo) + (r - 1) * (np.clip(v, lo_f, hi_f) - lo_f)
+    t = w * ((n - 1) / width)
+    i = np.clip(np.floor(t), 0, n - 2).astype(np.intp)
+    return i, (t - i)[..., None]
+
+
 def lookup_doppler_lut_2d(
     lut: np.ndarray,
     ranges: tuple[tuple[float, float], tuple[float, float]],
     log_eta: np.ndarray | float,
     log_eta_light: np.ndarray | float,
     log_eta_fine: tuple[float, float, int] | None = DOPPLER_LUT_2D_LOG_ETA_FINE,
+    log_shift_fine: tuple[float, float, int] | None = DOPPLER_LUT_2D_LOG_SHIFT_FINE,
 ) -> np.ndarray:
     """CPU emulation of the GPU's read of a :func:`doppler_lut_2d` table.
 
-    Per axis, as :func:`lookup_doppler_lut` does: t = w(ln eta)(n_eta - 1)/w(hi), with
-    w(x) = (x - lo) + (r - 1)(clip(x, lo_f, hi_f) - lo_f) the warped coordinate in which the
-    samples are uniform (:func:`lut_2d_log_eta_grid`; w(x) = x - lo without a band),
-    i = clip(floor(t), 0, n_eta - 2), f = t - i, and likewise s, j, g for ln eta_light over
-    the rows. Then ln XYZ = (1 - f)(1 - g) lut[j, i] + f (1 - g) lut[j, i + 1]
-    + (1 - f) g lut[j + 1, i] + f g lut[j + 1, i + 1] (bilinear interpolation of four texel
-    fetches), XYZ = exp(ln XYZ). Beyond an edge f or g leaves [0, 1]: linear extrapolation
-    with the edge cell's slopes. exp() flushes to 0 below e^-708 and is capped at the largest
-    float64.
+    With x = ln eta and s = ln eta + ln eta_light, per axis as :func:`lookup_doppler_lut`
+    does: t = w(x)(n_eta - 1)/w(hi), with w(x) = (x - lo) + (r - 1)(clip(x, lo_f, hi_f) -
+    lo_f) the warped coordinate in which the samples are uniform
+    (:func:`lut_2d_log_eta_grid`; w(x) = x - lo without a band), i = clip(floor(t), 0,
+    n_eta - 2), f = t - i, and likewise t', j, g for s over the rows
+    (:func:`lut_2d_log_shift_grid`). Then ln XYZ = (1 - f)(1 - g) lut[j, i] + f (1 - g)
+    lut[j, i + 1] + (1 - f) g lut[j + 1, i] + f g lut[j + 1, i + 1] (bilinear interpolation
+    of four texel fetches), XYZ = exp(ln XYZ). Beyond an edge f or g leaves [0, 1]: linear
+    extrapolation with the edge cell's slopes. exp() flushes to 0 below e^-708 and is capped
+    at the largest float64.
 
     Parameters
     ----------
-    lut : (n_eta_light, n_eta, 3) float
+    lut : (n_shift_rows, n_eta_columns, 3) float
         Table from :func:`doppler_lut_2d`.
     ranges : ((2,) float, (2,) float)
-        (log_eta_range, log_eta_light_range) the table was built with.
+        (log_eta_range, log_shift_range) the table was built with.
     log_eta : (...) float
         ln eta values.
     log_eta_light : (...) float
         ln eta_light values; broadcast against ``log_eta``.
-    log_eta_fine : (lo_f, hi_f, r) or None, optional
-        The refined band the table was built with.
+    log_eta_fine, log_shift_fine : (lo_f, hi_f, r) or None, optional
+        The refined bands the table was built with.
 
     Returns
     -------
@@ -975,29 +1001,16 @@ def lookup_doppler_lut_2d(
     """
     lut = np.asarray(lut, dtype=np.float64)
     if lut.ndim != 3 or lut.shape[2] != 3 or lut.shape[0] < 2 or lut.shape[1] < 2:
-        raise ValueError("lut must have shape (n_eta_light, n_eta, 3) with both sizes >= 2")
+        raise ValueError("lut must have shape (n_shift, n_eta, 3) with both sizes >= 2")
     if len(ranges) != 2:
-        raise ValueError("ranges must be (log_eta_range, log_eta_light_range)")
-    lo, hi = _check_lut_range(ranges[0])
-    lo_l, hi_l = _check_lut_range(ranges[1])
-    n_light, n_eta = lut.shape[:2]
+        raise ValueError("ranges must be (log_eta_range, log_shift_range)")
+    log_eta_range, log_shift_range = _check_lut_range(ranges[0]), _check_lut_range(ranges[1])
+    n_shift, n_eta = lut.shape[:2]
     x, y = np.broadcast_arrays(
         np.asarray(log_eta, dtype=np.float64), np.asarray(log_eta_light, dtype=np.float64)
     )
-    lo_f, hi_f, r = (lo, lo, 1) if log_eta_fine is None else log_eta_fine
-    width = (hi - lo) + (r - 1) * (hi_f - lo_f)  # w(hi)
-    cells = (hi_f - lo_f) * (n_eta - 1) / width  # coarse cells in the band
-    if abs(cells - round(cells)) > 1e-6:
-        raise ValueError(
-            f"a table of {n_eta} columns was not built with log_eta_fine {log_eta_fine}"
-        )
-    w = (x - lo) + (r - 1) * (np.clip(x, lo_f, hi_f) - lo_f)
-    t = w * ((n_eta - 1) / width)
-    s = (y - lo_l) * ((n_light - 1) / (hi_l - lo_l))
-    i = np.clip(np.floor(t), 0, n_eta - 2).astype(np.intp)
-    j = np.clip(np.floor(s), 0, n_light - 2).astype(np.intp)
-    f = (t - i)[..., None]
-    g = (s - j)[..., None]
+    i, f = _warped_index(x, log_eta_range, log_eta_fine, n_eta, "log_eta")
+    j, g = _warped_index(x + y, log_shift_range, log_shift_fine, n_shift, "log_shift")
     ln_xyz = (1.0 - g) * ((1.0 - f) * lut[j, i] + f * lut[j, i + 1]) + g * (
         (1.0 - f) * lut[j + 1, i] + f * lut[j + 1, i + 1]
     )

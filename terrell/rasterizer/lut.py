@@ -23,9 +23,9 @@ from ..errors import RenderError
 from ..physics import reflectance, spectra
 from ..tolerances import (
     DOPPLER_LUT_2D_LOG_ETA_FINE,
-    DOPPLER_LUT_2D_LOG_ETA_LIGHT_RANGE,
     DOPPLER_LUT_2D_LOG_ETA_RANGE,
-    DOPPLER_LUT_2D_SAMPLES,
+    DOPPLER_LUT_2D_LOG_SHIFT_FINE,
+    DOPPLER_LUT_2D_LOG_SHIFT_RANGE,
     DOPPLER_LUT_LOG_ETA_RANGE,
     DOPPLER_LUT_SAMPLES,
 )
@@ -121,7 +121,7 @@ def lut_row(key: RowKey) -> np.ndarray:
 #: Rows of the 1-D tables kept for later frames (64 KiB each); beyond it, the rows the last
 #: frame did not use are dropped when the next frame begins.
 LUT_ROWS_KEPT = 256
-#: Layers of the 2-D tables kept for later frames (12.9 MB each), likewise.
+#: Layers of the 2-D tables kept for later frames (24.2 MB each), likewise.
 LUT_2D_LAYERS_KEPT = 4
 
 
@@ -265,18 +265,25 @@ def lut_layer_2d(surface: reflectance.SurfaceKey, light: reflectance.LightKey) -
 
 
 def _layer_shape() -> tuple[int, int]:
-    """(n_eta_light, n_eta) of a 2-D table layer."""
-    n_light = int(DOPPLER_LUT_2D_SAMPLES[1])
-    return n_light, int(spectra.lut_2d_log_eta_grid().size)
+    """(n_shift, n_eta) of a 2-D table layer."""
+    return int(spectra.lut_2d_log_shift_grid().size), int(spectra.lut_2d_log_eta_grid().size)
+
+
+def _band_uniform(band: tuple[float, float, int]) -> tuple[float, float, float]:
+    """(lo_f, hi_f, r - 1) of an axis' refined band, as the shader reads it."""
+    lo_f, hi_f, refinement = band
+    return float(lo_f), float(hi_f), float(refinement - 1)
 
 
 class SpectralLUT2D(_SlottedTable):
-    """A texture array of 2-D Doppler tables (ln η × ln η_L), one layer per (surface, T_L) pair.
+    """A texture array of 2-D Doppler tables, one layer per (surface, light) pair: columns
+    ln η (object → camera), rows the light's total shift s = ln(η η_L).
 
-    Only moving objects' reflections need them; without any, a 2×2 placeholder is bound. The
-    ln η axis is refined in a band (``DOPPLER_LUT_2D_LOG_ETA_FINE``,
-    :func:`terrell.physics.spectra.lut_2d_log_eta_grid`); the shader finds a column through the
-    warped coordinate of ``lookup_doppler_lut_2d`` (uniform ``u_lut2d_fine``).
+    Only moving objects' reflections need them; without any, a 2×2 placeholder is bound. Each
+    axis is refined in a band (``DOPPLER_LUT_2D_LOG_ETA_FINE``, ``DOPPLER_LUT_2D_LOG_SHIFT_FINE``;
+    :func:`terrell.physics.spectra.lut_2d_log_eta_grid`, ``lut_2d_log_shift_grid``); the shader
+    finds a cell through the warped coordinates of ``lookup_doppler_lut_2d`` (uniforms
+    ``u_lut2d_fine``, ``u_lut2d_shift_fine``).
     """
 
     def __init__(self, ctx: moderngl.Context):
@@ -319,19 +326,20 @@ class SpectralLUT2D(_SlottedTable):
 
     def uniforms(self) -> dict[str, object]:
         lo, hi = (float(v) for v in DOPPLER_LUT_2D_LOG_ETA_RANGE)
-        lo_l, hi_l = (float(v) for v in DOPPLER_LUT_2D_LOG_ETA_LIGHT_RANGE)
+        lo_s, hi_s = (float(v) for v in DOPPLER_LUT_2D_LOG_SHIFT_RANGE)
         if not self._slots.slots:  # the 2 x 2 placeholder: uniform
             return {
-                "u_lut2d_range": (lo, hi, lo_l, hi_l),
+                "u_lut2d_range": (lo, hi, lo_s, hi_s),
                 "u_lut2d_samples": (2, 2),
                 "u_lut2d_fine": (lo, lo, 0.0),
+                "u_lut2d_shift_fine": (lo_s, lo_s, 0.0),
             }
-        lo_f, hi_f, refinement = DOPPLER_LUT_2D_LOG_ETA_FINE
-        n_light, n_eta = _layer_shape()
+        n_shift, n_eta = _layer_shape()
         return {
-            "u_lut2d_range": (lo, hi, lo_l, hi_l),
-            "u_lut2d_samples": (n_eta, n_light),
-            "u_lut2d_fine": (float(lo_f), float(hi_f), float(refinement - 1)),
+            "u_lut2d_range": (lo, hi, lo_s, hi_s),
+            "u_lut2d_samples": (n_eta, n_shift),
+            "u_lut2d_fine": _band_uniform(DOPPLER_LUT_2D_LOG_ETA_FINE),
+            "u_lut2d_shift_fine": _band_uniform(DOPPLER_LUT_2D_LOG_SHIFT_FINE),
         }
 
     def release(self) -> None:

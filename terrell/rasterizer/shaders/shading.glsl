@@ -102,20 +102,25 @@ uniform vec3 u_rest_emission_rgb;
 // ln XYZ over (ln eta, ln eta_light), spectra.doppler_lut_2d (a texture array: its 12.9 MB
 // layers would fill a storage buffer's guaranteed size after a few; rasterizer/lut.py)
 uniform sampler2DArray u_lut2d;
-uniform vec4 u_lut2d_range;      // (ln eta lo, hi, ln eta_light lo, hi)
-uniform ivec2 u_lut2d_samples;   // (n_eta, n_eta_light)
+uniform vec4 u_lut2d_range;      // (ln eta lo, hi, s = ln(eta eta_light) lo, hi)
+uniform ivec2 u_lut2d_samples;   // (n_eta, n_shift)
 uniform vec3 u_lut2d_fine;       // (lo_f, hi_f, r - 1): ln eta step / r in [lo_f, hi_f]
+uniform vec3 u_lut2d_shift_fine; // likewise for s
+
+// w(v) (n - 1) / w(hi), w(v) = (v - lo) + (r - 1)(clamp(v, lo_f, hi_f) - lo_f): the samples
+// of a banded axis are uniform in w (spectra.lut_2d_log_eta_grid, lookup_doppler_lut_2d)
+float lut2d_axis(float v, float lo, float hi, vec3 fine, int n) {
+    float w = v - lo + fine.z * (clamp(v, fine.x, fine.y) - fine.x);
+    float w_hi = hi - lo + fine.z * (fine.y - fine.x);
+    return w / w_hi * float(n - 1);
+}
 
 vec3 doppler_ln_xyz_2d(int layer, float log_eta, float log_eta_light) {
-    // the columns are uniform in w = (x - lo) + (r - 1)(clamp(x, lo_f, hi_f) - lo_f)
-    // (spectra.lut_2d_log_eta_grid, lookup_doppler_lut_2d)
-    float w = log_eta - u_lut2d_range.x
-              + u_lut2d_fine.z * (clamp(log_eta, u_lut2d_fine.x, u_lut2d_fine.y) - u_lut2d_fine.x);
-    float w_hi = u_lut2d_range.y - u_lut2d_range.x
-                 + u_lut2d_fine.z * (u_lut2d_fine.y - u_lut2d_fine.x);
-    vec2 u = vec2(w / w_hi,
-                  (log_eta_light - u_lut2d_range.z) / (u_lut2d_range.w - u_lut2d_range.z))
-             * vec2(u_lut2d_samples - 1);
+    // columns: ln eta; rows: the light's total shift s = ln eta + ln eta_light
+    vec2 u = vec2(lut2d_axis(log_eta, u_lut2d_range.x, u_lut2d_range.y, u_lut2d_fine,
+                             u_lut2d_samples.x),
+                  lut2d_axis(log_eta + log_eta_light, u_lut2d_range.z, u_lut2d_range.w,
+                             u_lut2d_shift_fine, u_lut2d_samples.y));
     ivec2 i = clamp(ivec2(floor(u)), ivec2(0), u_lut2d_samples - 2);
     vec2 f = u - vec2(i);  // outside [0, 1] beyond the table: linear extrapolation
     vec3 a = texelFetch(u_lut2d, ivec3(i.x, i.y, layer), 0).xyz;
