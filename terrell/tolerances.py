@@ -47,7 +47,7 @@ DOPPLER_LUT_2D_LOG_ETA_LIGHT_RANGE = (-5.5, 5.5)
 #: (lo, hi, refinement): inside lo <= ln eta <= hi the ln eta step is 1/50 / refinement. There
 #: an RGB reflectance rho(eta lambda') varies across the visible (the basis is tabulated at
 #: 380-780 nm, the CIE table 360-830 nm: |ln eta| < ln(830/380) = 0.78), and ln XYZ bends on a
-#: scale of a few hundredths (red: ΔE 5.4 at step 1/50, 0.2 at 1/400; docs/accuracy.md).
+#: scale of a few hundredths (red: ΔE 7.5 at step 1/50, 0.2 at 1/400; docs/accuracy.md).
 DOPPLER_LUT_2D_LOG_ETA_FINE = (-0.8, 0.8, 8)
 #: Likewise for ln(eta eta_light): there CIE D65 (tabulated at 300-780 nm in 5-nm steps, a
 #: steep ultraviolet edge) is seen across the CIE table's 360-830 nm: ln(300/830) = -1.02 to
