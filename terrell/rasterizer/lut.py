@@ -8,7 +8,7 @@ The 1-D tables are a storage buffer (``vec4`` per sample, rows one after another
 texture: the shaders interpolate between two samples themselves anyway, and on llvmpipe a
 plain buffer load costs less than a texel fetch (the cube at 0.99c: 80.8 → 72.9 ms a frame,
 CHANGELOG.md); the values read are the same. The 2-D tables of moving objects stay a
-texture array: at 12.9 MB a layer, a storage buffer would hold only 9 of them on llvmpipe
+texture array: at 24.2 MB a layer, a storage buffer would hold only 5 of them on llvmpipe
 (GL_MAX_SHADER_STORAGE_BLOCK_SIZE, 128 MB; OpenGL guarantees 16 MB).
 """
 
@@ -256,7 +256,7 @@ class SpectralLUT(_SlottedTable):
 
 @lru_cache(maxsize=32)
 def lut_layer_2d(surface: reflectance.SurfaceKey, light: reflectance.LightKey) -> np.ndarray:
-    """ln XYZ ``(n_eta_light, n_eta, 3)`` of a moving surface's reflection.
+    """ln XYZ ``(n_shift, n_eta, 3)`` of a moving surface's reflection.
 
     See :func:`terrell.physics.spectra.doppler_lut_2d` (and ``doppler_lut_2d_of`` for an RGB
     albedo).
