@@ -51,9 +51,9 @@ DOPPLER_LUT_2D_LOG_ETA_LIGHT_RANGE = (-5.5, 5.5)
 DOPPLER_LUT_2D_LOG_ETA_FINE = (-0.8, 0.8, 8)
 #: Likewise for ln(eta eta_light): there CIE D65 (tabulated at 300-780 nm in 5-nm steps, a
 #: steep ultraviolet edge) is seen across the CIE table's 360-830 nm: ln(300/830) = -1.02 to
-#: ln(780/360) = 0.77 (ΔE 0.9 at step 1/100, 0.2 at 1/200). 1461 x 1036 texels of float32 RGBA
-#: are 24.2 MB per (surface, light) pair.
-DOPPLER_LUT_2D_LOG_SHIFT_FINE = (-1.04, 0.86, 4)
+#: ln(780/360) = 0.77 (ΔE 3.7 at step 1/50, 0.4 at 1/200, 0.2 at 1/300). 1461 x 1226 texels
+#: of float32 RGBA are 28.7 MB per (surface, light) pair.
+DOPPLER_LUT_2D_LOG_SHIFT_FINE = (-1.04, 0.86, 6)
 
 #: Moving objects (terrell/physics/motion.py, retarded.py; docs/retarded-time.md).
 #: Hyperbolic motion: |v0 x a_hat| must not exceed this times |v0| (velocity parallel to a).

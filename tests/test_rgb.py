@@ -171,12 +171,12 @@ def _cell_points(grid):
 )
 def test_2d_table_is_within_half_a_delta_e_over_its_whole_range(surface, light):
     # Every ln eta cell of the table (ln eta in [-8, 10], refined to 1/400 for |ln eta| <=
-    # 0.8) and every cell of the light's total shift s = ln(eta eta_L) (in [-5, 10], 1/200
+    # 0.8) and every cell of the light's total shift s = ln(eta eta_L) (in [-5, 10], 1/300
     # for s in [-1.04, 0.86]) at its centre and a quarter point, each with random ln eta_L
     # over [-5.5, 5.5]; the table as stored on the GPU (float32). CIE76 ΔE*ab against the
     # float64 spectral integral, CIELAB relative to the white albedo shifted the same way.
     # Measured max (docs/accuracy.md, the sweep of benchmarks/lut_2d_accuracy.py): 6500 K
-    # 0.21, 0.18, 0.20, 0.14, 0.13; D65 0.21, 0.23, 0.16, 0.13, 0.13. The table over
+    # 0.21, 0.18, 0.20, 0.14, 0.13; D65 0.21, 0.16, 0.16, 0.12, 0.12. The table over
     # (ln eta, ln eta_L) gave under D65 2.6, 2.9, 2.8, 3.8, 1.9.
     rng = np.random.default_rng(11)
     lo_l, hi_l = spectra.DOPPLER_LUT_2D_LOG_ETA_LIGHT_RANGE

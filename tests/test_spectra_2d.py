@@ -66,8 +66,8 @@ def test_default_table_size_and_bands():
     n_coarse, n_shift = DOPPLER_LUT_2D_SAMPLES
     grid = sp.lut_2d_log_eta_grid()
     rows = sp.lut_2d_log_shift_grid()
-    # At most ~24.2 MB per (surface, light) pair as a float32 RGBA texture.
-    assert grid.size * rows.size * 4 * 4 <= 24.3e6
+    # At most ~28.7 MB per (surface, light) pair as a float32 RGBA texture.
+    assert grid.size * rows.size * 4 * 4 <= 28.7e6
     # The coarse step 1/50 on both axes, each band's step a fraction of it; ln eta = 0 is a
     # column, ln(eta eta_L) = 0 a row.
     step = np.diff(DOPPLER_LUT_2D_LOG_ETA_RANGE)[0] / (n_coarse - 1)

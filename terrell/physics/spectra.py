@@ -721,10 +721,10 @@ def doppler_lut_2d(
     It is computed from the exact identities rho(eta lambda, T_s) = rho(lambda, eta T_s) and
     eta^5 eta_light^3 B(eta eta_light lambda, T_L) = eta_light^-2 B(lambda, e^s T_L): the sum
     over wavelengths is one matrix product between rho at the temperatures eta_i T_s and B at
-    e^(s_j) T_L (0.3-0.6 s for the defaults).
+    e^(s_j) T_L (0.3-0.5 s for the defaults).
 
     With the defaults (ln eta in [-8, 10], step 1/50, 1/400 for |ln eta| <= 0.8; s in
-    [-5, 10], step 1/50, 1/200 for s in [-1.04, 0.86]: 1461 x 1036, 24.2 MB as float32 RGBA)
+    [-5, 10], step 1/50, 1/300 for s in [-1.04, 0.86]: 1461 x 1226, 28.7 MB as float32 RGBA)
     the error of the lookup is stated in ``docs/shading.md`` and ``docs/accuracy.md``, also
     for the extrapolation beyond the ranges.
 

@@ -8,7 +8,7 @@ The 1-D tables are a storage buffer (``vec4`` per sample, rows one after another
 texture: the shaders interpolate between two samples themselves anyway, and on llvmpipe a
 plain buffer load costs less than a texel fetch (the cube at 0.99c: 80.8 → 72.9 ms a frame,
 CHANGELOG.md); the values read are the same. The 2-D tables of moving objects stay a
-texture array: at 24.2 MB a layer, a storage buffer would hold only 5 of them on llvmpipe
+texture array: at 28.7 MB a layer, a storage buffer would hold only 4 of them on llvmpipe
 (GL_MAX_SHADER_STORAGE_BLOCK_SIZE, 128 MB; OpenGL guarantees 16 MB).
 """
 
@@ -121,7 +121,7 @@ def lut_row(key: RowKey) -> np.ndarray:
 #: Rows of the 1-D tables kept for later frames (64 KiB each); beyond it, the rows the last
 #: frame did not use are dropped when the next frame begins.
 LUT_ROWS_KEPT = 256
-#: Layers of the 2-D tables kept for later frames (24.2 MB each), likewise.
+#: Layers of the 2-D tables kept for later frames (28.7 MB each), likewise.
 LUT_2D_LAYERS_KEPT = 4
 
 

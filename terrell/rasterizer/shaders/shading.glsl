@@ -100,7 +100,7 @@ uniform vec3 u_rest_emission_rgb;
 #endif
 
 // ln XYZ over (ln eta, ln eta + ln eta_light), spectra.doppler_lut_2d (a texture array: its
-// 24.2 MB layers would fill a storage buffer's guaranteed size; rasterizer/lut.py)
+// 28.7 MB layers would fill a storage buffer's guaranteed size; rasterizer/lut.py)
 uniform sampler2DArray u_lut2d;
 uniform vec4 u_lut2d_range;      // (ln eta lo, hi, s = ln(eta eta_light) lo, hi)
 uniform ivec2 u_lut2d_samples;   // (n_eta, n_shift)
