@@ -184,7 +184,7 @@ def test_table_error_bound():
 
     docs/shading.md: over 20000 random cell centres and edge midpoints for each of 16
     (T_s, T_L) pairs from {1000, 3000, 6500, 20000} K the worst is 2.3e-2 for components
-    > 1e-200, 2.0e-3 > 1e-12, 1.4e-3 > 1e-6 and 1.1e-3 > 1e-3 (project units). This samples
+    > 1e-200, 2.1e-3 > 1e-12, 1.4e-3 > 1e-6 and 1.2e-3 > 1e-3 (project units). This samples
     part of that set; the bounds leave about 25 % margin.
     """
     rng = np.random.default_rng(7)
