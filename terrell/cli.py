@@ -151,7 +151,7 @@ yellow different objects, green the colour error.
 
 EPILOG_BENCH = """\
 examples:
-  terrell bench --quick             # 256x144, a few frames: about 15 s on llvmpipe
+  terrell bench --quick             # 256x144, a few frames: about 25 s on llvmpipe
   terrell bench                     # the full tables at 1280x720: minutes
   terrell bench --table 2 --objects cube,sphere --frames 10 --size 640x360
   terrell bench --table 4 --size 640x360    # moving objects: stage by stage
