@@ -10,13 +10,14 @@ A frame (:meth:`Renderer.render`, PAPER.md §3.4, fig. 6) is these passes:
    tessellation factor (eq 10 / 11), then per triangle the inner factor, the culling and the
    split of the draw into four lists with indirect commands (docs/conventions.md), each stage
    for all objects before the next;
-3. **draw**: the lists (untessellated triangles directly, the others as patches: the control
-   stage reads the factors, the hardware tessellator splits, the evaluation stage
-   interpolates in the object frame and projects), shaded with Phong in the world frame and
-   the exact spectral shift — or, for dense objects at rest (camera moving) or in uniform
-   motion, writing a record;
+3. **draw** (:mod:`~terrell.rasterizer.draw_pass`): the lists (untessellated triangles
+   directly, the others as patches: the control stage reads the factors, the hardware
+   tessellator splits, the evaluation stage interpolates in the object frame and projects),
+   shaded with Phong in the world frame and the exact spectral shift — or, for dense objects
+   at rest (camera moving) or in uniform motion, writing a record;
 4. **sky** (:mod:`~terrell.rasterizer.sky`) behind the objects;
-5. **deferred**: a full-screen pass shading the records (:attr:`Renderer.deferred_shading`);
+5. **deferred** (:mod:`~terrell.rasterizer.deferred`): a full-screen pass shading the
+   records (:attr:`Renderer.deferred_shading`);
 6. **finish**: statistics (one read of the counters and queries), resolve and read-back.
 
 Every stage is compiled per combination of per-draw settings
@@ -71,7 +72,8 @@ from .context import (
     with_context_current,
 )
 from .deferred import DeferredPass
-from .effects import effect_defines, render_view
+from .draw_pass import DrawPass
+from .effects import render_view
 from .frame_guard import restores_on_failure, warn_unseen
 from .frame_plan import ObjectPlan
 from .frame_profile import NO_PROFILE
@@ -95,7 +97,6 @@ from .targets import RenderTarget, RenderTargets
 __all__ = ["Renderer", "RenderResult", "ObjectStats", "MAX_LIGHTS"]
 
 _MODE_CODE = {"off": 0, "adaptive": 1, "outline": 2}
-_WIREFRAME_DEPTH_SCALE = 1.0005
 
 
 def _samples(samples) -> int:
@@ -162,13 +163,14 @@ class Renderer:
         register_includes(self.ctx)
         self.programs = ShaderVariants(self.ctx)
         self.compute = ComputePass(self.ctx, self.programs)
+        self.draw = DrawPass(self.ctx, self.gl, self.programs)
         #: a FrameProfile (frame_profile.py) to record where each frame's time goes
         self.profile = NO_PROFILE
         # The most common variants (an object at rest, Phong) now, so that a broken shader
         # fails here; the others are compiled when first needed.
         rest = {"u_motion_kind": 0}
         self.compute.programs_for(rest, "adaptive")
-        self._draw_programs(self._draw_constants(rest, gouraud=False, emission=False), ())
+        self.draw.programs_for(self.draw.constants(rest, gouraud=False, emission=False), ())
         self.lut = SpectralLUT(self.ctx)
         self.lut2d = SpectralLUT2D(self.ctx)
         self.moving = MovingObjects(self.ctx)
@@ -180,10 +182,6 @@ class Renderer:
         self._targets = RenderTargets(self.ctx, self.gl)
         self._plain: PlainPipeline | None = None
         self.deferred = DeferredPass(self.ctx, self.programs)
-        # Primitives-generated queries, one per object of a frame, reused from frame to frame:
-        # moderngl cannot delete a query, so one made per draw would stay allocated in the
-        # driver for the context's lifetime.
-        self._queries: list[moderngl.Query] = []
         self._caps: tuple[FrameCamera | None, dict[str, object]] = (None, {})  # _camera_caps
         self._world_caps_of: tuple[FrameCamera | None, np.ndarray] = (None, np.zeros((0, 4)))
         #: Number of objects the last frame shaded in the deferred pass.
@@ -206,9 +204,7 @@ class Renderer:
 
     def _primitives_query(self, index: int) -> moderngl.Query:
         """The reusable primitives-generated query of a frame's ``index``-th draw."""
-        while len(self._queries) <= index:
-            self._queries.append(self.ctx.query(primitives=True, samples=True))
-        return self._queries[index]
+        return self.draw.query(index)
 
     def _render_target(self, size: tuple[int, int], samples: int) -> RenderTarget:
         """The render target of this size and sample count (targets.py: the last two kept)."""
@@ -315,81 +311,11 @@ class Renderer:
             constants["u_beta"] = 0.0
         return constants
 
-    @staticmethod
-    def _draw_constants(
-        motion: dict,
-        gouraud: bool,
-        emission: bool,
-        output: str = "colour",
-        direct: bool = False,
-        n_lights: int | None = None,
-        deferred: bool = False,
-    ) -> dict[str, int | float]:
-        """The draw programs' constants; ``output`` is "colour", "ids" or "wireframe";
-        ``direct``: the direct path (:meth:`_is_direct`); ``n_lights``: the number of lights
-        (the light loop is unrolled for it); ``deferred``: the fragment stage writes the
-        object's records for the deferred pass instead of colours."""
-        colour = output == "colour"
-        lights = {"u_n_lights": n_lights} if colour and n_lights is not None else {}
-        return {
-            **motion,
-            **lights,
-            "u_gouraud": int(gouraud and colour),
-            "u_has_emission": int(emission and colour),
-            "u_output_ids": int(output == "ids"),
-            "u_wireframe": int(output == "wireframe"),
-            "u_direct": int(direct),
-            "u_deferred": int(deferred and colour),
-        }
-
     def _is_direct(self, motion: dict) -> bool:
         """Camera and object at rest: the mesh is drawn directly with the ordinary
         perspective transform in the vertex stage, without compute passes (eq 3-7 reduce to
         it, and no edge needs splitting)."""
         return self.direct_at_rest and all_at_rest(motion)
-
-    def _draw_programs(self, constants: dict, defines: tuple[str, ...]) -> tuple:
-        """(tessellated, plain, tessellated with the wrap check, plain shaded at the corners)
-        programs of one specialisation; for the direct path only the plain one (the others
-        None)."""
-
-        def tessellated(wrap_check: int):
-            return self.programs.program(
-                "surface.vert.glsl",
-                "surface.frag.glsl",
-                "surface.tesc.glsl",
-                "surface.tese.glsl",
-                constants={**constants, "u_plain_path": 0, "u_wrap_check": wrap_check},
-                defines=defines,
-            )
-
-        deferred = constants["u_deferred"]
-
-        def plain(corner_list: int):
-            colour = not (constants["u_output_ids"] or constants["u_wireframe"])
-            # corner shading saves shading work in the draw; a deferred record needs none
-            per_pixel = deferred or "ALBEDO_BASIS" in defines  # albedo.py: no corner shading
-            shading = {"u_gouraud": 1} if corner_list and colour and not per_pixel else {}
-            return self.programs.program(
-                "plain_surface.vert.glsl",
-                "surface.frag.glsl",
-                constants={
-                    **constants,
-                    **shading,
-                    "u_plain_path": 1,
-                    "u_wrap_check": 0,
-                    "u_corner_list": corner_list,
-                },
-                defines=defines,
-            )
-
-        if constants["u_direct"]:
-            return None, plain(0), None, None
-        return tessellated(0), plain(0), tessellated(1), plain(1)
-
-    def _colour_defines(self, motion: dict) -> tuple[str, ...]:
-        """An object at rest seen by a camera at rest: η = 1, the colours are constants."""
-        return ("REST_FRAME_COLOURS",) if all_at_rest(motion) else ()
 
     # -- the frame's plan (frame_plan.py) ----------------------------------------------------
 
@@ -609,7 +535,7 @@ class Renderer:
             self._run_compute(plans, cam, cam_uniforms, mode)
             self._begin_frame(scene, target)
             with profile.stage("draw"):
-                deferred = self._draw_pass(scene, plans, looks, frame_uniforms, cam, wire)
+                deferred = self.draw.run(scene, plans, looks, frame_uniforms, cam, wire, self)
             with profile.stage("sky"):  # behind the objects (rasterizer/sky.py)
                 self.sky.draw(scene, target.fbo, frame_uniforms)
             if deferred:
@@ -661,88 +587,6 @@ class Renderer:
         albedo = self.albedo.prepare(scene, obj, self.lut, self.lut2d, moving)
         return mat, albedo
 
-    def _draw_pass(
-        self,
-        scene: Scene,
-        plans: list[ObjectPlan],
-        looks: list,
-        frame_uniforms: dict,
-        cam: FrameCamera,
-        wire: bool,
-    ) -> list[dict[str, object]]:
-        """Draw every planned object (its primitives query around its draw); returns the
-        materials of those shaded in the deferred pass, by slot."""
-        ctx = self.ctx
-        ctx.patch_vertices = 3
-        gouraud = getattr(scene.image, "shading", "phong") == "gouraud"
-        deferred_materials: list[dict[str, object]] = []  # by slot
-        for plan, look in zip(plans, looks, strict=True):
-            if look is None:  # unseen or culled: an empty query keeps the stats in order
-                with self._primitives_query(plan.index):
-                    pass
-                continue
-            mat, albedo = look
-            gm, motion, obj_uniforms = plan.gpu, plan.motion, plan.uniforms
-            self.moving.bind(plan.obj)
-            defines = self._colour_defines(motion) + effect_defines(scene)
-            if albedo is not None:  # shaded per pixel, in the draws
-                defines += albedo.defines
-                mat = {**mat, **albedo.uniforms}
-                self.albedo.bind(albedo)
-            emits = float(mat["u_emission"]) > 0.0
-            draw = gm.draw_direct if plan.direct else gm.draw
-            deferred = albedo is None and self.deferred.wanted(
-                self.deferred_shading, motion, mat, gouraud, gm, cam, bool(deferred_materials)
-            )
-            constants = self._draw_constants(
-                motion,
-                gouraud and albedo is None,
-                emits,
-                direct=plan.direct,
-                n_lights=len(scene.lights),
-                deferred=deferred,
-            )
-            prog = self._draw_programs(constants, defines)
-            uniforms = {**frame_uniforms, **obj_uniforms, **mat}
-            if deferred:
-                uniforms["u_deferred_slot"] = len(deferred_materials)
-                deferred_materials.append({**mat, **obj_uniforms})
-            for name, value in {**uniforms, "u_depth_scale": 1.0}.items():
-                set_uniform_on(prog, name, value)
-            cull = plan.direct and plan.uniforms["u_cull_back"]  # (compute shader (2) does
-            if cull:  # the others' culling) the direct path's: the rasterizer's
-                ctx.front_face, ctx.cull_face = "ccw", "back"
-                ctx.enable(moderngl.CULL_FACE)
-            with self._primitives_query(plan.index):
-                draw(prog)
-            if cull:
-                ctx.disable(moderngl.CULL_FACE)
-            if wire:
-                self._draw_wireframe(plan, uniforms, draw)
-        return deferred_materials
-
-    def _draw_wireframe(self, plan: ObjectPlan, uniforms: dict, draw) -> None:
-        """The wireframe overlay of one object's draw."""
-        ctx = self.ctx
-        constants = self._draw_constants(plan.motion, False, False, "wireframe", plan.direct)
-        prog = self._draw_programs(constants, ())
-        for name, value in {**uniforms, "u_depth_scale": _WIREFRAME_DEPTH_SCALE}.items():
-            set_uniform_on(prog, name, value)
-        # Twice: as with one sample, where each line pixel covers all its samples, then
-        # multisampled. The second alone leaves a pixel a resolve of a sample or two of the
-        # line, which the tone map all but erases on a bright surface (Reinhard compresses
-        # 75 % and 100 % of a bright radiance to nearly the same grey): the overlay looked
-        # dotted; the first alone drops the segments shorter than a pixel (the diamond-exit
-        # rule), which dense tessellations are made of.
-        ctx.wireframe = True
-        ctx.depth_func = ">="
-        self.gl.multisample(False)
-        draw(prog)
-        self.gl.multisample(True)
-        draw(prog)
-        ctx.wireframe = False
-        ctx.depth_func = ">"
-
     def _frame_stats(self, scene: Scene, plans: list[ObjectPlan]) -> list[ObjectStats]:
         """Each object's statistics: its primitives query and retarded-time counters, read
         once every draw is queued (one wait for the GPU, then the rest are ready)."""
@@ -779,8 +623,8 @@ class Renderer:
             if not plan.draws:
                 continue
             self.moving.bind(plan.obj)
-            constants = self._draw_constants(plan.motion, False, False, "ids", plan.direct)
-            prog = self._draw_programs(constants, ())
+            constants = self.draw.constants(plan.motion, False, False, "ids", plan.direct)
+            prog = self.draw.programs_for(constants, ())
             uniforms = {**cam_uniforms, **plan.uniforms, "u_depth_scale": 1.0}
             for name, value in {**uniforms, "u_object_index": plan.index}.items():
                 set_uniform_on(prog, name, value)
