@@ -339,3 +339,44 @@ def test_a_kept_motion_table_gives_the_samples_a_new_one_would(motion, camera_sp
         for key in ("origin", "beta", "inv_gamma", "proper_time"):
             np.testing.assert_allclose(got[key], want[key], rtol=1e-12, atol=1e-12)
     assert kept >= 20
+
+
+# -- the spin speed check ---------------------------------------------------------------------
+
+
+def test_spin_speed_points_give_the_largest_vertex_speed_exactly():
+    # Against every vertex: the hull of the projections perpendicular to the object-frame spin
+    # axis holds the fastest vertex (the speed is convex in P), at any time, orientation and
+    # spin (a mesh's bounding box would overstate it).
+    from terrell.physics.motion import spin_speed_points, spinning_vertex_speed
+
+    rng = np.random.default_rng(11)
+    mesh = meshes.uv_sphere()
+    for _ in range(30):
+        axis = rng.normal(size=3)
+        initial = _turn_y(rng.uniform(0, 6.3)) @ np.linalg.qr(rng.normal(size=(3, 3)))[0]
+        if np.linalg.det(initial) < 0:
+            initial = -initial
+        spin = ConstantSpin(axis, rng.uniform(-0.3, 0.3), initial)
+        motion = CircularOrbit((0.0, 0.0, -8.0), 4.0, rng.uniform(0.0, 0.8))
+        points = spin_speed_points(mesh.positions, initial.T @ spin.axis)
+        assert len(points) < mesh.n_vertices / 10
+        for t in rng.uniform(-20.0, 20.0, 4):
+            want = spinning_vertex_speed(mesh.positions, motion, spin, t)
+            assert spinning_vertex_speed(points, motion, spin, t) == pytest.approx(want, 1e-12)
+
+
+def test_a_spinning_sphere_slower_than_light_is_not_refused(gl):
+    # A unit sphere on a 0.8c orbit spinning at 0.3: its fastest vertex moves at 0.98c, a
+    # corner of its bounding box at 1.001c (at t = 1.6): the check holds the vertices, not
+    # the box, to c.
+    from terrell.scene.loader import loads_scene
+
+    scene = loads_scene(
+        "[image]\nwidth = 48\nheight = 32\n[camera]\n[[lights]]\ndirection = [0, -1, 0]\n"
+        '[[objects]]\nshape = "sphere"\n'
+        'motion = {type = "orbit", centre = [0, 0, -8], radius = 4, speed = 0.8}\n'
+        "spin = {axis = [0, 1, 0], rate = 0.3}\n"
+    )
+    for t in (0.0, 1.6, 3.2):
+        assert np.all(np.isfinite(gl.render(scene, time=t).image))

@@ -68,6 +68,7 @@ __all__ = [
     "vertex_velocities_from",
     "max_vertex_speed",
     "spinning_vertex_speed",
+    "spin_speed_points",
     "rotation_matrix",
     "matrix_to_quaternion",
     "quaternion_to_matrix",
@@ -1247,18 +1248,65 @@ def max_vertex_speed(
     return float(np.sqrt(np.max(_dot(v, v))))
 
 
+def spin_speed_points(positions: np.ndarray, axis: np.ndarray) -> np.ndarray:
+    """The vertices at which a spinning object's vertex speed can be largest.
+
+    For a spin about the world axis â with the object-frame axis a = R₀ᵀ â (a turn about â
+    keeps it), |β + (ω/γ) × R P| depends on P only through its projection onto the plane
+    perpendicular to a, and is convex in it: its largest value over the vertices is at a
+    vertex of the convex hull of those projections (Andrew's monotone chain; once per mesh
+    and axis).
+
+    Parameters
+    ----------
+    positions : (n, 3) float
+        Object-frame vertices.
+    axis : (3,) float
+        The spin axis in the object frame (unit).
+
+    Returns
+    -------
+    (k, 3) float64
+        The vertices on the hull, k <= n.
+    """
+    p = np.asarray(positions, dtype=np.float64).reshape(-1, 3)
+    a = np.asarray(axis, dtype=np.float64)
+    helper = np.array([1.0, 0.0, 0.0]) if abs(a[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    e1 = np.cross(a, helper)
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(a, e1)
+    xy = np.stack([p @ e1, p @ e2], axis=1)
+    order = np.lexsort((xy[:, 1], xy[:, 0]))
+    if len(order) <= 2:
+        return p[order]
+
+    def chain(indices) -> list[int]:
+        hull: list[int] = []
+        for i in indices:
+            while len(hull) >= 2:
+                o, q = xy[hull[-2]], xy[hull[-1]]
+                if (q[0] - o[0]) * (xy[i, 1] - o[1]) - (q[1] - o[1]) * (xy[i, 0] - o[0]) > 0.0:
+                    break
+                hull.pop()
+            hull.append(int(i))
+        return hull
+
+    lower, upper = chain(order), chain(order[::-1])
+    return p[np.unique(np.array(lower[:-1] + upper[:-1], dtype=np.int64))]
+
+
 def spinning_vertex_speed(
-    positions: np.ndarray, motion: ObjectMotion, spin: ConstantSpin, t: float
+    points: np.ndarray, motion: ObjectMotion, spin: ConstantSpin, t: float
 ) -> float:
     """The largest speed |β + (ω/γ) × R P| of a constantly spinning object's vertices at t.
 
     The spin turns at ``spin.rate`` per unit proper time, so at ``spin.rate``/γ per unit world
     time; a value >= 1 means that the rim would outrun light (eq 13 is meaningless there).
-    At most 4096 vertices of ``positions`` are used, with the corners of their bounding box.
+    Exact over ``points``: :func:`spin_speed_points` of a mesh stand for all its vertices.
 
     Parameters
     ----------
-    positions : (n, 3) float
+    points : (n, 3) float
         Vertex positions P in the object frame.
     motion : ObjectMotion
     spin : ConstantSpin
@@ -1272,15 +1320,6 @@ def spinning_vertex_speed(
     beta = np.asarray(motion.velocity(t), dtype=np.float64)
     tau = float(motion.proper_time(t))
     omega = spin.rate * float(inverse_gamma_at(motion, t)) * np.asarray(spin.axis)
-    lo = np.asarray(positions.min(axis=0), dtype=np.float64)
-    hi = np.asarray(positions.max(axis=0), dtype=np.float64)
-    pts = positions
-    if len(pts) > 4096:
-        pts = pts[:: len(pts) // 4096]  # before the float64 copy
-    pts = np.asarray(pts, dtype=np.float64)
-    corners = np.array(
-        [[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]
-    )
-    rp = np.vstack([pts, corners]) @ np.asarray(spin.rotation(tau)).T
+    rp = np.asarray(points, dtype=np.float64).reshape(-1, 3) @ np.asarray(spin.rotation(tau)).T
     with np.errstate(over="ignore", invalid="ignore"):  # a huge rate: inf, refused by callers
         return float(np.linalg.norm(beta + np.cross(omega, rp), axis=1).max())

@@ -79,8 +79,6 @@ class MovingObjects:
         #: by scene object (weakly: released once the program drops the object)
         self._states: ResourceCache[_History] = ResourceCache(_History.release)
         self._dummy_table = ctx.buffer(np.zeros((3, 2, 4), "f4").tobytes())
-        #: by mesh: the vertices the spin check uses (_spin_check_points)
-        self._spin_points: ResourceCache[np.ndarray] = ResourceCache(lambda _: None)
         #: by object: (motion, spin, classify_motion's kinds, spin bounded below c for all t)
         self._kinds: ResourceCache[tuple] = ResourceCache(lambda _: None)
 
@@ -163,7 +161,7 @@ class MovingObjects:
             return u
         motion = obj.motion
         if spin_kind == "constant":
-            points = self._spin_check_points(obj.mesh)
+            points = self._spin_check_points(obj)
             if not self._spin_always_below_c(obj, points):
                 self._check_spin_speed(obj, points, motion, spin, t_hat)
         state = self._state(obj, n_vertices)
@@ -228,20 +226,12 @@ class MovingObjects:
             state.times = [t_hat, *state.times][:2]
         return u
 
-    def _spin_check_points(self, mesh) -> np.ndarray:
-        """The points of ``mesh`` that the spin check needs, once per mesh: the corners of its
-        bounding box. :func:`spinning_vertex_speed` adds those corners to the vertices it
-        is given, and the speed |β + (ω/γ) × R P| is convex in P, so over the box (which holds
-        every vertex) it is largest at a corner: the corners alone give its result."""
-        points = self._spin_points.get(mesh)
-        if points is None:
-            positions = np.asarray(mesh.positions, dtype=np.float64)
-            lo, hi = positions.min(axis=0), positions.max(axis=0)
-            corners = [
-                [x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])
-            ]
-            points = self._spin_points.put(mesh, np.array(corners))
-        return points
+    @staticmethod
+    def _spin_check_points(obj) -> np.ndarray:
+        """The vertices at which ``obj``'s constant spin can move it fastest (the mesh keeps
+        them per spin axis: :meth:`Mesh.spin_points`)."""
+        spin = obj.spin
+        return obj.mesh.spin_points(np.asarray(spin.initial).T @ np.asarray(spin.axis))
 
     @staticmethod
     def _check_spin_speed(obj, points: np.ndarray, motion, spin, t_hat: float) -> None:

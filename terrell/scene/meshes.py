@@ -35,6 +35,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import TerrellError
+from ..physics.motion import spin_speed_points
 from ..physics.vertex_speed import extreme_vertices
 from .mesh_colours import combine_pieces, piece_colours
 
@@ -227,6 +228,15 @@ class Mesh:
         """The vertices a speed check evaluates (``(m, 3) float64``, m <= 538): the outermost
         along 13 axes and a sample of the rest (terrell.physics.vertex_speed.extreme_vertices)."""
         return _readonly(extreme_vertices(self.positions))
+
+    def spin_points(self, axis) -> np.ndarray:
+        """The vertices at which a spin about the object-frame ``axis`` moves the mesh fastest
+        (:func:`terrell.physics.motion.spin_speed_points`), kept per axis with the mesh."""
+        key = tuple(float(c) for c in np.asarray(axis, dtype=np.float64))
+        cache = self.__dict__.setdefault("_spin_points", {})
+        if key not in cache:
+            cache[key] = _readonly(spin_speed_points(self.positions, np.asarray(key)))
+        return cache[key]
 
     def scaled(self, factor: float) -> Mesh:
         """Return the mesh scaled uniformly about the object origin.

@@ -1345,10 +1345,9 @@ def _validate_spin(obj: Any, where: str, rotation: np.ndarray, camera_time: floa
     check_spin(obj.spin, field_name, taus)
     if isinstance(obj.spin, ConstantSpin) and obj.spin.rate != 0.0:
         for t in sorted({0.0, camera_time}):
-            # the outer vertices span the mesh's bounding box, whose corners the check adds:
-            # the same result as all the vertices (the speed is convex in P, its largest
-            # value over the box at a corner), kept with the mesh
-            speed = spinning_vertex_speed(obj.mesh.outer_vertices, obj.motion, obj.spin, t)
+            axis = np.asarray(obj.spin.initial).T @ np.asarray(obj.spin.axis)  # object frame
+            points = obj.mesh.spin_points(axis)  # where the speed can be largest, kept
+            speed = spinning_vertex_speed(points, obj.motion, obj.spin, t)
             if not speed < 1.0:
                 raise SceneError(
                     f"moves vertices faster than light (speed {speed:.3g} >= 1 at t = {t:g}); "
