@@ -179,7 +179,9 @@ class MovingObjects:
             state.motion_table = None
         else:
             try:
-                previous = state.motion_table if state.table_of == (motion, spin, radius) else None
+                kept = state.table_of
+                same = kept is not None and kept[0] is motion and kept[1] is spin
+                previous = state.motion_table if same and kept[2] == radius else None
                 table = MotionTable.for_frame(previous, motion, spin, radius, f, t_hat)
             except UnresolvedMotion as exc:
                 raise ObjectSceneError(obj, exc.field, str(exc)) from None
@@ -193,7 +195,7 @@ class MovingObjects:
                 state.uploaded = table.data
             state.table_in_use = True
             state.motion_table = table
-            state.table_of = (motion, spin, radius)
+            state.table_of = (motion, spin, radius)  # compared by identity
             origin = np.asarray(motion.position(t_hat), dtype=np.float64) - f
             u.update(
                 u_offset=tuple(origin),
