@@ -245,6 +245,35 @@ def test_closed_meshes_are_recognised():
 
 
 @pytest.mark.parametrize(
+    "motion, spin",
+    [
+        (CircularOrbit((1.0, 0.0, -5.0), 3.0, 0.8, phase_deg=20.0), ConstantSpin((0, 1, 1), 0.2)),
+        (
+            HyperbolicMotion((2.0, 1.0, -10.0), (0.6, 0.0, 0.0), (-0.3, 0.0, 0.0)),
+            KeyframedSpin([0.0, 5.0], [np.eye(3), _turn_y(2.0)]),
+        ),
+        (UniformVelocity((0.0, 0.0, -4.0), (0.0, 0.95, 0.0)), None),
+    ],
+)
+def test_camera_outside_body_inverts_the_vertex_worldline(motion, spin):
+    # The camera placed on eq 13's world position h(t^) of an object-frame point P is inside
+    # the body's box exactly when P is: the test inverts the forward map of physics.motion.
+    from terrell.rasterizer.moving import MovingObjects
+
+    obj = SceneObject.builtin("cube", 2.0, motion=motion, spin=spin)
+    box = np.array([obj.mesh.positions.min(0), obj.mesh.positions.max(0)])
+    rng = np.random.default_rng(7)
+    for t_hat in (-3.0, 0.0, 2.5):
+        inside = rng.uniform(0.98 * box[0], 0.98 * box[1], (20, 3))
+        far = rng.normal(size=(20, 3))
+        far = far / np.abs(far).max(1, keepdims=True) * 1.05 * box[1]  # just outside the box
+        for points, expected in ((inside, False), (far, True)):
+            cameras = vertex_positions(points, t_hat, obj.motion, obj.spin)
+            got = [MovingObjects.camera_outside_body(obj, box, t_hat, f) for f in cameras]
+            assert got == [expected] * len(points)
+
+
+@pytest.mark.parametrize(
     "case",
     [
         "at rest, camera moving",
@@ -252,6 +281,9 @@ def test_closed_meshes_are_recognised():
         "camera inside the cube",
         "long train passing",  # the camera within its bounding sphere, outside its box
         "passing the long train",
+        "long train circling and spinning",  # the camera within the balls, outside the body
+        "accelerating train, keyframed spin",
+        "camera inside a spinning room",
     ],
 )
 def test_back_face_culling_leaves_the_picture_unchanged(gl, monkeypatch, case):
@@ -275,6 +307,38 @@ def test_back_face_culling_leaves_the_picture_unchanged(gl, monkeypatch, case):
     elif case == "camera inside the cube":
         room = SceneObject.builtin("cube", 10.0, position=(0.0, 0.0, 0.0), material=LIT)
         scene = _scene([room], Camera.uniform(velocity=(0.5, 0.0, 0.0)), 96, 64)
+    elif case == "camera inside a spinning room":
+        room = SceneObject.builtin(
+            "cube",
+            10.0,
+            material=LIT,
+            motion=CircularOrbit((0.0, 0.0, 0.0), 1.0, 0.3),
+            spin=ConstantSpin((0.0, 1.0, 0.0), 0.05),
+        )
+        scene = _scene([room], Camera.uniform(), 96, 64)
+    elif case == "long train circling and spinning":
+        # turning with its orbit: the balls about its origin over the delay window hold the
+        # camera (the train is 12 long, its orbit passes 4 from the camera), the train not
+        rate = 0.5 / 8.0 / np.sqrt(1.0 - 0.5**2)  # the orbit's turn per unit proper time
+        train = dataclasses.replace(
+            SceneObject.builtin("cube", spin=ConstantSpin((0.0, 1.0, 0.0), rate)),
+            mesh=meshes.train(0.2, cars=3),
+            material=LIT,
+            motion=CircularOrbit((0.0, 0.0, -12.0), 8.0, 0.5, phase_deg=-90.0),
+        )
+        camera = Camera.uniform(position=(0.0, 2.0, 0.0), forward=(0.0, -0.15, -1.0), fov_y=70.0)
+        scene = _scene([train], camera, 96, 64)
+    elif case == "accelerating train, keyframed spin":
+        train = dataclasses.replace(
+            SceneObject.builtin(
+                "cube", spin=KeyframedSpin([0.0, 20.0], [np.eye(3), _turn_y(np.pi / 3)])
+            ),
+            mesh=meshes.train(0.2, cars=3),
+            material=LIT,
+            motion=HyperbolicMotion((2.0, 0.0, -10.0), (0.3, 0.0, 0.0), (-0.05, 0.0, 0.0)),
+        )
+        camera = Camera.uniform(position=(0.0, 1.0, 0.0), forward=(0.0, -0.1, -1.0), fov_y=70.0)
+        scene = _scene([train], camera, 96, 64)
     else:
         train = dataclasses.replace(
             SceneObject.builtin("cube", position=(0.0, 0.0, -6.0)),
@@ -297,7 +361,7 @@ def test_back_face_culling_leaves_the_picture_unchanged(gl, monkeypatch, case):
     gl.forget_history()
     assert full.image.max() > 0.05
     compare_images(f"back-faces-{case}", culled.image, full.image, atol=1e-5, max_bad=0.002)
-    if case == "camera inside the cube":
+    if case.startswith("camera inside"):
         assert culled.primitives == full.primitives
     else:
         assert culled.primitives < 0.65 * full.primitives

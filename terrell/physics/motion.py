@@ -62,6 +62,7 @@ __all__ = [
     "inverse_gamma_at",
     "unit_vector",
     "contract",
+    "uncontract",
     "vertex_positions",
     "vertex_velocities",
     "vertex_positions_from",
@@ -172,6 +173,29 @@ def contract(x: np.ndarray, velocity: np.ndarray) -> np.ndarray:
     v = np.asarray(velocity, dtype=np.float64)
     k = 1.0 / (1.0 + inverse_gamma_of(v))
     return x - (_dot(v, x) * k)[..., None] * v
+
+
+def uncontract(x: np.ndarray, velocity: np.ndarray) -> np.ndarray:
+    """The inverse of :func:`contract`: x + (γ − 1)(n·x) n, world-frame offsets at fixed world
+    time back to rest-frame ones (R P of eq 13).
+
+    Written as x + (β·x) β γ² / (1 + γ), exact for β = 0.
+
+    Parameters
+    ----------
+    x : (..., 3) float
+        World-frame offsets from the object origin at one world time.
+    velocity : (..., 3) float
+        Origin velocity β, broadcastable against ``x``, |β| < 1.
+
+    Returns
+    -------
+    (..., 3) float
+    """
+    x = np.asarray(x, dtype=np.float64)
+    v = np.asarray(velocity, dtype=np.float64)
+    g = gamma_of(v)
+    return x + (_dot(v, x) * g * g / (1.0 + g))[..., None] * v
 
 
 # ---------------------------------------------------------------------------------------------

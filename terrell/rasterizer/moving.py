@@ -14,7 +14,14 @@ import moderngl
 import numpy as np
 
 from ..errors import RenderError
-from ..physics.motion import CircularOrbit, inverse_gamma_of, spinning_vertex_speed
+from ..physics.motion import (
+    CircularOrbit,
+    ConstantSpin,
+    FixedOrientation,
+    inverse_gamma_of,
+    spinning_vertex_speed,
+    uncontract,
+)
 from ..physics.projection import FrameCamera, balls_outside_view
 from ..physics.retarded import uniform_delay_window
 from .frame_guard import ObjectSceneError
@@ -318,28 +325,27 @@ class MovingObjects:
         return centres, grown
 
     @staticmethod
-    def camera_outside_box(uniforms: dict, box: np.ndarray) -> bool:
-        """Whether the camera's event lies outside the object's bounding box ``(2, 3)`` in the
-        object's rest frame, for an object at rest or in uniform motion without spin (None of
-        the others: False). In the rest frame the object is its mesh, turned by its fixed
-        rotation, and the camera's event is the boost of its offset from the origin at t̂,
-        Δx = f − g(t̂): Δx + (γ − 1)(Δx·n̂) n̂ (simultaneous in the world frame, Δt = 0)."""
-        kind = int(uniforms["u_motion_kind"])
-        if kind == 0:
-            dx = -np.asarray(uniforms["u_offset"], dtype=np.float64)
-        elif kind == 1 and int(uniforms["u_spin_kind"]) == 0:
-            dx = -np.asarray(uniforms["u_origin_now"], dtype=np.float64)
-            beta = np.asarray(uniforms["u_object_velocity"], dtype=np.float64)
-            b = float(np.linalg.norm(beta))
-            if b > 0.0:
-                n = beta / b
-                inv_gamma = float(uniforms["u_object_inv_gamma"])
-                dx = dx + (1.0 / inv_gamma - 1.0) * float(dx @ n) * n
-        else:
+    def camera_outside_body(obj, box: np.ndarray, t_hat: float, camera: np.ndarray) -> bool:
+        """Whether the camera's event (t̂, f(t̂)) lies outside ``obj``'s world tube, tested
+        with its mesh's bounding box ``(2, 3)``: the object at world time t̂ is eq 13's
+        h = g + R P + (1/γ − 1)(n̂·R P) n̂ over its mesh, so the camera's offset from the
+        origin, Δx = f − g(t̂), is the point P = Rᵀ (Δx + (γ − 1)(Δx·n̂) n̂) of the object
+        frame (:func:`~terrell.physics.motion.uncontract`, with g, β and R at t̂), and the
+        camera is outside when P is outside the box. This holds for every kind of motion and
+        spin. (A light ray that enters a closed surface must leave it again before it reaches
+        an event outside the tube, nearer the camera: the surface seen from behind is
+        hidden; docs/conventions.md.)"""
+        t_hat = float(t_hat)
+        dx = np.asarray(camera, dtype=np.float64) - obj.position_at(t_hat)
+        if not obj.is_static:
+            dx = uncontract(dx, obj.velocity_at(t_hat))
+        p = obj.rotation_at(t_hat).T @ dx
+        if not np.all(np.isfinite(p)):
             return False
-        rotation = np.frombuffer(uniforms["u_rotation"], "f4").reshape(3, 3)  # column-major R
-        p = rotation @ dx  # R^T dx: the column-major bytes read row-major are R^T
-        margin = 1e-5 * (1.0 + float(np.abs(box).max()) + float(np.abs(dx).max()))
+        # a tabulated spin is interpolated between its samples on the GPU: a wider margin
+        tabulated = not isinstance(obj.spin, (FixedOrientation, ConstantSpin))
+        scale = 1.0 + float(np.abs(box).max()) + float(np.abs(p).max())
+        margin = (1e-3 if tabulated else 1e-5) * scale
         return bool(np.any(p < box[0] - margin) or np.any(p > box[1] + margin))
 
     @staticmethod

@@ -361,7 +361,9 @@ class Renderer:
                     and plan.gpu.closed
                     and (
                         bounds is not None
-                        or self.moving.camera_outside_box(plan.uniforms, plan.gpu.box)
+                        or self.moving.camera_outside_body(
+                            obj, plan.gpu.box, cam.time, cam.position
+                        )
                     )
                 )
                 plan.uniforms["u_cull_back"] = int(cull_back)
