@@ -12,14 +12,14 @@ stage and the read-back. The median over the measured frames is reported. A GL t
 (``GL_TIME_ELAPSED``) also brackets each frame; its value is kept (``gpu_ms``) only where the
 driver returns a plausible one (Mesa llvmpipe returns 0 or garbage).
 
-**Breakdown.** ``python_ms`` is the time from the call to the renderer's first compute
-dispatch, plus the per-object preparation of later objects: the Python-side work of a frame
-before any GPU work is submitted (camera, uniforms, colour tables, motion tables). It is noted
-in every timed frame (a timestamp only, nothing synchronised; median). In the warm-up frames
-after the first the compute dispatch and the image read-back are also bracketed with
-``ctx.finish()``: ``compute_ms`` is the compute stages (eq 3–7 projection, the retarded time
-of moving objects, tessellation factors), ``readback_ms`` the read-back (least over those
-frames: the machine may be shared).
+**Breakdown** (from the renderer's :class:`~terrell.rasterizer.frame_profile.FrameProfile`).
+``python_ms`` is the frame's ``prepare`` stage: the Python-side work before any GPU work is
+submitted (per-object uniforms, motion tables and checks, the colour tables' rows). It is
+noted in every timed frame (an unsynchronised profile: timestamps only; median). The warm-up
+frames after the first are profiled with ``ctx.finish()`` around each stage: ``compute_ms``
+is compute shaders (1) and (2) (eq 3–7 projection, the retarded time of moving objects,
+tessellation factors), ``readback_ms`` the ``finish`` stage (statistics, resolve and
+read-back; least over those frames: the machine may be shared).
 
 Scenes (built here, see :func:`table1_scene` and :func:`table2_scene`; docs/benchmarks.md):
 
@@ -59,6 +59,7 @@ from .physics.motion import (
     max_vertex_speed,
     rotation_matrix,
 )
+from .rasterizer.frame_profile import FrameProfile, profiling
 from .scene import meshes
 from .scene.framing import frame_camera
 from .scene.model import (
@@ -571,89 +572,6 @@ def machine_info(renderer) -> dict[str, Any]:
     }
 
 
-class _Probe:
-    """Wraps a renderer's compute dispatch and read-back (instance attributes, so only this
-    renderer and only while active) to time the stages of one frame.
-
-    ``sync=False`` only notes when the first compute dispatch starts (the Python-side time;
-    it does not disturb the frame, so it runs in the timed frames). ``sync=True`` also
-    brackets the compute stages and the read-back with ``ctx.finish()`` (warm-up frames
-    only). Works with the renderer's private ``_run_compute``, ``_object_uniforms`` and
-    ``_read``; if those change, the breakdown is simply not reported.
-    """
-
-    _WRAPPED = ("_run_compute", "_object_uniforms", "_read")
-
-    def __init__(self, renderer, sync: bool):
-        self.renderer = renderer
-        self.sync = sync
-        self.available = all(hasattr(renderer, name) for name in self._WRAPPED)
-        self.reset()
-
-    def reset(self) -> None:
-        self.start = 0.0
-        self.first_dispatch: float | None = None
-        self.later_prep = 0.0
-        self.compute = 0.0
-        self.readback = 0.0
-
-    def __enter__(self) -> _Probe:
-        if not self.available:
-            return self
-        r, ctx, sync = self.renderer, self.renderer.ctx, self.sync
-        run, prep, read = r._run_compute, r._object_uniforms, r._read
-
-        def run_compute(*args, **kwargs):
-            if self.first_dispatch is None:
-                self.first_dispatch = time.perf_counter()
-            if not sync:
-                return run(*args, **kwargs)
-            ctx.finish()
-            t = time.perf_counter()
-            out = run(*args, **kwargs)
-            ctx.finish()
-            self.compute += time.perf_counter() - t
-            return out
-
-        def object_uniforms(*args, **kwargs):
-            t = time.perf_counter()
-            out = prep(*args, **kwargs)
-            if self.first_dispatch is not None:
-                self.later_prep += time.perf_counter() - t
-            return out
-
-        def read_image(*args, **kwargs):
-            if not sync:
-                return read(*args, **kwargs)
-            ctx.finish()
-            t = time.perf_counter()
-            out = read(*args, **kwargs)
-            self.readback += time.perf_counter() - t
-            return out
-
-        r._run_compute, r._object_uniforms, r._read = run_compute, object_uniforms, read_image
-        self.reset()
-        self.start = time.perf_counter()
-        return self
-
-    def __exit__(self, *exc) -> None:
-        if self.available:
-            for name in self._WRAPPED:
-                self.renderer.__dict__.pop(name, None)
-
-    @property
-    def python_ms(self) -> float | None:
-        if not self.available or self.first_dispatch is None:
-            return None
-        return 1e3 * (self.first_dispatch - self.start + self.later_prep)
-
-    def stages(self) -> dict[str, float | None]:
-        """compute_ms and readback_ms of a ``sync=True`` frame."""
-        if not (self.available and self.sync) or self.first_dispatch is None:
-            return {"compute_ms": None, "readback_ms": None}
-        return {"compute_ms": 1e3 * self.compute, "readback_ms": 1e3 * self.readback}
-
-
 def apparent_scene(renderer, scene: Scene, t: float) -> Scene:
     """The scene as the plain baseline draws it "where it appears": each object's mesh with
     its vertices at their apparent camera-frame positions at world time ``t`` (eq 3-5, with
@@ -681,16 +599,18 @@ def apparent_scene(renderer, scene: Scene, t: float) -> Scene:
     return scene.replace(camera=camera, objects=objects)
 
 
-def _timed(ctx, query, call: Callable[[], Any], probe: _Probe | None = None):
+def _timed(ctx, query, call: Callable[[], Any], renderer=None):
     """(result, wall ms, GL timer ms or None, Python-side ms or None) of one frame, timed with
-    the reusable timer ``query`` (moderngl cannot delete one)."""
+    the reusable timer ``query`` (moderngl cannot delete one). With ``renderer``, its
+    ``prepare`` stage is timed too (an unsynchronised :class:`FrameProfile`)."""
     ctx.finish()
+    profile = FrameProfile(ctx, synchronise=False)
     t0 = time.perf_counter()
     with query:
-        if probe is None:
+        if renderer is None:
             result = call()
         else:
-            with probe:
+            with profiling(renderer, profile):
                 result = call()
     ctx.finish()
     wall = 1e3 * (time.perf_counter() - t0)
@@ -700,7 +620,21 @@ def _timed(ctx, query, call: Callable[[], Any], probe: _Probe | None = None):
         gpu = None
     if gpu is not None and not (0.0 < gpu <= 1.05 * wall):
         gpu = None  # llvmpipe answers 0 or 2**32 - 1
-    return result, wall, gpu, None if probe is None else probe.python_ms
+    python = profile.frames[-1]["stage_ms"].get("prepare") if profile.frames else None
+    return result, wall, gpu, python
+
+
+def _stage_breakdown(renderer, call: Callable[[], Any]) -> dict[str, float | None]:
+    """``compute_ms`` (compute shaders (1) and (2)) and ``readback_ms`` (the ``finish``
+    stage: statistics, resolve and read-back) of one frame profiled with ``ctx.finish()``
+    around each stage."""
+    with profiling(renderer, FrameProfile(renderer.ctx)) as profile:
+        call()
+    if not profile.frames:
+        return {"compute_ms": None, "readback_ms": None}
+    ms = profile.frames[-1]["stage_ms"]
+    compute = sum(ms.get(name, 0.0) for name in ("project", "edges", "factors"))
+    return {"compute_ms": compute, "readback_ms": ms.get("finish")}
 
 
 def _median(values: Sequence[float | None]) -> float | None:
@@ -743,7 +677,6 @@ def measure(renderer, case: Case, settings: BenchSettings) -> dict[str, Any]:
     def plain_apparent():
         return renderer.render_plain(apparent, time=0.0, size=size)
 
-    light, heavy = _Probe(renderer, sync=False), _Probe(renderer, sync=True)
     stages: list[dict[str, float | None]] = []
     walls, gpus, pys, base_walls, base_gpus, app_walls = [], [], [], [], [], []
     result = base = app = None
@@ -757,13 +690,11 @@ def measure(renderer, case: Case, settings: BenchSettings) -> dict[str, Any]:
                 plain(t)
                 plain_apparent()
             else:
-                with heavy:
-                    rel(t)
-                stages.append(heavy.stages())
+                stages.append(_stage_breakdown(renderer, lambda t=t: rel(t)))
             k += 1
         for _ in range(settings.frames):
             t = case.start_time + k * step
-            result, wall, gpu, py = _timed(ctx, timer, lambda t=t: rel(t), light)
+            result, wall, gpu, py = _timed(ctx, timer, lambda t=t: rel(t), renderer)
             walls.append(wall)
             gpus.append(gpu)
             pys.append(py)
@@ -775,9 +706,7 @@ def measure(renderer, case: Case, settings: BenchSettings) -> dict[str, Any]:
             k += 1
         last = case.start_time + (k - 1) * step
         if not stages:  # no warm-up frame to spare: one instrumented frame after the timing
-            with heavy:
-                rel(last)
-            stages.append(heavy.stages())
+            stages.append(_stage_breakdown(renderer, lambda: rel(last)))
         coverage = None
         if settings.coverage:
             ids = renderer.render(

@@ -20,7 +20,7 @@ import statistics
 from importlib import resources
 from typing import Any
 
-from .rasterizer.frame_profile import FrameProfile
+from .rasterizer.frame_profile import FrameProfile, profiling
 
 __all__ = ["TABLE4_HEADER", "table4_cases", "measure_stages", "format_stages_row"]
 
@@ -92,16 +92,10 @@ def measure_stages(renderer, case, settings, timed) -> dict[str, Any]:
             result, wall = timed(lambda t=t: frame(t))
             walls.append(wall)
             k += 1
-        profile = FrameProfile(renderer.ctx)
-        renderer.profile = profile
-        try:
+        with profiling(renderer, FrameProfile(renderer.ctx)) as profile:
             for _ in range(2):
                 frame(case.start_time + k * step)
                 k += 1
-        finally:
-            from .rasterizer.frame_profile import NO_PROFILE
-
-            renderer.profile = NO_PROFILE
 
     def stage(name: str) -> float:
         return statistics.median(f["stage_ms"].get(name, 0.0) for f in profile.frames)

@@ -18,7 +18,7 @@ import time
 from collections import Counter, defaultdict
 from collections.abc import Iterator
 
-__all__ = ["FrameProfile", "NO_PROFILE", "STAGES"]
+__all__ = ["FrameProfile", "NO_PROFILE", "STAGES", "profiling"]
 
 #: The stages of a frame, in order (the keys of :attr:`FrameProfile.stage_ms`).
 STAGES = (
@@ -66,6 +66,10 @@ class FrameProfile:
     ----------
     ctx : moderngl.Context
         The renderer's context (``ctx.finish()`` brackets each stage).
+    synchronise : bool
+        Bracket the frame and each stage with ``ctx.finish()`` (default). False: nothing is
+        synchronised, so the frame runs as unprofiled and a stage's time is only the CPU
+        time of queueing its work (``prepare`` is all CPU either way).
 
     Attributes
     ----------
@@ -77,21 +81,26 @@ class FrameProfile:
 
     enabled = True
 
-    def __init__(self, ctx):
+    def __init__(self, ctx, synchronise: bool = True):
         self.ctx = ctx
+        self.synchronise = synchronise
         self.frames: list[dict] = []
         self._current: dict | None = None
         self._start = 0.0
 
+    def _finish(self) -> None:
+        if self.synchronise:
+            self.ctx.finish()
+
     def begin_frame(self) -> None:
-        self.ctx.finish()
+        self._finish()
         self._current = {"stage_ms": defaultdict(float), "object_cpu_ms": {}, "syncs": Counter()}
         self._start = time.perf_counter()
 
     def end_frame(self) -> None:
         if self._current is None:
             return
-        self.ctx.finish()
+        self._finish()
         frame = self._current
         frame["wall_ms"] = 1e3 * (time.perf_counter() - self._start)
         frame["stage_ms"] = dict(frame["stage_ms"])
@@ -106,12 +115,12 @@ class FrameProfile:
         if self._current is None:
             yield
             return
-        self.ctx.finish()
+        self._finish()
         start = time.perf_counter()
         try:
             yield
         finally:
-            self.ctx.finish()
+            self._finish()
             self._current["stage_ms"][name] += 1e3 * (time.perf_counter() - start)
 
     @contextlib.contextmanager
@@ -132,3 +141,15 @@ class FrameProfile:
         """Count one point where the CPU waits for the GPU (``kind``: what it reads)."""
         if self._current is not None:
             self._current["syncs"][kind] += 1
+
+
+@contextlib.contextmanager
+def profiling(renderer, profile: FrameProfile) -> Iterator[FrameProfile]:
+    """Set ``profile`` as ``renderer.profile`` for the frames rendered inside, then put the
+    renderer's own back."""
+    kept = renderer.profile
+    renderer.profile = profile
+    try:
+        yield profile
+    finally:
+        renderer.profile = kept
