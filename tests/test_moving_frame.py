@@ -284,6 +284,7 @@ def test_camera_outside_body_inverts_the_vertex_worldline(motion, spin):
         "long train circling and spinning",  # the camera within the balls, outside the body
         "accelerating train, keyframed spin",
         "camera inside a spinning room",
+        "cube passed at 0.95c",  # tessellated faces turned away, culled whole
     ],
 )
 def test_back_face_culling_leaves_the_picture_unchanged(gl, monkeypatch, case):
@@ -304,6 +305,10 @@ def test_back_face_culling_leaves_the_picture_unchanged(gl, monkeypatch, case):
         )
         camera = Camera.uniform(position=(0.0, 6.0, 0.0), forward=(0.0, -0.2, -0.98), fov_y=50.0)
         scene = _scene([car], camera, 96, 64)
+    elif case == "cube passed at 0.95c":
+        cube = SceneObject.builtin("cube", 3.0, position=(0.0, 0.5, -3.0), material=LIT)
+        camera = Camera.uniform(velocity=(0.95, 0.0, 0.0), forward=(1.0, 0.0, -1.0), fov_y=70.0)
+        scene = _scene([cube], camera, 96, 64)
     elif case == "camera inside the cube":
         room = SceneObject.builtin("cube", 10.0, position=(0.0, 0.0, 0.0), material=LIT)
         scene = _scene([room], Camera.uniform(velocity=(0.5, 0.0, 0.0)), 96, 64)

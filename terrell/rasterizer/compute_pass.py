@@ -103,7 +103,8 @@ class ComputePass:
             edge_work = [(p, edges) for p, (_, edges, _) in work if edges is not None]
             for p, edges in edge_work:
                 bind_motion(p)
-                p.gpu.bind("positions", "projected", "edge_factors", "edges")
+                p.gpu.bind("positions", "projected", "edge_factors", "edges", "face_planes")
+                p.gpu.bind("edge_faces")
                 use(edges, p, p.gpu.n_edges)
                 edges.run(group_x=_groups(p.gpu.n_edges))
             if edge_work:
@@ -112,6 +113,7 @@ class ComputePass:
             for p, (_, _, factors) in work:
                 bind_motion(p)
                 p.gpu.bind("projected", "ibo", "factors", "edge_factors", "triangle_edges")
+                p.gpu.bind("face_planes")
                 use(factors, p, p.gpu.n_triangles)
                 p.gpu.reset_draws()
                 factors.run(group_x=_groups(p.gpu.n_triangles))

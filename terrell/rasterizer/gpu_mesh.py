@@ -10,7 +10,15 @@ import numpy as np
 from ..scene.meshes import Mesh
 from ..tolerances import DEFERRED_NORMAL_MERGE, TESSELLATION_BATCH_PRIMITIVES
 
-__all__ = ["GPUMesh", "MeshUses", "STORAGE_BINDINGS", "WORKGROUP", "mesh_edges"]
+__all__ = [
+    "GPUMesh",
+    "MeshUses",
+    "STORAGE_BINDINGS",
+    "WORKGROUP",
+    "edge_faces",
+    "face_planes",
+    "mesh_edges",
+]
 
 WORKGROUP = 64  # local_size_x of the compute shaders
 #: A mesh's buffers that do not change from frame to frame (shared by its uses).
@@ -26,6 +34,8 @@ _VERTEX_BUFFERS = (
     "n_edges",
     "edges",
     "triangle_edges",
+    "face_planes",
+    "edge_faces",
 )
 #: The shaders' storage-buffer bindings of a mesh's buffers (the tessellated lists are also
 #: bound to binding 8 in turn for their draws).
@@ -47,6 +57,8 @@ STORAGE_BINDINGS = {
     "edge_factors": 17,
     "edges": 18,
     "triangle_edges": 19,
+    "face_planes": 23,
+    "edge_faces": 24,
 }
 #: The buffers compute shader (2) writes the draw split into.
 _SPLIT_BUFFERS = (
@@ -83,6 +95,38 @@ def mesh_edges(triangles: np.ndarray, n_vertices: int) -> tuple[np.ndarray, np.n
     keys, inverse = np.unique(pairs[:, 0] * max(n_vertices, 1) + pairs[:, 1], return_inverse=True)
     edges = np.stack([keys // max(n_vertices, 1), keys % max(n_vertices, 1)], axis=1)
     return edges.astype(np.uint32), inverse.reshape(-1, 3).astype(np.uint32)
+
+
+#: edge_faces' entry for an edge whose triangles cannot all be culled (more than two)
+NO_FACE = 0xFFFFFFFF
+
+
+def face_planes(positions: np.ndarray, triangles: np.ndarray) -> np.ndarray:
+    """Each triangle's plane in the object frame: ``(m, 4)`` float64, the unit normal of its
+    counter-clockwise winding n and n·a (a its first corner); a point P is in front of it when
+    n·P > n·a. Degenerate triangles get (0, 0, 0, 0): nothing is behind them."""
+    p = np.asarray(positions, dtype=np.float64)[np.asarray(triangles, dtype=np.int64)]
+    n = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
+    length = np.linalg.norm(n, axis=1, keepdims=True)
+    n = np.divide(n, length, out=np.zeros_like(n), where=length > 0.0)
+    return np.hstack([n, np.einsum("ij,ij->i", n, p[:, 0])[:, None]])
+
+
+def edge_faces(triangle_edges: np.ndarray, n_edges: int) -> np.ndarray:
+    """The triangles on each edge: ``(e, 2)`` uint32, both entries the triangle for an edge of
+    one, :data:`NO_FACE` for an edge of more than two (:func:`mesh_edges`' numbering)."""
+    te = np.asarray(triangle_edges, dtype=np.int64).reshape(-1)
+    tri = np.repeat(np.arange(len(te) // 3, dtype=np.int64), 3)
+    order = np.argsort(te, kind="stable")
+    te, tri = te[order], tri[order]
+    counts = np.bincount(te, minlength=n_edges)
+    first = np.concatenate([[0], np.cumsum(counts)[:-1]])
+    out = np.full((n_edges, 2), NO_FACE, dtype=np.uint32)
+    some = counts >= 1
+    out[some, 0] = tri[first[some]]
+    out[some, 1] = tri[first[some] + np.minimum(counts[some], 2) - 1]
+    out[counts > 2] = NO_FACE
+    return out
 
 
 def flat_triangle_fraction(mesh: Mesh) -> float:
@@ -162,6 +206,13 @@ class GPUMesh:
             self.triangle_edges = ctx.buffer(
                 np.ascontiguousarray(triangle_edges, dtype="u4").tobytes() or bytes(12)
             )
+            # Culling whole faces seen from behind in the object's frame (closed meshes only)
+            planes = face_planes(mesh.positions, mesh.triangles) if self.closed else None
+            faces = edge_faces(triangle_edges, self.n_edges) if self.closed else None
+            self.face_planes = ctx.buffer(
+                bytes(16) if planes is None else planes.astype("f4").tobytes() or bytes(16)
+            )
+            self.edge_faces = ctx.buffer(bytes(8) if faces is None else faces.tobytes() or bytes(8))
         else:
             for name in _VERTEX_BUFFERS:
                 setattr(self, name, getattr(shared, name))
@@ -298,7 +349,16 @@ class GPUMesh:
         ):
             obj.release()
         if self.owns_vertices:
-            for name in ("vbo", "ibo", "positions", "normals", "edges", "triangle_edges"):
+            for name in (
+                "vbo",
+                "ibo",
+                "positions",
+                "normals",
+                "edges",
+                "triangle_edges",
+                "face_planes",
+                "edge_faces",
+            ):
                 getattr(self, name).release()
 
 

@@ -325,21 +325,27 @@ class MovingObjects:
         return centres, grown
 
     @staticmethod
-    def camera_outside_body(obj, box: np.ndarray, t_hat: float, camera: np.ndarray) -> bool:
-        """Whether the camera's event (t̂, f(t̂)) lies outside ``obj``'s world tube, tested
-        with its mesh's bounding box ``(2, 3)``: the object at world time t̂ is eq 13's
-        h = g + R P + (1/γ − 1)(n̂·R P) n̂ over its mesh, so the camera's offset from the
-        origin, Δx = f − g(t̂), is the point P = Rᵀ (Δx + (γ − 1)(Δx·n̂) n̂) of the object
-        frame (:func:`~terrell.physics.motion.uncontract`, with g, β and R at t̂), and the
-        camera is outside when P is outside the box. This holds for every kind of motion and
-        spin. (A light ray that enters a closed surface must leave it again before it reaches
-        an event outside the tube, nearer the camera: the surface seen from behind is
-        hidden; docs/conventions.md.)"""
+    def camera_in_object_frame(obj, t_hat: float, camera: np.ndarray) -> np.ndarray:
+        """The camera's event (t̂, f(t̂)) as a point of ``obj``'s object frame, ``(3,)``: the
+        object at world time t̂ is eq 13's h = g + R P + (1/γ − 1)(n̂·R P) n̂ over its mesh,
+        so the camera's offset from the origin, Δx = f − g(t̂), is the point
+        P = Rᵀ (Δx + (γ − 1)(Δx·n̂) n̂) (:func:`~terrell.physics.motion.uncontract`, with g,
+        β and R at t̂). For an object at rest or in uniform motion without spin this is the
+        camera's place in the object's rest frame, where the object stands still."""
         t_hat = float(t_hat)
         dx = np.asarray(camera, dtype=np.float64) - obj.position_at(t_hat)
         if not obj.is_static:
             dx = uncontract(dx, obj.velocity_at(t_hat))
-        p = obj.rotation_at(t_hat).T @ dx
+        return obj.rotation_at(t_hat).T @ dx
+
+    @classmethod
+    def camera_outside_body(cls, obj, box: np.ndarray, t_hat: float, camera: np.ndarray) -> bool:
+        """Whether the camera's event lies outside ``obj``'s world tube, tested with its
+        mesh's bounding box ``(2, 3)`` (:meth:`camera_in_object_frame` outside the box), for
+        every kind of motion and spin. (A light ray that enters a closed surface must leave it
+        again before it reaches an event outside the tube, nearer the camera: the surface seen
+        from behind is hidden; docs/conventions.md.)"""
+        p = cls.camera_in_object_frame(obj, t_hat, camera)
         if not np.all(np.isfinite(p)):
             return False
         # a tabulated spin is interpolated between its samples on the GPU: a wider margin
@@ -347,6 +353,36 @@ class MovingObjects:
         scale = 1.0 + float(np.abs(box).max()) + float(np.abs(p).max())
         margin = (1e-3 if tabulated else 1e-5) * scale
         return bool(np.any(p < box[0] - margin) or np.any(p > box[1] + margin))
+
+    def back_face_uniforms(
+        self, obj, gpu, enabled: bool, outside_balls: bool, t_hat: float, camera: np.ndarray
+    ) -> dict[str, object]:
+        """Compute shader (2)'s back-face culling of a closed mesh (``gpu.closed``) with the
+        camera outside the object: outside the balls of :meth:`bounds` (``outside_balls``) or
+        else outside its body (:meth:`camera_outside_body`); ``enabled``:
+        :attr:`Renderer.back_face_culling`. ``u_cull_back`` leaves out the plain triangles
+        whose image turns clockwise; ``u_cull_faces`` (an object at rest or in uniform motion
+        without spin: rigid in its rest frame) also whole faces with the camera behind their
+        planes in that frame, tessellated or not, and the retarded-time solves of the edges
+        between two of them (``u_camera_object``: the camera's place there and a margin for
+        float rounding)."""
+        out: dict[str, object] = {
+            "u_cull_back": 0,
+            "u_cull_faces": 0,
+            "u_camera_object": (0.0, 0.0, 0.0, 0.0),
+        }
+        if not (enabled and gpu.closed):
+            return out
+        if not (outside_balls or self.camera_outside_body(obj, gpu.box, t_hat, camera)):
+            return out
+        out["u_cull_back"] = 1
+        if self.kinds(obj) in (("static", "fixed"), ("uniform", "fixed")):
+            p = self.camera_in_object_frame(obj, t_hat, camera)
+            if np.all(np.isfinite(p)):
+                margin = 1e-5 * (1.0 + float(np.linalg.norm(p)) + float(gpu.radius))
+                out["u_cull_faces"] = 1
+                out["u_camera_object"] = (*(float(c) for c in p), margin)
+        return out
 
     @staticmethod
     def outside_view(bounds: tuple[np.ndarray, float] | None, caps: np.ndarray) -> bool:

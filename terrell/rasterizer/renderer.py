@@ -356,17 +356,16 @@ class Renderer:
                     if plan.culled:
                         self.moving.skip_frame(obj)
                 # a closed mesh seen from outside: its triangles seen from behind are hidden
-                cull_back = (
-                    self.back_face_culling
-                    and plan.gpu.closed
-                    and (
-                        bounds is not None
-                        or self.moving.camera_outside_body(
-                            obj, plan.gpu.box, cam.time, cam.position
-                        )
+                plan.uniforms.update(
+                    self.moving.back_face_uniforms(
+                        obj,
+                        plan.gpu,
+                        self.back_face_culling and not force,  # project(): all factors
+                        bounds is not None,
+                        cam.time,
+                        cam.position,
                     )
                 )
-                plan.uniforms["u_cull_back"] = int(cull_back)
             plans.append(plan)
         self.moving.begin_frame(slots)
         return plans

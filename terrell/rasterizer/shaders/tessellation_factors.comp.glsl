@@ -11,17 +11,22 @@
 
 layout(local_size_x = 64) in;
 
-// Each pass declares only the storage blocks it uses (the triangle pass has 14, the edge pass
-// 5 with the motion table; drivers may allow as few as 16 per stage, llvmpipe does, and
+// Each pass declares only the storage blocks it uses (the triangle pass has 15, the edge pass
+// 7 with the motion table; drivers may allow as few as 16 per stage, llvmpipe does, and
 // count every block a declared function reaches, used or not).
 #include "projected.glsl"
 layout(std430, binding = 1) readonly buffer ProjectedVertices { Projected projected[]; };
 // The edge pass's results: (factor, flags EDGE_*) per edge, the edges as vertex pairs, and per
 // triangle its edges opposite corners 0, 1, 2 (rasterizer/gpu_mesh.py, mesh_edges).
 layout(std430, binding = 17) buffer EdgeFactors { vec2 edge_factors[]; };
+// Per triangle its plane in the object frame (n, n.a) (gpu_mesh.py, face_planes).
+layout(std430, binding = 23) readonly buffer FacePlanes { vec4 face_planes[]; };
 #ifdef EDGE_PASS
 layout(std430, binding = 0) readonly buffer Positions { vec4 positions[]; };
 layout(std430, binding = 18) readonly buffer Edges { uint edges[]; };
+// Per edge its two triangles (the same twice for an edge of one; NO_FACE: more than two)
+layout(std430, binding = 24) readonly buffer EdgeFaces { uvec2 edge_faces[]; };
+const uint NO_FACE = 0xFFFFFFFFu;
 #else
 layout(std430, binding = 2) readonly buffer Triangles { uint triangles[]; };
 layout(std430, binding = 3) writeonly buffer Factors { vec4 factors[]; };
@@ -78,6 +83,17 @@ uniform float u_view_cull_max_spread;  // tolerances.VIEW_CULL_MAX_SPREAD
 uniform int u_cull_back;  // 1: a closed mesh wound counter-clockwise from outside, the camera
                           // outside it (frame_plan.py): its plain triangles seen from behind
                           // are hidden by the surface in front of them
+uniform int u_cull_faces;  // 1: as u_cull_back, and the object rigid in one inertial frame
+                           // (at rest, or uniform motion without spin): whole faces culled
+uniform vec4 u_camera_object;  // the camera's place in that frame (object axes) and a margin
+
+// Whether the plane of triangle t has the camera behind it in the object's rest frame: there
+// the object stands still, light goes in straight lines, and every point of the face sends
+// its light to the camera into the body (seen from behind, hidden; docs/conventions.md).
+bool face_turned_away(uint t) {
+    vec4 plane = face_planes[t];
+    return dot(plane.xyz, u_camera_object.xyz) - plane.w < -u_camera_object.w;
+}
 
 // S' is where the straight edge shows the midpoint: the rasterizer interpolates
 // perspective-correctly, so that is the projection of the clip-space midpoint of the ends (the
@@ -240,6 +256,13 @@ vec2 edge_result(uint a, uint b) {
 void main() {
     uint i = gl_GlobalInvocationID.x;
     if (i < u_count) {
+        if (u_cull_faces != 0) {
+            uvec2 faces = edge_faces[i];
+            if (faces.x != NO_FACE && face_turned_away(faces.x) && face_turned_away(faces.y)) {
+                edge_factors[i] = vec2(1.0, 0.0);  // no triangle on it is drawn: no solve
+                return;
+            }
+        }
         edge_factors[i] = edge_result(edges[2u * i], edges[2u * i + 1u]);
     }
 }
@@ -376,8 +399,8 @@ void main() {
     uint slot = 0u;
     vec4 f = vec4(0.0);
     if (t < u_count) {
-        bool wraps;
-        f = triangle_factors(t, wraps);
+        bool wraps = false;
+        f = (u_cull_faces != 0 && face_turned_away(t)) ? vec4(0.0) : triangle_factors(t, wraps);
         factors[t] = f;
         if (f.x != 0.0 || f.y != 0.0 || f.z != 0.0) {
             bool plain = f.x == 1.0 && f.y == 1.0 && f.z == 1.0 && f.w <= 1.0;
