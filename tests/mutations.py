@@ -44,6 +44,7 @@ DEFAULT_TESTS = (
     "tests/test_scene_loader.py",
     "tests/test_scene_motion.py",
     "tests/test_render.py",
+    "tests/test_deferred_moving.py",
     "tests/test_shading.py",
 )
 
@@ -173,6 +174,20 @@ MUTATIONS = (
         "terrell/rasterizer/shaders/shading.glsl",
         "float specular = ndl > 0.0 ? phong_specular(n, L, v) : 0.0;",
         "float specular = ndl > 0.0 ? phong_specular(n, L, to_camera) : 0.0;",
+    ),
+    Mutation(
+        "deferred-velocity-now",
+        "an accelerated object's deferred records carry its velocity at t^, not at emission",
+        "terrell/rasterizer/shaders/surface.frag.glsl",
+        "frag_motion = vec4(m.beta, m.inv_gamma);",
+        "frag_motion = vec4(motion_at(0.0).beta, motion_at(0.0).inv_gamma);",
+    ),
+    Mutation(
+        "deferred-spin-now",
+        "a spinning object's deferred records carry its normal turned as at t^",
+        "terrell/rasterizer/shaders/surface.frag.glsl",
+        "normal = spin_at(v_delay, m) * v_normal;",
+        "normal = spin_at(0.0, motion_at(0.0)) * v_normal;",
     ),
 )
 

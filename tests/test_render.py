@@ -507,8 +507,8 @@ def test_deferred_shading_equals_shading_in_the_draws(gl, monkeypatch, samples):
     # Objects at rest seen by a moving camera, shaded in the deferred pass from each pixel's
     # direction, normal and material, against the same frame shaded in the draws (per pixel:
     # no corner shading). Two materials (one emits), two lights with specular highlights,
-    # an object in uniform motion (deferred too), a spinning one and a blinking one (both
-    # shaded in their draws) in the same frame.
+    # an object in uniform motion and a spinning one (deferred too, tests/test_deferred_moving.py)
+    # and a blinking one (shaded in its draws) in the same frame.
     sphere = SceneObject.builtin("sphere", 1.2, position=(-1.2, 0.0, -5.0))
     sphere.material = Material(temperature=5000.0, specular=0.8, shininess=30.0)
     cube = SceneObject.builtin("cube", 1.0, position=(1.3, 0.2, -5.5), euler_deg=(20, 30, 0))
@@ -540,7 +540,7 @@ def test_deferred_shading_equals_shading_in_the_draws(gl, monkeypatch, samples):
     assert gl.last_frame_deferred == 0
     monkeypatch.setattr(gl, "deferred_shading", True)
     deferred = gl.render(scene)
-    assert gl.last_frame_deferred == 3  # the sphere, the cube, the mover
+    assert gl.last_frame_deferred == 4  # the sphere, the cube, the mover, the spinner
     # The deferred view vector is the pixel's exact one, the draws' the interpolated v_q: they
     # differ by the tessellation error, which the highlights magnify to ~1.4e-4 of the
     # brightest pixel (a wrong view vector, e.g. the camera-frame direction, differs by 0.7).

@@ -132,11 +132,15 @@ class GLExtras:
         rb = ctypes.c_uint(0)
         self._create_renderbuffers(1, ctypes.byref(rb))
         self._rb_storage_ms(rb.value, samples, GL_DEPTH_COMPONENT32F, size[0], size[1])
-        self._fb_renderbuffer(fbo.glo, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, rb.value)
+        self.attach_depth(fbo, rb.value)
+        return rb.value
+
+    def attach_depth(self, fbo: moderngl.Framebuffer, name: int) -> None:
+        """Attach the depth renderbuffer ``name`` (:meth:`attach_float_depth`) to ``fbo``."""
+        self._fb_renderbuffer(fbo.glo, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, name)
         status = self._fb_status(fbo.glo, GL_FRAMEBUFFER)
         if status != GL_FRAMEBUFFER_COMPLETE:
             raise RenderError(f"float depth framebuffer incomplete (status 0x{status:x})")
-        return rb.value
 
     def delete_renderbuffer(self, name: int) -> None:
         rb = ctypes.c_uint(name)

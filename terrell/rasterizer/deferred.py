@@ -1,10 +1,12 @@
 """The deferred pass: dense objects shaded once per pixel after the draws.
 
-An object at rest seen by a moving camera, or one in uniform motion without spin, can be
-shaded from each pixel's direction, normal and material alone; when it is dense
-(:meth:`DeferredPass.wanted`), its draws write a record per sample instead of a colour, and a
-full-screen pass (deferred.frag.glsl) shades each distinct record of a pixel once, with its
-material from a storage buffer of records (:data:`_DEFERRED_MATERIAL`, by slot).
+An object at rest seen by a moving camera, or a moving one, can be shaded from each pixel's
+direction, the normal at emission, the material and the velocity of its comoving frame at
+emission alone; when it is dense (:meth:`DeferredPass.wanted`), its draws write a record per
+sample instead of a colour (an accelerated object's velocity in a second attachment,
+:meth:`DeferredPass.draw_target`), and a full-screen pass (deferred.frag.glsl) shades each
+distinct record of a pixel once, with its material from a storage buffer of records
+(:data:`_DEFERRED_MATERIAL`, by slot).
 """
 
 from __future__ import annotations
@@ -13,7 +15,6 @@ import moderngl
 import numpy as np
 
 from ..errors import RenderError
-from ..physics.projection import FrameCamera
 from ..scene.model import Scene
 from ..scene.ranges import MAX_LIGHTS
 from ..tolerances import (
@@ -29,6 +30,7 @@ from .targets import RenderTarget
 __all__ = ["DeferredPass"]
 
 _GBUFFER_UNIT = 3  # texture unit of the draws' samples in the deferred pass (2: the 2-D LUT)
+_MOTION_UNIT = 4  # texture unit of their motion attachment (accelerated objects' velocities)
 #: One material record of the deferred pass (std430 layout of DeferredMaterial).
 _DEFERRED_MATERIAL = np.dtype(
     [
@@ -64,15 +66,17 @@ class DeferredPass:
         material: dict,
         gouraud: bool,
         gm: GPUMesh,
-        cam: FrameCamera,
+        target: RenderTarget,
         pass_runs: bool,
     ) -> bool:
         """Whether this object is shaded in the deferred pass (``mode``:
         :attr:`Renderer.deferred_shading`).
 
-        Only an object at rest seen by a moving camera, or one in uniform motion without
-        spin, Phong-shaded and not blinking, can be: its shading needs only each pixel's
-        direction, normal and material (and the object's velocity). ``"auto"`` defers
+        An object at rest seen by a moving camera or a moving one (uniformly, accelerated,
+        spinning), Phong-shaded and not blinking, can be: its shading needs only each pixel's
+        direction, the normal at emission and the material, and the velocity of a moving
+        object's comoving frame at emission (the material's in uniform motion; an accelerated
+        object's draws write it per sample, :meth:`draw_target`). ``"auto"`` defers
         it when the pass runs anyway (``pass_runs``: an object before it was deferred) or when
         its split draws at least DEFERRED_PRIMITIVES_PER_PIXEL primitives per image pixel
         (read from compute shader (2), after the compute pass), or, for a mesh of flat
@@ -84,33 +88,37 @@ class DeferredPass:
             )
         if not mode or gouraud:
             return False
-        kind = motion["u_motion_kind"]
-        if kind == 0 and "u_beta" in motion:
+        if motion["u_motion_kind"] == 0 and "u_beta" in motion:
             return False  # camera and object at rest: the rest-frame colours (direct path)
-        if kind not in (0, 1) or motion.get("u_spin_kind", 0) != 0:
-            return False  # accelerated or spinning: the shading needs each point's delay
         if material["u_blink"][0] > 0.0:
             return False  # its clock needs each point's light-travel delay
         if mode is True or pass_runs:
             return True
         primitives, tessellated = gm.estimated_primitives()
-        pixels = cam.width * cam.height
+        pixels = target.key[0][0] * target.key[0][1]
         if gm.flat_faces and tessellated >= DEFERRED_FLAT_PRIMITIVES_PER_PIXEL * pixels:
             return True  # the pieces of a flat face: one record in the pass
         return primitives >= DEFERRED_PRIMITIVES_PER_PIXEL * pixels
+
+    @staticmethod
+    def draw_target(motion: dict, target: RenderTarget) -> moderngl.Framebuffer:
+        """The framebuffer of a deferred object's draws: with the motion attachment for an
+        accelerated object (its records' velocities, per sample), else the colour's."""
+        return target.motion_fbo() if motion["u_motion_kind"] == 2 else target.fbo
 
     def run(
         self, scene: Scene, target: RenderTarget, frame_uniforms: dict, materials: list[dict]
     ) -> None:
         """Shade the records the draws wrote (deferred.frag.glsl) into the one-sample image."""
         records = np.zeros(len(materials), dtype=_DEFERRED_MATERIAL)
-        is_moving = [int(mat["u_motion_kind"]) != 0 for mat in materials]
+        kinds = [int(mat["u_motion_kind"]) for mat in materials]
         for slot, mat in enumerate(materials):
             records[slot]["phong"] = mat["u_phong"]
-            records[slot]["emission"] = (mat["u_emission"], mat["u_row_emission"], 0.0, 0.0)
+            kind = kinds[slot]  # 2: the velocity per sample, in target.motion
+            records[slot]["emission"] = (mat["u_emission"], mat["u_row_emission"], kind, 0.0)
             records[slot]["rows_reflected"] = np.frombuffer(mat["u_row_reflected"], "i4")
             records[slot]["layers_reflected"] = np.frombuffer(mat["u_layer_reflected"], "i4")
-            if is_moving[slot]:  # uniform motion: the velocity and 1/gamma formed in float64
+            if kind == 1:  # uniform motion: the velocity and 1/gamma formed in float64
                 velocity = mat["u_object_velocity"]
                 records[slot]["motion"] = (*velocity, mat["u_object_inv_gamma"])
             else:
@@ -122,6 +130,7 @@ class DeferredPass:
         self._records.write(records.tobytes())
         self._records.bind_to_storage_buffer(16)
         samples = target.allocated_samples
+        accelerated = 2 in kinds
         prog = self.programs.program(
             "fullscreen.vert.glsl",
             "deferred.frag.glsl",
@@ -129,8 +138,9 @@ class DeferredPass:
                 "u_motion_kind": 0,
                 "u_n_lights": len(scene.lights),
                 "SAMPLES": samples,
-                "DEFERRED_MOVING": int(any(is_moving)),  # the branches the records need
-                "DEFERRED_REST": int(not all(is_moving)),
+                "DEFERRED_MOVING": int(any(kinds)),  # the branches the records need
+                "DEFERRED_REST": int(not all(kinds)),
+                "DEFERRED_ACCELERATED": int(accelerated),
             },
             defines=("DEFERRED_RESOLVE", *effect_defines(scene)),
         )
@@ -139,6 +149,9 @@ class DeferredPass:
         set_uniform_on(prog, "u_gbuffer", _GBUFFER_UNIT)
         set_uniform_on(prog, "u_record_merge", DEFERRED_NORMAL_MERGE)
         target.color.use(_GBUFFER_UNIT)
+        if accelerated:
+            set_uniform_on(prog, "u_gbuffer_motion", _MOTION_UNIT)
+            target.motion.use(_MOTION_UNIT)
         target.shaded_output().use()
         self.ctx.disable(moderngl.DEPTH_TEST)
         vao = self._vaos.get(id(prog))

@@ -13,13 +13,13 @@ from __future__ import annotations
 
 import moderngl
 
-from ..physics.projection import FrameCamera
 from ..scene.model import Scene
 from .compute_pass import all_at_rest
 from .context import GLExtras
 from .effects import effect_defines
 from .frame_plan import ObjectPlan
 from .programs import ShaderVariants, set_uniform_on
+from .targets import RenderTarget
 
 __all__ = ["DrawPass"]
 
@@ -119,12 +119,12 @@ class DrawPass:
         plans: list[ObjectPlan],
         looks: list,
         frame_uniforms: dict,
-        cam: FrameCamera,
+        target: RenderTarget,
         wire: bool,
         renderer,
     ) -> list[dict[str, object]]:
-        """Draw every planned object (its primitives query around its draw); returns the
-        materials of those shaded in the deferred pass, by slot."""
+        """Draw every planned object (its primitives query around its draw) into ``target``;
+        returns the materials of those shaded in the deferred pass, by slot."""
         ctx = self.ctx
         ctx.patch_vertices = 3
         gouraud = getattr(scene.image, "shading", "phong") == "gouraud"
@@ -145,7 +145,13 @@ class DrawPass:
             emits = float(mat["u_emission"]) > 0.0
             draw = gm.draw_direct if plan.direct else gm.draw
             deferred = albedo is None and renderer.deferred.wanted(
-                renderer.deferred_shading, motion, mat, gouraud, gm, cam, bool(deferred_materials)
+                renderer.deferred_shading,
+                motion,
+                mat,
+                gouraud,
+                gm,
+                target,
+                bool(deferred_materials),
             )
             constants = self.constants(
                 motion,
@@ -166,8 +172,13 @@ class DrawPass:
             if cull:  # the others' culling) the direct path's: the rasterizer's
                 ctx.front_face, ctx.cull_face = "ccw", "back"
                 ctx.enable(moderngl.CULL_FACE)
+            fbo = renderer.deferred.draw_target(motion, target) if deferred else target.fbo
+            if fbo is not target.fbo:
+                fbo.use()
             with self.query(plan.index):
                 draw(prog)
+            if fbo is not target.fbo:
+                target.fbo.use()
             if cull:
                 ctx.disable(moderngl.CULL_FACE)
             if wire:

@@ -143,8 +143,8 @@ class Renderer:
         #: Camera and object at rest: draw the mesh directly, projected in the vertex stage,
         #: without the compute passes (False: always through them, as when anything moves).
         self.direct_at_rest = True
-        #: Shade objects at rest seen by a moving camera, and objects in uniform motion
-        #: without spin (Phong, not blinking), in a deferred pass after the draws, once per
+        #: Shade objects at rest seen by a moving camera, and moving objects (Phong, not
+        #: blinking; deferred.py), in a deferred pass after the draws, once per
         #: distinct record of each pixel, instead of in their draws: True, False, or "auto"
         #: (the default): when an object's split draws many primitives per pixel
         #: (tolerances.DEFERRED_PRIMITIVES_PER_PIXEL; DEFERRED_FLAT_PRIMITIVES_PER_PIXEL
@@ -536,7 +536,7 @@ class Renderer:
             self._run_compute(plans, cam, cam_uniforms, mode)
             self._begin_frame(scene, target)
             with profile.stage("draw"):
-                deferred = self.draw.run(scene, plans, looks, frame_uniforms, cam, wire, self)
+                deferred = self.draw.run(scene, plans, looks, frame_uniforms, target, wire, self)
             with profile.stage("sky"):  # behind the objects (rasterizer/sky.py)
                 self.sky.draw(scene, target.fbo, frame_uniforms)
             if deferred:

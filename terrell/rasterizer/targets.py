@@ -29,6 +29,7 @@ class RenderTarget:
         self.fbo = ctx.framebuffer([self.color], self.depth_placeholder)
         self.depth = gl.attach_float_depth(self.fbo, size, samples)
         self.resolved_color = self.resolved = None
+        self.motion = self._motion_fbo = None  # motion_fbo(), made on first use
         self._readback: np.ndarray | None = None  # read()'s buffer
         if samples > 0:
             self._make_resolved()
@@ -36,6 +37,19 @@ class RenderTarget:
     def _make_resolved(self) -> None:
         self.resolved_color = self.ctx.texture(self.key[0], 4, dtype="f4")
         self.resolved = self.ctx.framebuffer([self.resolved_color])
+
+    def motion_fbo(self) -> moderngl.Framebuffer:
+        """The framebuffer of the draws of accelerated objects shaded in the deferred pass:
+        the colour and depth attachments and, second, :attr:`motion` (per sample: the velocity
+        of the comoving frame at emission, (beta, 1/gamma), of the record in the colour)."""
+        if self._motion_fbo is None:
+            samples = self.key[1]
+            self.motion = self.ctx.texture(self.key[0], 4, samples=samples, dtype="f4")
+            self._motion_fbo = self.ctx.framebuffer(
+                [self.color, self.motion], self.depth_placeholder
+            )
+            self.gl.attach_depth(self._motion_fbo, self.depth)
+        return self._motion_fbo
 
     def shaded_output(self) -> moderngl.Framebuffer:
         """The one-sample framebuffer the deferred pass writes the image into."""
@@ -66,9 +80,17 @@ class RenderTarget:
         return self._readback[::-1].copy()  # GL rows start at the bottom
 
     def release(self) -> None:
-        self.fbo.release()
+        for fbo in (self.fbo, self._motion_fbo):
+            if fbo is not None:
+                fbo.release()
         self.gl.delete_renderbuffer(self.depth)
-        for obj in (self.color, self.depth_placeholder, self.resolved, self.resolved_color):
+        for obj in (
+            self.color,
+            self.motion,
+            self.depth_placeholder,
+            self.resolved,
+            self.resolved_color,
+        ):
             if obj is not None:
                 obj.release()
 

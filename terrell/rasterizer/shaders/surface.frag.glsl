@@ -20,7 +20,14 @@ flat in int v_triangle;
 in vec3 v_albedo;
 in vec3 v_uv;
 #endif
-out vec4 frag_color;
+layout(location = 0) out vec4 frag_color;
+#if defined(CONST_u_deferred) && CONST_u_deferred == 1 && CONST_u_motion_kind == 2
+// An accelerated object's deferred record goes on in a second attachment: the velocity of the
+// object's comoving frame at the point's emission (beta, 1/gamma), which differs per point
+// (targets.py: RenderTarget.motion_fbo; deferred.frag.glsl reads it per sample).
+#define DEFERRED_MOTION_OUTPUT
+layout(location = 1) out vec4 frag_motion;
+#endif
 const float SHADED = -1.0;  // alpha of a shaded colour; records carry their slot (>= 0)
 
 layout(std430, binding = 7) readonly buffer PlainList { uint plain_list[]; };
@@ -103,12 +110,20 @@ void main() {
         return;
     }
     if (u_deferred != 0) {
-        // An object at rest seen by a moving camera, or in uniform motion without spin: its
-        // shading depends on the pixel's direction, the normal and the material (and the
-        // velocity) only, so the deferred pass shades it once per pixel record instead of
-        // once per covered pixel block per triangle. The normal in world axes (comoving
-        // frame): a moving object's fixed orientation is applied here.
-        vec3 normal = u_motion_kind == 0 ? v_normal : u_rotation * v_normal;
+        // The shading depends on the pixel's direction, the point's normal at emission
+        // (world axes, comoving frame), the material and the velocity of the comoving frame
+        // at emission only, so the deferred pass shades it once per pixel record instead of
+        // once per covered pixel block per triangle. Here, as surface_xyz_seen does: the spin
+        // at the point's delay is applied to the normal, and an accelerated object's velocity
+        // there goes into the second attachment (uniform motion: the material's).
+        vec3 normal = v_normal;
+        if (u_motion_kind != 0) {
+            MotionState m = motion_at(v_delay);
+            normal = spin_at(v_delay, m) * v_normal;
+#ifdef DEFERRED_MOTION_OUTPUT
+            frag_motion = vec4(m.beta, m.inv_gamma);
+#endif
+        }
         frag_color = vec4(normal, float(u_deferred_slot));
         return;
     }
