@@ -249,8 +249,8 @@ def _parser() -> argparse.ArgumentParser:
         "--deferred-shading",
         choices=("auto", "on", "off"),
         default="auto",
-        help="shade objects at rest or in uniform motion in a pass after the draws "
-        "(auto: for dense meshes)",
+        help="shade objects in a pass after the draws, not in them (auto: dense meshes; "
+        "never textured, Gouraud-shaded or blinking ones)",
     )
 
     add_effects_arguments(r)
