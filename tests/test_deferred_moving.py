@@ -135,9 +135,9 @@ def test_a_mix_of_deferred_kinds_in_one_frame(gl, monkeypatch, samples):
 
 def test_auto_defers_dense_accelerated_objects(gl, monkeypatch):
     # "auto": the dense smooth sphere in hyperbolic motion draws more than
-    # DEFERRED_PRIMITIVES_PER_PIXEL primitives per pixel and is deferred, the keyframed cube
-    # after it with it (the pass runs anyway); the coarse orbiting sphere before it stays in
-    # its draws. The picture is the forward one.
+    # DEFERRED_PRIMITIVES_PER_PIXEL primitives per pixel, so the frame is deferred: the
+    # coarse orbiting sphere before it and the keyframed cube after it with it. The picture
+    # is the forward one.
     from terrell.scene.meshes import uv_sphere
     from terrell.tolerances import DEFERRED_PRIMITIVES_PER_PIXEL
 
@@ -147,7 +147,7 @@ def test_auto_defers_dense_accelerated_objects(gl, monkeypatch):
     width, height = 96, 64
     scene = _frame([coarse, dense, _keyframed()], samples=4, width=width, height=height)
     in_draws, auto = _both_ways(gl, monkeypatch, scene, "auto")
-    assert gl.last_frame_deferred == 2
+    assert gl.last_frame_deferred == 3
     primitives = [o.primitives for o in gl.render(scene).objects]
     assert primitives[0] < DEFERRED_PRIMITIVES_PER_PIXEL * width * height < primitives[1]
     compare_images("deferred-auto", auto, in_draws, AGREE * float(in_draws.max()))

@@ -598,9 +598,9 @@ def test_wireframe_lines_cover_whole_pixels_with_msaa(gl, velocity):
 
 
 def test_auto_deferred_shading_defers_dense_objects(gl, monkeypatch):
-    # "auto" (the default) defers an object at rest once its split draws at least
-    # DEFERRED_PRIMITIVES_PER_PIXEL primitives per pixel; an object after it in the same frame
-    # is deferred too (the pass runs anyway), one before it is not.
+    # "auto" (the default) defers the objects at rest of a frame once their splits together
+    # draw at least DEFERRED_PRIMITIVES_PER_PIXEL primitives per pixel: all of them, in
+    # whatever order (the pass runs once for all).
     from terrell.errors import RenderError
     from terrell.tolerances import DEFERRED_PRIMITIVES_PER_PIXEL
 
@@ -613,10 +613,11 @@ def test_auto_deferred_shading_defers_dense_objects(gl, monkeypatch):
     assert dense.mesh.n_triangles > DEFERRED_PRIMITIVES_PER_PIXEL * size[0] * size[1]
     gl.render(_scene([small], camera, [SUN]), size=size, tessellation="off")
     assert gl.last_frame_deferred == 0
-    gl.render(_scene([small, dense], camera, [SUN]), size=size, tessellation="off")
-    assert gl.last_frame_deferred == 1  # the grid
-    gl.render(_scene([dense, small], camera, [SUN]), size=size, tessellation="off")
-    assert gl.last_frame_deferred == 2  # the grid, then the sphere with it
+    gl.render(_scene([small, small], camera, [SUN]), size=size, tessellation="off")
+    assert gl.last_frame_deferred == 0  # together still below the threshold
+    for objects in ([small, dense], [dense, small]):
+        gl.render(_scene(objects, camera, [SUN]), size=size, tessellation="off")
+        assert gl.last_frame_deferred == 2  # the grid, and the sphere with it
     monkeypatch.setattr(gl, "deferred_shading", "sometimes")
     with pytest.raises(RenderError, match="deferred_shading"):
         gl.render(_scene([small], camera, [SUN]))

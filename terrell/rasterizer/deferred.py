@@ -1,12 +1,12 @@
-"""The deferred pass: dense objects shaded once per pixel after the draws.
+"""The deferred pass: dense frames' objects shaded once per pixel after the draws.
 
 An object at rest seen by a moving camera, or a moving one, can be shaded from each pixel's
 direction, the normal at emission, the material and the velocity of its comoving frame at
-emission alone; when it is dense (:meth:`DeferredPass.wanted`), its draws write a record per
-sample instead of a colour (an accelerated object's velocity in a second attachment,
-:meth:`DeferredPass.draw_target`), and a full-screen pass (deferred.frag.glsl) shades each
-distinct record of a pixel once, with its material from a storage buffer of records
-(:data:`_DEFERRED_MATERIAL`, by slot).
+emission alone; when the frame is dense (:meth:`DeferredPass.frame_wants`), its draws write
+a record per sample instead of a colour (an accelerated object's velocity in a second
+attachment, :meth:`DeferredPass.draw_target`), and a full-screen pass (deferred.frag.glsl)
+shades each distinct record of a pixel once, with its material from a storage buffer of
+records (:data:`_DEFERRED_MATERIAL`, by slot).
 """
 
 from __future__ import annotations
@@ -60,27 +60,16 @@ class DeferredPass:
             self._records = None
 
     @staticmethod
-    def wanted(
-        mode: bool | str,
-        motion: dict,
-        material: dict,
-        gouraud: bool,
-        gm: GPUMesh,
-        target: RenderTarget,
-        pass_runs: bool,
-    ) -> bool:
-        """Whether this object is shaded in the deferred pass (``mode``:
-        :attr:`Renderer.deferred_shading`).
+    def can_defer(mode: bool | str, motion: dict, material: dict, gouraud: bool) -> bool:
+        """Whether this object may be shaded in the deferred pass (``mode``:
+        :attr:`Renderer.deferred_shading`, not False).
 
         An object at rest seen by a moving camera or a moving one (uniformly, accelerated,
         spinning), Phong-shaded and not blinking, can be: its shading needs only each pixel's
         direction, the normal at emission and the material, and the velocity of a moving
         object's comoving frame at emission (the material's in uniform motion; an accelerated
-        object's draws write it per sample, :meth:`draw_target`). ``"auto"`` defers
-        it when the pass runs anyway (``pass_runs``: an object before it was deferred) or when
-        its split draws at least DEFERRED_PRIMITIVES_PER_PIXEL primitives per image pixel
-        (read from compute shader (2), after the compute pass), or, for a mesh of flat
-        faces, once its tessellated triangles make DEFERRED_FLAT_PRIMITIVES_PER_PIXEL.
+        object's draws write it per sample, :meth:`draw_target`). (A textured one is shaded
+        in its draws: the caller's check.)
         """
         if mode not in (True, False, "auto"):
             raise RenderError(
@@ -90,15 +79,29 @@ class DeferredPass:
             return False
         if motion["u_motion_kind"] == 0 and "u_beta" in motion:
             return False  # camera and object at rest: the rest-frame colours (direct path)
-        if material["u_blink"][0] > 0.0:
-            return False  # its clock needs each point's light-travel delay
-        if mode is True or pass_runs:
+        return not material["u_blink"][0] > 0.0  # a blinking clock needs each point's delay
+
+    @staticmethod
+    def frame_wants(mode: bool | str, candidates: list[GPUMesh], target: RenderTarget) -> bool:
+        """Whether the frame shades its ``candidates`` (the meshes of the objects that
+        :meth:`can_defer`) in the deferred pass: always for ``mode`` True; for ``"auto"``
+        when their splits together draw at least DEFERRED_PRIMITIVES_PER_PIXEL primitives per
+        image pixel (read from compute shader (2), after the compute pass), or when one mesh
+        of flat faces has tessellated triangles making DEFERRED_FLAT_PRIMITIVES_PER_PIXEL
+        (the pieces of a flat face: one record in the pass). The pass costs about the same
+        per pixel for one object or many, so the objects' sum decides, for all of them."""
+        if not candidates:
+            return False
+        if mode is True:
             return True
-        primitives, tessellated = gm.estimated_primitives()
         pixels = target.key[0][0] * target.key[0][1]
-        if gm.flat_faces and tessellated >= DEFERRED_FLAT_PRIMITIVES_PER_PIXEL * pixels:
-            return True  # the pieces of a flat face: one record in the pass
-        return primitives >= DEFERRED_PRIMITIVES_PER_PIXEL * pixels
+        total = 0
+        for gm in candidates:
+            primitives, tessellated = gm.estimated_primitives()
+            if gm.flat_faces and tessellated >= DEFERRED_FLAT_PRIMITIVES_PER_PIXEL * pixels:
+                return True
+            total += primitives
+        return total >= DEFERRED_PRIMITIVES_PER_PIXEL * pixels
 
     @staticmethod
     def draw_target(motion: dict, target: RenderTarget) -> moderngl.Framebuffer:

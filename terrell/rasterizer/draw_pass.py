@@ -129,7 +129,18 @@ class DrawPass:
         ctx.patch_vertices = 3
         gouraud = getattr(scene.image, "shading", "phong") == "gouraud"
         deferred_materials: list[dict[str, object]] = []  # by slot
-        for plan, look in zip(plans, looks, strict=True):
+        mode = renderer.deferred_shading
+        can_defer = [
+            look is not None
+            and look[1] is None  # a textured object is shaded in its draws
+            and renderer.deferred.can_defer(mode, plan.motion, look[0], gouraud)
+            for plan, look in zip(plans, looks, strict=True)
+        ]
+        defer = renderer.deferred.frame_wants(
+            mode, [p.gpu for p, c in zip(plans, can_defer, strict=True) if c], target
+        )
+        for plan, look, deferred in zip(plans, looks, can_defer, strict=True):
+            deferred = deferred and defer
             if look is None:  # unseen or culled: an empty query keeps the stats in order
                 with self.query(plan.index):
                     pass
@@ -144,15 +155,6 @@ class DrawPass:
                 renderer.albedo.bind(albedo)
             emits = float(mat["u_emission"]) > 0.0
             draw = gm.draw_direct if plan.direct else gm.draw
-            deferred = albedo is None and renderer.deferred.wanted(
-                renderer.deferred_shading,
-                motion,
-                mat,
-                gouraud,
-                gm,
-                target,
-                bool(deferred_materials),
-            )
             constants = self.constants(
                 motion,
                 gouraud and albedo is None,

@@ -189,7 +189,7 @@ class GPUMesh:
             self.positions = ctx.buffer(np.hstack([pos, np.ones((n, 1), "f4")]).tobytes())
             self.normals = ctx.buffer(np.hstack([nrm, np.zeros((n, 1), "f4")]).tobytes())
             self.radius = float(np.linalg.norm(mesh.positions, axis=1).max()) if n else 0.0
-            #: most triangles are flat (deferred shading's density threshold, DeferredPass.wanted)
+            #: most triangles are flat (the deferred pass's density threshold: frame_wants)
             self.flat_faces = flat_triangle_fraction(mesh) >= 0.5
             #: a closed surface wound counter-clockwise from outside (back-face culling)
             self.closed = closed_outward(mesh)
