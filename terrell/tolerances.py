@@ -67,6 +67,13 @@ RETARDED_TIME_NEWTON_MAX_ITERATIONS = 50
 #: Samples of the GPU motion table (g, beta, tau, R at equally spaced world times).
 MOTION_TABLE_SAMPLES = 1024
 
+#: The float32 retarded-time path (motion.glsl) against the float64 one and the NumPy solver:
+#: a delay within RETARDED_SINGLE_DELAY_ABS + RETARDED_SINGLE_REL d, an emission offset within
+#: RETARDED_SINGLE_DELAY_ABS + RETARDED_SINGLE_REL |r| (8 float32 ulps relative; eq 15's δ
+#: absolute). Direction errors follow: below 1e-6 rad, far under a pixel.
+RETARDED_SINGLE_DELAY_ABS = 1e-4
+RETARDED_SINGLE_REL = 1e-6
+
 #: Triangles drawn untessellated whose every edge is shorter than this on screen (pixels) are
 #: shaded at their corners and the colour interpolated (relativistic Gouraud), even with Phong
 #: shading: the fragment stage runs once per pixel anyway, so per-pixel shading of a triangle

@@ -259,6 +259,20 @@ def test_closed_form_solver_is_accepted_for_uniform_motion():
     assert loads_scene(text + "[objects.spin]\nrate = 0\n").retarded_time.solver == "closed-form"
 
 
+@pytest.mark.parametrize("precision", ["single", "double"])
+def test_precision_loads_and_defaults_to_single(precision: str):
+    assert loads_scene(CAM + OBJ).retarded_time.precision == "single"
+    text = f'[retarded_time]\nprecision = "{precision}"\n' + CAM + OBJ
+    assert loads_scene(text).retarded_time.precision == precision
+
+
+def test_precision_is_validated_in_python_scenes():
+    scene = loads_scene(CAM + OBJ)
+    scene.retarded_time.precision = "quad"
+    with pytest.raises(SceneError, match="retarded_time.precision"):
+        scene.validate()
+
+
 @pytest.mark.parametrize("solver", RETARDED_TIME_SOLVERS)
 @pytest.mark.parametrize("guess", RETARDED_TIME_GUESSES)
 def test_every_solver_and_guess_loads(solver: str, guess: str):
@@ -306,7 +320,8 @@ ERRORS = [
     (
         RT + "method = 'newton'\n" + CAM + OBJ,
         "retarded_time.method",
-        "unknown field (expected one of: solver, initial_guess, tolerance, max_iterations)",
+        "unknown field (expected one of: solver, initial_guess, tolerance, max_iterations, "
+        "precision)",
     ),
     (
         RT + "solver = 'bisection'\n" + CAM + OBJ,
@@ -314,6 +329,12 @@ ERRORS = [
         "unknown solver 'bisection' (expected one of: auto, closed-form, newton, fixed-point)",
     ),
     (RT + "solver = 2\n" + CAM + OBJ, "retarded_time.solver", "must be a string"),
+    (
+        RT + "precision = 'half'\n" + CAM + OBJ,
+        "retarded_time.precision",
+        "unknown precision 'half' (expected one of: single, double)",
+    ),
+    (RT + "precision = 32\n" + CAM + OBJ, "retarded_time.precision", "must be a string"),
     (
         RT + "initial_guess = 'zero'\n" + CAM + OBJ,
         "retarded_time.initial_guess",

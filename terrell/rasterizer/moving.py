@@ -8,6 +8,7 @@ shifting; going back in time or changing the mesh forgets the history.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import moderngl
@@ -68,6 +69,8 @@ class _History:
     table_in_use: bool = False  # this frame's motion is tabulated (else closed form)
     motion_table: MotionTable | None = None  # this frame's (float64: culling, the next frame)
     uploaded: object = None  # the MotionTable.data in ``table``
+    uploaded_base: int | None = None  # its sample row 0 is relative to (None: absolute)
+    table_base: int | None = None  # this frame's base sample for the float32 path
     table_of: tuple | None = None  # (motion, spin, radius) of ``motion_table``
 
     def release(self) -> None:
@@ -192,14 +195,6 @@ class MovingObjects:
                 table = MotionTable.for_frame(previous, motion, spin, radius, f, t_hat)
             except UnresolvedMotion as exc:
                 raise ObjectSceneError(obj, exc.field, str(exc)) from None
-            if state.uploaded is not table.data:  # a new table (a reused one is on the GPU)
-                data = np.ascontiguousarray(table.data, dtype="f4").tobytes()
-                if state.table is None or state.table.size != len(data):
-                    if state.table is not None:
-                        state.table.release()
-                    state.table = self.ctx.buffer(reserve=len(data))
-                state.table.write(data)
-                state.uploaded = table.data
             state.table_in_use = True
             state.motion_table = table
             state.table_of = (motion, spin, radius)  # compared by identity
@@ -211,6 +206,10 @@ class MovingObjects:
                 u_table_start=table.start,
                 u_table_step=table.step,
             )
+        solver = self.solver_for(obj, settings)
+        single = self._float_path(obj, state, u, motion_kind, spin_kind, settings)
+        if motion_kind == "tabulated":
+            self._upload_table(state, single)
         # Retarded-time solver and the paper's initial guesses.
         if state.times and t_hat < state.times[0]:
             state.times.clear()  # going back in time: the history means nothing
@@ -222,7 +221,7 @@ class MovingObjects:
         else:
             extrapolation = 0.0
         u.update(
-            u_solver=SOLVER_CODE[self.solver_for(obj, settings)],
+            u_solver=SOLVER_CODE[solver],
             u_delta=float(getattr(settings, "tolerance", 1e-4)),
             u_max_iterations=int(getattr(settings, "max_iterations", 1000)),
             u_initial_guess=GUESS_CODE[getattr(settings, "initial_guess", "extrapolate")],
@@ -234,6 +233,83 @@ class MovingObjects:
         if advance and not same_frame:
             state.times = [t_hat, *state.times][:2]
         return u
+
+    def _float_path(
+        self, obj, state: _History, u: dict, motion_kind: str, spin_kind: str, settings
+    ) -> bool:
+        """Whether ``obj``'s retarded time runs in float32 (motion.glsl, ``retarded_time.
+        precision``); sets the reference uniforms of the float path, or ``u_retarded_double``
+        for the float64 one.
+
+        The reference delay d_ref is the origin's retarded delay (uniform motion, closed
+        form) or the middle of the frame's delay window (tabulated); r_ref, τ_ref, the spin's
+        phase and F_ref = d_ref − |r_ref| are formed here in float64.
+        """
+        if getattr(settings, "precision", "single") == "double":
+            u["u_retarded_double"] = 1
+            return False
+        spin = getattr(obj, "spin", None)
+        rate = float(np.float32(spin.rate)) if spin_kind == "constant" else 0.0
+        table = state.motion_table
+        if motion_kind == "uniform":
+            origin = np.asarray(u["u_origin_now"], dtype=np.float64)
+            beta = np.asarray(u["u_object_velocity"], dtype=np.float64)
+            inv_gamma = float(u["u_object_inv_gamma"])
+            b, c, a = float(beta @ origin), float(origin @ origin), inv_gamma * inv_gamma
+            root = math.sqrt(b * b + a * c)
+            d_ref = (root - b) / a if b <= 0.0 else c / (b + root)
+            r_ref = origin - beta * d_ref
+            tau_ref = float(u["u_proper_time_now"]) - d_ref * inv_gamma
+            lo, hi = -d_ref, 1e30
+        else:
+            d_ref = 0.5 * (table.window[0] + table.window[1])
+            ref = table.state_at(np.array([d_ref]))
+            r_ref, tau_ref = ref["origin"][0], float(ref["proper_time"][0])
+            lo, hi = table.start - d_ref, table.start + table.step * (table.samples - 1) - d_ref
+            at = (d_ref - table.start) / table.step
+            index = int(min(max(math.floor(at), 0), table.samples - 2))
+            base = state.uploaded_base
+            if state.uploaded is not table.data or base is None:
+                base = int(min(max(round(at), 0), table.samples - 1))
+            state.table_base = base
+            offset = np.append(table.data[0, base, :3] + np.asarray(table.shift) - r_ref, 0.0)
+            offset[3] = table.data[0, base, 3] - tau_ref
+            u.update(
+                u_ref_index=index,
+                u_ref_fraction=float(at - index),
+                u_table_offset=tuple(float(c) for c in offset),
+            )
+        r_len = float(np.linalg.norm(r_ref))
+        phase = (rate * tau_ref) % (2.0 * math.pi)
+        u.update(
+            u_ref_delay=float(d_ref),
+            u_ref_origin=tuple(float(c) for c in r_ref),
+            u_ref_length=r_len,
+            u_ref_residual=float(d_ref - r_len),
+            u_ref_proper_time=float(tau_ref),
+            u_ref_spin_phase=float(phase),
+            u_ref_window=(float(lo), float(hi)),
+        )
+        return True
+
+    def _upload_table(self, state: _History, single: bool) -> None:
+        """Upload this frame's motion table where the GPU does not hold it: as it is for the
+        float64 path, row 0 less its sample ``state.table_base`` for the float32 one."""
+        table = state.motion_table
+        base = state.table_base if single else None
+        if state.uploaded is table.data and state.uploaded_base == base:
+            return  # a reused table is on the GPU
+        data = np.array(table.data, dtype=np.float64)
+        if base is not None:
+            data[0] -= table.data[0, base]
+        data = np.ascontiguousarray(data, dtype="f4").tobytes()
+        if state.table is None or state.table.size != len(data):
+            if state.table is not None:
+                state.table.release()
+            state.table = self.ctx.buffer(reserve=len(data))
+        state.table.write(data)
+        state.uploaded = table.data
+        state.uploaded_base = base
 
     @staticmethod
     def _spin_check_points(obj) -> np.ndarray:

@@ -307,6 +307,8 @@ class Renderer:
         if kind != 0:
             constants["u_spin_kind"] = int(obj_uniforms["u_spin_kind"])
             constants["u_solver"] = int(obj_uniforms["u_solver"])
+            if obj_uniforms.get("u_retarded_double"):  # motion.glsl's float64 path
+                constants["u_retarded_double"] = 1
         if cam_uniforms["u_beta"] == 0.0:
             constants["u_beta"] = 0.0
         return constants

@@ -37,6 +37,7 @@ from .model import (
     MAX_IMAGE_SIZE,
     MSAA_SAMPLES,
     RETARDED_TIME_GUESSES,
+    RETARDED_TIME_PRECISIONS,
     RETARDED_TIME_SOLVERS,
     SHADING_MODES,
     TESSELLATION_MODES,
@@ -103,7 +104,7 @@ IMAGE_FIELDS = (
     "max_tessellation",
     "shading",
 )
-RETARDED_TIME_FIELDS = ("solver", "initial_guess", "tolerance", "max_iterations")
+RETARDED_TIME_FIELDS = ("solver", "initial_guess", "tolerance", "max_iterations", "precision")
 ANIMATION_FIELDS = ("start", "end", "fps", "speed")
 CAMERA_FIELDS = ("time", "position", "velocity", "forward", "up", "fov_y", "near", "keyframes")
 KEYFRAME_FIELDS = ("time", "position", "velocity", "forward", "up")
@@ -456,6 +457,13 @@ def _retarded_time(value: Any) -> RetardedTimeSettings:
         tolerance=_get(t, "tolerance", w, d.tolerance, _real(low=0.0, low_open=True)),
         max_iterations=_get(
             t, "max_iterations", w, d.max_iterations, lambda v, f: check_int(v, f, low=1)
+        ),
+        precision=_get(
+            t,
+            "precision",
+            w,
+            d.precision,
+            lambda v, f: check_choice(v, f, RETARDED_TIME_PRECISIONS, "precision"),
         ),
     )
 

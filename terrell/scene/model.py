@@ -107,6 +107,8 @@ SHADING_MODES = ("phong", "gouraud")
 RETARDED_TIME_SOLVERS = ("auto", *SOLVERS)
 #: Values of ``retarded_time.initial_guess`` (paper §4: guesses 1, 2 and 3).
 RETARDED_TIME_GUESSES = tuple(INITIAL_GUESSES)
+#: Values of ``retarded_time.precision``: the GPU iteration's arithmetic (motion.glsl).
+RETARDED_TIME_PRECISIONS = ("single", "double")
 #: Allowed MSAA sample counts (``image.samples``).
 MSAA_SAMPLES = (1, 2, 4, 8)
 #: Largest image width or height, in pixels.
@@ -213,12 +215,17 @@ class RetardedTimeSettings:
         δ of eq 15: stop when successive times differ by less than this; > 0.
     max_iterations : int
         Iteration cap per vertex, >= 1.
+    precision : str
+        Arithmetic of the GPU's retarded-time iteration: ``"single"`` (float32, in delays
+        and positions relative to a float64 reference per object; docs/retarded-time.md
+        gives its measured accuracy) or ``"double"`` (float64 in absolute delays).
     """
 
     solver: str = "auto"
     initial_guess: str = "extrapolate"
     tolerance: float = RETARDED_TIME_DELTA
     max_iterations: int = RETARDED_TIME_MAX_ITERATIONS
+    precision: str = "single"
 
     def solver_for(self, obj: SceneObject) -> str:
         """The solver to use for ``obj``: ``solver``, with ``"auto"`` resolved.
@@ -1293,6 +1300,7 @@ def _validate_retarded_time(rt: RetardedTimeSettings, objects: Sequence[Any]) ->
     )
     check_real(rt.tolerance, "retarded_time.tolerance", low=0.0, low_open=True)
     check_int(rt.max_iterations, "retarded_time.max_iterations", low=1)
+    check_choice(rt.precision, "retarded_time.precision", RETARDED_TIME_PRECISIONS, "precision")
     if solver == "closed-form":
         for i, obj in enumerate(objects):
             if not _has_linear_vertices(obj):
