@@ -182,6 +182,8 @@ class BenchSettings:
         ``retarded_time.solver`` of table 2's scenes (``"auto"``: the renderer's default).
     frame_step : float
         World time between frames (c = 1; the frames of ``terrell experiment``: 1/30).
+    precision : str or None
+        ``retarded_time.precision`` of every row's scene (None: the scene's own).
     """
 
     size: tuple[int, int] = (1280, 720)
@@ -192,6 +194,7 @@ class BenchSettings:
     coverage: bool = True
     solver: str = "auto"
     frame_step: float = 1.0 / 30.0
+    precision: str | None = None
 
     @classmethod
     def quick(cls, size: tuple[int, int] | None = None, frames: int | None = None) -> BenchSettings:
@@ -536,6 +539,10 @@ def cases(
         from .bench_stages import table4_cases
 
         out.extend(table4_cases(settings, objects))
+    if settings.precision is not None:
+        for case in out:
+            rt = dataclasses.replace(case.scene.retarded_time, precision=settings.precision)
+            case.scene = case.scene.replace(retarded_time=rt)
     return out
 
 
@@ -950,6 +957,8 @@ def format_machine(machine: dict[str, Any], settings: BenchSettings) -> str:
     ]
     if settings.train_cars != 10:
         lines.append(f"train: {settings.train_cars} car(s) instead of the paper's 10")
+    if settings.precision is not None:
+        lines.append(f"retarded_time.precision = {settings.precision!r} in every scene")
     return "\n".join(lines)
 
 
@@ -1016,6 +1025,7 @@ def main(
     objects: Sequence[str] | None = None,
     stream=None,
     save_json: str | os.PathLike | None = None,
+    precision: str | None = None,
 ) -> int:
     """``terrell bench``: print the tables (Markdown) or, with ``as_json``, one JSON object
     ``{"machine": ..., "settings": ..., "seconds": ..., "records": [...]}``; returns 0.
@@ -1035,6 +1045,7 @@ def main(
         settings.warmup = warmup
     if samples is not None:
         settings.samples = samples
+    settings.precision = precision
     if settings.frames < 1 or settings.warmup < 0:
         raise ValueError("--frames must be >= 1 and --warmup >= 0")
     tables = (1, 2, 3, 4) if table == "all" else (int(table),)

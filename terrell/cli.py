@@ -70,6 +70,11 @@ def add_bench_arguments(b: argparse.ArgumentParser) -> None:
     )
     b.add_argument("--samples", type=int, choices=(1, 2, 4, 8), help="MSAA samples (default 4)")
     b.add_argument(
+        "--precision",
+        choices=("single", "double"),
+        help="retarded_time.precision of every scene (default: each scene's own)",
+    )
+    b.add_argument(
         "--objects", type=lambda s: s.split(","), help="comma-separated: cube,sphere,grid,train"
     )
 
@@ -767,6 +772,7 @@ def run_bench(args: argparse.Namespace, save_json: Path | None = None) -> int:
         samples=args.samples,
         objects=args.objects,
         save_json=save_json,
+        precision=getattr(args, "precision", None),
     )
 
 
