@@ -18,7 +18,7 @@ object's centre) appears in the camera's view direction (in azimuth about the up
 the example files do at their own β; then off / outline / adaptive are rendered and compared.
 
     .venv/bin/python benchmarks/accuracy_table.py [--size 320x240] [--json out.json]
-        [--scenes cube,sphere] [--betas 0,0.9]
+        [--scenes cube,sphere] [--betas 0,0.9] [--precision single|double] [--solver newton]
 
 prints a Markdown table. ``--stress`` adds the cases of docs/accuracy.md that probe where
 eq 10 stops working (a tessellation cap, a triangle passing very close, the camera inside a
@@ -241,6 +241,14 @@ def _row(scene_name: str, beta: float, rec: dict) -> str:
     )
 
 
+def _retarded_settings(scene: Scene, precision: str | None, solver: str | None) -> Scene:
+    """``scene`` with ``retarded_time.precision`` and ``solver`` replaced where given."""
+    changes = {k: v for k, v in (("precision", precision), ("solver", solver)) if v}
+    if not changes:
+        return scene
+    return scene.replace(retarded_time=dataclasses.replace(scene.retarded_time, **changes))
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--size", default="320x240")
@@ -249,6 +257,14 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--json", type=Path, default=None)
     ap.add_argument("--chunked", action="store_true")
     ap.add_argument("--stress", action="store_true", help="also run the stress cases")
+    ap.add_argument(
+        "--precision", choices=("single", "double"), help="retarded_time.precision of the scenes"
+    )
+    ap.add_argument(
+        "--solver",
+        choices=("auto", "closed-form", "newton", "fixed-point"),
+        help="retarded_time.solver of the scenes (default: each scene's own)",
+    )
     args = ap.parse_args(argv)
     w, h = (int(v) for v in args.size.lower().split("x"))
     size = (w, h)
@@ -282,6 +298,7 @@ def main(argv: list[str] | None = None) -> int:
                     break
             else:
                 scene = static_scene(name, beta)
+            scene = _retarded_settings(scene, args.precision, args.solver)
             t0 = time.time()
             ref = trace(scene, size=size)
             recs = compare(scene, modes=MODES, size=size, renderer=renderer, reference=ref)

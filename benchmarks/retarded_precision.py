@@ -70,6 +70,11 @@ def cases() -> dict[str, tuple[Scene, float | None]]:
             out[name] = (_scene([obj]), None)
         obj = SceneObject.builtin("cube", 1.0, position=(0.5, 0.3, -30.0), velocity=(0, 0, beta))
         out[f"head-on {beta}c (Newton, no spin)"] = (_scene([obj], solver="newton"), None)
+    # eq 14 contracts by about v per step: 0.99c from guess (1) takes thousands of steps
+    obj = SceneObject.builtin("cube", 1.0, position=(0.5, 0.3, -30.0), velocity=(0, 0, 0.99))
+    fixed = _scene([obj], solver="fixed-point")
+    fixed.retarded_time.max_iterations = 5000
+    out["head-on 0.99c (fixed point, eq 14)"] = (fixed, None)
     orbit = SceneObject.builtin(
         "cube",
         1.0,

@@ -67,10 +67,11 @@ RETARDED_TIME_NEWTON_MAX_ITERATIONS = 50
 #: Samples of the GPU motion table (g, beta, tau, R at equally spaced world times).
 MOTION_TABLE_SAMPLES = 1024
 
-#: The float32 retarded-time path (motion.glsl) against the float64 one and the NumPy solver:
-#: a delay within RETARDED_SINGLE_DELAY_ABS + RETARDED_SINGLE_REL d, an emission offset within
-#: RETARDED_SINGLE_DELAY_ABS + RETARDED_SINGLE_REL |r| (8 float32 ulps relative; eq 15's δ
-#: absolute). Direction errors follow: below 1e-6 rad, far under a pixel.
+#: The float32 retarded-time path (motion.glsl; closed form and Newton) against the NumPy
+#: solver: a delay within RETARDED_SINGLE_DELAY_ABS + RETARDED_SINGLE_REL d, an emission offset
+#: within RETARDED_SINGLE_DELAY_ABS + RETARDED_SINGLE_REL |r| (eq 15's δ absolute, 8 float32
+#: ulps relative); the apparent direction then errs by under 1e-6 rad, far under a pixel
+#: (docs/retarded-time.md, "Precision"). The fixed point stops within δ/(1 − v) of its root.
 RETARDED_SINGLE_DELAY_ABS = 1e-4
 RETARDED_SINGLE_REL = 1e-6
 
