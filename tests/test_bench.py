@@ -136,6 +136,14 @@ def test_cli_quick_json(capsys):
     assert doc["machine"]["gl_version"]
 
 
+def test_precision_option_sets_every_rows_retarded_time_precision():
+    settings = bench.BenchSettings(size=TINY, frames=1, warmup=0, train_cars=1)
+    assert {c.scene.retarded_time.precision for c in bench.cases((2,), settings)} == {"single"}
+    settings.precision = "double"
+    rows = bench.cases((2, 4), settings, objects=["cube"])
+    assert rows and all(c.scene.retarded_time.precision == "double" for c in rows)
+
+
 def test_cli_bad_frames(capsys):
     assert main(["bench", "--frames", "0"]) == 2
     assert "--frames" in capsys.readouterr().err
