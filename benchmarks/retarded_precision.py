@@ -88,6 +88,21 @@ def cases() -> dict[str, tuple[Scene, float | None]]:
         motion=HyperbolicMotion((-3.0, 0.0, -6.0), (0.0, 0.0, 0.0), (0.5, 0.0, 0.0)),
     )
     out["hyperbolic, alpha 0.5, t = 4"] = (_scene([hyper]), 4.0)
+    # tabulated and head-on near c (a keyframed roll: the motion goes through the table)
+    rolls = [rotation_matrix((0.0, 0.0, 1.0), a) for a in (0.0, 0.3, 0.5)]
+    for beta in (0.99, 0.9999):
+        tabulated = SceneObject.builtin(
+            "cube",
+            1.0,
+            position=(0.5, 0.3, -30.0),
+            velocity=(0.0, 0.0, beta),
+            spin=KeyframedSpin((-60.0, 0.0, 60.0), rolls),
+        )
+        out[f"head-on {beta}c, keyframed roll (table)"] = (_scene([tabulated]), 0.0)
+    wide = SceneObject.builtin(
+        "cube", 1.0, motion=CircularOrbit((0.0, 0.0, -30.0), 20.0, 0.99), spin=None
+    )
+    out["orbit 0.99c, radius 20"] = (_scene([wide]), 5.0)
     rotations = [rotation_matrix((0.0, 1.0, 0.0), a) for a in (0.0, 1.0, 2.5, 4.0)]
     keyed = SceneObject.builtin(
         "cube",

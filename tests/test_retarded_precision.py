@@ -56,6 +56,21 @@ def _cases():
             ),
             0.0,
         ),
+        # the same through a motion table (row 0 relative to a sample): float32 of absolute
+        # table positions puts the float64 path's delays 78 off here
+        "head-on 0.9999c, tabulated": (
+            SceneObject.builtin(
+                "cube",
+                1.0,
+                position=(0.5, 0.3, -30.0),
+                velocity=(0, 0, 0.9999),
+                spin=KeyframedSpin(
+                    (-60.0, 0.0, 60.0),
+                    [rotation_matrix((0.0, 0.0, 1.0), a) for a in (0.0, 0.3, 0.5)],
+                ),
+            ),
+            0.0,
+        ),
         "head-on 0.99c, Newton": (
             SceneObject.builtin("cube", 1.0, position=(0.5, 0.3, -30.0), velocity=(0, 0, 0.99)),
             0.0,
