@@ -158,3 +158,20 @@ def test_float32_and_float64_paths_agree_and_differ_in_their_rounding(gl):
     assert np.all(np.abs(single["delay"] - double["delay"]) <= tol)
     # two programs ran: the float64 path's rounding is not the float32 path's
     assert not np.array_equal(single["emission_offset"], double["emission_offset"])
+
+
+def test_the_float32_reference_is_the_tables_interpolant():
+    # moving._hermite_row0 (the reference r_ref, tau_ref of a tabulated motion) is one sample
+    # of MotionTable.state_at, the CPU twin of the GPU's interpolation
+    from terrell.rasterizer.motion_table import MotionTable
+    from terrell.rasterizer.moving import _hermite_row0
+
+    motion = CircularOrbit((0.0, 0.0, -8.0), 4.0, 0.9)
+    table = MotionTable.build(motion, None, 1.0, np.array([0.0, 0.0, 0.0]), 2.0)
+    for d in np.linspace(table.window[0], table.window[1], 7):
+        at = (d - table.start) / table.step
+        i = int(np.floor(at))
+        want = table.state_at(np.array([d]))
+        got = _hermite_row0(table, i, at - i)
+        np.testing.assert_allclose(got[:3], want["origin"][0], rtol=0, atol=1e-12)
+        np.testing.assert_allclose(got[3], want["proper_time"][0], rtol=0, atol=1e-12)

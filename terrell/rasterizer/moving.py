@@ -263,27 +263,28 @@ class MovingObjects:
             lo, hi = -d_ref, 1e30
         else:
             d_ref = 0.5 * (table.window[0] + table.window[1])
-            ref = table.state_at(np.array([d_ref]))
-            r_ref, tau_ref = ref["origin"][0], float(ref["proper_time"][0])
             lo, hi = table.start - d_ref, table.start + table.step * (table.samples - 1) - d_ref
             at = (d_ref - table.start) / table.step
             index = int(min(max(math.floor(at), 0), table.samples - 2))
+            ref = _hermite_row0(table, index, at - index)  # MotionTable.state_at at d_ref
+            ref[:3] += table.shift
+            r_ref, tau_ref = ref[:3], float(ref[3])
             base = state.uploaded_base
             if state.uploaded is not table.data or base is None:
                 base = int(min(max(round(at), 0), table.samples - 1))
             state.table_base = base
-            offset = np.append(table.data[0, base, :3] + np.asarray(table.shift) - r_ref, 0.0)
-            offset[3] = table.data[0, base, 3] - tau_ref
+            offset = table.data[0, base] - ref
+            offset[:3] += table.shift
             u.update(
                 u_ref_index=index,
                 u_ref_fraction=float(at - index),
-                u_table_offset=tuple(float(c) for c in offset),
+                u_table_offset=tuple(offset.tolist()),
             )
-        r_len = float(np.linalg.norm(r_ref))
+        r_len = math.sqrt(float(r_ref @ r_ref))
         phase = (rate * tau_ref) % (2.0 * math.pi)
         u.update(
             u_ref_delay=float(d_ref),
-            u_ref_origin=tuple(float(c) for c in r_ref),
+            u_ref_origin=tuple(r_ref.tolist()),
             u_ref_length=r_len,
             u_ref_residual=float(d_ref - r_len),
             u_ref_proper_time=float(tau_ref),
@@ -505,3 +506,15 @@ class MovingObjects:
             max_iterations=int(most),
             unconverged=int(unconverged),
         )
+
+
+def _hermite_row0(table: MotionTable, i: int, s: float) -> np.ndarray:
+    """Row 0 of ``table`` (g − f at the table's frame, τ) at position ``s`` after sample
+    ``i``, ``(4,)`` float64: one sample of :meth:`MotionTable.state_at` (its cubic Hermite
+    interpolant), without the shift."""
+    a0, a1 = table.data[0, i], table.data[0, i + 1]
+    b0, b1 = table.data[1, i], table.data[1, i + 1]
+    s2, s3 = s * s, s * s * s
+    h00, h10 = 2 * s3 - 3 * s2 + 1, s3 - 2 * s2 + s
+    h01, h11 = -2 * s3 + 3 * s2, s3 - s2
+    return h00 * a0 + h01 * a1 - table.step * (h10 * b0 + h11 * b1)
