@@ -380,8 +380,10 @@ def test_back_face_culling_leaves_the_picture_unchanged(gl, monkeypatch, case):
     [
         CircularOrbit((0.0, 0.0, -30.0), 10.0, 0.9),
         HyperbolicMotion((-5.0, 0.0, -20.0), (0.9, 0.0, 0.0), (-0.2, 0.0, 0.0)),
+        # passing within the radius of the camera: the window begins at d = 0
+        CircularOrbit((0.0, 0.0, -3.0), 2.5, 0.5, phase_deg=100.0),
     ],
-    ids=["orbit", "braking"],
+    ids=["orbit", "braking", "around the camera"],
 )
 @pytest.mark.parametrize("camera_speed", [0.0, 0.5])
 def test_a_kept_motion_table_gives_the_samples_a_new_one_would(motion, camera_speed):
@@ -401,6 +403,8 @@ def test_a_kept_motion_table_gives_the_samples_a_new_one_would(motion, camera_sp
         if table.data is new.data:
             continue  # built anew
         kept += 1
+        near = np.linalg.norm(motion.position(t_hat) - f) < radius
+        assert (new.window[0] == 0.0) >= near  # the camera within the radius: from d = 0
         assert table.step == new.step
         np.testing.assert_allclose(table.window, new.window, rtol=0, atol=1e-9 * new.window[1])
         d = np.linspace(*new.window, 257)

@@ -23,6 +23,7 @@ from ..tolerances import (
     DEFERRED_PRIMITIVES_PER_PIXEL,
 )
 from .effects import effect_defines
+from .frame_profile import NO_PROFILE
 from .gpu_mesh import GPUMesh
 from .programs import ShaderVariants, set_uniform_on
 from .targets import RenderTarget
@@ -82,14 +83,18 @@ class DeferredPass:
         return not material["u_blink"][0] > 0.0  # a blinking clock needs each point's delay
 
     @staticmethod
-    def frame_wants(mode: bool | str, candidates: list[GPUMesh], target: RenderTarget) -> bool:
+    def frame_wants(
+        mode: bool | str, candidates: list[GPUMesh], target: RenderTarget, profile=NO_PROFILE
+    ) -> bool:
         """Whether the frame shades its ``candidates`` (the meshes of the objects that
         :meth:`can_defer`) in the deferred pass: always for ``mode`` True; for ``"auto"``
         when their splits together draw at least DEFERRED_PRIMITIVES_PER_PIXEL primitives per
         image pixel (read from compute shader (2), after the compute pass), or when one mesh
         of flat faces has tessellated triangles making DEFERRED_FLAT_PRIMITIVES_PER_PIXEL
         (the pieces of a flat face: one record in the pass). The pass costs about the same
-        per pixel for one object or many, so the objects' sum decides, for all of them."""
+        per pixel for one object or many, so the objects' sum decides, for all of them. (The
+        counts are read after the compute pass: two reads an object, ``profile``'s "split"
+        syncs.)"""
         if not candidates:
             return False
         if mode is True:
@@ -97,6 +102,8 @@ class DeferredPass:
         pixels = target.key[0][0] * target.key[0][1]
         total = 0
         for gm in candidates:
+            profile.sync("split")
+            profile.sync("split")
             primitives, tessellated = gm.estimated_primitives()
             if gm.flat_faces and tessellated >= DEFERRED_FLAT_PRIMITIVES_PER_PIXEL * pixels:
                 return True

@@ -137,7 +137,10 @@ class DrawPass:
             for plan, look in zip(plans, looks, strict=True)
         ]
         defer = renderer.deferred.frame_wants(
-            mode, [p.gpu for p, c in zip(plans, can_defer, strict=True) if c], target
+            mode,
+            [p.gpu for p, c in zip(plans, can_defer, strict=True) if c],
+            target,
+            renderer.profile,
         )
         for plan, look, deferred in zip(plans, looks, can_defer, strict=True):
             deferred = deferred and defer

@@ -337,6 +337,11 @@ class MotionTable:
                 return d - max(0.0, float(np.linalg.norm(motion.position(t_hat - d) - f)) + offset)
 
             d_lo, d_hi = start + self.step * lo_i, start + self.step * hi_i
+            if offset < 0.0 and d_lo < 0.0 <= d_hi and fun(0.0) >= 0.0:
+                # the fixed point is at or before d = 0 (the camera within ``radius`` of the
+                # origin at t̂): the window begins at 0, as delay_window finds
+                ends.append(0.0)
+                continue
             lo, hi = _increasing_root(
                 fun,
                 d_lo,
