@@ -278,6 +278,22 @@ def test_triangles_smaller_than_a_pixel_are_shaded_at_their_corners(gl, monkeypa
     assert corners.image.max() > 0.05
 
 
+def test_corner_shading_under_msaa_never_extrapolates_below_zero(gl, monkeypatch):
+    # Fig. 14's cars at 320x180 with 4 samples are mostly triangles smaller than a pixel,
+    # shaded at their corners: a pixel's centre can lie far outside such a triangle, where
+    # its corners' colours, extrapolated, went negative (to -4.7, the image's brightest pixel
+    # is 3.5; received radiance never is). They are interpolated at a covered sample
+    # (centroid), inside the triangle, so every pixel lies within its corners' colours: in
+    # linear sRGB a saturated colour may dip below zero only by its small out-of-gamut part.
+    from terrell.scene import load_scene
+
+    monkeypatch.setattr(gl, "deferred_shading", False)  # shaded in the draws, at the corners
+    scene = load_scene("terrell/examples/fig14_train_circling.toml")
+    image = gl.render(scene, time=0.0, size=(320, 180), samples=4).image
+    assert image.max() > 0.3
+    assert image.min() >= -1e-4 * image.max()
+
+
 def test_tessellation_grows_with_beta_and_outline_draws_fewer(gl, monkeypatch):
     # near c aberration shows the triangle beside the view: no view culling
     monkeypatch.setattr(gl, "view_culling", False)

@@ -13,7 +13,9 @@ in vec3 v_seen;      // camera-frame apparent position, perspective-correct: it 
                      // through this fragment's pixel centre
 in vec3 v_normal;
 in float v_delay;
-in vec3 v_xyz;       // Gouraud: received XYZ interpolated from the vertices
+// Gouraud: received XYZ interpolated from the vertices, at a covered sample (centroid): at
+// the pixel centre a triangle smaller than the pixel would extrapolate it, even below zero
+centroid in vec3 v_xyz;
 in float v_valid;    // 0 where a tessellated vertex's retarded time did not converge
 flat in int v_triangle;
 #ifdef ALBEDO_BASIS
