@@ -270,7 +270,7 @@ void main() {
 // The factors of triangle t: (outer for the edges opposite corners 0, 1, 2; inner);
 // all 0 when it is not drawn. ``wraps``: an edge reaches behind the camera's image plane, so
 // sub-triangles may wrap around the camera.
-vec4 triangle_factors(uint t, out bool wraps) {
+vec4 triangle_factors(uint t, vec3 rel[3], out bool wraps) {
     wraps = false;
     if (u_mode == 0) {
         return vec4(1.0);
@@ -295,7 +295,7 @@ vec4 triangle_factors(uint t, out bool wraps) {
     }
     vec3 dir[3];
     for (int i = 0; i < 3; ++i) {
-        dir[i] = normalize(projected[triangles[3u * t + uint(i)]].rel.xyz);
+        dir[i] = normalize(rel[i]);
     }
     vec3 k = u_behind_cap.xyz;
     float cap = u_behind_cap.w;
@@ -307,9 +307,7 @@ vec4 triangle_factors(uint t, out bool wraps) {
     if (outside != 0u) {
         vec3 rd[3];
         for (int i = 0; i < 3; ++i) {
-            rd[i] = u_motion_kind == 0 ? dir[i]
-                                       : rest_frame_direction(
-                                             projected[triangles[3u * t + uint(i)]].rel.xyz);
+            rd[i] = u_motion_kind == 0 ? dir[i] : rest_frame_direction(rel[i]);
         }
         if (max(distance(rd[0], rd[1]), distance(rd[0], rd[2])) < u_view_cull_max_spread) {
             for (int i = 0; i < 4; ++i) {
@@ -340,40 +338,32 @@ vec4 triangle_factors(uint t, out bool wraps) {
     return reaches_front ? f : vec4(0.0);  // wholly behind the camera: culled
 }
 
-// The pixel positions of triangle t's corners; false when one is not in front of the camera.
-bool corner_pixels(uint t, out vec2 px[3]) {
+// The pixel positions of a triangle's corners (clip coordinates ``clip``); false when one is
+// not in front of the camera.
+bool corner_pixels(vec4 clip[3], out vec2 px[3]) {
     for (int i = 0; i < 3; ++i) {
-        vec4 c = projected[triangles[3u * t + uint(i)]].clip;
-        if (c.w <= u_front_w) {
+        if (clip[i].w <= u_front_w) {
             return false;
         }
-        px[i] = pixel_from_clip(c);
+        px[i] = pixel_from_clip(clip[i]);
     }
     return true;
 }
 
-// Whether triangle t lies in front of the camera with every edge shorter than
-// u_vertex_shading_px on screen.
-bool smaller_than_shading_limit(uint t) {
-    vec2 px[3];
-    if (!corner_pixels(t, px)) {
-        return false;
-    }
+// Whether a triangle with corner pixels ``px`` (all in front of the camera) has every edge
+// shorter than u_vertex_shading_px on screen.
+bool smaller_than_shading_limit(vec2 px[3]) {
     float longest = max(distance(px[0], px[1]),
                         max(distance(px[1], px[2]), distance(px[2], px[0])));
     return longest < u_vertex_shading_px;
 }
 
-// Whether plain triangle t is seen from behind: all corners in front of the camera and its
-// image wound clockwise (pixels, y down: counter-clockwise on the screen is front-facing).
-// A light ray leaves a surface point towards the camera from its outer side exactly where the
-// apparent image keeps the surface's orientation, so on a closed opaque surface a triangle
-// seen from behind is hidden (the projection only fixes where; eq 3-7).
-bool seen_from_behind(uint t) {
-    vec2 px[3];
-    if (!corner_pixels(t, px)) {
-        return false;
-    }
+// Whether a plain triangle with corner pixels ``px`` (all in front of the camera) is seen from
+// behind: its image wound clockwise (pixels, y down: counter-clockwise on the screen is
+// front-facing). A light ray leaves a surface point towards the camera from its outer side
+// exactly where the apparent image keeps the surface's orientation, so on a closed opaque
+// surface a triangle seen from behind is hidden (the projection only fixes where; eq 3-7).
+bool seen_from_behind(vec2 px[3]) {
     vec2 a = px[1] - px[0];
     vec2 b = px[2] - px[0];
     return a.x * b.y - a.y * b.x > 0.0;
@@ -400,15 +390,29 @@ void main() {
     vec4 f = vec4(0.0);
     if (t < u_count) {
         bool wraps = false;
-        f = (u_cull_faces != 0 && face_turned_away(t)) ? vec4(0.0) : triangle_factors(t, wraps);
+        vec3 rel[3];
+        vec4 clip[3];
+        if (u_cull_faces != 0 && face_turned_away(t)) {
+            f = vec4(0.0);
+        } else {
+            for (int i = 0; i < 3; ++i) {  // the corners, read once
+                Projected p = projected[triangles[3u * t + uint(i)]];
+                rel[i] = p.rel.xyz;
+                clip[i] = p.clip;
+            }
+            f = triangle_factors(t, rel, wraps);
+        }
         factors[t] = f;
         if (f.x != 0.0 || f.y != 0.0 || f.z != 0.0) {
             bool plain = f.x == 1.0 && f.y == 1.0 && f.z == 1.0 && f.w <= 1.0;
             list = plain ? 0 : (wraps ? 2 : 1);
-            if (list == 0 && u_cull_back != 0 && seen_from_behind(t)) {
-                list = -1;
-            } else if (list == 0 && u_vertex_shading_px > 0.0 && smaller_than_shading_limit(t)) {
-                list = 3;
+            vec2 px[3];
+            if (list == 0 && corner_pixels(clip, px)) {
+                if (u_cull_back != 0 && seen_from_behind(px)) {
+                    list = -1;
+                } else if (u_vertex_shading_px > 0.0 && smaller_than_shading_limit(px)) {
+                    list = 3;
+                }
             }
         }
         if (list >= 0) {
