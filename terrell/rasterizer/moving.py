@@ -422,7 +422,11 @@ class MovingObjects:
         every kind of motion and spin. (A light ray that enters a closed surface must leave it
         again before it reaches an event outside the tube, nearer the camera: the surface seen
         from behind is hidden; docs/conventions.md.)"""
-        p = cls.camera_in_object_frame(obj, t_hat, camera)
+        return cls._outside_box(obj, box, cls.camera_in_object_frame(obj, t_hat, camera))
+
+    @staticmethod
+    def _outside_box(obj, box: np.ndarray, p: np.ndarray) -> bool:
+        """Whether the object-frame point ``p`` lies outside ``box`` by more than rounding."""
         if not np.all(np.isfinite(p)):
             return False
         # a tabulated spin is interpolated between its samples on the GPU: a wider margin
@@ -450,15 +454,15 @@ class MovingObjects:
         }
         if not (enabled and gpu.closed):
             return out
-        if not (outside_balls or self.camera_outside_body(obj, gpu.box, t_hat, camera)):
+        p = self.camera_in_object_frame(obj, t_hat, camera)
+        if not (outside_balls or self._outside_box(obj, gpu.box, p)):
             return out
         out["u_cull_back"] = 1
-        if self.kinds(obj) in (("static", "fixed"), ("uniform", "fixed")):
-            p = self.camera_in_object_frame(obj, t_hat, camera)
-            if np.all(np.isfinite(p)):
-                margin = 1e-5 * (1.0 + float(np.linalg.norm(p)) + float(gpu.radius))
-                out["u_cull_faces"] = 1
-                out["u_camera_object"] = (*(float(c) for c in p), margin)
+        rigid = self.kinds(obj) in (("static", "fixed"), ("uniform", "fixed"))
+        if rigid and np.all(np.isfinite(p)):
+            margin = 1e-5 * (1.0 + float(np.linalg.norm(p)) + float(gpu.radius))
+            out["u_cull_faces"] = 1
+            out["u_camera_object"] = (*(float(c) for c in p), margin)
         return out
 
     @staticmethod
