@@ -96,10 +96,13 @@ def fixed_rotation(obj) -> np.ndarray:
 def _increasing_root(fun, lo: float, hi: float, f_lo: float, f_hi: float, tol: float):
     """A bracket ``(lo, hi)`` of the root of an increasing function, at most ``tol`` wide.
 
-    ``fun(lo) = f_lo < 0 <= f_hi = fun(hi)`` on entry and on return. Regula falsi with the
-    Illinois rule (the value kept at an end that stays is halved, so both ends move): about
-    ten evaluations for a smooth function, where bisection took eighty; a bisection step
-    wherever the secant leaves the bracket, and bisection after 100 steps.
+    ``fun(lo) = f_lo < 0 <= f_hi = fun(hi)`` on entry and on return, or ``lo = hi`` where
+    an evaluation hits the root exactly (``fun`` is then 0 there: a function linear near its
+    root, as the windows' are where the camera is within the radius, is solved by the first
+    secant). Regula falsi with the Illinois rule (the value kept at an end that stays is
+    halved, so both ends move): about ten evaluations for a smooth function, where bisection
+    took eighty; a bisection step wherever the secant leaves the bracket, and bisection after
+    100 steps.
     """
     kept = 0  # +1: hi stayed last time, -1: lo stayed
     for step in range(300):
@@ -109,6 +112,8 @@ def _increasing_root(fun, lo: float, hi: float, f_lo: float, f_hi: float, tol: f
         if not lo < x < hi:
             x = 0.5 * (lo + hi)
         fx = fun(x)
+        if fx == 0.0:
+            return x, x  # the root itself
         if fx < 0.0:
             lo, f_lo = x, fx
             f_hi = 0.5 * f_hi if kept == 1 else f_hi
@@ -337,11 +342,6 @@ class MotionTable:
                 return d - max(0.0, float(np.linalg.norm(motion.position(t_hat - d) - f)) + offset)
 
             d_lo, d_hi = start + self.step * lo_i, start + self.step * hi_i
-            if offset < 0.0 and d_lo < 0.0 <= d_hi and fun(0.0) >= 0.0:
-                # the fixed point is at or before d = 0 (the camera within ``radius`` of the
-                # origin at t̂): the window begins at 0, as delay_window finds
-                ends.append(0.0)
-                continue
             lo, hi = _increasing_root(
                 fun,
                 d_lo,
