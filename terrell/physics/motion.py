@@ -175,7 +175,9 @@ def contract(x: np.ndarray, velocity: np.ndarray) -> np.ndarray:
     return x - (_dot(v, x) * k)[..., None] * v
 
 
-def uncontract(x: np.ndarray, velocity: np.ndarray) -> np.ndarray:
+def uncontract(
+    x: np.ndarray, velocity: np.ndarray, inverse_gamma: np.ndarray | float | None = None
+) -> np.ndarray:
     """The inverse of :func:`contract`: x + (γ − 1)(n·x) n, world-frame offsets at fixed world
     time back to rest-frame ones (R P of eq 13).
 
@@ -187,6 +189,9 @@ def uncontract(x: np.ndarray, velocity: np.ndarray) -> np.ndarray:
         World-frame offsets from the object origin at one world time.
     velocity : (..., 3) float
         Origin velocity β, broadcastable against ``x``, |β| < 1.
+    inverse_gamma : (...) float, optional
+        1/γ where the motion gives it (:func:`inverse_gamma_at`: exact where |β| rounds to
+        1); default: from ``velocity``.
 
     Returns
     -------
@@ -194,7 +199,7 @@ def uncontract(x: np.ndarray, velocity: np.ndarray) -> np.ndarray:
     """
     x = np.asarray(x, dtype=np.float64)
     v = np.asarray(velocity, dtype=np.float64)
-    g = gamma_of(v)
+    g = gamma_of(v) if inverse_gamma is None else 1.0 / np.asarray(inverse_gamma, np.float64)
     return x + (_dot(v, x) * g * g / (1.0 + g))[..., None] * v
 
 

@@ -19,6 +19,7 @@ from ..physics.motion import (
     CircularOrbit,
     ConstantSpin,
     FixedOrientation,
+    inverse_gamma_at,
     inverse_gamma_of,
     spinning_vertex_speed,
     uncontract,
@@ -412,7 +413,9 @@ class MovingObjects:
         t_hat = float(t_hat)
         dx = np.asarray(camera, dtype=np.float64) - obj.position_at(t_hat)
         if not obj.is_static:
-            dx = uncontract(dx, obj.velocity_at(t_hat))
+            inv_gamma = inverse_gamma_at(obj.motion, t_hat)  # exact where |v| rounds to 1
+            with np.errstate(over="ignore", invalid="ignore"):  # then not finite: no culling
+                dx = uncontract(dx, obj.velocity_at(t_hat), inv_gamma)
         return obj.rotation_at(t_hat).T @ dx
 
     @classmethod
