@@ -23,6 +23,7 @@ from .programs import ShaderVariants, set_uniform_on
 __all__ = ["ComputePass", "MODE_CODE"]
 
 MODE_CODE = {"off": 0, "adaptive": 1, "outline": 2}
+_PROJECTED = ("projected_clip", "projected_extra", "projected_rel")
 
 
 def _groups(count: int) -> int:
@@ -93,27 +94,30 @@ class ComputePass:
         with profile.stage("project"):
             for p, (project, _, _) in work:
                 bind_motion(p)
-                p.gpu.bind("positions", "projected")
+                p.gpu.use_texels("positions")
+                p.gpu.bind_images("projected_clip", "projected_extra", "projected_rel")
                 use(project, p, p.gpu.n_vertices)
                 project.run(group_x=_groups(p.gpu.n_vertices))
-            ctx.memory_barrier(moderngl.SHADER_STORAGE_BARRIER_BIT)
+            # the later stages fetch what it wrote (texel arrays written through images)
+            ctx.memory_barrier(moderngl.TEXTURE_FETCH_BARRIER_BIT)
         if project_only:
             return
         with profile.stage("edges"):
             edge_work = [(p, edges) for p, (_, edges, _) in work if edges is not None]
             for p, edges in edge_work:
                 bind_motion(p)
-                p.gpu.bind("positions", "projected", "edge_factors", "edges", "face_planes")
-                p.gpu.bind("edge_faces")
+                p.gpu.use_texels("positions", "edges", "face_planes", *_PROJECTED)
+                p.gpu.bind_images("edge_factors")
                 use(edges, p, p.gpu.n_edges)
                 edges.run(group_x=_groups(p.gpu.n_edges))
             if edge_work:
-                ctx.memory_barrier(moderngl.SHADER_STORAGE_BARRIER_BIT)
+                ctx.memory_barrier(moderngl.TEXTURE_FETCH_BARRIER_BIT)
         with profile.stage("factors"):
             for p, (_, _, factors) in work:
                 bind_motion(p)
-                p.gpu.bind("projected", "ibo", "factors", "edge_factors", "triangle_edges")
-                p.gpu.bind("face_planes")
+                p.gpu.bind("factors")
+                p.gpu.use_texels("corners", "triangle_edges", "face_planes", "edge_factors")
+                p.gpu.use_texels(*_PROJECTED)
                 use(factors, p, p.gpu.n_triangles)
                 p.gpu.reset_draws()
                 factors.run(group_x=_groups(p.gpu.n_triangles))

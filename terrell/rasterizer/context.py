@@ -44,6 +44,7 @@ SHADER_INCLUDES = (
     "albedo.glsl",
     "shading.glsl",
     "projected.glsl",
+    "texel_arrays.glsl",
 )
 
 

@@ -9,6 +9,7 @@ import numpy as np
 
 from ..scene.meshes import Mesh
 from ..tolerances import DEFERRED_NORMAL_MERGE, TESSELLATION_BATCH_PRIMITIVES
+from .texel_arrays import TexelArray
 
 __all__ = [
     "GPUMesh",
@@ -22,29 +23,15 @@ __all__ = [
 
 WORKGROUP = 64  # local_size_x of the compute shaders
 #: A mesh's buffers that do not change from frame to frame (shared by its uses).
-_VERTEX_BUFFERS = (
-    "vbo",
-    "ibo",
-    "positions",
-    "normals",
-    "radius",
-    "flat_faces",
-    "closed",
-    "box",
-    "n_edges",
-    "edges",
-    "triangle_edges",
-    "face_planes",
-    "edge_faces",
-)
+_VERTEX_BUFFERS = ("vbo", "ibo", "radius", "flat_faces", "closed", "box", "n_edges")
+#: Its texel arrays that do not change (texel_arrays.TEXEL_UNITS), shared likewise.
+_VERTEX_TEXELS = ("positions", "normals", "corners", "triangle_edges", "edges", "face_planes")
+#: Its texel arrays that compute shaders (1) and (2) write, one set per use.
+_WORK_TEXELS = ("projected_clip", "projected_extra", "projected_rel", "edge_factors")
 #: The shaders' storage-buffer bindings of a mesh's buffers (the tessellated lists are also
 #: bound to binding 8 in turn for their draws).
 STORAGE_BINDINGS = {
-    "positions": 0,
-    "projected": 1,
-    "ibo": 2,  # the triangles
     "factors": 3,
-    "normals": 4,
     "plain_list": 7,
     "tess_list": 8,
     "plain_draw": 9,
@@ -54,11 +41,6 @@ STORAGE_BINDINGS = {
     "wrap_list": 13,
     "wrap_factors": 14,
     "wrap_draw": 15,
-    "edge_factors": 17,
-    "edges": 18,
-    "triangle_edges": 19,
-    "face_planes": 23,
-    "edge_faces": 24,
 }
 #: The buffers compute shader (2) writes the draw split into.
 _SPLIT_BUFFERS = (
@@ -185,9 +167,8 @@ class GPUMesh:
             pos = np.ascontiguousarray(mesh.positions, dtype="f4")
             nrm = np.ascontiguousarray(mesh.normals, dtype="f4")
             self.vbo = ctx.buffer(np.hstack([pos, nrm]).tobytes())
-            self.ibo = ctx.buffer(np.ascontiguousarray(mesh.triangles, dtype="u4").tobytes())
-            self.positions = ctx.buffer(np.hstack([pos, np.ones((n, 1), "f4")]).tobytes())
-            self.normals = ctx.buffer(np.hstack([nrm, np.zeros((n, 1), "f4")]).tobytes())
+            tri = np.ascontiguousarray(mesh.triangles, dtype="u4").reshape(-1, 3)
+            self.ibo = ctx.buffer(tri.tobytes())
             self.radius = float(np.linalg.norm(mesh.positions, axis=1).max()) if n else 0.0
             #: most triangles are flat (the deferred pass's density threshold: frame_wants)
             self.flat_faces = flat_triangle_fraction(mesh) >= 0.5
@@ -202,23 +183,37 @@ class GPUMesh:
             # Compute shader (2)'s edge pass: each edge once, its two triangles share the result.
             edges, triangle_edges = mesh_edges(mesh.triangles, n)
             self.n_edges = len(edges)
-            self.edges = ctx.buffer(np.ascontiguousarray(edges, dtype="u4").tobytes() or bytes(8))
-            self.triangle_edges = ctx.buffer(
-                np.ascontiguousarray(triangle_edges, dtype="u4").tobytes() or bytes(12)
-            )
             # Culling whole faces seen from behind in the object's frame (closed meshes only)
-            planes = face_planes(mesh.positions, mesh.triangles) if self.closed else None
-            faces = edge_faces(triangle_edges, self.n_edges) if self.closed else None
-            self.face_planes = ctx.buffer(
-                bytes(16) if planes is None else planes.astype("f4").tobytes() or bytes(16)
+            planes = (
+                face_planes(mesh.positions, mesh.triangles) if self.closed else np.zeros((1, 4))
             )
-            self.edge_faces = ctx.buffer(bytes(8) if faces is None else faces.tobytes() or bytes(8))
+            faces = (
+                edge_faces(triangle_edges, self.n_edges)
+                if self.closed
+                else np.full((self.n_edges, 2), NO_FACE, dtype=np.uint32)
+            )
+            pad = np.zeros((n, 1), "f4")
+            texels = {
+                "positions": (n, 4, "f4", np.hstack([pos, pad + 1.0])),
+                "normals": (n, 4, "f4", np.hstack([nrm, pad])),
+                "corners": (m, 4, "u4", np.hstack([tri, np.zeros((m, 1), "u4")])),
+                "triangle_edges": (m, 4, "u4", np.hstack([triangle_edges, np.zeros((m, 1), "u4")])),
+                "edges": (self.n_edges, 4, "u4", np.hstack([edges, faces])),
+                "face_planes": (len(planes), 4, "f4", planes),
+            }
+            self.texels = {
+                name: TexelArray(ctx, k, c, dtype, data, name=f"mesh {name}")
+                for name, (k, c, dtype, data) in texels.items()
+            }
         else:
             for name in _VERTEX_BUFFERS:
                 setattr(self, name, getattr(shared, name))
-        self.projected = ctx.buffer(reserve=max(1, n) * 48)
+            self.texels = {name: shared.texels[name] for name in _VERTEX_TEXELS}
+        # compute shader (1)'s projected vertices (projected.glsl), (2)'s edge factors
+        for name in ("projected_clip", "projected_extra", "projected_rel"):
+            self.texels[name] = TexelArray(ctx, n, 4, name=f"projected vertices ({name})")
+        self.texels["edge_factors"] = TexelArray(ctx, self.n_edges, 2, name="edge factors")
         self.factors = ctx.buffer(reserve=max(1, m) * 16)
-        self.edge_factors = ctx.buffer(reserve=max(1, self.n_edges) * 8)
         # The draw split written by compute shader (2): triangle lists and indirect commands.
         self.plain_list = ctx.buffer(reserve=max(1, m) * 4)
         self.tess_list = ctx.buffer(reserve=max(1, m) * 4)
@@ -264,6 +259,22 @@ class GPUMesh:
         for name in names:
             getattr(self, name).bind_to_storage_buffer(STORAGE_BINDINGS[name])
 
+    def use_texels(self, *names: str) -> None:
+        """Bind these texel arrays to their texture units (texel_arrays.TEXEL_UNITS)."""
+        for name in names:
+            self.texels[name].use(name)
+
+    def bind_images(self, *names: str) -> None:
+        """Bind these texel arrays for writing at their image units (IMAGE_UNITS)."""
+        for name in names:
+            self.texels[name].bind_image(name)
+
+    def read_projected(self) -> np.ndarray:
+        """Compute shader (1)'s results, ``(n, 12)`` float32: clip, extra, rel per vertex
+        (projected.glsl; reads the GPU)."""
+        names = ("projected_clip", "projected_extra", "projected_rel")
+        return np.hstack([self.texels[name].read() for name in names])
+
     def reset_draws(self) -> None:
         """Zero the indirect commands' counts (compute shader (2) fills them)."""
         m = self.n_triangles
@@ -280,7 +291,8 @@ class GPUMesh:
         ``programs`` is (tessellated, plain, tessellated with the wrap check, plain shaded at
         the corners), uniforms set.
         """
-        self.bind("positions", "projected", "ibo", "factors", "normals", "plain_list", "plain_draw")
+        self.bind("factors", "plain_list", "plain_draw")
+        self.use_texels("positions", "normals", "corners", *_WORK_TEXELS[:3])
         self.vao(programs[1], "split").render_indirect(self.plain_draw, moderngl.TRIANGLES, count=1)
         self.vao(programs[3], "split").render_indirect(
             self.plain_draw, moderngl.TRIANGLES, count=1, first=1
@@ -343,23 +355,16 @@ class GPUMesh:
             self.plain_draw,
             self.tess_draw,
             self.wrap_draw,
-            self.projected,
             self.factors,
-            self.edge_factors,
         ):
             obj.release()
+        for name in _WORK_TEXELS:
+            self.texels[name].release()
         if self.owns_vertices:
-            for name in (
-                "vbo",
-                "ibo",
-                "positions",
-                "normals",
-                "edges",
-                "triangle_edges",
-                "face_planes",
-                "edge_faces",
-            ):
-                getattr(self, name).release()
+            self.vbo.release()
+            self.ibo.release()
+            for name in _VERTEX_TEXELS:
+                self.texels[name].release()
 
 
 class MeshUses:

@@ -37,6 +37,7 @@ from .motion_table import (
 )
 from .programs import mat3_bytes
 from .resource_cache import ResourceCache
+from .texel_arrays import TexelArray
 
 __all__ = ["MovingObjects", "RetardedStats", "SOLVER_CODE", "GUESS_CODE"]
 
@@ -44,9 +45,6 @@ SOLVER_CODE = {"closed-form": 0, "newton": 1, "fixed-point": 2}
 GUESS_CODE = {"current": 0, "previous": 1, "extrapolate": 2}
 #: Delays sampled across a uniform motion's window for object view culling.
 _CULL_SAMPLES = 33
-#: Storage-buffer binding of the motion table (motion.glsl; a buffer, not a texture: on
-#: llvmpipe a buffer load costs less than a texel fetch, as for the Doppler tables).
-MOTION_TABLE_BINDING = 22
 
 
 @dataclass
@@ -66,7 +64,7 @@ class _History:
     mesh: object
     buffer: moderngl.Buffer
     times: list[float] = field(default_factory=list)  # most recent first, at most two
-    table: moderngl.Buffer | None = None  # MotionTable.data, (3, samples, 4) float32
+    table: TexelArray | None = None  # MotionTable.data, 3 x samples float32 vec4
     table_in_use: bool = False  # this frame's motion is tabulated (else closed form)
     motion_table: MotionTable | None = None  # this frame's (float64: culling, the next frame)
     uploaded: object = None  # the MotionTable.data in ``table``
@@ -89,7 +87,7 @@ class MovingObjects:
         self.counters = ctx.buffer(reserve=16 * 16)
         #: by scene object (weakly: released once the program drops the object)
         self._states: ResourceCache[_History] = ResourceCache(_History.release)
-        self._dummy_table = ctx.buffer(np.zeros((3, 2, 4), "f4").tobytes())
+        self._dummy_table = TexelArray(ctx, 6, 4, data=np.zeros((6, 4)))
         #: by object: (motion, spin, classify_motion's kinds, spin bounded below c for all t)
         self._kinds: ResourceCache[tuple] = ResourceCache(lambda _: None)
 
@@ -304,11 +302,11 @@ class MovingObjects:
         data = np.array(table.data, dtype=np.float64)
         if base is not None:
             data[0] -= table.data[0, base]
-        data = np.ascontiguousarray(data, dtype="f4").tobytes()
-        if state.table is None or state.table.size != len(data):
+        data = data.reshape(-1, 4)
+        if state.table is None or state.table.n != len(data):
             if state.table is not None:
                 state.table.release()
-            state.table = self.ctx.buffer(reserve=len(data))
+            state.table = TexelArray(self.ctx, len(data), 4, name="motion table")
         state.table.write(data)
         state.uploaded = table.data
         state.uploaded_base = base
@@ -486,7 +484,8 @@ class MovingObjects:
 
     def bind(self, obj) -> None:
         """Bind ``obj``'s retarded-time history (binding 5), the frame's counters (6) and its
-        motion table (22) for its compute stages and draws."""
+        motion table (texture unit ``TEXEL_UNITS["motion_table"]``) for its compute stages and
+        draws."""
         state = self._states.get(obj)
         table = None
         if state is not None:
@@ -494,7 +493,7 @@ class MovingObjects:
             if state.table_in_use:
                 table = state.table
         self.counters.bind_to_storage_buffer(6)
-        (table or self._dummy_table).bind_to_storage_buffer(MOTION_TABLE_BINDING)
+        (table or self._dummy_table).use("motion_table")
 
     def read_counters(self, slots: int) -> np.ndarray:
         """The frame's counters, ``(slots, 4)`` uint32 (one read, after every dispatch)."""

@@ -756,7 +756,7 @@ class Renderer:
         out = []
         for plan in plans:
             gm = plan.gpu
-            proj = np.frombuffer(gm.projected.read(), "f4").reshape(-1, 12)[: gm.n_vertices]
+            proj = gm.read_projected()[: gm.n_vertices]
             fac = np.frombuffer(gm.factors.read(), "f4").reshape(-1, 4)[: gm.n_triangles]
             out.append(
                 {

@@ -24,6 +24,7 @@ struct DeferredMaterial {
 layout(std430, binding = 16) readonly buffer DeferredMaterials { DeferredMaterial materials[]; };
 DeferredMaterial g_material;  // the material of the record being shaded (shading.glsl)
 
+#include "texel_arrays.glsl"
 #include "relativity.glsl"
 #include "object.glsl"
 #include "motion.glsl"

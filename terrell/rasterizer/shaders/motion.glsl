@@ -59,8 +59,8 @@ uniform vec3 u_object_velocity;   // kind 1: beta
 uniform float u_object_inv_gamma; // kind 1: 1/gamma, formed in float64
 uniform double u_proper_time_now; // kind 1: the object's proper time at t^
 // kind 2: rows 0 (g - f, tau), 1 (beta, 1/gamma), 2 (spin quaternion), one after another:
-// row r's sample i at motion_table[r * u_table_samples + i] (rasterizer/moving.py)
-layout(std430, binding = 22) readonly buffer MotionTableData { vec4 motion_table[]; };
+// row r's sample i at FETCH(u_motion_table, r * u_table_samples + i) (rasterizer/moving.py)
+layout(binding = 18) uniform sampler2D u_motion_table;  // a texel array (texel_arrays.glsl)
 uniform int u_table_samples;
 uniform double u_table_start;     // delay of sample 0
 uniform double u_table_step;      // delay between samples
@@ -85,10 +85,10 @@ MotionState motion_at(double d) {
         double u = (d - u_table_start) / u_table_step;
         int i = clamp(int(floor(u)), 0, u_table_samples - 2);
         double s = u - double(i);
-        vec4 a0 = motion_table[i];
-        vec4 a1 = motion_table[i + 1];
-        vec4 b0 = motion_table[u_table_samples + i];
-        vec4 b1 = motion_table[u_table_samples + i + 1];
+        vec4 a0 = FETCH(u_motion_table, i);
+        vec4 a1 = FETCH(u_motion_table, i + 1);
+        vec4 b0 = FETCH(u_motion_table, u_table_samples + i);
+        vec4 b1 = FETCH(u_motion_table, u_table_samples + i + 1);
         // Cubic Hermite in d with the exact derivatives at the samples:
         // d(g - f)/dd = -beta, d(tau)/dd = -1/gamma.
         double s2 = s * s;
@@ -137,8 +137,8 @@ mat3 spin_at(double d, MotionState m) {
     if (u_spin_kind == 2) {
         double u = (d - u_table_start) / u_table_step;
         int i = clamp(int(floor(u)), 0, u_table_samples - 2);
-        vec4 q = mix(motion_table[2 * u_table_samples + i],
-                     motion_table[2 * u_table_samples + i + 1], float(u - double(i)));
+        vec4 q = mix(FETCH(u_motion_table, 2 * u_table_samples + i),
+                     FETCH(u_motion_table, 2 * u_table_samples + i + 1), float(u - double(i)));
         return quaternion_rotation(normalize(q));
     }
     return u_rotation;
@@ -154,8 +154,8 @@ vec3 spin_rate_at(double d, MotionState m, vec3 P, vec3 RP) {
     if (u_spin_kind == 2) {
         double u = (d - u_table_start) / u_table_step;
         int i = clamp(int(floor(u)), 0, u_table_samples - 2);
-        mat3 r0 = quaternion_rotation(normalize(motion_table[2 * u_table_samples + i]));
-        mat3 r1 = quaternion_rotation(normalize(motion_table[2 * u_table_samples + i + 1]));
+        mat3 r0 = quaternion_rotation(normalize(FETCH(u_motion_table, 2 * u_table_samples + i)));
+        mat3 r1 = quaternion_rotation(normalize(FETCH(u_motion_table, 2 * u_table_samples + i + 1)));
         return (r1 * P - r0 * P) / float(u_table_step);
     }
     return vec3(0.0);
@@ -275,7 +275,7 @@ uniform float u_ref_proper_time;  // tau(t^ - d_ref)
 uniform float u_ref_spin_phase;   // spin kind 1: rate * tau_ref reduced to [0, 2 pi)
 uniform vec2 u_ref_window;        // the delay window relative to d_ref (x in it)
 // kind 2: rows as in the double path, row 0 less the sample u_table_base's (g - f, tau)
-layout(std430, binding = 22) readonly buffer MotionTableData { vec4 motion_table[]; };
+layout(binding = 18) uniform sampler2D u_motion_table;  // a texel array (texel_arrays.glsl)
 uniform int u_table_samples;
 uniform float u_table_step;       // delay between samples
 uniform int u_ref_index;          // d_ref lies u_ref_fraction after sample u_ref_index
@@ -313,10 +313,10 @@ MotionState motion_rel(float x) {
     if (u_motion_kind == 2) {
         float s;
         int i = table_interval(x, s);
-        vec4 a0 = motion_table[i];
-        vec4 a1 = motion_table[i + 1];
-        vec4 b0 = motion_table[u_table_samples + i];
-        vec4 b1 = motion_table[u_table_samples + i + 1];
+        vec4 a0 = FETCH(u_motion_table, i);
+        vec4 a1 = FETCH(u_motion_table, i + 1);
+        vec4 b0 = FETCH(u_motion_table, u_table_samples + i);
+        vec4 b1 = FETCH(u_motion_table, u_table_samples + i + 1);
         // Cubic Hermite in d with the exact derivatives at the samples (double path)
         float s2 = s * s;
         float s3 = s2 * s;
@@ -365,8 +365,8 @@ mat3 spin_rel(float x, MotionState m) {
     if (u_spin_kind == 2) {
         float s;
         int i = table_interval(x, s);
-        vec4 q = mix(motion_table[2 * u_table_samples + i],
-                     motion_table[2 * u_table_samples + i + 1], s);
+        vec4 q = mix(FETCH(u_motion_table, 2 * u_table_samples + i),
+                     FETCH(u_motion_table, 2 * u_table_samples + i + 1), s);
         return quaternion_rotation(normalize(q));
     }
     return u_rotation;
@@ -385,8 +385,8 @@ vec3 spin_rate_rel(float x, MotionState m, vec3 P, vec3 RP) {
     if (u_spin_kind == 2) {
         float s;
         int i = table_interval(x, s);
-        mat3 r0 = quaternion_rotation(normalize(motion_table[2 * u_table_samples + i]));
-        mat3 r1 = quaternion_rotation(normalize(motion_table[2 * u_table_samples + i + 1]));
+        mat3 r0 = quaternion_rotation(normalize(FETCH(u_motion_table, 2 * u_table_samples + i)));
+        mat3 r1 = quaternion_rotation(normalize(FETCH(u_motion_table, 2 * u_table_samples + i + 1)));
         return (r1 * P - r0 * P) / u_table_step;
     }
     return vec3(0.0);

@@ -3,6 +3,7 @@
 // skip the tessellator (on llvmpipe even a pass-through tessellation costs several times a
 // plain draw). Their corners were projected once by compute shader (1); this stage only
 // fetches the results (and, for Gouraud shading, shades the corner).
+#include "texel_arrays.glsl"
 #include "relativity.glsl"
 #include "object.glsl"
 #include "motion.glsl"
@@ -10,10 +11,8 @@
 #include "albedo.glsl"
 #include "shading.glsl"
 
-layout(std430, binding = 0) readonly buffer Positions { vec4 positions[]; };
 #include "projected.glsl"
-layout(std430, binding = 1) readonly buffer ProjectedVertices { Projected projected[]; };
-layout(std430, binding = 4) readonly buffer Normals { vec4 normals[]; };
+layout(binding = 9) uniform sampler2D u_normals;  // a texel array (texel_arrays.glsl)
 
 out vec3 v_q;
 out vec3 v_seen;  // camera-frame apparent position: interpolated, it points through the pixel
@@ -67,9 +66,9 @@ void main() {
         gl_Position = direct_clip;
         return;
     }
-    Projected p = projected[vertex];
+    Projected p = projected_at(vertex);
     v_q = p.rel.xyz;
-    v_normal = shading_normal(normals[vertex].xyz);
+    v_normal = shading_normal(FETCH(u_normals, vertex).xyz);
     v_delay = p.extra.y;
     v_valid = p.extra.w;
     v_triangle = -1;

@@ -1,15 +1,19 @@
 #version 450
 // Compute shader (1) of the paper: once per vertex, the retarded time (eq 14, 15; moving
 // objects only) and the projection (eq 3-7).
+#include "texel_arrays.glsl"
 #include "relativity.glsl"
 #include "object.glsl"
 #include "motion.glsl"
 
 layout(local_size_x = 64) in;
 
-layout(std430, binding = 0) readonly buffer Positions { vec4 positions[]; };
+layout(binding = 8) uniform sampler2D u_positions;  // texel arrays (texel_arrays.glsl)
+#define PROJECTED_WRITER
 #include "projected.glsl"
-layout(std430, binding = 1) writeonly buffer ProjectedVertices { Projected projected[]; };
+layout(rgba32f, binding = 0) uniform writeonly image2D u_out_clip;
+layout(rgba32f, binding = 1) uniform writeonly image2D u_out_extra;
+layout(rgba32f, binding = 2) uniform writeonly image2D u_out_rel;
 layout(std430, binding = 5) buffer DelayHistory { vec2 history[]; };  // (last, before last)
 // per object (u_counter_slot): iterations, unconverged, largest iterations, unused
 layout(std430, binding = 6) buffer Counters { uint counters[]; };
@@ -27,7 +31,7 @@ void main() {
     if (i >= u_count) {
         return;
     }
-    vec3 P = positions[i].xyz;
+    vec3 P = FETCH(u_positions, i).xyz;
     vec3 r;
     float d = 0.0;
     int iterations = 0;
@@ -56,7 +60,7 @@ void main() {
     }
     vec4 Qe = camera_frame(r);
     vec4 clip = clip_from_camera_frame(Qe.xyz);
-    projected[i].clip = converged ? clip : vec4(0.0, 0.0, 0.0, -1.0);
-    projected[i].extra = vec4(Qe.w, d, float(iterations), converged ? 1.0 : 0.0);
-    projected[i].rel = vec4(r, 0.0);
+    STORE(u_out_clip, i, converged ? clip : vec4(0.0, 0.0, 0.0, -1.0));
+    STORE(u_out_extra, i, vec4(Qe.w, d, float(iterations), converged ? 1.0 : 0.0));
+    STORE(u_out_rel, i, vec4(r, 0.0));
 }

@@ -1,6 +1,7 @@
 #version 450
 // Fragment stage: relativistic Phong (per pixel) or Gouraud (interpolated from the
 // evaluation stage), then XYZ -> linear sRGB into a float framebuffer.
+#include "texel_arrays.glsl"
 #include "relativity.glsl"
 #include "object.glsl"
 #include "motion.glsl"

@@ -2,6 +2,7 @@
 // Tessellation evaluation (the paper's post-tessellation vertex shader): each new vertex is
 // interpolated in the object frame; a moving object's vertex gets its own retarded time,
 // started from the corners' interpolated ones; then it is projected relativistically (eq 3-8).
+#include "texel_arrays.glsl"
 #include "relativity.glsl"
 #include "object.glsl"
 #include "motion.glsl"

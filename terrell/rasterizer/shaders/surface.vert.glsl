@@ -1,13 +1,14 @@
 #version 450
 // Patch corners of the triangles that need tessellation (the list compute shader (2) wrote),
-// fetched from the mesh buffers: a non-indexed indirect draw of 3 corners per listed triangle
+// fetched from the mesh's texel arrays: a non-indexed indirect draw of 3 corners per listed triangle
 // (Mesa's llvmpipe numbers gl_PrimitiveID wrongly in indexed patch draws, so the triangle
 // index travels with the corner). Projection happens after tessellation, in the object frame.
-layout(std430, binding = 0) readonly buffer Positions { vec4 positions[]; };
+#include "texel_arrays.glsl"
 #include "projected.glsl"
-layout(std430, binding = 1) readonly buffer ProjectedVertices { Projected projected[]; };
-layout(std430, binding = 2) readonly buffer Triangles { uint triangles[]; };
-layout(std430, binding = 4) readonly buffer Normals { vec4 normals[]; };
+// texel arrays (texel_arrays.glsl): vertices, their normals, each triangle's corners
+layout(binding = 8) uniform sampler2D u_positions;
+layout(binding = 9) uniform sampler2D u_normals;
+layout(binding = 10) uniform usampler2D u_corners;
 layout(std430, binding = 8) readonly buffer TessList { uint tess_list[]; };
 #include "albedo.glsl"
 
@@ -22,10 +23,10 @@ out vec3 vc_uv;
 
 void main() {
     uint triangle = tess_list[gl_VertexID / 3];
-    uint vertex = triangles[3u * triangle + uint(gl_VertexID % 3)];
-    vc_position = positions[vertex].xyz;
-    vc_normal = normals[vertex].xyz;
-    vc_delay = projected[vertex].extra.y;
+    uint vertex = FETCH(u_corners, triangle)[gl_VertexID % 3];
+    vc_position = FETCH(u_positions, vertex).xyz;
+    vc_normal = FETCH(u_normals, vertex).xyz;
+    vc_delay = FETCH(u_projected_extra, vertex).y;
     vc_triangle = int(triangle);
 #ifdef ALBEDO_BASIS
     vc_albedo = albedo_vertices[vertex].color.rgb;

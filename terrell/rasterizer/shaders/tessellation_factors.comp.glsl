@@ -5,32 +5,32 @@
 // triangles on it share the result: no cracks, and half the work); then once per triangle,
 // which gathers its edges, adds the inner factor and splits the draw.
 // CPU reference: terrell/physics/projection.py (triangle_tessellation_factors).
+#include "texel_arrays.glsl"
 #include "relativity.glsl"
 #include "object.glsl"
 #include "motion.glsl"
 
 layout(local_size_x = 64) in;
 
-// Each pass declares only the storage blocks it uses (the triangle pass has 15, the edge pass
-// 7 with the motion table; drivers may allow as few as 16 per stage, llvmpipe does, and
-// count every block a declared function reaches, used or not).
+// The mesh's arrays and compute shader (1)'s results are texel arrays (texel_arrays.glsl):
+// the gathers of a pass cost a texel fetch each, not a storage-buffer load.
 #include "projected.glsl"
-layout(std430, binding = 1) readonly buffer ProjectedVertices { Projected projected[]; };
-// The edge pass's results: (factor, flags EDGE_*) per edge, the edges as vertex pairs, and per
-// triangle its edges opposite corners 0, 1, 2 (rasterizer/gpu_mesh.py, mesh_edges).
-layout(std430, binding = 17) buffer EdgeFactors { vec2 edge_factors[]; };
+// The edge pass's results: (factor, flags EDGE_*) per edge (rasterizer/gpu_mesh.py,
+// mesh_edges), written through an image, read by the triangle pass.
 // Per triangle its plane in the object frame (n, n.a) (gpu_mesh.py, face_planes).
-layout(std430, binding = 23) readonly buffer FacePlanes { vec4 face_planes[]; };
+layout(binding = 13) uniform sampler2D u_face_planes;
 #ifdef EDGE_PASS
-layout(std430, binding = 0) readonly buffer Positions { vec4 positions[]; };
-layout(std430, binding = 18) readonly buffer Edges { uint edges[]; };
-// Per edge its two triangles (the same twice for an edge of one; NO_FACE: more than two)
-layout(std430, binding = 24) readonly buffer EdgeFaces { uvec2 edge_faces[]; };
+layout(binding = 8) uniform sampler2D u_positions;
+// Per edge its vertices and its two triangles (the same twice for an edge of one; NO_FACE:
+// more than two, or a mesh that is not closed)
+layout(binding = 12) uniform usampler2D u_edges;
+layout(rg32f, binding = 3) uniform writeonly image2D u_out_edge_factors;
 const uint NO_FACE = 0xFFFFFFFFu;
 #else
-layout(std430, binding = 2) readonly buffer Triangles { uint triangles[]; };
+layout(binding = 17) uniform sampler2D u_edge_factors;
+layout(binding = 10) uniform usampler2D u_corners;  // per triangle its vertices
+layout(binding = 11) uniform usampler2D u_triangle_edges;  // its edges opposite corners 0-2
 layout(std430, binding = 3) writeonly buffer Factors { vec4 factors[]; };
-layout(std430, binding = 19) readonly buffer TriangleEdges { uint triangle_edges[]; };
 #endif
 const uint EDGE_BEHIND = 1u;  // reaches behind the camera's image plane
 const uint EDGE_FRONT = 2u;   // reaches in front of it
@@ -91,7 +91,7 @@ uniform vec4 u_camera_object;  // the camera's place in that frame (object axes)
 // the object stands still, light goes in straight lines, and every point of the face sends
 // its light to the camera into the body (seen from behind, hidden; docs/conventions.md).
 bool face_turned_away(uint t) {
-    vec4 plane = face_planes[t];
+    vec4 plane = FETCH(u_face_planes, t);
     return dot(plane.xyz, u_camera_object.xyz) - plane.w < -u_camera_object.w;
 }
 
@@ -209,8 +209,8 @@ vec3 midpoint_offset(vec3 P, float delay_a, float delay_b) {
 
 // The factor of the edge between vertices a and b and its EDGE_* flags.
 vec2 edge_result(uint a, uint b) {
-    Projected pa = projected[a];
-    Projected pb = projected[b];
+    Projected pa = projected_at(a);
+    Projected pb = projected_at(b);
     if (pa.extra.w == 0.0 || pb.extra.w == 0.0) {
         return vec2(0.0, float(EDGE_UNCONVERGED));
     }
@@ -228,7 +228,7 @@ vec2 edge_result(uint a, uint b) {
     float spread = distance(dir_a, dir_b);
     bool may_reach_behind = dot(k, dir_a) + spread > cap;
     bool may_reach_front = -dot(k, dir_a) + spread > -cap;
-    vec3 P_mid = 0.5 * (positions[a].xyz + positions[b].xyz);
+    vec3 P_mid = 0.5 * (FETCH(u_positions, a).xyz + FETCH(u_positions, b).xyz);
     vec3 rel_mid = midpoint_offset(P_mid, pa.extra.y, pb.extra.y);
     vec3 Qm = camera_frame(rel_mid).xyz;
     vec4 m = clip_from_camera_frame(Qm);
@@ -256,21 +256,21 @@ vec2 edge_result(uint a, uint b) {
 void main() {
     uint i = gl_GlobalInvocationID.x;
     if (i < u_count) {
-        if (u_cull_faces != 0) {
-            uvec2 faces = edge_faces[i];
-            if (faces.x != NO_FACE && face_turned_away(faces.x) && face_turned_away(faces.y)) {
-                edge_factors[i] = vec2(1.0, 0.0);  // no triangle on it is drawn: no solve
-                return;
-            }
+        uvec4 edge = FETCH(u_edges, i);  // (a, b, face 0, face 1)
+        if (u_cull_faces != 0 && edge.z != NO_FACE && face_turned_away(edge.z)
+            && face_turned_away(edge.w)) {
+            STORE(u_out_edge_factors, i, vec4(1.0, 0.0, 0.0, 0.0));  // no triangle on it is
+            return;                                                   // drawn: no solve
         }
-        edge_factors[i] = edge_result(edges[2u * i], edges[2u * i + 1u]);
+        STORE(u_out_edge_factors, i, vec4(edge_result(edge.x, edge.y), 0.0, 0.0));
     }
 }
 #else
-// The factors of triangle t: (outer for the edges opposite corners 0, 1, 2; inner);
+// The factors of a triangle with edges ``edges`` (opposite corners 0, 1, 2) and corner
+// emission offsets ``rel``: (outer for the edges opposite corners 0, 1, 2; inner);
 // all 0 when it is not drawn. ``wraps``: an edge reaches behind the camera's image plane, so
 // sub-triangles may wrap around the camera.
-vec4 triangle_factors(uint t, vec3 rel[3], out bool wraps) {
+vec4 triangle_factors(uvec3 edges, vec3 rel[3], out bool wraps) {
     wraps = false;
     if (u_mode == 0) {
         return vec4(1.0);
@@ -281,7 +281,7 @@ vec4 triangle_factors(uint t, vec3 rel[3], out bool wraps) {
     uint outside = EDGES_OUTSIDE;  // the image edges that all three edges lie beyond
     for (int e = 0; e < 3; ++e) {
         // outer[e] is the edge between corners e+1 and e+2 (GL convention).
-        vec2 edge = edge_factors[triangle_edges[3u * t + uint(e)]];
+        vec2 edge = FETCH(u_edge_factors, edges[e]).xy;
         uint flags = uint(edge.y);
         if ((flags & EDGE_UNCONVERGED) != 0u) {
             return vec4(0.0);  // a corner's retarded time did not converge: not drawn
@@ -388,19 +388,20 @@ void main() {
     int list = -1;
     uint slot = 0u;
     vec4 f = vec4(0.0);
+    uvec3 corners = uvec3(0u);
     if (t < u_count) {
         bool wraps = false;
         vec3 rel[3];
         vec4 clip[3];
+        corners = FETCH(u_corners, t).xyz;
         if (u_cull_faces != 0 && face_turned_away(t)) {
             f = vec4(0.0);
         } else {
             for (int i = 0; i < 3; ++i) {  // the corners, read once
-                Projected p = projected[triangles[3u * t + uint(i)]];
-                rel[i] = p.rel.xyz;
-                clip[i] = p.clip;
+                rel[i] = FETCH(u_projected_rel, corners[i]).xyz;
+                clip[i] = FETCH(u_projected_clip, corners[i]);
             }
-            f = triangle_factors(t, rel, wraps);
+            f = triangle_factors(FETCH(u_triangle_edges, t).xyz, rel, wraps);
         }
         factors[t] = f;
         if (f.x != 0.0 || f.y != 0.0 || f.z != 0.0) {
@@ -437,9 +438,9 @@ void main() {
     if (list == 0 || list == 3) {
         uint k = list == 0 ? s_base[0] + slot : u_count - 1u - (s_base[3] + slot);
         plain_list[k] = t;
-        plain_elements[3u * k] = triangles[3u * t];
-        plain_elements[3u * k + 1u] = triangles[3u * t + 1u];
-        plain_elements[3u * k + 2u] = triangles[3u * t + 2u];
+        plain_elements[3u * k] = corners.x;
+        plain_elements[3u * k + 1u] = corners.y;
+        plain_elements[3u * k + 2u] = corners.z;
     } else if (list == 1) {
         tess_list[s_base[1] + slot] = t;
         tess_factors[s_base[1] + slot] = f;  // read back on llvmpipe to batch the draws
