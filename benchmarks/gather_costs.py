@@ -26,9 +26,15 @@ ROW = 4096
 ROWS = (
     ("nothing (the two indices only)", "vec4 q = vec4(float(a + b));"),
     ("storage buffer, 2 vec4", "vec4 q = B[a] + B[b];"),
-    ("storage buffer, 6 vec4", "vec4 q = B[a] + B[a + 1u] + B[a + 2u] + B[b] + B[b + 1u] + B[b + 2u];"),
+    (
+        "storage buffer, 6 vec4",
+        "vec4 q = B[a] + B[a + 1u] + B[a + 2u] + B[b] + B[b + 1u] + B[b + 2u];",
+    ),
     ("texelFetch, 2 vec4", "vec4 q = T(a) + T(b);"),
-    ("texelFetch, 6 vec4", "vec4 q = T(a) + T(a + 1u) + T(a + 2u) + T(b) + T(b + 1u) + T(b + 2u);"),
+    (
+        "texelFetch, 6 vec4",
+        "vec4 q = T(a) + T(a + 1u) + T(a + 2u) + T(b) + T(b + 1u) + T(b + 2u);",
+    ),
     ("imageLoad, 2 vec4", "vec4 q = I(a) + I(b);"),
 )
 

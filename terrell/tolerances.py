@@ -82,6 +82,13 @@ RETARDED_SINGLE_REL = 1e-6
 #: triangle (docs/benchmarks.md). 0 disables it.
 VERTEX_SHADING_BELOW_PX = 1.0
 
+#: Compute shader (2) leaves out of the draws a plain triangle that covers no sample point of
+#: any pixel (rasterizer/sample_pattern.py): it would make no fragment. A sample nearer to the
+#: triangle than this many of the rasterizer's sub-pixel steps (2^-GL_SUBPIXEL_BITS px, the
+#: grid its corners are snapped to; each corner moves by at most half a step) counts as
+#: covered, so that what the test leaves out the rasterizer would have drawn nothing of.
+COVERAGE_MARGIN_SUBPIXELS = 2.0
+
 #: Mesa's llvmpipe corrupts a tessellated draw that generates more than about 1e5 primitives;
 #: on llvmpipe the renderer draws the tessellated triangles in batches of at most this many
 #: estimated primitives (docs/conventions.md, driver notes).

@@ -258,6 +258,7 @@ def test_triangles_smaller_than_a_pixel_are_shaded_at_their_corners(gl, monkeypa
     # variation across a pixel, and the identification pass names the same triangles.
     monkeypatch.setattr(gl, "deferred_shading", False)  # a deferred record needs no corners
     monkeypatch.setattr(gl, "back_face_culling", False)  # the far side's triangles too
+    monkeypatch.setattr(gl, "coverage_culling", False)  # and those that cover no sample
     sphere = SceneObject.builtin("sphere", 1.0, position=(0.0, 0.0, -6.0))
     sphere.material = Material(temperature=5000.0, specular=0.6, shininess=40.0)
     scene = _scene([sphere], Camera.uniform(velocity=(0.6, 0.0, 0.0)), [SUN])

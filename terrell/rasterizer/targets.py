@@ -7,6 +7,7 @@ import moderngl
 import numpy as np
 
 from .context import GLExtras
+from .sample_pattern import measure_sample_positions
 
 __all__ = ["RenderTarget", "RenderTargets"]
 
@@ -102,6 +103,16 @@ class RenderTargets:
     def __init__(self, ctx: moderngl.Context, gl: GLExtras):
         self.ctx, self.gl = ctx, gl
         self._targets: dict[tuple, RenderTarget] = {}
+        self._positions: dict[int, np.ndarray] = {}  # by sample count
+
+    def sample_positions(self, target: RenderTarget) -> np.ndarray:
+        """The sample positions of ``target``'s pixels, ``(k, 2)`` (measured once per sample
+        count: sample_pattern.py)."""
+        samples = target.key[1]
+        if samples not in self._positions:
+            self._positions[samples] = measure_sample_positions(self.ctx, samples)
+            target.fbo.use()
+        return self._positions[samples]
 
     def get(self, size: tuple[int, int], samples: int) -> RenderTarget:
         """The target of this size and sample count (made if new)."""

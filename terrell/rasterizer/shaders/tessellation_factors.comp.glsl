@@ -369,6 +369,50 @@ bool seen_from_behind(vec2 px[3]) {
     return a.x * b.y - a.y * b.x > 0.0;
 }
 
+uniform int u_sample_count;  // the coverage test (rasterizer/sample_pattern.py); 0: off
+uniform vec2 u_sample_positions[8];  // in a pixel, from its lower left corner (x right, y up)
+uniform float u_coverage_margin;     // px: a sample nearer than this to a triangle is covered
+
+float cross2(vec2 a, vec2 b) {
+    return a.x * b.y - a.y * b.x;
+}
+
+// Whether a plain triangle with corner pixels ``px`` (all in front of the camera; y down)
+// covers no sample point of any pixel, none nearer to it than u_coverage_margin: the
+// rasterizer makes no fragment of it (rasterizer/sample_pattern.py). Only triangles within
+// 2 px both ways are tested (at most 3 x 3 places of each sample); larger ones are drawn.
+bool covers_no_sample(vec2 px[3]) {
+    vec2 w[3];  // GL window coordinates (y up), where the sample positions are given
+    for (int i = 0; i < 3; ++i) {
+        w[i] = vec2(px[i].x, u_viewport.y - px[i].y);
+    }
+    vec2 lo = min(min(w[0], w[1]), w[2]) - u_coverage_margin;
+    vec2 hi = max(max(w[0], w[1]), w[2]) + u_coverage_margin;
+    vec2 e[3] = vec2[3](w[1] - w[0], w[2] - w[1], w[0] - w[2]);
+    float area = cross2(e[0], w[2] - w[0]);
+    if (hi.x - lo.x > 2.0 || hi.y - lo.y > 2.0 || area == 0.0) {
+        return false;
+    }
+    // inward unit normals scaled by the winding: dist[i] > 0 inside edge i
+    vec3 inv_len = sign(area) / vec3(length(e[0]), length(e[1]), length(e[2]));
+    for (int k = 0; k < u_sample_count; ++k) {
+        vec2 s = u_sample_positions[k];
+        vec2 first = ceil(lo - s);
+        vec2 last = floor(hi - s);
+        for (float x = first.x; x <= last.x; x += 1.0) {
+            for (float y = first.y; y <= last.y; y += 1.0) {
+                vec2 p = vec2(x, y) + s;
+                vec3 dist = vec3(cross2(e[0], p - w[0]), cross2(e[1], p - w[1]),
+                                 cross2(e[2], p - w[2])) * inv_len;
+                if (all(greaterThanEqual(dist, vec3(-u_coverage_margin)))) {
+                    return false;
+                }
+            }
+        }
+    }
+    return true;
+}
+
 // The draw split, aggregated per work group: one global atomic per group and list.
 shared uint s_count[4];
 shared uint s_base[4];
@@ -411,6 +455,8 @@ void main() {
             if (list == 0 && corner_pixels(clip, px)) {
                 if (u_cull_back != 0 && seen_from_behind(px)) {
                     list = -1;
+                } else if (u_sample_count > 0 && covers_no_sample(px)) {
+                    list = -1;  // no fragment: nothing to draw
                 } else if (u_vertex_shading_px > 0.0 && smaller_than_shading_limit(px)) {
                     list = 3;
                 }
