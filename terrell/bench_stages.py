@@ -6,7 +6,8 @@ frames are rendered with a :class:`~terrell.rasterizer.frame_profile.FrameProfil
 finishes the GPU after every stage and so gives each stage's share: the CPU preparation (and
 the most and mean CPU time per object), compute shader (1) (projection and retarded time),
 compute shader (2)'s edge and triangle passes, the draws, the rest (sky, deferred pass,
-read-back), and the number of points where the CPU waited for the GPU inside a frame.
+read-back), and the number of points where the CPU waited for the GPU: before the frame's
+draws were all queued, and (in brackets) after, for the statistics.
 
 The rows: the paper's fig. 14 (the ten-car ring, ``examples/fig14_train_circling.toml``), the
 camera and the objects all moving (``examples/moving_camera_and_objects.toml``), and table
@@ -24,6 +25,10 @@ from .rasterizer.frame_profile import FrameProfile, profiling
 
 __all__ = ["TABLE4_HEADER", "table4_cases", "measure_stages", "format_stages_row"]
 
+#: The kinds of FrameProfile.sync that wait for the GPU before the frame's draws are all
+#: queued: the deferred choice's first read of a split, llvmpipe's tessellated batches.
+IN_FRAME = ("split", "tessellation batches")
+
 #: The example scenes of table 4: (row label, packaged example, frame time t̂).
 EXAMPLE_ROWS = (
     ("fig. 14 ring", "fig14_train_circling.toml", 0.0),
@@ -32,7 +37,8 @@ EXAMPLE_ROWS = (
 
 TABLE4_HEADER = (
     "| scene (objects, triangles) | primitives | frame ms | prepare ms | CPU ms / object "
-    "(most) | project ms | edges ms | factors ms | draw ms | rest ms | GPU syncs | culled |\n"
+    "(most) | project ms | edges ms | factors ms | draw ms | rest ms | GPU syncs in frame "
+    "(after the draws) | culled |\n"
     "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
 )
 
@@ -105,6 +111,8 @@ def measure_stages(renderer, case, settings, timed) -> dict[str, Any]:
         statistics.mean(f["object_cpu_ms"].values()) if f["object_cpu_ms"] else 0.0
         for f in profile.frames
     ]
+    # waits inside the frame (before its draws are all queued), and the reads once they are
+    in_frame = [sum(n for k, n in f["syncs"].items() if k in IN_FRAME) for f in profile.frames]
     syncs = [sum(f["syncs"].values()) for f in profile.frames]
     label = case.scene_name if case.motion == "example" else f"{case.scene_name} {case.motion}"
     return {
@@ -131,6 +139,7 @@ def measure_stages(renderer, case, settings, timed) -> dict[str, Any]:
         "rest_ms": round(stage("sky") + stage("deferred") + stage("finish"), 3),
         "profiled_ms": round(statistics.median(f["wall_ms"] for f in profile.frames), 3),
         "syncs": int(statistics.median(syncs)),
+        "syncs_in_frame": int(statistics.median(in_frame)),
         "sync_kinds": profile.frames[-1]["syncs"],
         "culled": sum(o.primitives == 0 and not o.visible for o in result.objects),
         "width": size[0],
@@ -151,6 +160,6 @@ def format_stages_row(rec: dict[str, Any]) -> str:
         f"| {rec['scene']} ({rec['objects']}, {rec['triangles']:,}) | {rec['primitives']:,} "
         f"| {f('frame_ms')} | {f('prepare_ms')} | {f('object_cpu_ms_mean', '.2f')} "
         f"({f('object_cpu_ms_max', '.2f')}) | {f('project_ms')} | {f('edges_ms')} "
-        f"| {f('factors_ms')} | {f('draw_ms')} | {f('rest_ms')} | {rec['syncs']} "
-        f"| {rec['culled']} |"
+        f"| {f('factors_ms')} | {f('draw_ms')} | {f('rest_ms')} "
+        f"| {rec['syncs_in_frame']} ({rec['syncs'] - rec['syncs_in_frame']}) | {rec['culled']} |"
     )

@@ -151,3 +151,24 @@ def test_auto_defers_dense_accelerated_objects(gl, monkeypatch):
     primitives = [o.primitives for o in gl.render(scene).objects]
     assert primitives[0] < DEFERRED_PRIMITIVES_PER_PIXEL * width * height < primitives[1]
     compare_images("deferred-auto", auto, in_draws, AGREE * float(in_draws.max()))
+
+
+def test_auto_choice_reads_the_split_a_frame_late(gl, monkeypatch):
+    # "auto" decides from an object's split counts of its last frame, read once its draws are
+    # queued: only its first frame (and one with another image size or tessellation mode)
+    # waits for the compute pass to read them. The choice is the same either way here.
+    from terrell.rasterizer.frame_profile import FrameProfile, profiling
+    from terrell.scene.meshes import uv_sphere
+
+    dense = SceneObject(mesh=uv_sphere(0.9, 120, 60), motion=_hyperbolic().motion)
+    dense.material = _hyperbolic().material
+    scene = _frame([dense], samples=4, width=96, height=64)
+    profile = FrameProfile(gl.ctx)
+    with profiling(gl, profile):
+        for t, tessellation in ((0.0, None), (0.05, None), (0.1, "off"), (0.15, "off")):
+            gl.render(scene, time=t, tessellation=tessellation)
+            assert gl.last_frame_deferred == 1
+    gl.forget_history()
+    reads = [f["syncs"].get("split", 0) for f in profile.frames]
+    assert reads == [2, 0, 2, 0]
+    assert all(f["syncs"]["split, after the draws"] == 2 for f in profile.frames)

@@ -23,9 +23,10 @@ from ..tolerances import (
     DEFERRED_PRIMITIVES_PER_PIXEL,
 )
 from .effects import effect_defines
+from .frame_plan import ObjectPlan
 from .frame_profile import NO_PROFILE
-from .gpu_mesh import GPUMesh
 from .programs import ShaderVariants, set_uniform_on
+from .resource_cache import ResourceCache
 from .targets import RenderTarget
 
 __all__ = ["DeferredPass"]
@@ -51,6 +52,11 @@ class DeferredPass:
         self.ctx, self.programs = ctx, programs
         self._records: moderngl.Buffer | None = None
         self._vaos: dict[int, moderngl.VertexArray] = {}  # by program
+        #: by object: its split's counts in its last frame, and what they were counted for
+        #: (image size, mesh): frame_wants takes them a frame late
+        self._split_counts: ResourceCache[tuple] = ResourceCache(lambda _: None)
+        self._candidates: list[ObjectPlan] = []  # this frame's, for record_counts
+        self._frame_key: tuple = ()  # what this frame's counts are counted for
 
     def release(self) -> None:
         for vao in self._vaos.values():
@@ -82,33 +88,67 @@ class DeferredPass:
             return False  # camera and object at rest: the rest-frame colours (direct path)
         return not material["u_blink"][0] > 0.0  # a blinking clock needs each point's delay
 
-    @staticmethod
     def frame_wants(
-        mode: bool | str, candidates: list[GPUMesh], target: RenderTarget, profile=NO_PROFILE
+        self,
+        mode: bool | str,
+        candidates: list[ObjectPlan],
+        target: RenderTarget,
+        tessellation: str = "adaptive",
+        profile=NO_PROFILE,
     ) -> bool:
-        """Whether the frame shades its ``candidates`` (the meshes of the objects that
+        """Whether the frame shades its ``candidates`` (the plans of the objects that
         :meth:`can_defer`) in the deferred pass: always for ``mode`` True; for ``"auto"``
         when their splits together draw at least DEFERRED_PRIMITIVES_PER_PIXEL primitives per
-        image pixel (read from compute shader (2), after the compute pass), or when one mesh
-        of flat faces has tessellated triangles making DEFERRED_FLAT_PRIMITIVES_PER_PIXEL
-        (the pieces of a flat face: one record in the pass). The pass costs about the same
-        per pixel for one object or many, so the objects' sum decides, for all of them. (The
-        counts are read after the compute pass: two reads an object, ``profile``'s "split"
-        syncs.)"""
+        image pixel, or when one mesh of flat faces has tessellated triangles making
+        DEFERRED_FLAT_PRIMITIVES_PER_PIXEL (the pieces of a flat face: one record in the
+        pass). The pass costs about the same per pixel for one object or many, so the
+        objects' sum decides, for all of them.
+
+        The counts are an object's last frame's (:meth:`record_counts`, read once its draws
+        were queued), so that the CPU does not wait for the compute pass before it queues
+        the draws; an object's first frame, or one with another image size, sample count,
+        mesh or ``tessellation`` mode than its last, reads them after the compute pass: two
+        reads, ``profile``'s "split" syncs. The choice changes only the speed, and the
+        colours within the two paths' agreement (docs/conventions.md).
+        """
+        self._candidates = list(candidates) if mode == "auto" else []
+        self._frame_key = (target.key, tessellation)
         if not candidates:
             return False
         if mode is True:
             return True
         pixels = target.key[0][0] * target.key[0][1]
         total = 0
-        for gm in candidates:
-            profile.sync("split")
-            profile.sync("split")
-            primitives, tessellated = gm.estimated_primitives()
-            if gm.flat_faces and tessellated >= DEFERRED_FLAT_PRIMITIVES_PER_PIXEL * pixels:
+        for plan in candidates:
+            counts = self._last_counts(plan, target)
+            if counts is None:
+                profile.sync("split")
+                profile.sync("split")
+                counts = plan.gpu.estimated_primitives()
+            primitives, tessellated = counts
+            if plan.gpu.flat_faces and tessellated >= DEFERRED_FLAT_PRIMITIVES_PER_PIXEL * pixels:
                 return True
             total += primitives
         return total >= DEFERRED_PRIMITIVES_PER_PIXEL * pixels
+
+    def _last_counts(self, plan: ObjectPlan, target: RenderTarget) -> tuple[int, int] | None:
+        kept = self._split_counts.get(plan.obj)
+        if kept is None or kept[0] != self._count_key(plan):
+            return None
+        return kept[1]
+
+    def _count_key(self, plan: ObjectPlan) -> tuple:
+        return (*self._frame_key, id(plan.obj.mesh), plan.gpu.n_triangles)
+
+    def record_counts(self, profile=NO_PROFILE) -> None:
+        """Read this frame's candidates' split counts for their next frames (call once the
+        frame's draws are queued: ``profile``'s "split, after the draws" reads)."""
+        for plan in self._candidates:
+            profile.sync("split, after the draws")
+            profile.sync("split, after the draws")
+            counts = plan.gpu.estimated_primitives()
+            self._split_counts.put(plan.obj, (self._count_key(plan), counts))
+        self._candidates = []
 
     @staticmethod
     def draw_target(motion: dict, target: RenderTarget) -> moderngl.Framebuffer:

@@ -122,9 +122,11 @@ class DrawPass:
         target: RenderTarget,
         wire: bool,
         renderer,
+        tessellation: str = "adaptive",
     ) -> list[dict[str, object]]:
         """Draw every planned object (its primitives query around its draw) into ``target``;
-        returns the materials of those shaded in the deferred pass, by slot."""
+        returns the materials of those shaded in the deferred pass, by slot (``tessellation``:
+        the frame's mode, for the deferred choice's counts)."""
         ctx = self.ctx
         ctx.patch_vertices = 3
         gouraud = getattr(scene.image, "shading", "phong") == "gouraud"
@@ -138,8 +140,9 @@ class DrawPass:
         ]
         defer = renderer.deferred.frame_wants(
             mode,
-            [p.gpu for p, c in zip(plans, can_defer, strict=True) if c],
+            [p for p, c in zip(plans, can_defer, strict=True) if c],
             target,
+            tessellation,
             renderer.profile,
         )
         for plan, look, deferred in zip(plans, looks, can_defer, strict=True):
@@ -181,7 +184,8 @@ class DrawPass:
             if fbo is not target.fbo:
                 fbo.use()
             with self.query(plan.index):
-                draw(prog)
+                for _ in range(draw(prog)):  # llvmpipe's batches of tessellated triangles
+                    renderer.profile.sync("tessellation batches")
             if fbo is not target.fbo:
                 target.fbo.use()
             if cull:

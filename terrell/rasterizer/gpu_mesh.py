@@ -283,13 +283,14 @@ class GPUMesh:
         self.wrap_draw.write(self._ARRAYS_RESET)
         self.bind(*_SPLIT_BUFFERS)
 
-    def draw(self, programs: tuple) -> None:
+    def draw(self, programs: tuple) -> int:
         """Draw the four lists of the split (indirect draws): the plain triangles directly
         (those smaller than a pixel shaded at their corners), the tessellated ones as patches,
         and those that may wrap around the camera as patches with the fragment check.
 
         ``programs`` is (tessellated, plain, tessellated with the wrap check, plain shaded at
-        the corners), uniforms set.
+        the corners), uniforms set. Returns the reads of the GPU it waited for (llvmpipe's
+        batches of tessellated triangles: :meth:`_draw_patches`).
         """
         self.bind("factors", "plain_list", "plain_draw")
         self.use_texels("positions", "normals", "corners", *_WORK_TEXELS[:3])
@@ -298,31 +299,37 @@ class GPUMesh:
             self.plain_draw, moderngl.TRIANGLES, count=1, first=1
         )
         self.tess_list.bind_to_storage_buffer(STORAGE_BINDINGS["tess_list"])
-        self._draw_patches(self.vao(programs[0], None), self.tess_draw, self.tess_factors)
+        reads = self._draw_patches(self.vao(programs[0], None), self.tess_draw, self.tess_factors)
         self.wrap_list.bind_to_storage_buffer(STORAGE_BINDINGS["tess_list"])  # its turn
-        self._draw_patches(self.vao(programs[2], None), self.wrap_draw, self.wrap_factors)
+        return reads + self._draw_patches(
+            self.vao(programs[2], None), self.wrap_draw, self.wrap_factors
+        )
 
-    def draw_direct(self, programs: tuple) -> None:
+    def draw_direct(self, programs: tuple) -> int:
         """The direct path: the whole mesh with its own index buffer, projected in the vertex
-        stage (camera and object at rest; ``programs[1]`` specialised with ``u_direct``)."""
+        stage (camera and object at rest; ``programs[1]`` specialised with ``u_direct``).
+        Reads nothing back (returns 0)."""
         self.vao(programs[1], "mesh").render(moderngl.TRIANGLES)
+        return 0
 
-    def _draw_patches(self, patches, command: moderngl.Buffer, factors: moderngl.Buffer) -> None:
+    def _draw_patches(self, patches, command: moderngl.Buffer, factors: moderngl.Buffer) -> int:
         if not self.batch_tessellated:
             patches.render_indirect(command, moderngl.PATCHES, count=1)
-            return
+            return 0
         # Mesa's llvmpipe corrupts tessellated draws that generate more than ~1e5 primitives
         # (patches get mixed up, nondeterministically with several threads): draw the list in
-        # batches of at most TESSELLATION_BATCH_PRIMITIVES estimated primitives.
+        # batches of at most TESSELLATION_BATCH_PRIMITIVES estimated primitives, which needs
+        # the list's length and factors read back (one or two waits for the GPU).
         n = int(np.frombuffer(command.read(), "u4")[0]) // 3
         if n == 0:
-            return
+            return 1
         f = np.frombuffer(factors.read(n * 16), "f4").reshape(-1, 4)
         estimate = 1.5 * np.ceil(f[:, 3]) ** 2 + f[:, :3].sum(axis=1) + 1.0
         batch = np.floor(np.cumsum(estimate) / TESSELLATION_BATCH_PRIMITIVES).astype(np.int64)
         cuts = np.flatnonzero(np.diff(batch)) + 1
         for start, stop in zip(np.r_[0, cuts], np.r_[cuts, n], strict=True):
             patches.render(moderngl.PATCHES, vertices=3 * int(stop - start), first=3 * int(start))
+        return 2
 
     def estimated_primitives(self) -> tuple[int, int]:
         """Primitives the last split will draw, all and those of the tessellated triangles:

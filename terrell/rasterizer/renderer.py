@@ -554,7 +554,9 @@ class Renderer:
             self._run_compute(plans, cam, cam_uniforms, mode, coverage=coverage)
             self._begin_frame(scene, target)
             with profile.stage("draw"):
-                deferred = self.draw.run(scene, plans, looks, frame_uniforms, target, wire, self)
+                deferred = self.draw.run(
+                    scene, plans, looks, frame_uniforms, target, wire, self, mode
+                )
             with profile.stage("sky"):  # behind the objects (rasterizer/sky.py)
                 self.sky.draw(scene, target.fbo, frame_uniforms)
             if deferred:
@@ -562,6 +564,7 @@ class Renderer:
                     self.deferred.run(scene, target, frame_uniforms, deferred)
             self.last_frame_deferred = len(deferred)
             with profile.stage("finish"):
+                self.deferred.record_counts(profile)  # for the next frame's choice
                 result = RenderResult(
                     image=None,
                     camera=cam,
