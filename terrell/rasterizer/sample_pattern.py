@@ -3,13 +3,13 @@ compute shader (2).
 
 A triangle makes fragments only where it covers a sample point of a pixel (the GL
 rasterization rules), so a plain triangle that covers none of them adds nothing to the
-picture: not a colour, not a depth. Sub-pixel triangles mostly cover none (fig. 14's ring at
-640x360: about two in three of the drawn ones), and on llvmpipe every drawn triangle costs its
-setup on one thread whatever it covers. Compute shader (2) leaves them out of the draws
-(``covers_no_sample``), which needs the sample positions: GL leaves them to the driver
-(``glGetMultisamplefv`` reads nothing on llvmpipe), so they are measured here: one draw into
-a one-pixel target of the sample count, whose fragment stage writes ``gl_SamplePosition``,
-read back sample by sample.
+picture: not a colour, not a depth. Sub-pixel triangles mostly cover none (fig. 14's ring
+at 640x360: four in five of the triangles it drew, 241,813 → 49,689), and on llvmpipe every
+drawn triangle costs its setup on one thread whatever it covers. Compute shader (2) leaves
+them out of the draws (``covers_no_sample``), which needs the sample positions: GL leaves
+them to the driver (``glGetMultisamplefv`` reads nothing on llvmpipe), so they are measured
+here: one draw into a one-pixel target of the sample count, whose fragment stage writes
+``gl_SamplePosition``, read back sample by sample.
 """
 
 from __future__ import annotations
@@ -17,7 +17,6 @@ from __future__ import annotations
 import moderngl
 import numpy as np
 
-from ..errors import RenderError
 from ..tolerances import COVERAGE_MARGIN_SUBPIXELS
 
 __all__ = ["MAX_SAMPLE_POSITIONS", "coverage_uniforms", "measure_sample_positions"]
@@ -52,15 +51,16 @@ void main() {
 """
 
 
-def measure_sample_positions(ctx: moderngl.Context, samples: int) -> np.ndarray:
+def measure_sample_positions(ctx: moderngl.Context, samples: int) -> np.ndarray | None:
     """The sample positions of a pixel of a target with ``samples`` samples (leaves its own
     framebuffer bound: the caller binds its target again).
 
     Returns
     -------
-    (k, 2) float64
+    (k, 2) float64 or None
         Inside the pixel, in pixels from its lower left corner (GL window coordinates: x
         right, y up); one sample at its centre for a single-sampled target (``samples`` ≤ 1).
+        None where the driver gave no usable positions (the coverage test is then off).
     """
     if samples <= 1:
         return np.array([[0.5, 0.5]])
@@ -86,7 +86,7 @@ def measure_sample_positions(ctx: moderngl.Context, samples: int) -> np.ndarray:
     n = int(data[0, 0])
     positions = data[1 : n + 1, :2].astype(np.float64)
     if n < 1 or not np.all((positions >= 0.0) & (positions <= 1.0)):
-        raise RenderError(f"the driver's {samples}-sample positions could not be measured")
+        return None  # not what GL promises: draw every triangle
     return positions
 
 

@@ -105,9 +105,9 @@ class RenderTargets:
         self._targets: dict[tuple, RenderTarget] = {}
         self._positions: dict[int, np.ndarray] = {}  # by sample count
 
-    def sample_positions(self, target: RenderTarget) -> np.ndarray:
+    def sample_positions(self, target: RenderTarget) -> np.ndarray | None:
         """The sample positions of ``target``'s pixels, ``(k, 2)`` (measured once per sample
-        count: sample_pattern.py)."""
+        count: sample_pattern.py; None if the driver gave none usable)."""
         samples = target.key[1]
         if samples not in self._positions:
             self._positions[samples] = measure_sample_positions(self.ctx, samples)
