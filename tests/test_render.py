@@ -700,19 +700,16 @@ def test_deferred_shading_of_a_fast_uniformly_moving_object(gl, monkeypatch):
     assert luma.max() > 0.05
 
 
-def test_doppler_table_larger_than_a_storage_buffer_is_refused():
-    # The 1-D Doppler tables live in one storage buffer (render/lut.py): a scene needing more
-    # rows than the driver's GL_MAX_SHADER_STORAGE_BLOCK_SIZE holds gets a clear error, not
-    # reads past the buffer's end. (A stand-in context: the check runs before any upload.)
+def test_doppler_table_larger_than_a_texture_is_refused():
+    # The 1-D Doppler tables live in one texture, a table a row (rasterizer/lut.py): a scene
+    # needing more rows than the driver's GL_MAX_TEXTURE_SIZE gets a clear error, not reads
+    # past the texture's end. (A stand-in context: the check runs before any upload.)
     from types import SimpleNamespace
 
     from terrell.errors import RenderError
     from terrell.rasterizer.lut import SpectralLUT
-    from terrell.tolerances import DOPPLER_LUT_SAMPLES
 
-    lut = SpectralLUT(
-        SimpleNamespace(info={"GL_MAX_SHADER_STORAGE_BLOCK_SIZE": 2 * DOPPLER_LUT_SAMPLES * 16})
-    )
+    lut = SpectralLUT(SimpleNamespace(info={"GL_MAX_TEXTURE_SIZE": 2}))
     for temperature in (3000.0, 4000.0, 5000.0):
         lut.row(("light", temperature))
     with pytest.raises(RenderError, match="needs 3 Doppler tables.*at most 2"):

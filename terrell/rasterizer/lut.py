@@ -4,12 +4,11 @@ Row contents are computed by :func:`terrell.physics.spectra.doppler_lut` (ln XYZ
 uniformly in ln η) and read in ``spectral.glsl`` exactly as
 :func:`terrell.physics.spectra.lookup_doppler_lut` emulates.
 
-The 1-D tables are a storage buffer (``vec4`` per sample, rows one after another), not a
-texture: the shaders interpolate between two samples themselves anyway, and on llvmpipe a
-plain buffer load costs less than a texel fetch (the cube at 0.99c: 80.8 → 72.9 ms a frame,
-CHANGELOG.md); the values read are the same. The 2-D tables of moving objects stay a
-texture array: at 28.7 MB a layer, a storage buffer would hold only 4 of them on llvmpipe
-(GL_MAX_SHADER_STORAGE_BLOCK_SIZE, 128 MB; OpenGL guarantees 16 MB).
+The 1-D tables are a texel array (``rasterizer/texel_arrays.py``: a texture read with
+``texelFetch``, a row of ``DOPPLER_LUT_SAMPLES`` = 4096 texels per table): the shaders
+interpolate between two samples themselves. The 2-D tables of moving objects are a texture
+array (at 28.7 MB a layer, a storage buffer would hold only 4 of them on llvmpipe,
+GL_MAX_SHADER_STORAGE_BLOCK_SIZE 128 MB; OpenGL guarantees 16 MB).
 """
 
 from __future__ import annotations
@@ -29,13 +28,12 @@ from ..tolerances import (
     DOPPLER_LUT_LOG_ETA_RANGE,
     DOPPLER_LUT_SAMPLES,
 )
+from .texel_arrays import TexelArray
 
-#: Storage-buffer binding of the 1-D tables (spectral.glsl); texture unit of the 2-D ones.
-LUT_BINDING = 20
+#: The texture unit of the 2-D tables (the 1-D ones: texel_arrays.TEXEL_UNITS["doppler_lut"]).
 LUT_2D_UNIT = 2
 
 __all__ = [
-    "LUT_BINDING",
     "LUT_ROWS_KEPT",
     "LUT_2D_LAYERS_KEPT",
     "TableSlots",
@@ -200,7 +198,7 @@ class SpectralLUT(_SlottedTable):
     def __init__(self, ctx: moderngl.Context):
         self.ctx = ctx
         self._slots = TableSlots(LUT_ROWS_KEPT)
-        self.buffer: moderngl.Buffer | None = None
+        self.table: TexelArray | None = None
 
     @property
     def rows(self) -> int:
@@ -219,28 +217,30 @@ class SpectralLUT(_SlottedTable):
         it."""
         slots = self._slots
         n = max(1, max(slots.slots.values(), default=0) + 1)
-        if self.buffer is not None and n <= slots.size:
+        if self.table is not None and n <= slots.size:
             for key in slots.pending:  # into the slots of dropped rows
                 row = np.zeros((DOPPLER_LUT_SAMPLES, 4), dtype="f4")
                 row[:, :3] = lut_row(key)
-                self.buffer.write(row.tobytes(), offset=slots.slots[key] * row.nbytes)
+                self.table.write(row, offset=slots.slots[key] * DOPPLER_LUT_SAMPLES)
             slots.uploaded(n=slots.size)
-        elif self.buffer is None or slots.pending:
-            limit = int(self.ctx.info.get("GL_MAX_SHADER_STORAGE_BLOCK_SIZE") or 1 << 24)
-            if n * DOPPLER_LUT_SAMPLES * 16 > limit:
+        elif self.table is None or slots.pending:
+            limit = int(self.ctx.info.get("GL_MAX_TEXTURE_SIZE") or 16384)  # a table a row
+            if n > limit:
                 raise RenderError(
                     f"the scene needs {n} Doppler tables (one per distinct light, reflected and "
-                    f"emitted spectrum); this OpenGL driver's storage buffers hold at most "
-                    f"{limit // (DOPPLER_LUT_SAMPLES * 16)}: use fewer distinct temperatures"
+                    f"emitted spectrum); this OpenGL driver's textures hold at most {limit}: "
+                    "use fewer distinct temperatures"
                 )
             data = np.zeros((n, DOPPLER_LUT_SAMPLES, 4), dtype="f4")
             for key, r in slots.slots.items():
                 data[r, :, :3] = lut_row(key)
-            if self.buffer is not None:
-                self.buffer.release()
-            self.buffer = self.ctx.buffer(data.tobytes())
+            if self.table is not None:
+                self.table.release()
+            self.table = TexelArray(
+                self.ctx, n * DOPPLER_LUT_SAMPLES, 4, data=data, name="Doppler tables"
+            )
             slots.uploaded(n=n)
-        self.buffer.bind_to_storage_buffer(LUT_BINDING)
+        self.table.use("doppler_lut")
 
     def uniforms(self) -> dict[str, object]:
         return {
@@ -249,9 +249,9 @@ class SpectralLUT(_SlottedTable):
         }
 
     def release(self) -> None:
-        if self.buffer is not None:
-            self.buffer.release()
-            self.buffer = None
+        if self.table is not None:
+            self.table.release()
+            self.table = None
 
 
 @lru_cache(maxsize=32)

@@ -38,6 +38,7 @@ TEXEL_UNITS = {
     "projected_rel": 16,
     "edge_factors": 17,  # compute shader (2)'s edge pass: (factor, flags)
     "motion_table": 18,  # a moving object's motion table (rasterizer/moving.py)
+    "doppler_lut": 19,  # the 1-D Doppler tables, a row of 4096 texels each (rasterizer/lut.py)
 }
 
 #: The image units the compute stages write the arrays through.
@@ -101,24 +102,24 @@ class TexelArray:
         if data is not None:
             self.write(data)
 
-    def write(self, data) -> None:
-        """Replace the first ``len(data)`` elements (``(k, components)``, k ≤ n)."""
+    def write(self, data, offset: int = 0) -> None:
+        """Replace ``len(data)`` elements (``(k, components)``) from element ``offset`` on."""
         values = np.asarray(data, dtype=_DTYPES[self.dtype]).reshape(-1, self.components)
-        k = len(values)
-        if k > self.n:
-            raise ValueError(f"{k} elements written to a texel array of {self.n}")
-        full = k // self.width
-        if full:
-            self.texture.write(
-                np.ascontiguousarray(values[: full * self.width]).tobytes(),
-                viewport=(0, 0, self.width, full),
+        k, w = len(values), self.width
+        if offset < 0 or offset + k > self.n:
+            raise ValueError(
+                f"elements {offset}..{offset + k} written to a texel array of {self.n}"
             )
-        rest = k - full * self.width
-        if rest:
-            self.texture.write(
-                np.ascontiguousarray(values[full * self.width :]).tobytes(),
-                viewport=(0, full, rest, 1),
-            )
+        while k:  # a partial first row, the whole rows, a partial last row
+            x, y = offset % w, offset // w
+            if x == 0 and k >= w:
+                count = (k // w) * w
+                viewport = (0, y, w, k // w)
+            else:
+                count = min(k, w - x)
+                viewport = (x, y, count, 1)
+            self.texture.write(np.ascontiguousarray(values[:count]).tobytes(), viewport=viewport)
+            values, offset, k = values[count:], offset + count, k - count
 
     def read(self) -> np.ndarray:
         """The ``(n, components)`` elements (reads the GPU)."""

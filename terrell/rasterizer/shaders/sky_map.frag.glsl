@@ -5,6 +5,7 @@
 // effect_ln_xyz; the measured view: the contracted directions, docs/sky.md).
 // CPU reference: terrell/physics/sky.py (pixel_directions, equirectangular_uv,
 // shifted_map_xyz).
+#include "texel_arrays.glsl"
 #include "relativity.glsl"
 #include "spectral.glsl"
 

@@ -1,6 +1,7 @@
 #version 450
 // The star field (docs/sky.md): one point per star, infinitely far, at rest in the world.
 // CPU reference: terrell/physics/sky.py (seen_directions, star_flux_xyz, splat_stars).
+#include "texel_arrays.glsl"
 #include "relativity.glsl"
 #include "spectral.glsl"
 

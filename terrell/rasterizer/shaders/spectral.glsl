@@ -2,9 +2,9 @@
 // Row r of u_lut holds ln XYZ of one rest-frame spectrum's received radiance
 // eta^5 L(lambda' eta) integrated against the CIE 1931 CMFs, sampled uniformly in ln eta.
 // CPU reference: terrell/physics/spectra.py (doppler_lut, lookup_doppler_lut).
-// Row r's sample i at doppler_lut[r * u_lut_samples + i] (rasterizer/lut.py: a storage buffer,
-// which llvmpipe reads faster than a texture; the shader interpolates itself either way).
-layout(std430, binding = 20) readonly buffer DopplerLUT { vec4 doppler_lut[]; };
+// Row r's sample i at element r * u_lut_samples + i of u_doppler_lut (rasterizer/lut.py: a
+// texel array, texel_arrays.glsl; the shader interpolates itself).
+layout(binding = 19) uniform sampler2D u_doppler_lut;
 uniform vec2 u_lut_range;  // (ln eta_min, ln eta_max)
 uniform int u_lut_samples;
 
@@ -17,8 +17,8 @@ vec3 doppler_ln_xyz(int row, float log_eta) {
     int i = clamp(int(floor(u)), 0, u_lut_samples - 2);
     float s = u - float(i);  // outside [0, 1] beyond the table: linear extrapolation
     int k = row * u_lut_samples + i;
-    vec3 a = doppler_lut[k].xyz;
-    vec3 b = doppler_lut[k + 1].xyz;
+    vec3 a = FETCH(u_doppler_lut, k).xyz;
+    vec3 b = FETCH(u_doppler_lut, k + 1).xyz;
     return mix(a, b, s);
 }
 
