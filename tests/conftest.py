@@ -145,3 +145,33 @@ def compare_radiance(
             f"+ {floor:.3g} (allowed {max_bad:.2%}); max {d['max_score']:.3g} times the "
             f"tolerance, max relative difference {d['max_rel']:.3g}; images in {OUTPUT}"
         )
+
+
+def fig14_car_on_orbit(material):
+    """Fig. 14's car (meshes.train(0.3, cars=1), 13k triangles) on a 0.9c orbit of radius 20,
+    spinning with it, and a camera above looking down at it from afar: most of its triangles
+    are smaller than a pixel. Returns (object, camera)."""
+    import dataclasses
+
+    from terrell.physics.motion import CircularOrbit, ConstantSpin
+    from terrell.scene import Camera, SceneObject, meshes
+
+    car = dataclasses.replace(
+        SceneObject.builtin("cube", spin=ConstantSpin((0.0, 1.0, 0.0), 0.1032371)),
+        mesh=meshes.train(0.3, cars=1),
+        material=material,
+        motion=CircularOrbit((0.0, 0.0, -32.0), 20.0, 0.9, phase_deg=-72.8),
+    )
+    camera = Camera.uniform(position=(0.0, 6.0, 0.0), forward=(0.0, -0.2, -0.98), fov_y=50.0)
+    return car, camera
+
+
+def with_and_without(gl, monkeypatch, switch: str, render):
+    """``render()`` with the renderer's culling ``switch`` (e.g. "back_face_culling") on, then
+    off, each from a fresh retarded-time history: (with, without)."""
+    on = render()
+    gl.forget_history()
+    monkeypatch.setattr(gl, switch, False)
+    off = render()
+    gl.forget_history()
+    return on, off

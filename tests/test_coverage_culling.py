@@ -7,9 +7,8 @@ import dataclasses
 
 import numpy as np
 import pytest
-from conftest import compare_images
+from conftest import compare_images, fig14_car_on_orbit, with_and_without
 
-from terrell.physics.motion import CircularOrbit, ConstantSpin
 from terrell.rasterizer.sample_pattern import coverage_uniforms, measure_sample_positions
 from terrell.scene import Camera, ImageSettings, Light, Material, Scene, SceneObject, meshes
 from terrell.tolerances import COVERAGE_MARGIN_SUBPIXELS
@@ -56,15 +55,9 @@ def test_coverage_uniforms():
 
 
 def _car_on_orbit(samples):
-    # fig. 14's car (13k triangles) seen from afar: most of its triangles are smaller than a
-    # pixel, most of those cover no sample
-    car = dataclasses.replace(
-        SceneObject.builtin("cube", spin=ConstantSpin((0.0, 1.0, 0.0), 0.1032371)),
-        mesh=meshes.train(0.3, cars=1),
-        material=LIT,
-        motion=CircularOrbit((0.0, 0.0, -32.0), 20.0, 0.9, phase_deg=-72.8),
-    )
-    camera = Camera.uniform(position=(0.0, 6.0, 0.0), forward=(0.0, -0.2, -0.98), fov_y=50.0)
+    # fig. 14's car seen from afar: most of its triangles are smaller than a pixel, most of
+    # those cover no sample
+    car, camera = fig14_car_on_orbit(LIT)
     return _scene([car], camera, samples)
 
 
@@ -87,11 +80,9 @@ def test_coverage_culling_leaves_the_picture_unchanged(gl, monkeypatch, case, sa
     # culls triangles that do cover samples, and fails here.
     monkeypatch.setattr(gl, "deferred_shading", False)  # chosen by the primitives drawn
     scene = _car_on_orbit(samples) if case.startswith("car") else _sphere_seen_moving(samples)
-    culled = gl.render(scene, time=1.0)
-    gl.forget_history()
-    monkeypatch.setattr(gl, "coverage_culling", False)
-    full = gl.render(scene, time=1.0)
-    gl.forget_history()
+    culled, full = with_and_without(
+        gl, monkeypatch, "coverage_culling", lambda: gl.render(scene, time=1.0)
+    )
     assert full.image.max() > 0.05
     name = f"coverage-{case}-{samples}"
     compare_images(name, culled.image, full.image, atol=1e-5, max_bad=0.002)
@@ -103,13 +94,11 @@ def test_coverage_culling_keeps_the_identification_pass_and_wireframes(gl, monke
     # edges of every triangle, culled or not (the test is off for it).
     monkeypatch.setattr(gl, "deferred_shading", False)
     scene = _car_on_orbit(4)
-    culled = gl.render(scene, time=1.0, ids=True)
-    wire = gl.render(scene, time=1.0, wireframe=True)
-    gl.forget_history()
-    monkeypatch.setattr(gl, "coverage_culling", False)
-    full = gl.render(scene, time=1.0, ids=True)
-    full_wire = gl.render(scene, time=1.0, wireframe=True)
-    gl.forget_history()
+
+    def both():
+        return gl.render(scene, time=1.0, ids=True), gl.render(scene, time=1.0, wireframe=True)
+
+    (culled, wire), (full, full_wire) = with_and_without(gl, monkeypatch, "coverage_culling", both)
     seen = full.object_ids >= 0
     assert seen.sum() > 20
     assert np.mean(culled.object_ids >= 0) == pytest.approx(np.mean(seen), abs=2e-3)

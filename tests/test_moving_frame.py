@@ -8,7 +8,7 @@ import dataclasses
 
 import numpy as np
 import pytest
-from conftest import compare_images
+from conftest import compare_images, fig14_car_on_orbit, with_and_without
 
 from terrell.physics.motion import (
     CircularOrbit,
@@ -297,13 +297,7 @@ def test_back_face_culling_leaves_the_picture_unchanged(gl, monkeypatch, case):
         sphere = SceneObject.builtin("sphere", 1.0, position=(0.0, 0.0, -4.0), material=LIT)
         scene = _scene([sphere], Camera.uniform(velocity=(0.3, 0.0, -0.9)), 96, 64)
     elif case == "orbit with spin":
-        car = dataclasses.replace(
-            SceneObject.builtin("cube", spin=ConstantSpin((0.0, 1.0, 0.0), 0.1032371)),
-            mesh=meshes.train(0.3, cars=1),
-            material=LIT,
-            motion=CircularOrbit((0.0, 0.0, -32.0), 20.0, 0.9, phase_deg=-72.8),
-        )
-        camera = Camera.uniform(position=(0.0, 6.0, 0.0), forward=(0.0, -0.2, -0.98), fov_y=50.0)
+        car, camera = fig14_car_on_orbit(LIT)
         scene = _scene([car], camera, 96, 64)
     elif case == "cube passed at 0.95c":
         cube = SceneObject.builtin("cube", 3.0, position=(0.0, 0.5, -3.0), material=LIT)
@@ -359,11 +353,9 @@ def test_back_face_culling_leaves_the_picture_unchanged(gl, monkeypatch, case):
             camera = Camera.uniform(velocity=(0.9, 0.0, 0.0), fov_y=60.0)
         scene = _scene([train], camera, 96, 64)
         assert np.linalg.norm(train.mesh.positions, axis=1).max() > 6.0  # the sphere holds f
-    culled = gl.render(scene, time=1.0)
-    gl.forget_history()
-    monkeypatch.setattr(gl, "back_face_culling", False)
-    full = gl.render(scene, time=1.0)
-    gl.forget_history()
+    culled, full = with_and_without(
+        gl, monkeypatch, "back_face_culling", lambda: gl.render(scene, time=1.0)
+    )
     assert full.image.max() > 0.05
     compare_images(f"back-faces-{case}", culled.image, full.image, atol=1e-5, max_bad=0.002)
     if case.startswith("camera inside"):
