@@ -390,8 +390,8 @@ bool covers_no_sample(vec2 px[3]) {
     vec2 hi = max(max(w[0], w[1]), w[2]) + u_coverage_margin;
     vec2 e[3] = vec2[3](w[1] - w[0], w[2] - w[1], w[0] - w[2]);
     float area = cross2(e[0], w[2] - w[0]);
-    if (hi.x - lo.x > 2.0 || hi.y - lo.y > 2.0 || area == 0.0) {
-        return false;
+    if (!(hi.x - lo.x <= 2.0 && hi.y - lo.y <= 2.0 && area != 0.0)) {
+        return false;  // large, degenerate, or not finite: drawn
     }
     // inward unit normals scaled by the winding: dist[i] > 0 inside edge i
     vec3 inv_len = sign(area) / vec3(length(e[0]), length(e[1]), length(e[2]));
