@@ -32,6 +32,7 @@ unit ``(w, x, y, z)``, the convention of :mod:`terrell.physics.worldlines`.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
 from typing import Protocol, runtime_checkable
 
@@ -85,6 +86,8 @@ __all__ = [
 
 def _as_times(t: float | Sequence[float] | np.ndarray) -> tuple[np.ndarray, bool]:
     """Times as a finite ``(n,)`` float64 array, and whether the input was a scalar."""
+    if type(t) is float and math.isfinite(t):  # the renderer's per-frame calls: no reductions
+        return np.array([t]), True
     arr = np.asarray(t, dtype=np.float64)
     if arr.ndim > 1:
         raise ValueError(f"times must be a scalar or a 1-D array, got shape {arr.shape}")
