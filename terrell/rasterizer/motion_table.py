@@ -317,9 +317,12 @@ class MotionTable:
         offset_f = self.camera_position - f
         n = self.samples
 
+        ox, oy, oz = (float(c) for c in offset_f)
+
         def excess_at(i: int, offset: float) -> float:  # increasing in i (the delay)
-            d = start + self.step * i
-            return d - max(0.0, math.sqrt(float(np.sum((origins[i] + offset_f) ** 2))) + offset)
+            x, y, z = origins[i].tolist()  # Python floats: a few ns an operation, not a ufunc
+            distance = math.sqrt((x + ox) ** 2 + (y + oy) ** 2 + (z + oz) ** 2)
+            return start + self.step * i - max(0.0, distance + offset)
 
         ends = []
         for offset in (-radius, radius):
