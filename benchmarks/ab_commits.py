@@ -1,7 +1,7 @@
 """Two commits of terrell timed against each other, frame by frame, on the same rows.
 
     .venv/bin/python benchmarks/ab_commits.py REV_A REV_B [--rows cube:0.99:adaptive,...]
-        [--frames 6] [--size 1280x720] [--ids]
+        [--frames 6] [--size 1280x720] [--ids] [--cpu]
 
 Each revision is exported (``git archive``) to a temporary folder and imported by a worker
 process of its own; the two workers render alternately, one frame each in turn, so a slow
@@ -13,7 +13,8 @@ ties, as on the grid's crossing strips, "no" can also mean that).
 
 A row is ``name:beta:mode`` (:func:`terrell.bench.table1_scene`),
 ``t2:name:motion:shading`` (:func:`terrell.bench.table2_scene`) or the path of a scene file;
-``--ids`` renders with the identification pass. The "interleaved A/B" numbers in
+``--ids`` renders with the identification pass; ``--cpu`` adds the least CPU time per object of
+the frames (the frame profile's, where the revision has one). The "interleaved A/B" numbers in
 CHANGELOG.md ("Speed") come from this script.
 """
 
@@ -41,6 +42,13 @@ ids = sys.argv[3] == "1"
 settings = bench.BenchSettings(size=(w, h))
 renderer = Renderer()
 scenes = {}
+profile = None
+if sys.argv[4] == "1":  # --cpu: the CPU time per object (a revision without it reports none)
+    try:
+        from terrell.rasterizer.frame_profile import FrameProfile
+        profile = renderer.profile = FrameProfile(renderer.ctx, synchronise=False)
+    except ImportError:
+        pass
 
 def scene_of(row):
     if row not in scenes:
@@ -61,7 +69,12 @@ for line in sys.stdin:
     renderer.ctx.finish()
     ms = 1e3 * (time.perf_counter() - start)
     digest = hashlib.sha1(result.image.tobytes()).hexdigest()
-    print(json.dumps({"ms": ms, "image": digest}), flush=True)
+    cpu = None
+    if profile is not None and profile.frames and profile.frames[-1]["object_cpu_ms"]:
+        per_object = profile.frames[-1]["object_cpu_ms"].values()
+        cpu = sum(per_object) / len(per_object)
+        profile.frames.clear()
+    print(json.dumps({"ms": ms, "image": digest, "cpu": cpu}), flush=True)
 """
 
 
@@ -84,6 +97,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--frames", type=int, default=6)
     ap.add_argument("--size", default="1280x720")
     ap.add_argument("--ids", action="store_true", help="render with ids=True")
+    ap.add_argument(
+        "--cpu", action="store_true", help="also the CPU ms per object (least of the frames)"
+    )
     args = ap.parse_args(argv)
     rows = [r.strip() for r in args.rows.split(",") if r.strip()]
     with tempfile.TemporaryDirectory() as tmp:
@@ -92,7 +108,15 @@ def main(argv: list[str] | None = None) -> int:
             path = export(rev, Path(tmp) / rev.replace("/", "_"))
             workers.append(
                 subprocess.Popen(
-                    [sys.executable, "-c", WORKER, str(path), args.size, str(int(args.ids))],
+                    [
+                        sys.executable,
+                        "-c",
+                        WORKER,
+                        str(path),
+                        args.size,
+                        str(int(args.ids)),
+                        str(int(args.cpu)),
+                    ],
                     stdin=subprocess.PIPE,
                     stdout=subprocess.PIPE,
                     text=True,
@@ -110,11 +134,14 @@ def main(argv: list[str] | None = None) -> int:
 
         print(f"{args.size}, least of {args.frames} frames after one warm-up, ms")
         print()
-        print(f"| row | {args.rev_a} | {args.rev_b} | same image |")
-        print("|---|---:|---:|---|")
+        a, b = args.rev_a, args.rev_b
+        cpu_head = f" CPU ms / object, {a} | {b} |" if args.cpu else ""
+        print(f"| row | {a} | {b} | same image |{cpu_head}")
+        print("|---|---:|---:|---|" + ("---:|---:|" if args.cpu else ""))
         try:
             for row in rows:
                 times: list[list[float]] = [[], []]
+                cpus: list[list[float]] = [[], []]
                 last = [None, None]
                 for k in range(args.frames + 1):
                     for i, worker in enumerate(workers):
@@ -122,8 +149,13 @@ def main(argv: list[str] | None = None) -> int:
                         last[i] = out["image"]
                         if k:
                             times[i].append(out["ms"])
+                            if out.get("cpu") is not None:
+                                cpus[i].append(out["cpu"])
                 same = "yes" if last[0] == last[1] else "no"
-                print(f"| {row} | {min(times[0]):.1f} | {min(times[1]):.1f} | {same} |", flush=True)
+                line = f"| {row} | {min(times[0]):.1f} | {min(times[1]):.1f} | {same} |"
+                if args.cpu:
+                    line += "".join(f" {min(c):.2f} |" if c else " – |" for c in cpus)
+                print(line, flush=True)
         finally:
             for worker in workers:
                 worker.stdin.close()
