@@ -17,13 +17,12 @@ import moderngl
 
 from .frame_plan import ObjectPlan
 from .frame_profile import NO_PROFILE
-from .gpu_mesh import WORKGROUP
+from .gpu_mesh import PROJECTED_TEXELS, WORKGROUP
 from .programs import ShaderVariants, set_uniform_on
 
 __all__ = ["ComputePass", "MODE_CODE"]
 
 MODE_CODE = {"off": 0, "adaptive": 1, "outline": 2}
-_PROJECTED = ("projected_clip", "projected_extra", "projected_rel")
 
 
 def _groups(count: int) -> int:
@@ -95,7 +94,7 @@ class ComputePass:
             for p, (project, _, _) in work:
                 bind_motion(p)
                 p.gpu.use_texels("positions")
-                p.gpu.bind_images("projected_clip", "projected_extra", "projected_rel")
+                p.gpu.bind_images(*PROJECTED_TEXELS)
                 use(project, p, p.gpu.n_vertices)
                 project.run(group_x=_groups(p.gpu.n_vertices))
             # the later stages fetch what it wrote (texel arrays written through images)
@@ -106,7 +105,7 @@ class ComputePass:
             edge_work = [(p, edges) for p, (_, edges, _) in work if edges is not None]
             for p, edges in edge_work:
                 bind_motion(p)
-                p.gpu.use_texels("positions", "edges", "face_planes", *_PROJECTED)
+                p.gpu.use_texels("positions", "edges", "face_planes", *PROJECTED_TEXELS)
                 p.gpu.bind_images("edge_factors")
                 use(edges, p, p.gpu.n_edges)
                 edges.run(group_x=_groups(p.gpu.n_edges))
@@ -117,7 +116,7 @@ class ComputePass:
                 bind_motion(p)
                 p.gpu.bind("factors")
                 p.gpu.use_texels("corners", "triangle_edges", "face_planes", "edge_factors")
-                p.gpu.use_texels(*_PROJECTED)
+                p.gpu.use_texels(*PROJECTED_TEXELS)
                 use(factors, p, p.gpu.n_triangles)
                 p.gpu.reset_draws()
                 factors.run(group_x=_groups(p.gpu.n_triangles))

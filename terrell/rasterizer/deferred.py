@@ -120,7 +120,7 @@ class DeferredPass:
         pixels = target.key[0][0] * target.key[0][1]
         total = 0
         for plan in candidates:
-            counts = self._last_counts(plan, target)
+            counts = self._last_counts(plan)
             if counts is None:
                 profile.sync("split")
                 profile.sync("split")
@@ -131,7 +131,7 @@ class DeferredPass:
             total += primitives
         return total >= DEFERRED_PRIMITIVES_PER_PIXEL * pixels
 
-    def _last_counts(self, plan: ObjectPlan, target: RenderTarget) -> tuple[int, int] | None:
+    def _last_counts(self, plan: ObjectPlan) -> tuple[int, int] | None:
         kept = self._split_counts.get(plan.obj)
         if kept is None or kept[0] != self._count_key(plan):
             return None

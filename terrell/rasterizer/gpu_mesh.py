@@ -14,6 +14,7 @@ from .texel_arrays import TexelArray
 __all__ = [
     "GPUMesh",
     "MeshUses",
+    "PROJECTED_TEXELS",
     "STORAGE_BINDINGS",
     "WORKGROUP",
     "edge_faces",
@@ -26,8 +27,10 @@ WORKGROUP = 64  # local_size_x of the compute shaders
 _VERTEX_BUFFERS = ("vbo", "ibo", "radius", "flat_faces", "closed", "box", "n_edges")
 #: Its texel arrays that do not change (texel_arrays.TEXEL_UNITS), shared likewise.
 _VERTEX_TEXELS = ("positions", "normals", "corners", "triangle_edges", "edges", "face_planes")
+#: Compute shader (1)'s results (projected.glsl), one set per use.
+PROJECTED_TEXELS = ("projected_clip", "projected_extra", "projected_rel")
 #: Its texel arrays that compute shaders (1) and (2) write, one set per use.
-_WORK_TEXELS = ("projected_clip", "projected_extra", "projected_rel", "edge_factors")
+_WORK_TEXELS = (*PROJECTED_TEXELS, "edge_factors")
 #: The shaders' storage-buffer bindings of a mesh's buffers (the tessellated lists are also
 #: bound to binding 8 in turn for their draws).
 STORAGE_BINDINGS = {
@@ -210,7 +213,7 @@ class GPUMesh:
                 setattr(self, name, getattr(shared, name))
             self.texels = {name: shared.texels[name] for name in _VERTEX_TEXELS}
         # compute shader (1)'s projected vertices (projected.glsl), (2)'s edge factors
-        for name in ("projected_clip", "projected_extra", "projected_rel"):
+        for name in PROJECTED_TEXELS:
             self.texels[name] = TexelArray(ctx, n, 4, name=f"projected vertices ({name})")
         self.texels["edge_factors"] = TexelArray(ctx, self.n_edges, 2, name="edge factors")
         self.factors = ctx.buffer(reserve=max(1, m) * 16)
@@ -272,8 +275,7 @@ class GPUMesh:
     def read_projected(self) -> np.ndarray:
         """Compute shader (1)'s results, ``(n, 12)`` float32: clip, extra, rel per vertex
         (projected.glsl; reads the GPU)."""
-        names = ("projected_clip", "projected_extra", "projected_rel")
-        return np.hstack([self.texels[name].read() for name in names])
+        return np.hstack([self.texels[name].read() for name in PROJECTED_TEXELS])
 
     def reset_draws(self) -> None:
         """Zero the indirect commands' counts (compute shader (2) fills them)."""
@@ -293,7 +295,7 @@ class GPUMesh:
         batches of tessellated triangles: :meth:`_draw_patches`).
         """
         self.bind("factors", "plain_list", "plain_draw")
-        self.use_texels("positions", "normals", "corners", *_WORK_TEXELS[:3])
+        self.use_texels("positions", "normals", "corners", *PROJECTED_TEXELS)
         self.vao(programs[1], "split").render_indirect(self.plain_draw, moderngl.TRIANGLES, count=1)
         self.vao(programs[3], "split").render_indirect(
             self.plain_draw, moderngl.TRIANGLES, count=1, first=1

@@ -64,7 +64,6 @@ from .albedo import AlbedoResources
 from .baseline import PlainPipeline, rest_frame_rgb
 from .compute_pass import ComputePass, all_at_rest
 from .context import (
-    GL_SUBPIXEL_BITS,
     GLExtras,
     create_context,
     gl_info,
@@ -92,7 +91,7 @@ from .moving import MovingObjects
 from .programs import ShaderVariants, caps_bytes, mat3_bytes, set_uniform_on
 from .resource_cache import ResourceCache
 from .result import ObjectStats, RenderResult
-from .sample_pattern import coverage_uniforms
+from .sample_pattern import NO_COVERAGE
 from .sky import SkyPass
 from .targets import RenderTarget, RenderTargets
 
@@ -186,7 +185,6 @@ class Renderer:
         #: the meshes' GPU buffers, released once the program drops the Mesh (weak keys)
         self._meshes: ResourceCache[MeshUses] = ResourceCache(self._release_mesh)
         self._targets = RenderTargets(self.ctx, self.gl)
-        self._subpixel_bits = self.gl.get_integer(GL_SUBPIXEL_BITS)  # the coverage test's
         self._plain: PlainPipeline | None = None
         self.deferred = DeferredPass(self.ctx, self.programs)
         self._caps: tuple[FrameCamera | None, dict[str, object]] = (None, {})  # _camera_caps
@@ -386,15 +384,12 @@ class Renderer:
         cam_uniforms: dict,
         mode: str,
         project_only: bool = False,
-        coverage: np.ndarray | None = None,
+        coverage: dict | None = None,
     ) -> None:
         """The compute stages of every planned object (compute_pass.py); ``coverage``: the
-        draw target's sample positions (sample_pattern.py), None to draw every triangle."""
-        frame = {
-            **self._camera_caps(cam),
-            **cam_uniforms,
-            **coverage_uniforms(coverage, self._subpixel_bits),
-        }
+        coverage test's uniforms for the draw target (RenderTargets.coverage), None to draw
+        every triangle."""
+        frame = {**self._camera_caps(cam), **cam_uniforms, **(coverage or NO_COVERAGE)}
         self.compute.run(
             plans, frame, mode, lambda p: self.moving.bind(p.obj), self.profile, project_only
         )
@@ -550,7 +545,7 @@ class Renderer:
                 frame_uniforms = self._frame_uniforms(scene, cam_uniforms, shading)
             # a wireframe draws its triangles' edges whatever samples they cover
             covers = self.coverage_culling and not wire
-            coverage = self._targets.sample_positions(target) if covers else None
+            coverage = self._targets.coverage(target) if covers else None
             self._run_compute(plans, cam, cam_uniforms, mode, coverage=coverage)
             self._begin_frame(scene, target)
             with profile.stage("draw"):
@@ -636,7 +631,7 @@ class Renderer:
         target = self._render_target((cam.width, cam.height), 0)
         cam_uniforms = self._camera_uniforms(cam, self._max_factor(scene))
         plans = self._plan_frame(scene, cam, cam_uniforms, advance=False)
-        coverage = self._targets.sample_positions(target) if self.coverage_culling else None
+        coverage = self._targets.coverage(target) if self.coverage_culling else None
         self._run_compute(plans, cam, cam_uniforms, mode, coverage=coverage)
         target.fbo.use()
         target.fbo.clear(-1.0, -1.0, 0.0, 0.0, depth=0.0)

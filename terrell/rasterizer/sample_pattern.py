@@ -19,7 +19,7 @@ import numpy as np
 
 from ..tolerances import COVERAGE_MARGIN_SUBPIXELS
 
-__all__ = ["MAX_SAMPLE_POSITIONS", "coverage_uniforms", "measure_sample_positions"]
+__all__ = ["MAX_SAMPLE_POSITIONS", "NO_COVERAGE", "coverage_uniforms", "measure_sample_positions"]
 
 #: The most sample positions the coverage test takes (u_sample_positions[8]); beyond it the
 #: test is off.
@@ -105,3 +105,7 @@ def coverage_uniforms(positions: np.ndarray | None, subpixel_bits: int) -> dict[
         "u_sample_positions": padded.tobytes(),
         "u_coverage_margin": float(margin),
     }
+
+
+#: The uniforms of a frame without the coverage test (every triangle drawn).
+NO_COVERAGE = coverage_uniforms(None, 0)

@@ -6,8 +6,8 @@ from __future__ import annotations
 import moderngl
 import numpy as np
 
-from .context import GLExtras
-from .sample_pattern import measure_sample_positions
+from .context import GL_SUBPIXEL_BITS, GLExtras
+from .sample_pattern import coverage_uniforms, measure_sample_positions
 
 __all__ = ["RenderTarget", "RenderTargets"]
 
@@ -103,16 +103,18 @@ class RenderTargets:
     def __init__(self, ctx: moderngl.Context, gl: GLExtras):
         self.ctx, self.gl = ctx, gl
         self._targets: dict[tuple, RenderTarget] = {}
-        self._positions: dict[int, np.ndarray] = {}  # by sample count
+        self._positions: dict[int, np.ndarray | None] = {}  # by sample count
+        self._subpixel_bits = gl.get_integer(GL_SUBPIXEL_BITS)  # the coverage test's margin
 
-    def sample_positions(self, target: RenderTarget) -> np.ndarray | None:
-        """The sample positions of ``target``'s pixels, ``(k, 2)`` (measured once per sample
-        count: sample_pattern.py; None if the driver gave none usable)."""
+    def coverage(self, target: RenderTarget) -> dict[str, object]:
+        """The coverage test's uniforms for draws into ``target`` (sample_pattern.py: its
+        pixels' sample positions, measured once per sample count; the test off where the
+        driver gave none usable)."""
         samples = target.key[1]
         if samples not in self._positions:
             self._positions[samples] = measure_sample_positions(self.ctx, samples)
             target.fbo.use()
-        return self._positions[samples]
+        return coverage_uniforms(self._positions[samples], self._subpixel_bits)
 
     def get(self, size: tuple[int, int], samples: int) -> RenderTarget:
         """The target of this size and sample count (made if new)."""
