@@ -101,5 +101,8 @@ def test_coverage_culling_keeps_the_identification_pass_and_wireframes(gl, monke
     (culled, wire), (full, full_wire) = with_and_without(gl, monkeypatch, "coverage_culling", both)
     seen = full.object_ids >= 0
     assert seen.sum() > 20
-    assert np.mean(culled.object_ids >= 0) == pytest.approx(np.mean(seen), abs=2e-3)
+    np.testing.assert_array_equal(culled.object_ids, full.object_ids)
+    # the same triangle seen at each pixel centre (a tie of depths could swap two)
+    differ = np.mean(culled.triangle_ids[seen] != full.triangle_ids[seen])
+    assert differ <= 0.01
     compare_images("coverage-wireframe", wire.image, full_wire.image, atol=1e-5)
