@@ -4,7 +4,7 @@ compute shader (2).
 A triangle makes fragments only where it covers a sample point of a pixel (the GL
 rasterization rules), so a plain triangle that covers none of them adds nothing to the
 picture: not a colour, not a depth. Sub-pixel triangles mostly cover none (fig. 14's ring
-at 640x360: four in five of the triangles it drew, 241,813 → 49,689), and on llvmpipe every
+at 640x360: four in five of the triangles it drew, 241,813 → 49,326), and on llvmpipe every
 drawn triangle costs its setup on one thread whatever it covers. Compute shader (2) leaves
 them out of the draws (``covers_no_sample``), which needs the sample positions: GL leaves
 them to the driver (``glGetMultisamplefv`` reads nothing on llvmpipe), so they are measured
