@@ -103,7 +103,7 @@ class RenderTargets:
     def __init__(self, ctx: moderngl.Context, gl: GLExtras):
         self.ctx, self.gl = ctx, gl
         self._targets: dict[tuple, RenderTarget] = {}
-        self._positions: dict[int, np.ndarray | None] = {}  # by sample count
+        self._coverage: dict[int, dict[str, object]] = {}  # by sample count
         self._subpixel_bits = gl.get_integer(GL_SUBPIXEL_BITS)  # the coverage test's margin
 
     def coverage(self, target: RenderTarget) -> dict[str, object]:
@@ -111,10 +111,11 @@ class RenderTargets:
         pixels' sample positions, measured once per sample count; the test off where the
         driver gave none usable)."""
         samples = target.key[1]
-        if samples not in self._positions:
-            self._positions[samples] = measure_sample_positions(self.ctx, samples)
+        if samples not in self._coverage:
+            positions = measure_sample_positions(self.ctx, samples)
+            self._coverage[samples] = coverage_uniforms(positions, self._subpixel_bits)
             target.fbo.use()
-        return coverage_uniforms(self._positions[samples], self._subpixel_bits)
+        return self._coverage[samples]
 
     def get(self, size: tuple[int, int], samples: int) -> RenderTarget:
         """The target of this size and sample count (made if new)."""
