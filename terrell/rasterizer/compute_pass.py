@@ -3,10 +3,12 @@
 Compute shader (1) projects every vertex once (eq 3–7; for a moving object it first solves
 its retarded time, eq 14–15); compute shader (2) computes each edge's tessellation factor
 (eq 10 / 11, with a retarded-time solve at its midpoint), then per triangle the inner
-factor, view culling and the draw split. Each stage is dispatched for every object of the
-frame before the next stage starts, so that the GPU synchronises once per stage, where a
-later stage reads what an earlier one wrote (a memory barrier), not once per object; nothing
-is read back here.
+factor, view culling and the draw split. Each stage runs for every object of the frame
+before the next stage starts, so that the GPU synchronises once per stage, where a later
+stage reads what an earlier one wrote (a memory barrier), not once per object; nothing is
+read back here. The objects that share a mesh and a specialisation are one batch: a stage is
+one dispatch for all of them, its work groups' ``y`` index their records
+(object_records.py).
 """
 
 from __future__ import annotations
@@ -18,9 +20,10 @@ import moderngl
 from .frame_plan import ObjectPlan
 from .frame_profile import NO_PROFILE
 from .gpu_mesh import PROJECTED_TEXELS, WORKGROUP
-from .programs import ShaderVariants, set_uniform_on
+from .object_records import RECORDS_BINDING
+from .programs import ShaderVariants
 
-__all__ = ["ComputePass", "MODE_CODE"]
+__all__ = ["ComputePass", "MODE_CODE", "batches"]
 
 MODE_CODE = {"off": 0, "adaptive": 1, "outline": 2}
 
@@ -39,6 +42,8 @@ class ComputePass:
 
     def __init__(self, ctx: moderngl.Context, programs: ShaderVariants):
         self.ctx, self.programs = ctx, programs
+        self._records: list[moderngl.Buffer] = []  # per dispatch of a frame (_records_buffer)
+        self._next_records = 0
 
     def programs_for(self, motion: dict, mode: str) -> tuple:
         """(project, edge pass or None, triangle pass) of one specialisation."""
@@ -66,7 +71,8 @@ class ComputePass:
         profile=NO_PROFILE,
         project_only: bool = False,
     ) -> None:
-        """Run the stages for ``plans`` (those with ``plan.computes``), stage by stage.
+        """Run the stages for ``plans`` (those with ``plan.computes``), stage by stage, one
+        dispatch per batch (:func:`batches`).
 
         Parameters
         ----------
@@ -75,50 +81,89 @@ class ComputePass:
             The camera's uniforms and caps (every object's are in its plan).
         mode : {"adaptive", "outline", "off"}
         bind_motion : callable
-            ``bind_motion(plan)`` binds the object's retarded-time history, counters and
-            motion table (:meth:`MovingObjects.bind`).
+            ``bind_motion()`` binds the retarded-time histories, counters and motion tables
+            (:meth:`MovingObjects.bind`).
         project_only : bool
             Only compute shader (1) (the retarded-time history replay).
         """
         ctx = self.ctx
-        work = [(p, self.programs_for(p.motion, mode)) for p in plans if p.computes]
+        work = batches([(p, self.programs_for(p.motion, mode)) for p in plans if p.computes])
         if not work:
             return
-
-        def use(program, p: ObjectPlan, count: int) -> None:
-            # programs are shared by the objects of one specialisation: set before each
-            for name, value in {**frame_uniforms, **p.uniforms, "u_count": count}.items():
-                set_uniform_on(program, name, value)
-
+        self._next_records = 0
+        bind_motion()
         with profile.stage("project"):
-            for p, (project, _, _) in work:
-                bind_motion(p)
-                p.gpu.use_texels("positions")
-                p.gpu.bind_images(*PROJECTED_TEXELS)
-                use(project, p, p.gpu.n_vertices)
-                project.run(group_x=_groups(p.gpu.n_vertices))
+            for group, (project, _, _) in work:
+                gpu = group[0].gpu
+                gpu.use_texels("positions")
+                gpu.bind_images(*PROJECTED_TEXELS)
+                self._dispatch(project, group, frame_uniforms, gpu.n_vertices)
             # the later stages fetch what it wrote (texel arrays written through images)
             ctx.memory_barrier(moderngl.TEXTURE_FETCH_BARRIER_BIT)
         if project_only:
             return
         with profile.stage("edges"):
-            edge_work = [(p, edges) for p, (_, edges, _) in work if edges is not None]
-            for p, edges in edge_work:
-                bind_motion(p)
-                p.gpu.use_texels("positions", "edges", "face_planes", *PROJECTED_TEXELS)
-                p.gpu.bind_images("edge_factors")
-                use(edges, p, p.gpu.n_edges)
-                edges.run(group_x=_groups(p.gpu.n_edges))
+            edge_work = [(group, edges) for group, (_, edges, _) in work if edges is not None]
+            for group, edges in edge_work:
+                gpu = group[0].gpu
+                gpu.use_texels("positions", "edges", "face_planes", *PROJECTED_TEXELS)
+                gpu.bind_images("edge_factors")
+                self._dispatch(edges, group, frame_uniforms, gpu.n_edges)
             if edge_work:
                 ctx.memory_barrier(moderngl.TEXTURE_FETCH_BARRIER_BIT)
         with profile.stage("factors"):
-            for p, (_, _, factors) in work:
-                bind_motion(p)
-                p.gpu.bind("factors")
-                p.gpu.use_texels("corners", "triangle_edges", "face_planes", "edge_factors")
-                p.gpu.use_texels(*PROJECTED_TEXELS)
-                use(factors, p, p.gpu.n_triangles)
-                p.gpu.reset_draws()
-                factors.run(group_x=_groups(p.gpu.n_triangles))
+            for group, (_, _, factors) in work:
+                gpu = group[0].gpu
+                gpu.bind_whole("factors")
+                gpu.use_texels("corners", "triangle_edges", "face_planes", "edge_factors")
+                gpu.use_texels(*PROJECTED_TEXELS)
+                for p in group:
+                    p.gpu.reset_draws()
+                gpu.bind_split()
+                self._dispatch(factors, group, frame_uniforms, gpu.n_triangles)
             # the lists feed storage reads and the indirect commands feed the draws
             ctx.memory_barrier(moderngl.ALL_BARRIER_BITS)
+
+    def _dispatch(self, shader: tuple, group: list[ObjectPlan], frame: dict, count: int) -> None:
+        """One dispatch of ``shader`` (program, record layout) for the objects of ``group``
+        (several when they are more than the records block holds): ``count`` invocations in
+        x, an object per work group in y."""
+        program, layout = shader
+        for k in range(0, len(group), layout.capacity):
+            chunk = group[k : k + layout.capacity]
+            records = layout.pack([{**frame, **p.uniforms, "u_count": count} for p in chunk])
+            self._records_buffer(layout.capacity * layout.stride, records).bind_to_uniform_block(
+                RECORDS_BINDING
+            )
+            program.run(group_x=_groups(count), group_y=len(chunk))
+
+    def _records_buffer(self, size: int, records: bytes) -> moderngl.Buffer:
+        """The frame's next records buffer (one per dispatch, kept for the next frames), at
+        least ``size`` bytes (the block's size), holding ``records``."""
+        k = self._next_records
+        self._next_records += 1
+        if k == len(self._records):
+            self._records.append(self.ctx.buffer(reserve=size))
+        elif self._records[k].size < size:
+            self._records[k].release()
+            self._records[k] = self.ctx.buffer(reserve=size)
+        self._records[k].write(records)
+        return self._records[k]
+
+    def release(self) -> None:
+        for buffer in self._records:
+            buffer.release()
+        self._records.clear()
+
+
+def batches(work: list[tuple[ObjectPlan, tuple]]) -> list[tuple[list[ObjectPlan], tuple]]:
+    """The objects of ``work`` (each with its programs) in batches that one dispatch of a
+    stage runs together: those with the same programs whose meshes are one (they share the
+    mesh's arrays and work buffers, gpu_mesh.py), in the order of their first object."""
+    groups: dict[tuple, tuple[list[ObjectPlan], tuple]] = {}
+    for p, programs in work:
+        key = (*(id(prog[0]) if prog else None for prog in programs), id(p.gpu.owner))
+        if key not in groups:
+            groups[key] = ([], programs)
+        groups[key][0].append(p)
+    return list(groups.values())

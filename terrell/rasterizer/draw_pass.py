@@ -153,7 +153,7 @@ class DrawPass:
                 continue
             mat, albedo = look
             gm, motion, obj_uniforms = plan.gpu, plan.motion, plan.uniforms
-            renderer.moving.bind(plan.obj)
+            renderer.moving.bind()
             defines = self.colour_defines(motion) + effect_defines(scene)
             if albedo is not None:  # shaded per pixel, in the draws
                 defines += albedo.defines

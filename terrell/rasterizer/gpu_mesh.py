@@ -4,11 +4,14 @@ draws of the split's four lists."""
 
 from __future__ import annotations
 
+import math
+
 import moderngl
 import numpy as np
 
 from ..scene.meshes import Mesh
 from ..tolerances import DEFERRED_NORMAL_MERGE, TESSELLATION_BATCH_PRIMITIVES
+from .context import GL_SHADER_STORAGE_BUFFER_OFFSET_ALIGNMENT, GLExtras
 from .texel_arrays import TexelArray
 
 __all__ = [
@@ -29,8 +32,6 @@ _VERTEX_BUFFERS = ("vbo", "ibo", "radius", "flat_faces", "closed", "box", "n_edg
 _VERTEX_TEXELS = ("positions", "normals", "corners", "triangle_edges", "edges", "face_planes")
 #: Compute shader (1)'s results (projected.glsl), one set per use.
 PROJECTED_TEXELS = ("projected_clip", "projected_extra", "projected_rel")
-#: Its texel arrays that compute shaders (1) and (2) write, one set per use.
-_WORK_TEXELS = (*PROJECTED_TEXELS, "edge_factors")
 #: The shaders' storage-buffer bindings of a mesh's buffers (the tessellated lists are also
 #: bound to binding 8 in turn for their draws).
 STORAGE_BINDINGS = {
@@ -151,17 +152,98 @@ def closed_outward(mesh: Mesh) -> bool:
     return bool(volume > 0.0)
 
 
-class GPUMesh:
-    """Vertex, index and work buffers of one mesh.
+def _round_up(n: int, k: int) -> int:
+    return -(-n // k) * k
 
-    The work buffers (compute shader (1)'s projected vertices, compute shader (2)'s factors
-    and draw split) hold one object's frame. Objects that share a mesh each get their own
-    work buffers (:class:`MeshUses`), which share the first one's vertex and index buffers
+
+#: A draw command is 20 bytes (DrawElementsIndirect; a DrawArraysIndirect and the estimate
+#: fill as much), and moderngl's ``render_indirect(first=k)`` starts at byte 20 k.
+_COMMAND_BYTES = 20
+
+
+class WorkArrays:
+    """The work buffers of ``capacity`` objects that use one mesh, each object's a region:
+    compute shader (1)'s projected vertices, compute shader (2)'s edge factors, factors, draw
+    split and draw commands. One dispatch of a stage writes every object of a batch
+    (compute_pass.py), at the bases its record gives (:meth:`GPUMesh.work_uniforms`); a draw
+    binds its object's ranges of the storage buffers.
+
+    Parameters
+    ----------
+    n, n_edges, m : int
+        The mesh's vertices, edges and triangles.
+    capacity : int
+        Objects.
+    alignment : int
+        GL_SHADER_STORAGE_BUFFER_OFFSET_ALIGNMENT (bytes): each object's storage-buffer
+        regions start at a multiple of it.
+    """
+
+    def __init__(
+        self, ctx: moderngl.Context, n: int, n_edges: int, m: int, capacity: int, alignment: int
+    ):
+        self.capacity = capacity
+        #: triangles per object in the per-triangle buffers (its uint regions aligned)
+        self.triangle_stride = _round_up(max(1, m), max(16, alignment // 4))
+        #: bytes per object in the command buffers (a whole number of commands, aligned)
+        self.command_stride = math.lcm(_COMMAND_BYTES, max(4, alignment))
+        self.texels = {
+            name: TexelArray(ctx, capacity * max(1, n), 4, name=f"projected vertices ({name})")
+            for name in PROJECTED_TEXELS
+        }
+        self.texels["edge_factors"] = TexelArray(
+            ctx, capacity * max(1, n_edges), 2, name="edge factors"
+        )
+        t = capacity * self.triangle_stride
+        sizes = {
+            "factors": 16 * t,
+            "plain_list": 4 * t,
+            "tess_list": 4 * t,
+            "wrap_list": 4 * t,
+            "tess_factors": 16 * t,
+            "wrap_factors": 16 * t,
+            "plain_elements": 12 * t,
+            "plain_draw": capacity * self.command_stride,
+            "tess_draw": capacity * self.command_stride,
+            "wrap_draw": capacity * self.command_stride,
+        }
+        self.buffers = {name: ctx.buffer(reserve=size) for name, size in sizes.items()}
+
+    #: bytes per triangle of each per-triangle buffer
+    TRIANGLE_BYTES = {
+        "factors": 16,
+        "plain_list": 4,
+        "tess_list": 4,
+        "wrap_list": 4,
+        "tess_factors": 16,
+        "wrap_factors": 16,
+        "plain_elements": 12,
+    }
+
+    def release(self) -> None:
+        for texels in self.texels.values():
+            texels.release()
+        for buffer in self.buffers.values():
+            buffer.release()
+
+
+class GPUMesh:
+    """Vertex and index buffers of one mesh, and one object's part of its work buffers.
+
+    Objects that share a mesh each get their own region of the mesh's :class:`WorkArrays`
+    (:class:`MeshUses`; use ``index``) and share the first use's vertex and index buffers
     (``shared``), so that every object's compute stages can run before any draw.
     """
 
-    def __init__(self, ctx: moderngl.Context, mesh: Mesh | None, shared: GPUMesh | None = None):
-        self.ctx = ctx
+    def __init__(
+        self,
+        ctx: moderngl.Context,
+        mesh: Mesh | None,
+        uses: MeshUses,
+        index: int = 0,
+        shared: GPUMesh | None = None,
+    ):
+        self.ctx, self.owner, self.index = ctx, uses, index
         source = mesh if shared is None else shared
         n, m = source.n_vertices, source.n_triangles
         self.n_vertices, self.n_triangles = n, m
@@ -204,33 +286,51 @@ class GPUMesh:
                 "edges": (self.n_edges, 4, "u4", np.hstack([edges, faces])),
                 "face_planes": (len(planes), 4, "f4", planes),
             }
-            self.texels = {
+            self.vertex_texels = {
                 name: TexelArray(ctx, k, c, dtype, data, name=f"mesh {name}")
                 for name, (k, c, dtype, data) in texels.items()
             }
         else:
             for name in _VERTEX_BUFFERS:
                 setattr(self, name, getattr(shared, name))
-            self.texels = {name: shared.texels[name] for name in _VERTEX_TEXELS}
-        # compute shader (1)'s projected vertices (projected.glsl), (2)'s edge factors
-        for name in PROJECTED_TEXELS:
-            self.texels[name] = TexelArray(ctx, n, 4, name=f"projected vertices ({name})")
-        self.texels["edge_factors"] = TexelArray(ctx, self.n_edges, 2, name="edge factors")
-        self.factors = ctx.buffer(reserve=max(1, m) * 16)
-        # The draw split written by compute shader (2): triangle lists and indirect commands.
-        self.plain_list = ctx.buffer(reserve=max(1, m) * 4)
-        self.tess_list = ctx.buffer(reserve=max(1, m) * 4)
-        self.tess_factors = ctx.buffer(reserve=max(1, m) * 16)
-        self.wrap_list = ctx.buffer(reserve=max(1, m) * 4)
-        self.wrap_factors = ctx.buffer(reserve=max(1, m) * 16)
-        self.plain_elements = ctx.buffer(reserve=max(1, m) * 12)
-        self.plain_draw = ctx.buffer(reserve=40)  # two DrawElementsIndirect commands
-        self.tess_draw = ctx.buffer(reserve=20)  # the command, then the primitive estimate
-        self.wrap_draw = ctx.buffer(reserve=16)
+            self.vertex_texels = shared.vertex_texels
         self.batch_tessellated = "llvmpipe" in str(ctx.info.get("GL_RENDERER", "")).lower()
         # Attribute-less vertex arrays, one per (specialised) program: the vertex stages fetch
         # the corners from the storage buffers.
-        self._vaos: dict[int, moderngl.VertexArray] = {}
+        self._vaos: dict[tuple, moderngl.VertexArray] = {}
+
+    @property
+    def work(self) -> WorkArrays:
+        """The mesh's work buffers (shared by its uses)."""
+        return self.owner.work
+
+    @property
+    def texels(self) -> dict[str, TexelArray]:
+        """The mesh's texel arrays and the work arrays (by TEXEL_UNITS name)."""
+        return {**self.vertex_texels, **self.work.texels}
+
+    def work_uniforms(self) -> dict[str, int]:
+        """Where this object's regions of the work arrays start: its first vertex, edge and
+        triangle, and its commands' first uint (projected.glsl, tessellation_factors)."""
+        work = self.work
+        return {
+            "u_vertex_base": self.index * max(1, self.n_vertices),
+            "u_edge_base": self.index * max(1, self.n_edges),
+            "u_triangle_base": self.index * work.triangle_stride,
+            "u_command_base": self.index * work.command_stride // 4,
+        }
+
+    def _range(self, name: str) -> tuple[int, int]:
+        """(offset, size) in bytes of this object's region of buffer ``name``."""
+        work = self.work
+        if name in WorkArrays.TRIANGLE_BYTES:
+            size = WorkArrays.TRIANGLE_BYTES[name] * work.triangle_stride
+        else:
+            size = work.command_stride
+        return self.index * size, size
+
+    def _first_command(self) -> int:
+        return self.index * self.work.command_stride // _COMMAND_BYTES
 
     def vao(self, program: moderngl.Program, index: str | None) -> moderngl.VertexArray:
         """The vertex array of ``program``, indexed by the split's elements (``"split"``, the
@@ -246,44 +346,80 @@ class GPUMesh:
                     program, content, index_buffer=self.ibo, skip_errors=True
                 )
             elif index == "split":
+                elements = self.work.buffers["plain_elements"]
                 vao = self.ctx.vertex_array(
-                    program, [], index_buffer=self.plain_elements, index_element_size=4
+                    program, [], index_buffer=elements, index_element_size=4
                 )
             else:
                 vao = self.ctx.vertex_array(program, [])
             self._vaos[key] = vao
         return vao
 
+    def forget_vaos(self) -> None:
+        """Release the vertex arrays (the work buffers they index were replaced)."""
+        for vao in self._vaos.values():
+            vao.release()
+        self._vaos.clear()
+
     _ARRAYS_RESET = np.array([0, 1, 0, 0], dtype="u4").tobytes()
     _TESS_RESET = np.array([0, 1, 0, 0, 0], dtype="u4").tobytes()
 
     def bind(self, *names: str) -> None:
-        """Bind these buffers to their storage-buffer bindings (STORAGE_BINDINGS)."""
+        """Bind this object's regions of these work buffers to their storage-buffer bindings
+        (STORAGE_BINDINGS): the draws index them from the region's start."""
         for name in names:
-            getattr(self, name).bind_to_storage_buffer(STORAGE_BINDINGS[name])
+            offset, size = self._range(name)
+            self.work.buffers[name].bind_to_storage_buffer(
+                STORAGE_BINDINGS[name], offset=offset, size=size
+            )
+
+    def bind_whole(self, *names: str) -> None:
+        """Bind these work buffers whole (the compute stages index every object's region)."""
+        for name in names:
+            self.work.buffers[name].bind_to_storage_buffer(STORAGE_BINDINGS[name])
+
+    def bind_split(self) -> None:
+        """Bind the buffers compute shader (2) writes the split into, whole."""
+        self.bind_whole(*_SPLIT_BUFFERS)
 
     def use_texels(self, *names: str) -> None:
         """Bind these texel arrays to their texture units (texel_arrays.TEXEL_UNITS)."""
+        texels = self.texels
         for name in names:
-            self.texels[name].use(name)
+            texels[name].use(name)
 
     def bind_images(self, *names: str) -> None:
         """Bind these texel arrays for writing at their image units (IMAGE_UNITS)."""
         for name in names:
-            self.texels[name].bind_image(name)
+            self.work.texels[name].bind_image(name)
 
     def read_projected(self) -> np.ndarray:
-        """Compute shader (1)'s results, ``(n, 12)`` float32: clip, extra, rel per vertex
-        (projected.glsl; reads the GPU)."""
-        return np.hstack([self.texels[name].read() for name in PROJECTED_TEXELS])
+        """Compute shader (1)'s results for this object, ``(n, 12)`` float32: clip, extra,
+        rel per vertex (projected.glsl; reads the GPU)."""
+        start, n = self.index * max(1, self.n_vertices), self.n_vertices
+        return np.hstack(
+            [self.work.texels[name].read()[start : start + n] for name in PROJECTED_TEXELS]
+        )
+
+    def read_factors(self) -> np.ndarray:
+        """Compute shader (2)'s factors for this object, ``(m, 4)`` float32 (reads the GPU)."""
+        offset, _ = self._range("factors")
+        raw = self.work.buffers["factors"].read(16 * self.n_triangles, offset=offset)
+        return np.frombuffer(raw, "f4").reshape(-1, 4)
+
+    def _read_command(self, name: str, count: int) -> np.ndarray:
+        offset, _ = self._range(name)
+        return np.frombuffer(self.work.buffers[name].read(4 * count, offset=offset), "u4")
 
     def reset_draws(self) -> None:
-        """Zero the indirect commands' counts (compute shader (2) fills them)."""
-        m = self.n_triangles
-        self.plain_draw.write(np.array([0, 1, 0, 0, 0, 0, 1, 3 * m, 0, 0], dtype="u4").tobytes())
-        self.tess_draw.write(self._TESS_RESET)
-        self.wrap_draw.write(self._ARRAYS_RESET)
-        self.bind(*_SPLIT_BUFFERS)
+        """Zero this object's indirect commands' counts (compute shader (2) fills them); the
+        first indices count from the start of the shared element buffer."""
+        m, base = self.n_triangles, self.index * self.work.triangle_stride
+        buffers = self.work.buffers
+        commands = np.array([0, 1, 3 * base, 0, 0, 0, 1, 3 * (base + m), 0, 0], dtype="u4")
+        buffers["plain_draw"].write(commands.tobytes(), offset=self._range("plain_draw")[0])
+        buffers["tess_draw"].write(self._TESS_RESET, offset=self._range("tess_draw")[0])
+        buffers["wrap_draw"].write(self._ARRAYS_RESET, offset=self._range("wrap_draw")[0])
 
     def draw(self, programs: tuple) -> int:
         """Draw the four lists of the split (indirect draws): the plain triangles directly
@@ -294,18 +430,19 @@ class GPUMesh:
         the corners), uniforms set. Returns the reads of the GPU it waited for (llvmpipe's
         batches of tessellated triangles: :meth:`_draw_patches`).
         """
+        buffers, first = self.work.buffers, self._first_command()
         self.bind("factors", "plain_list", "plain_draw")
         self.use_texels("positions", "normals", "corners", *PROJECTED_TEXELS)
-        self.vao(programs[1], "split").render_indirect(self.plain_draw, moderngl.TRIANGLES, count=1)
-        self.vao(programs[3], "split").render_indirect(
-            self.plain_draw, moderngl.TRIANGLES, count=1, first=1
+        plain = buffers["plain_draw"]
+        self.vao(programs[1], "split").render_indirect(plain, moderngl.TRIANGLES, 1, first)
+        self.vao(programs[3], "split").render_indirect(plain, moderngl.TRIANGLES, 1, first + 1)
+        self.bind("tess_list")
+        reads = self._draw_patches(self.vao(programs[0], None), "tess_draw", "tess_factors")
+        offset, size = self._range("wrap_list")  # its turn at the tessellated list's binding
+        buffers["wrap_list"].bind_to_storage_buffer(
+            STORAGE_BINDINGS["tess_list"], offset=offset, size=size
         )
-        self.tess_list.bind_to_storage_buffer(STORAGE_BINDINGS["tess_list"])
-        reads = self._draw_patches(self.vao(programs[0], None), self.tess_draw, self.tess_factors)
-        self.wrap_list.bind_to_storage_buffer(STORAGE_BINDINGS["tess_list"])  # its turn
-        return reads + self._draw_patches(
-            self.vao(programs[2], None), self.wrap_draw, self.wrap_factors
-        )
+        return reads + self._draw_patches(self.vao(programs[2], None), "wrap_draw", "wrap_factors")
 
     def draw_direct(self, programs: tuple) -> int:
         """The direct path: the whole mesh with its own index buffer, projected in the vertex
@@ -314,18 +451,21 @@ class GPUMesh:
         self.vao(programs[1], "mesh").render(moderngl.TRIANGLES)
         return 0
 
-    def _draw_patches(self, patches, command: moderngl.Buffer, factors: moderngl.Buffer) -> int:
+    def _draw_patches(self, patches, command: str, factors: str) -> int:
+        buffer = self.work.buffers[command]
         if not self.batch_tessellated:
-            patches.render_indirect(command, moderngl.PATCHES, count=1)
+            patches.render_indirect(buffer, moderngl.PATCHES, 1, self._first_command())
             return 0
         # Mesa's llvmpipe corrupts tessellated draws that generate more than ~1e5 primitives
         # (patches get mixed up, nondeterministically with several threads): draw the list in
         # batches of at most TESSELLATION_BATCH_PRIMITIVES estimated primitives, which needs
         # the list's length and factors read back (one or two waits for the GPU).
-        n = int(np.frombuffer(command.read(), "u4")[0]) // 3
+        n = int(self._read_command(command, 1)[0]) // 3
         if n == 0:
             return 1
-        f = np.frombuffer(factors.read(n * 16), "f4").reshape(-1, 4)
+        offset, _ = self._range(factors)
+        f = np.frombuffer(self.work.buffers[factors].read(n * 16, offset=offset), "f4")
+        f = f.reshape(-1, 4)
         estimate = 1.5 * np.ceil(f[:, 3]) ** 2 + f[:, :3].sum(axis=1) + 1.0
         batch = np.floor(np.cumsum(estimate) / TESSELLATION_BATCH_PRIMITIVES).astype(np.int64)
         cuts = np.flatnonzero(np.diff(batch)) + 1
@@ -337,59 +477,72 @@ class GPUMesh:
         """Primitives the last split will draw, all and those of the tessellated triangles:
         its plain triangles and the tessellated ones' estimate (compute shader (2), as
         :meth:`_draw_patches` estimates them; reads the GPU)."""
-        plain = np.frombuffer(self.plain_draw.read(), "u4")
-        tessellated = int(np.frombuffer(self.tess_draw.read(), "u4")[4])
+        plain = self._read_command("plain_draw", 10)
+        tessellated = int(self._read_command("tess_draw", 5)[4])
         return (int(plain[0]) + int(plain[5])) // 3 + tessellated, tessellated
 
     def draw_counts(self) -> tuple[int, int, int, int]:
         """(plain, tessellated, tessellated that may wrap, plain shaded at the corners)
         triangle counts of the last split (reads the GPU)."""
-        plain = np.frombuffer(self.plain_draw.read(), "u4")
-        tess, wrap = (
-            int(np.frombuffer(b.read(), "u4")[0]) // 3 for b in (self.tess_draw, self.wrap_draw)
-        )
+        plain = self._read_command("plain_draw", 10)
+        tess, wrap = (int(self._read_command(b, 1)[0]) // 3 for b in ("tess_draw", "wrap_draw"))
         return int(plain[0]) // 3, tess, wrap, int(plain[5]) // 3
 
     def release(self) -> None:
-        for vao in self._vaos.values():
-            vao.release()
-        self._vaos.clear()
-        for obj in (
-            self.plain_list,
-            self.plain_elements,
-            self.tess_list,
-            self.tess_factors,
-            self.wrap_list,
-            self.wrap_factors,
-            self.plain_draw,
-            self.tess_draw,
-            self.wrap_draw,
-            self.factors,
-        ):
-            obj.release()
-        for name in _WORK_TEXELS:
-            self.texels[name].release()
+        self.forget_vaos()
         if self.owns_vertices:
             self.vbo.release()
             self.ibo.release()
             for name in _VERTEX_TEXELS:
-                self.texels[name].release()
+                self.vertex_texels[name].release()
 
 
 class MeshUses:
     """The GPU buffers of one mesh for each object of a frame that uses it: use ``k`` is the
-    k-th object's (made when first needed); all share use 0's vertex and index buffers."""
+    k-th object's (made when first needed); all share use 0's vertex and index buffers and
+    one :class:`WorkArrays`, which grows (and is made anew) when more objects use the mesh."""
 
     def __init__(self, ctx: moderngl.Context, mesh: Mesh):
         self.ctx = ctx  # not the mesh: the cache holds it weakly
-        self.uses = [GPUMesh(ctx, mesh)]
+        self.uses: list[GPUMesh] = []
+        self.work: WorkArrays | None = None
+        self._alignment = _storage_alignment(ctx)
+        self.uses.append(GPUMesh(ctx, mesh, self))
+        self._grow(1)
+
+    def _grow(self, capacity: int) -> None:
+        first = self.uses[0]
+        if self.work is not None:
+            self.work.release()
+            for gm in self.uses:
+                gm.forget_vaos()
+        self.work = WorkArrays(
+            self.ctx,
+            first.n_vertices,
+            first.n_edges,
+            first.n_triangles,
+            capacity,
+            self._alignment,
+        )
 
     def use(self, k: int) -> GPUMesh:
+        if k >= self.work.capacity:
+            self._grow(max(2 * self.work.capacity, k + 1))
         while len(self.uses) <= k:
-            self.uses.append(GPUMesh(self.ctx, None, shared=self.uses[0]))
+            self.uses.append(GPUMesh(self.ctx, None, self, len(self.uses), shared=self.uses[0]))
         return self.uses[k]
 
     def release(self) -> None:
         for gm in reversed(self.uses):  # use 0 owns the shared buffers: last
             gm.release()
         self.uses.clear()
+        if self.work is not None:
+            self.work.release()
+            self.work = None
+
+
+def _storage_alignment(ctx: moderngl.Context) -> int:
+    """GL_SHADER_STORAGE_BUFFER_OFFSET_ALIGNMENT (bytes; 256, the largest drivers ask, unless
+    the driver reports a power of two)."""
+    value = GLExtras(ctx).get_integer(GL_SHADER_STORAGE_BUFFER_OFFSET_ALIGNMENT)
+    return value if 0 < value <= 4096 and value & (value - 1) == 0 else 256

@@ -1,9 +1,11 @@
 """GPU state of moving objects: motion uniforms and tables, retarded-time history, counters.
 
 Each object keeps, between frames, the light-travel delay of every vertex for the last two
-frames (the paper's initial guesses 2 and 3 need them) in a storage buffer, and the world
-times of those frames. Rendering the same t̂ again replaces the latest entry instead of
-shifting; going back in time or changing the mesh forgets the history.
+frames (the paper's initial guesses 2 and 3 need them), and the world times of those frames.
+The objects' histories are regions of one storage buffer and their motion tables regions of
+one texel array (pools.py), so that a compute stage reaches every object of a batch.
+Rendering the same t̂ again replaces the latest entry instead of shifting; going back in
+time or changing the mesh forgets the history.
 """
 
 from __future__ import annotations
@@ -35,9 +37,9 @@ from .motion_table import (
     classify_motion,
     fixed_rotation,
 )
+from .pools import BufferPool, TexelPool
 from .programs import mat3_bytes
 from .resource_cache import ResourceCache
-from .texel_arrays import TexelArray
 
 __all__ = ["MovingObjects", "RetardedStats", "SOLVER_CODE", "GUESS_CODE"]
 
@@ -62,10 +64,11 @@ class RetardedStats:
 @dataclass
 class _History:
     mesh: object
-    buffer: moderngl.Buffer
+    owner: MovingObjects
+    history_start: int  # its vertices' (last, before last) delays from there (vec2 units)
     times: list[float] = field(default_factory=list)  # most recent first, at most two
-    table: TexelArray | None = None  # MotionTable.data, 3 x samples float32 vec4
-    table_in_use: bool = False  # this frame's motion is tabulated (else closed form)
+    table_start: int | None = None  # MotionTable.data, 3 x samples vec4, in the table pool
+    table_length: int = 0
     motion_table: MotionTable | None = None  # this frame's (float64: culling, the next frame)
     uploaded: object = None  # the MotionTable.data in ``table``
     uploaded_base: int | None = None  # its sample row 0 is relative to (None: absolute)
@@ -73,9 +76,9 @@ class _History:
     table_of: tuple | None = None  # (motion, spin, radius) of ``motion_table``
 
     def release(self) -> None:
-        self.buffer.release()
-        if self.table is not None:
-            self.table.release()
+        self.owner.histories.free(self.history_start)
+        if self.table_start is not None:
+            self.owner.tables.free(self.table_start)
 
 
 class MovingObjects:
@@ -87,7 +90,10 @@ class MovingObjects:
         self.counters = ctx.buffer(reserve=16 * 16)
         #: by scene object (weakly: released once the program drops the object)
         self._states: ResourceCache[_History] = ResourceCache(_History.release)
-        self._dummy_table = TexelArray(ctx, 6, 4, data=np.zeros((6, 4)))
+        #: every object's retarded-time history: a vec2 per vertex (binding 5)
+        self.histories = BufferPool(ctx, 8, capacity=4096)
+        #: every tabulated object's motion table (texture unit TEXEL_UNITS["motion_table"])
+        self.tables = TexelPool(ctx, 4, "motion tables")
         #: by object: (motion, spin, classify_motion's kinds, spin bounded below c for all t)
         self._kinds: ResourceCache[tuple] = ResourceCache(lambda _: None)
 
@@ -105,13 +111,14 @@ class MovingObjects:
     def release(self) -> None:
         self.forget_history()
         self.counters.release()
-        self._dummy_table.release()
+        self.histories.release()
+        self.tables.release()
 
     def _state(self, obj, n_vertices: int) -> _History:
         state = self._states.get(obj)
         if state is None or state.mesh is not obj.mesh:
-            buffer = self.ctx.buffer(reserve=max(1, n_vertices) * 8)
-            state = self._states.put(obj, _History(obj.mesh, buffer))
+            start = self.histories.allocate(max(1, n_vertices))
+            state = self._states.put(obj, _History(obj.mesh, self, start))
         return state
 
     @staticmethod
@@ -184,7 +191,6 @@ class MovingObjects:
                 u_object_inv_gamma=float(inverse_gamma_of(beta)),
                 u_proper_time_now=float(motion.proper_time(t_hat)),
             )
-            state.table_in_use = False
             state.motion_table = None
         else:
             try:
@@ -194,7 +200,6 @@ class MovingObjects:
                 table = MotionTable.for_frame(previous, motion, spin, radius, f, t_hat)
             except UnresolvedMotion as exc:
                 raise ObjectSceneError(obj, exc.field, str(exc)) from None
-            state.table_in_use = True
             state.motion_table = table
             state.table_of = (motion, spin, radius)  # compared by identity
             origin = np.asarray(motion.position(t_hat), dtype=np.float64) - f
@@ -209,6 +214,8 @@ class MovingObjects:
         single = self._float_path(obj, state, u, motion_kind, spin_kind, settings)
         if motion_kind == "tabulated":
             self._upload_table(state, single)
+            u["u_table_first"] = state.table_start
+        u["u_history_base"] = state.history_start
         # Retarded-time solver and the paper's initial guesses.
         if state.times and t_hat < state.times[0]:
             state.times.clear()  # going back in time: the history means nothing
@@ -303,11 +310,11 @@ class MovingObjects:
         if base is not None:
             data[0] -= table.data[0, base]
         data = data.reshape(-1, 4)
-        if state.table is None or state.table.n != len(data):
-            if state.table is not None:
-                state.table.release()
-            state.table = TexelArray(self.ctx, len(data), 4, name="motion table")
-        state.table.write(data)
+        if state.table_start is None or state.table_length != len(data):
+            if state.table_start is not None:
+                self.tables.free(state.table_start)
+            state.table_start, state.table_length = self.tables.allocate(len(data)), len(data)
+        self.tables.write(state.table_start, data)
         state.uploaded = table.data
         state.uploaded_base = base
 
@@ -482,18 +489,13 @@ class MovingObjects:
             self.counters = self.ctx.buffer(reserve=2 * size)
         self.counters.write(bytes(size))
 
-    def bind(self, obj) -> None:
-        """Bind ``obj``'s retarded-time history (binding 5), the frame's counters (6) and its
-        motion table (texture unit ``TEXEL_UNITS["motion_table"]``) for its compute stages and
-        draws."""
-        state = self._states.get(obj)
-        table = None
-        if state is not None:
-            state.buffer.bind_to_storage_buffer(5)
-            if state.table_in_use:
-                table = state.table
+    def bind(self) -> None:
+        """Bind the objects' retarded-time histories (binding 5), the frame's counters (6) and
+        the motion tables (texture unit ``TEXEL_UNITS["motion_table"]``) for the compute
+        stages and the draws (each object's record or uniforms say where its regions are)."""
+        self.histories.buffer.bind_to_storage_buffer(5)
         self.counters.bind_to_storage_buffer(6)
-        (table or self._dummy_table).use("motion_table")
+        self.tables.array.use("motion_table")
 
     def read_counters(self, slots: int) -> np.ndarray:
         """The frame's counters, ``(slots, 4)`` uint32 (one read, after every dispatch)."""

@@ -31,6 +31,7 @@ import numpy as np
 
 from ..errors import RenderError
 from .context import load_shader
+from .object_records import RecordLayout, expand_includes, with_object_records
 
 __all__ = ["ShaderVariants", "set_uniform", "specialize"]
 
@@ -113,6 +114,7 @@ class ShaderVariants:
     def __init__(self, ctx: moderngl.Context):
         self.ctx = ctx
         self._programs: dict[tuple, moderngl.Program | moderngl.ComputeShader] = {}
+        self._layouts: dict[tuple, RecordLayout] = {}  # of the compute shaders
 
     def __len__(self) -> int:
         return len(self._programs)
@@ -147,15 +149,19 @@ class ShaderVariants:
 
     def compute(
         self, name: str, constants: Constants = (), defines: tuple[str, ...] = ()
-    ) -> moderngl.ComputeShader:
-        """The compute shader of file ``name``, specialised."""
+    ) -> tuple[moderngl.ComputeShader, RecordLayout]:
+        """The compute shader of file ``name``, specialised, with its plain uniforms read from
+        per-object records (object_records.py), and the records' layout."""
         key = _key((name,), constants, defines)
         prog = self._programs.get(key)
         if prog is None:
-            source = specialize(load_shader(name), constants, defines)
+            source = expand_includes(specialize(load_shader(name), constants, defines), load_shader)
+            limit = int(self.ctx.info.get("GL_MAX_UNIFORM_BLOCK_SIZE", 16384))
+            source, layout = with_object_records(source, limit)
             prog = self._compile(lambda: self.ctx.compute_shader(source))
             self._programs[key] = prog
-        return prog
+            self._layouts[key] = layout
+        return prog, self._layouts[key]
 
     @staticmethod
     def _compile(build):
@@ -168,6 +174,7 @@ class ShaderVariants:
         for prog in self._programs.values():
             prog.release()
         self._programs.clear()
+        self._layouts.clear()
 
 
 def set_uniform_on(program: moderngl.Program | tuple, name: str, value) -> None:

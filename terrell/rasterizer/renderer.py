@@ -246,6 +246,7 @@ class Renderer:
         if self._plain is not None:
             self._plain.release()
         self.deferred.release()
+        self.compute.release()
         self.programs.release()
 
     @with_context_current
@@ -342,6 +343,7 @@ class Renderer:
             with self.profile.object(obj.name):
                 try:
                     plan.uniforms = self._object_uniforms(scene, obj, plan.gpu, cam, advance)
+                    plan.uniforms.update(plan.gpu.work_uniforms())
                 except NoRetardedTime as exc:  # it cannot be seen at this t̂: warn, draw nothing
                     if force:
                         raise
@@ -390,9 +392,7 @@ class Renderer:
         coverage test's uniforms for the draw target (RenderTargets.coverage), None to draw
         every triangle."""
         frame = {**self._camera_caps(cam), **cam_uniforms, **(coverage or NO_COVERAGE)}
-        self.compute.run(
-            plans, frame, mode, lambda p: self.moving.bind(p.obj), self.profile, project_only
-        )
+        self.compute.run(plans, frame, mode, self.moving.bind, self.profile, project_only)
 
     def _object_uniforms(
         self, scene: Scene, obj, gm: GPUMesh, cam: FrameCamera, advance: bool
@@ -640,7 +640,7 @@ class Renderer:
         for plan in plans:
             if not plan.draws:
                 continue
-            self.moving.bind(plan.obj)
+            self.moving.bind()
             constants = self.draw.constants(plan.motion, False, False, "ids", plan.direct)
             prog = self.draw.programs_for(constants, ())
             uniforms = {**cam_uniforms, **plan.uniforms, "u_depth_scale": 1.0}
@@ -772,7 +772,7 @@ class Renderer:
         for plan in plans:
             gm = plan.gpu
             proj = gm.read_projected()[: gm.n_vertices]
-            fac = np.frombuffer(gm.factors.read(), "f4").reshape(-1, 4)[: gm.n_triangles]
+            fac = gm.read_factors()
             out.append(
                 {
                     "clip": proj[:, :4].copy(),

@@ -52,6 +52,11 @@ mat3 quaternion_rotation(vec4 q) {  // q = (w, x, y, z)
         2.0 * (x * z + w * y), 2.0 * (y * z - w * x), 1.0 - 2.0 * (x * x + y * y));
 }
 
+// Kind 2's motion table: the objects' tables share one texel array (rasterizer/moving.py,
+// TablePool), this object's from element u_table_first on.
+uniform int u_table_first;
+#define TABLE(i) FETCH(u_motion_table, u_table_first + (i))
+
 #ifdef RETARDED_DOUBLE
 // ---- double path -------------------------------------------------------------------------
 uniform dvec3 u_origin_now;       // kind 1: g(t^) - f(t^)
@@ -59,7 +64,7 @@ uniform vec3 u_object_velocity;   // kind 1: beta
 uniform float u_object_inv_gamma; // kind 1: 1/gamma, formed in float64
 uniform double u_proper_time_now; // kind 1: the object's proper time at t^
 // kind 2: rows 0 (g - f, tau), 1 (beta, 1/gamma), 2 (spin quaternion), one after another:
-// row r's sample i at FETCH(u_motion_table, r * u_table_samples + i) (rasterizer/moving.py)
+// row r's sample i at TABLE(r * u_table_samples + i) (rasterizer/moving.py)
 layout(binding = 18) uniform sampler2D u_motion_table;  // a texel array (texel_arrays.glsl)
 uniform int u_table_samples;
 uniform double u_table_start;     // delay of sample 0
@@ -85,10 +90,10 @@ MotionState motion_at(double d) {
         double u = (d - u_table_start) / u_table_step;
         int i = clamp(int(floor(u)), 0, u_table_samples - 2);
         double s = u - double(i);
-        vec4 a0 = FETCH(u_motion_table, i);
-        vec4 a1 = FETCH(u_motion_table, i + 1);
-        vec4 b0 = FETCH(u_motion_table, u_table_samples + i);
-        vec4 b1 = FETCH(u_motion_table, u_table_samples + i + 1);
+        vec4 a0 = TABLE(i);
+        vec4 a1 = TABLE(i + 1);
+        vec4 b0 = TABLE(u_table_samples + i);
+        vec4 b1 = TABLE(u_table_samples + i + 1);
         // Cubic Hermite in d with the exact derivatives at the samples:
         // d(g - f)/dd = -beta, d(tau)/dd = -1/gamma.
         double s2 = s * s;
@@ -137,8 +142,8 @@ mat3 spin_at(double d, MotionState m) {
     if (u_spin_kind == 2) {
         double u = (d - u_table_start) / u_table_step;
         int i = clamp(int(floor(u)), 0, u_table_samples - 2);
-        vec4 q = mix(FETCH(u_motion_table, 2 * u_table_samples + i),
-                     FETCH(u_motion_table, 2 * u_table_samples + i + 1), float(u - double(i)));
+        vec4 q = mix(TABLE(2 * u_table_samples + i),
+                     TABLE(2 * u_table_samples + i + 1), float(u - double(i)));
         return quaternion_rotation(normalize(q));
     }
     return u_rotation;
@@ -154,8 +159,8 @@ vec3 spin_rate_at(double d, MotionState m, vec3 P, vec3 RP) {
     if (u_spin_kind == 2) {
         double u = (d - u_table_start) / u_table_step;
         int i = clamp(int(floor(u)), 0, u_table_samples - 2);
-        mat3 r0 = quaternion_rotation(normalize(FETCH(u_motion_table, 2 * u_table_samples + i)));
-        mat3 r1 = quaternion_rotation(normalize(FETCH(u_motion_table, 2 * u_table_samples + i + 1)));
+        mat3 r0 = quaternion_rotation(normalize(TABLE(2 * u_table_samples + i)));
+        mat3 r1 = quaternion_rotation(normalize(TABLE(2 * u_table_samples + i + 1)));
         return (r1 * P - r0 * P) / float(u_table_step);
     }
     return vec3(0.0);
@@ -313,10 +318,10 @@ MotionState motion_rel(float x) {
     if (u_motion_kind == 2) {
         float s;
         int i = table_interval(x, s);
-        vec4 a0 = FETCH(u_motion_table, i);
-        vec4 a1 = FETCH(u_motion_table, i + 1);
-        vec4 b0 = FETCH(u_motion_table, u_table_samples + i);
-        vec4 b1 = FETCH(u_motion_table, u_table_samples + i + 1);
+        vec4 a0 = TABLE(i);
+        vec4 a1 = TABLE(i + 1);
+        vec4 b0 = TABLE(u_table_samples + i);
+        vec4 b1 = TABLE(u_table_samples + i + 1);
         // Cubic Hermite in d with the exact derivatives at the samples (double path)
         float s2 = s * s;
         float s3 = s2 * s;
@@ -365,8 +370,8 @@ mat3 spin_rel(float x, MotionState m) {
     if (u_spin_kind == 2) {
         float s;
         int i = table_interval(x, s);
-        vec4 q = mix(FETCH(u_motion_table, 2 * u_table_samples + i),
-                     FETCH(u_motion_table, 2 * u_table_samples + i + 1), s);
+        vec4 q = mix(TABLE(2 * u_table_samples + i),
+                     TABLE(2 * u_table_samples + i + 1), s);
         return quaternion_rotation(normalize(q));
     }
     return u_rotation;
@@ -385,8 +390,8 @@ vec3 spin_rate_rel(float x, MotionState m, vec3 P, vec3 RP) {
     if (u_spin_kind == 2) {
         float s;
         int i = table_interval(x, s);
-        mat3 r0 = quaternion_rotation(normalize(FETCH(u_motion_table, 2 * u_table_samples + i)));
-        mat3 r1 = quaternion_rotation(normalize(FETCH(u_motion_table, 2 * u_table_samples + i + 1)));
+        mat3 r0 = quaternion_rotation(normalize(TABLE(2 * u_table_samples + i)));
+        mat3 r1 = quaternion_rotation(normalize(TABLE(2 * u_table_samples + i + 1)));
         return (r1 * P - r0 * P) / u_table_step;
     }
     return vec3(0.0);

@@ -14,7 +14,9 @@ layout(binding = 8) uniform sampler2D u_positions;  // texel arrays (texel_array
 layout(rgba32f, binding = 0) uniform writeonly image2D u_out_clip;
 layout(rgba32f, binding = 1) uniform writeonly image2D u_out_extra;
 layout(rgba32f, binding = 2) uniform writeonly image2D u_out_rel;
-layout(std430, binding = 5) buffer DelayHistory { vec2 history[]; };  // (last, before last)
+// (last, before last) per vertex; an object's from u_history_base on (rasterizer/moving.py)
+layout(std430, binding = 5) buffer DelayHistory { vec2 history[]; };
+uniform uint u_history_base;
 // per object (u_counter_slot): iterations, unconverged, largest iterations, unused
 layout(std430, binding = 6) buffer Counters { uint counters[]; };
 
@@ -40,7 +42,7 @@ void main() {
         r = relative_position(P);
         d = length(r);
     } else {
-        vec2 h = history[i];
+        vec2 h = history[u_history_base + i];
         float d0 = 0.0;  // guess (1): t = t^
         if (u_initial_guess == 1 && u_history_frames >= 1) {
             d0 = h.x + u_since_last;  // guess (2): last frame's emission time
@@ -50,7 +52,7 @@ void main() {
             d0 = h.x + u_since_last;
         }
         d = retarded_delay(P, d0, iterations, converged, r);
-        history[i] = u_history_shift != 0 ? vec2(d, h.x) : vec2(d, h.y);
+        history[u_history_base + i] = u_history_shift != 0 ? vec2(d, h.x) : vec2(d, h.y);
         uint slot = 4u * uint(u_counter_slot);
         atomicAdd(counters[slot], uint(iterations));
         atomicMax(counters[slot + 2u], uint(iterations));
@@ -60,7 +62,7 @@ void main() {
     }
     vec4 Qe = camera_frame(r);
     vec4 clip = clip_from_camera_frame(Qe.xyz);
-    STORE(u_out_clip, i, converged ? clip : vec4(0.0, 0.0, 0.0, -1.0));
-    STORE(u_out_extra, i, vec4(Qe.w, d, float(iterations), converged ? 1.0 : 0.0));
-    STORE(u_out_rel, i, vec4(r, 0.0));
+    STORE(u_out_clip, u_vertex_base + i, converged ? clip : vec4(0.0, 0.0, 0.0, -1.0));
+    STORE(u_out_extra, u_vertex_base + i, vec4(Qe.w, d, float(iterations), converged ? 1.0 : 0.0));
+    STORE(u_out_rel, u_vertex_base + i, vec4(r, 0.0));
 }

@@ -34,7 +34,8 @@ layout(location = 1) out vec4 frag_motion;
 const float SHADED = -1.0;  // alpha of a shaded colour; records carry their slot (>= 0)
 
 layout(std430, binding = 7) readonly buffer PlainList { uint plain_list[]; };
-layout(std430, binding = 9) readonly buffer PlainDraw { uint plain_draw[10]; };
+layout(std430, binding = 9) readonly buffer PlainDraw { uint plain_draw[10]; };  // this object's
+uniform uint u_triangle_base;  // its first triangle in the shared element buffer (gpu_mesh.py)
 
 #ifdef CONST_u_wireframe  // a specialised program (rasterizer/programs.py): folded away
 const int u_wireframe = CONST_u_wireframe;
@@ -98,7 +99,7 @@ void main() {
     }
     if (u_output_ids != 0) {
         // the corner-shaded list's elements start at its command's firstIndex
-        uint first = u_corner_list != 0 ? plain_draw[7] / 3u : 0u;
+        uint first = u_corner_list != 0 ? plain_draw[7] / 3u - u_triangle_base : 0u;
         int triangle = u_plain_path != 0 ? int(plain_list[first + uint(gl_PrimitiveID)])
                                          : v_triangle;
         if (u_direct != 0) {

@@ -26,7 +26,7 @@ void main() {
     uint vertex = FETCH(u_corners, triangle)[gl_VertexID % 3];
     vc_position = FETCH(u_positions, vertex).xyz;
     vc_normal = FETCH(u_normals, vertex).xyz;
-    vc_delay = FETCH(u_projected_extra, vertex).y;
+    vc_delay = FETCH(u_projected_extra, u_vertex_base + vertex).y;
     vc_triangle = int(triangle);
 #ifdef ALBEDO_BASIS
     vc_albedo = albedo_vertices[vertex].color.rgb;

@@ -51,16 +51,21 @@ layout(std430, binding = 8) writeonly buffer TessList { uint tess_list[]; };
 // Two DrawElementsIndirect commands: [0] the plain triangles shaded per pixel (elements from
 // the front of plain_elements), [1] those smaller than u_vertex_shading_px on screen, shaded
 // at their corners (elements from the back; its firstIndex, 3 m at reset, is lowered here).
-layout(std430, binding = 9) buffer PlainDraw { uint plain_draw[10]; };
+layout(std430, binding = 9) buffer PlainDraw { uint plain_draw[]; };
 layout(std430, binding = 11) writeonly buffer PlainElements { uint plain_elements[]; };
 layout(std430, binding = 12) writeonly buffer TessFactors { vec4 tess_factors[]; };  // by list slot
 // tess_draw[4]: the estimated primitives of both tessellated lists (as _draw_patches
 // estimates them), for the renderer's choice of deferred shading.
-layout(std430, binding = 10) buffer TessDraw { uint tess_draw[5]; };
+layout(std430, binding = 10) buffer TessDraw { uint tess_draw[]; };
 layout(std430, binding = 13) writeonly buffer WrapList { uint wrap_list[]; };
 layout(std430, binding = 14) writeonly buffer WrapFactors { vec4 wrap_factors[]; };
-layout(std430, binding = 15) buffer WrapDraw { uint wrap_draw[4]; };
+layout(std430, binding = 15) buffer WrapDraw { uint wrap_draw[]; };
 #endif
+// This object's part of the arrays its mesh's objects share (rasterizer/gpu_mesh.py,
+// WorkArrays): its first edge, its first triangle, its draw commands' first uint.
+uniform uint u_edge_base;
+uniform uint u_triangle_base;
+uniform uint u_command_base;
 
 uniform uint u_count;          // number of triangles (edges in the edge pass)
 #ifdef CONST_u_mode  // a specialised program (rasterizer/programs.py): folded away
@@ -259,10 +264,10 @@ void main() {
         uvec4 edge = FETCH(u_edges, i);  // (a, b, face 0, face 1)
         if (u_cull_faces != 0 && edge.z != NO_FACE && face_turned_away(edge.z)
             && face_turned_away(edge.w)) {
-            STORE(u_out_edge_factors, i, vec4(1.0, 0.0, 0.0, 0.0));  // no triangle on it is
+            STORE(u_out_edge_factors, u_edge_base + i, vec4(1.0, 0.0, 0.0, 0.0));  // no triangle on it is
             return;                                                   // drawn: no solve
         }
-        STORE(u_out_edge_factors, i, vec4(edge_result(edge.x, edge.y), 0.0, 0.0));
+        STORE(u_out_edge_factors, u_edge_base + i, vec4(edge_result(edge.x, edge.y), 0.0, 0.0));
     }
 }
 #else
@@ -281,7 +286,7 @@ vec4 triangle_factors(uvec3 edges, vec3 rel[3], out bool wraps) {
     uint outside = EDGES_OUTSIDE;  // the image edges that all three edges lie beyond
     for (int e = 0; e < 3; ++e) {
         // outer[e] is the edge between corners e+1 and e+2 (GL convention).
-        vec2 edge = FETCH(u_edge_factors, edges[e]).xy;
+        vec2 edge = FETCH(u_edge_factors, u_edge_base + edges[e]).xy;
         uint flags = uint(edge.y);
         if ((flags & EDGE_UNCONVERGED) != 0u) {
             return vec4(0.0);  // a corner's retarded time did not converge: not drawn
@@ -442,12 +447,12 @@ void main() {
             f = vec4(0.0);
         } else {
             for (int i = 0; i < 3; ++i) {  // the corners, read once
-                rel[i] = FETCH(u_projected_rel, corners[i]).xyz;
-                clip[i] = FETCH(u_projected_clip, corners[i]);
+                rel[i] = FETCH(u_projected_rel, u_vertex_base + corners[i]).xyz;
+                clip[i] = FETCH(u_projected_clip, u_vertex_base + corners[i]);
             }
             f = triangle_factors(FETCH(u_triangle_edges, t).xyz, rel, wraps);
         }
-        factors[t] = f;
+        factors[u_triangle_base + t] = f;
         if (f.x != 0.0 || f.y != 0.0 || f.z != 0.0) {
             bool plain = f.x == 1.0 && f.y == 1.0 && f.z == 1.0 && f.w <= 1.0;
             list = plain ? 0 : (wraps ? 2 : 1);
@@ -472,27 +477,29 @@ void main() {
     }
     barrier();
     if (gl_LocalInvocationIndex == 0u) {
-        s_base[0] = atomicAdd(plain_draw[0], 3u * s_count[0]) / 3u;
-        s_base[1] = atomicAdd(tess_draw[0], 3u * s_count[1]) / 3u;
-        s_base[2] = atomicAdd(wrap_draw[0], 3u * s_count[2]) / 3u;
-        s_base[3] = atomicAdd(plain_draw[5], 3u * s_count[3]) / 3u;
-        // the running totals only grow: the least 3 (m - total) is 3 (m - final total)
-        atomicMin(plain_draw[7], 3u * (u_count - (s_base[3] + s_count[3])));
-        atomicAdd(tess_draw[4], s_primitives);
+        uint c = u_command_base;
+        s_base[0] = atomicAdd(plain_draw[c], 3u * s_count[0]) / 3u;
+        s_base[1] = atomicAdd(tess_draw[c], 3u * s_count[1]) / 3u;
+        s_base[2] = atomicAdd(wrap_draw[c], 3u * s_count[2]) / 3u;
+        s_base[3] = atomicAdd(plain_draw[c + 5u], 3u * s_count[3]) / 3u;
+        // the running totals only grow: the least 3 (m - total) is 3 (m - final total); the
+        // first index counts from the start of the shared element buffer
+        atomicMin(plain_draw[c + 7u], 3u * (u_triangle_base + u_count - (s_base[3] + s_count[3])));
+        atomicAdd(tess_draw[c + 4u], s_primitives);
     }
     barrier();
     if (list == 0 || list == 3) {
-        uint k = list == 0 ? s_base[0] + slot : u_count - 1u - (s_base[3] + slot);
+        uint k = u_triangle_base + (list == 0 ? s_base[0] + slot : u_count - 1u - (s_base[3] + slot));
         plain_list[k] = t;
         plain_elements[3u * k] = corners.x;
         plain_elements[3u * k + 1u] = corners.y;
         plain_elements[3u * k + 2u] = corners.z;
     } else if (list == 1) {
-        tess_list[s_base[1] + slot] = t;
-        tess_factors[s_base[1] + slot] = f;  // read back on llvmpipe to batch the draws
+        tess_list[u_triangle_base + s_base[1] + slot] = t;
+        tess_factors[u_triangle_base + s_base[1] + slot] = f;  // read back on llvmpipe to batch the draws
     } else if (list == 2) {
-        wrap_list[s_base[2] + slot] = t;
-        wrap_factors[s_base[2] + slot] = f;
+        wrap_list[u_triangle_base + s_base[2] + slot] = t;
+        wrap_factors[u_triangle_base + s_base[2] + slot] = f;
     }
 }
 #endif
