@@ -37,9 +37,9 @@ EXAMPLE_ROWS = (
 
 TABLE4_HEADER = (
     "| scene (objects, triangles) | primitives | frame ms | prepare ms | CPU ms / object "
-    "(most) | project ms | edges ms | factors ms | draw ms | rest ms | GPU syncs in frame "
-    "(after the draws) | culled |\n"
-    "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
+    "(most) | project ms | edges ms | factors ms | draw ms | rest ms | compute dispatches "
+    "| GPU syncs in frame (after the draws) | culled |\n"
+    "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
 )
 
 
@@ -138,6 +138,7 @@ def measure_stages(renderer, case, settings, timed) -> dict[str, Any]:
         "draw_ms": round(stage("draw"), 3),
         "rest_ms": round(stage("sky") + stage("deferred") + stage("finish"), 3),
         "profiled_ms": round(statistics.median(f["wall_ms"] for f in profile.frames), 3),
+        "dispatches": int(statistics.median(f["dispatches"] for f in profile.frames)),
         "syncs": int(statistics.median(syncs)),
         "syncs_in_frame": int(statistics.median(in_frame)),
         "sync_kinds": profile.frames[-1]["syncs"],
@@ -160,6 +161,6 @@ def format_stages_row(rec: dict[str, Any]) -> str:
         f"| {rec['scene']} ({rec['objects']}, {rec['triangles']:,}) | {rec['primitives']:,} "
         f"| {f('frame_ms')} | {f('prepare_ms')} | {f('object_cpu_ms_mean', '.2f')} "
         f"({f('object_cpu_ms_max', '.2f')}) | {f('project_ms')} | {f('edges_ms')} "
-        f"| {f('factors_ms')} | {f('draw_ms')} | {f('rest_ms')} "
+        f"| {f('factors_ms')} | {f('draw_ms')} | {f('rest_ms')} | {rec['dispatches']} "
         f"| {rec['syncs_in_frame']} ({rec['syncs'] - rec['syncs_in_frame']}) | {rec['culled']} |"
     )

@@ -44,6 +44,7 @@ class ComputePass:
         self.ctx, self.programs = ctx, programs
         self._records: list[moderngl.Buffer] = []  # per dispatch of a frame (_records_buffer)
         self._next_records = 0
+        self._profile = NO_PROFILE
 
     def programs_for(self, motion: dict, mode: str) -> tuple:
         """(project, edge pass or None, triangle pass) of one specialisation."""
@@ -91,6 +92,7 @@ class ComputePass:
         if not work:
             return
         self._next_records = 0
+        self._profile = profile
         bind_motion()
         with profile.stage("project"):
             for group, (project, _, _) in work:
@@ -136,6 +138,7 @@ class ComputePass:
                 RECORDS_BINDING
             )
             program.run(group_x=_groups(count), group_y=len(chunk))
+            self._profile.dispatch()
 
     def _records_buffer(self, size: int, records: bytes) -> moderngl.Buffer:
         """The frame's next records buffer (one per dispatch, kept for the next frames), at

@@ -49,6 +49,9 @@ class _NoProfile:
     def sync(self, kind: str) -> None:
         pass
 
+    def dispatch(self) -> None:
+        pass
+
     def begin_frame(self) -> None:
         pass
 
@@ -76,7 +79,8 @@ class FrameProfile:
     frames : list of dict
         One per frame: ``stage_ms`` (stage name -> ms, :data:`STAGES`), ``object_cpu_ms``
         (object name -> CPU ms preparing it), ``syncs`` (kind -> count of CPU waits on the
-        GPU inside the frame), ``wall_ms`` (the whole profiled frame).
+        GPU inside the frame), ``dispatches`` (compute dispatches), ``wall_ms`` (the whole
+        profiled frame).
     """
 
     enabled = True
@@ -94,7 +98,12 @@ class FrameProfile:
 
     def begin_frame(self) -> None:
         self._finish()
-        self._current = {"stage_ms": defaultdict(float), "object_cpu_ms": {}, "syncs": Counter()}
+        self._current = {
+            "stage_ms": defaultdict(float),
+            "object_cpu_ms": {},
+            "syncs": Counter(),
+            "dispatches": 0,
+        }
         self._start = time.perf_counter()
 
     def end_frame(self) -> None:
@@ -141,6 +150,11 @@ class FrameProfile:
         """Count one point where the CPU waits for the GPU (``kind``: what it reads)."""
         if self._current is not None:
             self._current["syncs"][kind] += 1
+
+    def dispatch(self) -> None:
+        """Count one compute dispatch."""
+        if self._current is not None:
+            self._current["dispatches"] += 1
 
 
 @contextlib.contextmanager
