@@ -500,7 +500,8 @@ class GPUMesh:
 class MeshUses:
     """The GPU buffers of one mesh for each object of a frame that uses it: use ``k`` is the
     k-th object's (made when first needed); all share use 0's vertex and index buffers and
-    one :class:`WorkArrays`, which grows (and is made anew) when more objects use the mesh."""
+    one :class:`WorkArrays`, made anew with room for more when more objects use the mesh
+    (the renderer reserves a frame's uses before it asks for them)."""
 
     def __init__(self, ctx: moderngl.Context, mesh: Mesh):
         self.ctx = ctx  # not the mesh: the cache holds it weakly
@@ -525,9 +526,13 @@ class MeshUses:
             self._alignment,
         )
 
+    def reserve(self, n: int) -> None:
+        """Room in the work arrays for ``n`` uses (made anew, empty, when they have less)."""
+        if n > self.work.capacity:
+            self._grow(n)
+
     def use(self, k: int) -> GPUMesh:
-        if k >= self.work.capacity:
-            self._grow(max(2 * self.work.capacity, k + 1))
+        self.reserve(k + 1)
         while len(self.uses) <= k:
             self.uses.append(GPUMesh(self.ctx, None, self, len(self.uses), shared=self.uses[0]))
         return self.uses[k]

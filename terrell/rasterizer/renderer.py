@@ -32,6 +32,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import numbers
+from collections import Counter
 
 import moderngl
 import numpy as np
@@ -43,9 +44,7 @@ from ..physics.lorentz import one_minus_beta_squared
 from ..physics.projection import (
     TESSELLATION_MODES,
     FrameCamera,
-    behind_camera_cap,
     edge_magnification,
-    outside_view_caps,
 )
 from ..scene.framing import frame_camera
 from ..scene.meshes import Mesh
@@ -57,7 +56,6 @@ from ..tolerances import (
     MAX_FRAGMENT_ERROR_PX,
     SPEED_EPS,
     VERTEX_SHADING_BELOW_PX,
-    VIEW_CULL_MARGIN_PX,
     VIEW_CULL_MAX_SPREAD,
 )
 from .albedo import AlbedoResources
@@ -94,6 +92,7 @@ from .result import ObjectStats, RenderResult
 from .sample_pattern import NO_COVERAGE
 from .sky import SkyPass
 from .targets import RenderTarget, RenderTargets
+from .view_caps import ViewCaps
 
 __all__ = ["Renderer", "RenderResult", "ObjectStats", "MAX_LIGHTS"]
 
@@ -188,17 +187,19 @@ class Renderer:
         self._plain: PlainPipeline | None = None
         self.deferred = DeferredPass(self.ctx, self.programs)
         self._caps: tuple[FrameCamera | None, dict[str, object]] = (None, {})  # _camera_caps
-        self._world_caps_of: tuple[FrameCamera | None, np.ndarray] = (None, np.zeros((0, 4)))
+        self._view_caps = ViewCaps()
         #: Number of objects the last frame shaded in the deferred pass.
         self.last_frame_deferred = 0
 
     # -- resources -------------------------------------------------------------------------
 
-    def _gpu_mesh(self, mesh: Mesh, use: int = 0) -> GPUMesh:
-        """The buffers of ``mesh`` for its ``use``-th object in a frame (gpu_mesh.py)."""
+    def _gpu_mesh(self, mesh: Mesh, use: int = 0, uses_in_frame: int = 1) -> GPUMesh:
+        """The buffers of ``mesh`` for its ``use``-th object in a frame of ``uses_in_frame``
+        objects that use it (gpu_mesh.py)."""
         uses = self._meshes.get(mesh)
         if uses is None:
             uses = self._meshes.put(mesh, MeshUses(self.ctx, mesh))
+        uses.reserve(uses_in_frame)
         return uses.use(use)
 
     def _release_mesh(self, uses: MeshUses) -> None:
@@ -286,9 +287,7 @@ class Renderer:
 
     def _world_caps(self, cam: FrameCamera) -> np.ndarray:
         """The world-frame directions seen beyond each image edge (object view culling)."""
-        if self._world_caps_of[0] is not cam:
-            self._world_caps_of = (cam, outside_view_caps(cam, VIEW_CULL_MARGIN_PX))
-        return self._world_caps_of[1]
+        return self._view_caps.outside(cam)
 
     def _camera_caps(self, cam: FrameCamera) -> dict[str, object]:
         """Compute shader (2)'s caps of the camera ``cam``: the directions seen behind it and
@@ -296,9 +295,11 @@ class Renderer:
         moving object's own. Computed when an object first needs them in a frame (the direct
         path at rest does not), kept for the rest of it."""
         if self._caps[0] is not cam:
-            cap_axis, cap = behind_camera_cap(cam)
-            outside = outside_view_caps(cam, VIEW_CULL_MARGIN_PX) if self.view_culling else None
-            caps = {"u_behind_cap": (*cap_axis, cap), "u_outside_caps": caps_bytes(outside)}
+            outside = self._view_caps.outside(cam) if self.view_culling else None
+            caps = {
+                "u_behind_cap": self._view_caps.behind(cam),
+                "u_outside_caps": caps_bytes(outside),
+            }
             self._caps = (cam, caps)
         return self._caps[1]
 
@@ -334,12 +335,13 @@ class Renderer:
         of the frame, before any dispatch). ``force``: the compute stages also for the
         direct path and culled objects (:meth:`project` reads their results)."""
         uses: dict[int, int] = {}  # by mesh: objects so far (each gets its own work buffers)
+        in_frame = Counter(id(obj.mesh) for obj in scene.objects)
         plans = []
         slots = 0
         for index, obj in enumerate(scene.objects):
             k = uses.get(id(obj.mesh), 0)
             uses[id(obj.mesh)] = k + 1
-            plan = ObjectPlan(index, obj, self._gpu_mesh(obj.mesh, k))
+            plan = ObjectPlan(index, obj, self._gpu_mesh(obj.mesh, k, in_frame[id(obj.mesh)]))
             with self.profile.object(obj.name):
                 try:
                     plan.uniforms = self._object_uniforms(scene, obj, plan.gpu, cam, advance)
@@ -406,7 +408,7 @@ class Renderer:
             uniform_motion = uniforms["u_motion_kind"] == 1 and uniforms["u_spin_kind"] == 0
             if self.view_culling and uniform_motion:
                 velocity = np.asarray(uniforms["u_object_velocity"], dtype=np.float64)
-                caps = outside_view_caps(cam, VIEW_CULL_MARGIN_PX, velocity)
+                caps = self._view_caps.outside(cam, velocity)
             uniforms["u_outside_caps"] = caps_bytes(caps)
         return uniforms
 
