@@ -4,7 +4,8 @@
 
 Each cube has 12 triangles, so its compute stages and draws do almost no work: what a frame
 spends per object is the per-object overhead of the renderer (the CPU preparing it: motion
-table, spin check, uniforms; one submission per compute stage and its draws). The frames are
+table, spin check, uniforms, its record; its draws). The cubes share a mesh, so each compute
+stage is one dispatch for all of them. The frames are
 rendered with a ``FrameProfile`` (``ctx.finish()`` around each stage) after three warm-up
 frames; the medians of five frames are printed, per object where it says so.
 
@@ -69,8 +70,11 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     size = tuple(int(v) for v in args.size.lower().split("x"))
     renderer = Renderer()
-    print("| objects | frame ms | CPU ms / object | compute ms / object | draw ms / object |")
-    print("|---:|---:|---:|---:|---:|")
+    print(
+        "| objects | frame ms | CPU ms / object | compute ms / object | draw ms / object "
+        "| compute dispatches |"
+    )
+    print("|---:|---:|---:|---:|---:|---:|")
     for n in (int(v) for v in args.objects.split(",")):
         scene = ring_of_cubes(n, size)
         renderer.forget_history()
@@ -87,7 +91,11 @@ def main(argv: list[str] | None = None) -> int:
         cpu = statistics.median(statistics.mean(f["object_cpu_ms"].values()) for f in frames)
         compute = sum(median(s) for s in ("project", "edges", "factors")) / n
         wall = statistics.median(f["wall_ms"] for f in frames)
-        print(f"| {n} | {wall:.1f} | {cpu:.2f} | {compute:.3f} | {median('draw') / n:.3f} |")
+        dispatches = statistics.median(f.get("dispatches", 0) for f in frames)
+        print(
+            f"| {n} | {wall:.1f} | {cpu:.2f} | {compute:.3f} | {median('draw') / n:.3f} "
+            f"| {dispatches:.0f} |"
+        )
     return 0
 
 

@@ -6,6 +6,11 @@ MAX_SPEED_EXCLUSIVE = 1.0
 #: Speeds are considered zero (no boost applied) below this.
 SPEED_EPS = 1e-15
 
+#: A constant spin's vertex speeds are found again (rasterizer/moving.py) once the time since
+#: the last check could have used this fraction of the margin 1 - speed that it found
+#: (physics/motion.py: spin_speed_drift_bound); the rest covers rounding.
+SPIN_CHECK_SLACK = 0.5
+
 #: Retarded-time fixed-point iteration (paper eq 15): stop when |t_{k+1} - t_k| < delta.
 RETARDED_TIME_DELTA = 1e-4
 RETARDED_TIME_MAX_ITERATIONS = 1000

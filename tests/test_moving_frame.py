@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 from conftest import compare_images, fig14_car_on_orbit, with_and_without
 
+from terrell.errors import SceneError
 from terrell.physics.motion import (
     CircularOrbit,
     ConstantSpin,
@@ -445,3 +446,58 @@ def test_a_spinning_sphere_slower_than_light_is_not_refused(gl):
     )
     for t in (0.0, 1.6, 3.2):
         assert np.all(np.isfinite(gl.render(scene, time=t).image))
+
+
+def test_spin_speed_drift_bound_holds_between_any_two_times():
+    # |s(t1) - s(t0)| <= D |t1 - t0| for the largest vertex speed s of a constant spin on a
+    # circular orbit or in uniform motion, any spin axis (the bound the renderer uses to skip
+    # the exact check: spin_speed_drift_bound).
+    from terrell.physics.motion import (
+        UniformVelocity,
+        spin_speed_drift_bound,
+        spinning_vertex_speed,
+    )
+
+    rng = np.random.default_rng(5)
+    points = meshes.train(0.3, cars=1).positions
+    for k in range(40):
+        axis = rng.normal(size=3)
+        spin = ConstantSpin(axis, rng.uniform(-0.4, 0.4))
+        if k % 2:
+            motion = CircularOrbit((0.0, 0.0, -8.0), rng.uniform(2.0, 30.0), rng.uniform(0, 0.9))
+        else:
+            motion = UniformVelocity((1.0, 2.0, -5.0), rng.uniform(-0.5, 0.5, 3))
+        unit = spin.axis / np.linalg.norm(spin.axis)
+        reach = float(np.linalg.norm(np.cross(points, unit), axis=1).max())
+        drift = spin_speed_drift_bound(motion, spin, reach)
+        t = np.sort(rng.uniform(-30.0, 30.0, 12))
+        s = np.array([spinning_vertex_speed(points, motion, spin, ti) for ti in t])
+        for a in range(len(t)):
+            for b in range(a + 1, len(t)):
+                assert abs(s[b] - s[a]) <= drift * (t[b] - t[a]) * (1 + 1e-9) + 1e-12
+    hyperbolic = HyperbolicMotion((0, 0, -3), (0.0, 0.0, 0.0), (0.0, 0.0, -1.0))
+    assert spin_speed_drift_bound(hyperbolic, spin, 1.0) is None
+
+
+def test_a_spin_that_reaches_c_later_is_still_refused(gl):
+    # The renderer skips the exact spin check while the drift bound says the speed cannot
+    # have reached c since the last check; a spin fine at t = 0 but faster than light from
+    # t = 4.5 on (its rim at 0.919c, then 1.004c) is refused there, frame after frame.
+    from terrell.physics.motion import spinning_vertex_speed
+
+    orbit = CircularOrbit((0.0, 0.0, -8.0), 4.0, 0.8, phase_deg=120.0)
+    obj = SceneObject.builtin("sphere", motion=orbit, spin=ConstantSpin((1.0, 0.0, 0.0), 0.34))
+    scene = Scene(
+        image=ImageSettings(width=48, height=32),
+        lights=[Light()],
+        objects=[obj],
+    )
+    times = np.arange(0.0, 8.0, 0.125)
+    speeds = [spinning_vertex_speed(obj.mesh.positions, orbit, obj.spin, t) for t in times]
+    assert speeds[0] < 1.0 and max(speeds) >= 1.0
+    for t, speed in zip(times, speeds, strict=True):
+        if speed < 1.0:
+            gl.render(scene, time=float(t))
+        else:
+            with pytest.raises(SceneError, match="faster than light"):
+                gl.render(scene, time=float(t))

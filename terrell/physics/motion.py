@@ -70,6 +70,7 @@ __all__ = [
     "vertex_velocities_from",
     "max_vertex_speed",
     "spinning_vertex_speed",
+    "spin_speed_drift_bound",
     "spin_speed_points",
     "rotation_matrix",
     "matrix_to_quaternion",
@@ -1355,3 +1356,32 @@ def spinning_vertex_speed(
     rp = np.asarray(points, dtype=np.float64).reshape(-1, 3) @ np.asarray(spin.rotation(tau)).T
     with np.errstate(over="ignore", invalid="ignore"):  # a huge rate: inf, refused by callers
         return float(np.linalg.norm(beta + np.cross(omega, rp), axis=1).max())
+
+
+def spin_speed_drift_bound(motion: ObjectMotion, spin: ConstantSpin, reach: float) -> float | None:
+    """How fast the largest vertex speed of :func:`spinning_vertex_speed` can change, per unit
+    world time, for a constant spin on a motion of constant speed (uniform, circular); None for
+    other motions.
+
+    A vertex moves at u = β + Ω × R P, Ω = (rate/γ) â; at constant speed γ is constant, so
+    du/dt = dβ/dt + Ω × (Ω × R P), whose length is at most |dβ/dt| + |Ω|² ρ, ρ the vertex's
+    distance from the spin axis. |dβ/dt| is 0 for uniform motion and v²/r on a circular orbit.
+    The largest of the speeds |u| then changes at most that fast: a speed s₀ < 1 found at t₀
+    stays below 1 while |t − t₀| < (1 − s₀) / bound.
+
+    Parameters
+    ----------
+    motion : ObjectMotion
+    spin : ConstantSpin
+    reach : float
+        ρ, the vertices' largest distance from the spin axis (object frame).
+    """
+    if getattr(motion, "is_uniform", False):
+        speed, acceleration = float(np.linalg.norm(motion.velocity(0.0))), 0.0
+    elif isinstance(motion, CircularOrbit):
+        speed = motion.speed
+        acceleration = speed * speed / motion.radius
+    else:
+        return None
+    omega = abs(float(spin.rate)) * float(inverse_gamma_of(np.array([speed, 0.0, 0.0])))
+    return acceleration + omega * omega * float(reach)

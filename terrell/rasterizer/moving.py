@@ -23,11 +23,13 @@ from ..physics.motion import (
     FixedOrientation,
     inverse_gamma_at,
     inverse_gamma_of,
+    spin_speed_drift_bound,
     spinning_vertex_speed,
     uncontract,
 )
 from ..physics.projection import FrameCamera, balls_outside_view
 from ..physics.retarded import uniform_delay_window
+from ..tolerances import SPIN_CHECK_SLACK
 from .frame_guard import ObjectSceneError
 from .motion_table import (
     MOTION_KIND,
@@ -179,7 +181,7 @@ class MovingObjects:
         if spin_kind == "constant":
             points = self._spin_check_points(obj)
             if not self._spin_always_below_c(obj, points):
-                self._check_spin_speed(obj, points, motion, spin, t_hat)
+                self._check_spin_speed(obj, points, motion, spin, t_hat, self._kind_entry(obj))
         state = self._state(obj, n_vertices)
         if motion_kind == "uniform":
             origin = np.asarray(motion.position(t_hat), dtype=np.float64) - f
@@ -326,9 +328,19 @@ class MovingObjects:
         return obj.mesh.spin_points(np.asarray(spin.initial).T @ np.asarray(spin.axis))
 
     @staticmethod
-    def _check_spin_speed(obj, points: np.ndarray, motion, spin, t_hat: float) -> None:
-        """Refuse a spin that moves vertices faster than light (eq 13 would be meaningless)."""
+    def _check_spin_speed(obj, points: np.ndarray, motion, spin, t_hat: float, entry) -> None:
+        """Refuse a spin that moves vertices faster than light (eq 13 would be meaningless).
+
+        The exact speed is found again only once t̂ is so far from the last check that the
+        speed could have reached 1 since (:func:`spin_speed_drift_bound`; ``entry[4]``: the
+        last check's t̂ and speed)."""
+        last, drift = entry[4], entry[3][2]
+        if last is not None and drift is not None:
+            t0, s0 = last
+            if abs(t_hat - t0) * drift < SPIN_CHECK_SLACK * (1.0 - s0):
+                return
         speed = spinning_vertex_speed(points, motion, spin, t_hat)
+        entry[4] = (t_hat, speed) if speed < 1.0 else None
         if not speed < 1.0:
             raise ObjectSceneError(
                 obj,
@@ -345,7 +357,7 @@ class MovingObjects:
         motion, spin = getattr(obj, "motion", None), getattr(obj, "spin", None)
         entry = self._kinds.get(obj)
         if entry is None or entry[0] is not motion or entry[1] is not spin:
-            entry = self._kinds.put(obj, [motion, spin, classify_motion(obj), None])
+            entry = self._kinds.put(obj, [motion, spin, classify_motion(obj), None, None])
         return entry
 
     def _spin_always_below_c(self, obj, points: np.ndarray) -> bool:
@@ -362,13 +374,15 @@ class MovingObjects:
                 speed = motion.speed
             else:
                 speed = None
-            safe = False
+            safe, drift = False, None
             if speed is not None:
                 inv_gamma = float(inverse_gamma_of(np.array([speed, 0.0, 0.0])))
                 axis = np.asarray(spin.initial, dtype=np.float64).T @ np.asarray(spin.axis)
                 reach = float(np.linalg.norm(np.cross(points, axis), axis=1).max())
                 safe = bool(speed + abs(spin.rate) * reach * inv_gamma < 1.0)
-            entry[3] = (obj.mesh, safe)
+                drift = spin_speed_drift_bound(motion, spin, reach)
+            entry[3] = (obj.mesh, safe, drift)
+            entry[4] = None
         return entry[3][1]
 
     def bounds(self, obj, uniforms: dict, radius: float) -> tuple[np.ndarray, float] | None:
