@@ -42,7 +42,8 @@ uniform vec3 u_twice;
 uniform dvec3 u_twice;
 #endif
 void main() {
-    uint k = gl_WorkGroupID.y * 64u;
+    uint invocation = OBJECT_INVOCATION;  // finds the work group's object: g_object
+    uint k = g_object * 64u + invocation;
     values[k++] = u_f;
     values[k++] = u_i;
     values[k++] = u_u;
@@ -92,18 +93,20 @@ def _probe_values(k: int) -> tuple[dict, list[float]]:
 
 def test_records_are_read_as_the_uniforms_they_replace(gl):
     """Three objects' records, packed by the std140 rules, read back by a dispatch with a
-    work group per object: every value in its place, float64 ones exact."""
-    source, layout = with_object_records(_PROBE, 65536)
+    work group per object (each finds its record by its first work group): every value in its
+    place, float64 ones exact."""
+    source, layout = with_object_records(_PROBE, 65536, local_size=1)
     assert "uniform float u_f" not in source and "#ifdef NOT_DEFINED" in source
     objects = [_probe_values(k) for k in range(3)]
     with gl.ctx:
         program = gl.ctx.compute_shader(source)
         out = gl.ctx.buffer(reserve=3 * 64 * 8)
-        records = gl.ctx.buffer(reserve=layout.capacity * layout.stride)
-        records.write(layout.pack([values for values, _ in objects]))
+        records = gl.ctx.buffer(reserve=layout.size)
+        packed = [{**values, "u_first_group": k} for k, (values, _) in enumerate(objects)]
+        records.write(layout.pack(packed))
         records.bind_to_uniform_block(RECORDS_BINDING)
         out.bind_to_storage_buffer(1)
-        program.run(group_x=1, group_y=3)
+        program.run(group_x=3)  # a work group per object
         got = np.frombuffer(out.read(), "f8").reshape(3, 64)
         for obj in (program, out, records):
             obj.release()
@@ -116,35 +119,56 @@ def test_record_layout_follows_std140():
     vec4 columns, the stride a multiple of the largest alignment."""
     _, layout = with_object_records(_PROBE, 65536)
     offsets = {f.name: f.offset for f in layout.fields}
-    assert offsets["u_f"] == 0 and offsets["u_i"] == 4 and offsets["u_u"] == 8
+    assert offsets["u_first_group"] == 0
+    assert offsets["u_f"] == 4 and offsets["u_i"] == 8 and offsets["u_u"] == 12
     assert offsets["u_v2"] == 16 and offsets["u_v3"] == 32 and offsets["u_v4"] == 48
     assert offsets["u_d"] == 64 and offsets["u_d3"] == 96
     assert offsets["u_m"] == 128 and offsets["u_caps"] == 176  # 128 + 3 x 16
     assert offsets["u_pos"] == 240 and offsets["u_iv"] == 288  # 176 + 4 x 16; 240 + 3 x 16
-    assert layout.stride % 32 == 0 and layout.capacity == 65536 // layout.stride
+    assert layout.stride % 32 == 0 and layout.header == 32
+    assert layout.capacity == (65536 - 32) // layout.stride
     twice = [f for f in layout.fields if f.name == "u_twice"]
     assert [f.glsl_type for f in twice] == ["vec3", "dvec3"]
 
 
 def test_a_batch_beyond_the_block_takes_more_dispatches(gl):
-    """More objects than the block holds: one dispatch per blockful, each object's record
-    once, in order."""
-    _, layout = with_object_records(_PROBE, 2 * with_object_records(_PROBE, 65536)[1].stride)
+    """More objects than the block holds, or more work groups than a dispatch may have: one
+    dispatch per blockful or per limit, each object's record once, in order, its work groups
+    counted from its dispatch's first."""
+    stride = with_object_records(_PROBE, 65536)[1].stride
+    _, layout = with_object_records(_PROBE, 32 + 2 * stride)
     assert layout.capacity == 2
     runs = []
-    program = SimpleNamespace(run=lambda group_x, group_y: runs.append(group_y))
+    program = SimpleNamespace(run=lambda group_x: runs.append(group_x))
     plans = [SimpleNamespace(uniforms={"u_i": k}) for k in range(5)]
-    i_field = next(f for f in layout.fields if f.name == "u_i")
-    seen = []
+    fields = {f.name: f for f in layout.fields}
+
+    def records(compute) -> list[tuple[int, int]]:
+        out = []
+        for buffer in compute._records[: len(runs)]:
+            raw = np.frombuffer(buffer.read(), np.uint8)
+            n = int(np.frombuffer(raw[:4], "u4")[0])
+            rows = raw[layout.header :].reshape(-1, layout.stride)[:n]
+            for r in rows:
+                pair = (fields["u_i"].offset, fields["u_first_group"].offset)
+                out.append(tuple(int(np.frombuffer(r[o:][:4], "i4")[0]) for o in pair))
+        return out
+
     with gl.ctx:
         compute = ComputePass(gl.ctx, None)
-        compute._dispatch((program, layout), plans, {"u_f": 1.0}, 10)
-        for buffer, n in zip(compute._records, runs, strict=True):
-            raw = np.frombuffer(buffer.read(), np.uint8).reshape(-1, layout.stride)[:n]
-            seen += [int(np.frombuffer(r[i_field.offset :][:4], "i4")[0]) for r in raw]
+        compute._dispatch((program, layout), plans, {"u_f": 1.0}, [64, 128, 64, 64, 1])
+        by_block = records(compute)
+        runs_block = list(runs)
+        runs.clear()
+        compute._next_records = 0
+        compute.max_groups = 3
+        compute._dispatch((program, layout), plans, {"u_f": 1.0}, [64, 128, 64, 200, 1])
+        by_limit = records(compute)
         compute.release()
-    assert runs == [2, 2, 1]
-    assert seen == list(range(5))
+    assert runs_block == [3, 2, 1]  # work groups: 1 + 2, 1 + 1, 1
+    assert by_block == [(0, 0), (1, 1), (2, 0), (3, 1), (4, 0)]
+    assert runs == [3, 1, 4, 1]  # 1 + 2; 1 (1 + 4 > 3); 4 (over the limit, alone); 1
+    assert by_limit == [(0, 0), (1, 1), (2, 0), (3, 0), (4, 0)]
 
 
 @settings(max_examples=60, deadline=None)
@@ -175,34 +199,42 @@ def test_regions_never_overlap_and_merge_when_freed(steps):
 
 def test_pools_keep_their_regions_when_they_grow(gl):
     """A texel pool and a buffer pool grown past their capacity: the regions placed before
-    keep their starts and contents."""
+    keep their starts and contents (in every array of the pool); a pool that need not keep
+    them (the work arrays) only keeps the starts."""
     with gl.ctx:
-        tables = TexelPool(gl.ctx, 4, "test tables")
-        history = BufferPool(gl.ctx, 8, capacity=16)
+        tables = TexelPool(gl.ctx, {"a": ("f4", 4), "b": ("u4", 2)}, "test tables")
+        history = BufferPool(gl.ctx, {"h": 8, "g": 4}, capacity=16)
         first = np.arange(4000 * 4, dtype=np.float32).reshape(-1, 4)
+        ints = np.arange(4000 * 2, dtype=np.uint32).reshape(-1, 2)
         a = tables.allocate(len(first))
-        tables.write(a, first)
-        b = tables.allocate(9000)  # past 4096 elements: the array grows
-        assert tables.array.n >= 13000
-        np.testing.assert_array_equal(tables.array.read()[a : a + len(first)], first)
+        tables.write("a", a, first)
+        tables.write("b", a, ints)
+        b = tables.allocate(9000)  # past 4096 elements: the arrays grow
+        assert tables.arrays["a"].n >= 13000 and tables.generation == 1
+        np.testing.assert_array_equal(tables.arrays["a"].read()[a : a + len(first)], first)
+        np.testing.assert_array_equal(tables.arrays["b"].read()[a : a + len(ints)], ints)
         h = history.allocate(10)
-        history.buffer.write(np.arange(20, dtype="f4").tobytes(), offset=8 * h)
+        history.buffers["h"].write(np.arange(20, dtype="f4").tobytes(), offset=8 * h)
         history.allocate(100)  # grows
-        raw = np.frombuffer(history.buffer.read(80, offset=8 * h), "f4")
+        raw = np.frombuffer(history.buffers["h"].read(80, offset=8 * h), "f4")
         np.testing.assert_array_equal(raw, np.arange(20, dtype="f4"))
-        assert b >= a + len(first)
-        tables.release()
-        history.release()
+        assert history.buffers["g"].size >= 4 * 110 and b >= a + len(first)
+        aligned = BufferPool(gl.ctx, {"x": 4}, capacity=64, align=16, keep=False)
+        starts = [aligned.allocate(n) for n in (1, 17, 100, 3)]
+        assert all(start % 16 == 0 for start in starts) and aligned.generation == 1
+        for pool in (tables, history, aligned):
+            pool.release()
 
 
-def _cars(n: int):
-    """``n`` objects sharing one mesh, each on its own 0.8c orbit phase with spin (one
-    specialisation: a batch), and a camera that sees them."""
-    mesh = meshes.cube(1.0)
+def _cars(n: int, mixed: bool = False):
+    """``n`` objects each on its own 0.8c orbit phase with spin (one specialisation: a
+    batch), sharing a cube's mesh, or (``mixed``) every other one a sphere's."""
+    cube, sphere = meshes.cube(1.0), meshes.uv_sphere(0.7, 12, 6)
     cars = []
     for k in range(n):
         orbit = CircularOrbit((0.0, 0.0, -12.0), 4.0, 0.8, phase_deg=40.0 * k)
         obj = SceneObject.builtin("cube", motion=orbit, spin=ConstantSpin((0.0, 1.0, 0.0), 0.3))
+        mesh = sphere if mixed and k % 2 else cube
         cars.append(dataclasses.replace(obj, mesh=mesh, name=f"car{k}"))
     return cars
 
@@ -215,11 +247,12 @@ def _scene(objects) -> Scene:
     )
 
 
-def test_a_batch_computes_what_each_object_alone_does(gl, monkeypatch):
+@pytest.mark.parametrize("mixed", [False, True], ids=["one mesh", "two meshes"])
+def test_a_batch_computes_what_each_object_alone_does(gl, monkeypatch, mixed):
     """Three objects in one dispatch per stage give, bit for bit, the projected vertices and
-    tessellation factors each gives dispatched alone (its record's index and its regions of
-    the shared arrays, histories and tables are its own)."""
-    cars = _cars(3)
+    tessellation factors each gives dispatched alone (its record and its regions of the
+    mesh arrays, work arrays, histories and tables are its own), of one mesh or of two."""
+    cars = _cars(3, mixed)
     dispatched = []
     spied = compute_pass.ComputePass._dispatch
 
@@ -268,17 +301,17 @@ def test_objects_of_two_specialisations_are_two_batches(gl, monkeypatch):
 
 @pytest.mark.parametrize("tessellation", ["adaptive", "off"])
 def test_a_batch_draws_each_object_from_its_own_regions(gl, tessellation):
-    """The image of three objects of one batch equals, pixel for pixel, the three drawn by
-    one object each, composited by depth: each draw reads its own split, commands and
-    projected vertices. The objects are apart on screen, so no depth order is needed."""
-    mesh = meshes.cube(1.0)
+    """The image of three objects of one batch (two cubes and a sphere) equals, pixel for
+    pixel, each drawn alone where it is seen: each draw reads its own mesh region, split,
+    commands and projected vertices. The objects are apart on screen."""
+    cube, sphere = meshes.cube(1.0), meshes.uv_sphere(0.7, 12, 6)
     objects = [
         dataclasses.replace(
             SceneObject.builtin(
                 "cube", motion=UniformVelocity(position=(x, 0.0, -8.0), velocity=(0.5, 0.0, 0.0))
             ),
-            mesh=mesh,
-            name=f"cube{k}",
+            mesh=sphere if k == 1 else cube,
+            name=f"object{k}",
         )
         for k, x in enumerate((0.0, 4.0, 8.0))  # seen about 4.5 to the left
     ]

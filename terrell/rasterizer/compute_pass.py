@@ -6,9 +6,9 @@ its retarded time, eq 14–15); compute shader (2) computes each edge's tessella
 factor, view culling and the draw split. Each stage runs for every object of the frame
 before the next stage starts, so that the GPU synchronises once per stage, where a later
 stage reads what an earlier one wrote (a memory barrier), not once per object; nothing is
-read back here. The objects that share a mesh and a specialisation are one batch: a stage is
-one dispatch for all of them, its work groups' ``y`` index their records
-(object_records.py).
+read back here. The objects that share a specialisation are one batch: a stage is one
+dispatch for all of them, their work groups one after another, each object's uniforms a
+record (object_records.py).
 """
 
 from __future__ import annotations
@@ -43,6 +43,9 @@ class ComputePass:
     def __init__(self, ctx: moderngl.Context, programs: ShaderVariants):
         self.ctx, self.programs = ctx, programs
         self._records: list[moderngl.Buffer] = []  # per dispatch of a frame (_records_buffer)
+        counts = ctx.info.get("GL_MAX_COMPUTE_WORK_GROUP_COUNT", (65535,))
+        #: work groups one dispatch may have in x
+        self.max_groups = int(counts[0] if isinstance(counts, tuple | list) else counts)
         self._next_records = 0
         self._profile = NO_PROFILE
 
@@ -96,10 +99,10 @@ class ComputePass:
         bind_motion()
         with profile.stage("project"):
             for group, (project, _, _) in work:
-                gpu = group[0].gpu
+                gpu = group[0].gpu  # the arrays every object of the batch shares
                 gpu.use_texels("positions")
                 gpu.bind_images(*PROJECTED_TEXELS)
-                self._dispatch(project, group, frame_uniforms, gpu.n_vertices)
+                self._dispatch(project, group, frame_uniforms, [p.gpu.n_vertices for p in group])
             # the later stages fetch what it wrote (texel arrays written through images)
             ctx.memory_barrier(moderngl.TEXTURE_FETCH_BARRIER_BIT)
         if project_only:
@@ -110,7 +113,7 @@ class ComputePass:
                 gpu = group[0].gpu
                 gpu.use_texels("positions", "edges", "face_planes", *PROJECTED_TEXELS)
                 gpu.bind_images("edge_factors")
-                self._dispatch(edges, group, frame_uniforms, gpu.n_edges)
+                self._dispatch(edges, group, frame_uniforms, [p.gpu.n_edges for p in group])
             if edge_work:
                 ctx.memory_barrier(moderngl.TEXTURE_FETCH_BARRIER_BIT)
         with profile.stage("factors"):
@@ -122,22 +125,34 @@ class ComputePass:
                 for p in group:
                     p.gpu.reset_draws()
                 gpu.bind_split()
-                self._dispatch(factors, group, frame_uniforms, gpu.n_triangles)
+                self._dispatch(factors, group, frame_uniforms, [p.gpu.n_triangles for p in group])
             # the lists feed storage reads and the indirect commands feed the draws
             ctx.memory_barrier(moderngl.ALL_BARRIER_BITS)
 
-    def _dispatch(self, shader: tuple, group: list[ObjectPlan], frame: dict, count: int) -> None:
-        """One dispatch of ``shader`` (program, record layout) for the objects of ``group``
-        (several when they are more than the records block holds): ``count`` invocations in
-        x, an object per work group in y."""
+    def _dispatch(
+        self, shader: tuple, group: list[ObjectPlan], frame: dict, counts: list[int]
+    ) -> None:
+        """Dispatches of ``shader`` (program, record layout) for the objects of ``group``,
+        ``counts[k]`` invocations for object k, their work groups one after another: one
+        dispatch, or one per blockful of records or per GL_MAX_COMPUTE_WORK_GROUP_COUNT of
+        work groups."""
         program, layout = shader
-        for k in range(0, len(group), layout.capacity):
-            chunk = group[k : k + layout.capacity]
-            records = layout.pack([{**frame, **p.uniforms, "u_count": count} for p in chunk])
-            self._records_buffer(layout.capacity * layout.stride, records).bind_to_uniform_block(
+        k = 0
+        while k < len(group):
+            records, first = [], 0
+            while k < len(group) and len(records) < layout.capacity:
+                groups = _groups(counts[k])
+                if records and first + groups > self.max_groups:
+                    break
+                p = group[k]
+                records.append(
+                    {**frame, **p.uniforms, "u_count": counts[k], "u_first_group": first}
+                )
+                first, k = first + groups, k + 1
+            self._records_buffer(layout.size, layout.pack(records)).bind_to_uniform_block(
                 RECORDS_BINDING
             )
-            program.run(group_x=_groups(count), group_y=len(chunk))
+            program.run(group_x=first)
             self._profile.dispatch()
 
     def _records_buffer(self, size: int, records: bytes) -> moderngl.Buffer:
@@ -161,11 +176,11 @@ class ComputePass:
 
 def batches(work: list[tuple[ObjectPlan, tuple]]) -> list[tuple[list[ObjectPlan], tuple]]:
     """The objects of ``work`` (each with its programs) in batches that one dispatch of a
-    stage runs together: those with the same programs whose meshes are one (they share the
-    mesh's arrays and work buffers, gpu_mesh.py), in the order of their first object."""
+    stage runs together: those with the same programs (the meshes' arrays and the work
+    buffers are shared, gpu_mesh.py), in the order of their first object."""
     groups: dict[tuple, tuple[list[ObjectPlan], tuple]] = {}
     for p, programs in work:
-        key = (*(id(prog[0]) if prog else None for prog in programs), id(p.gpu.owner))
+        key = tuple(id(prog[0]) if prog else None for prog in programs)
         if key not in groups:
             groups[key] = ([], programs)
         groups[key][0].append(p)

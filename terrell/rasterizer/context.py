@@ -47,6 +47,7 @@ SHADER_INCLUDES = (
     "shading.glsl",
     "projected.glsl",
     "texel_arrays.glsl",
+    "mesh_bases.glsl",
 )
 
 

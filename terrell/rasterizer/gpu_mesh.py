@@ -12,11 +12,15 @@ import numpy as np
 from ..scene.meshes import Mesh
 from ..tolerances import DEFERRED_NORMAL_MERGE, TESSELLATION_BATCH_PRIMITIVES
 from .context import GL_SHADER_STORAGE_BUFFER_OFFSET_ALIGNMENT, GLExtras
+from .pools import BufferPool, TexelPool
 from .texel_arrays import TexelArray
 
 __all__ = [
     "GPUMesh",
+    "MeshArrays",
     "MeshUses",
+    "WorkArrays",
+    "storage_alignment",
     "PROJECTED_TEXELS",
     "STORAGE_BINDINGS",
     "WORKGROUP",
@@ -28,8 +32,6 @@ __all__ = [
 WORKGROUP = 64  # local_size_x of the compute shaders
 #: A mesh's buffers that do not change from frame to frame (shared by its uses).
 _VERTEX_BUFFERS = ("vbo", "ibo", "radius", "flat_faces", "closed", "box", "n_edges")
-#: Its texel arrays that do not change (texel_arrays.TEXEL_UNITS), shared likewise.
-_VERTEX_TEXELS = ("positions", "normals", "corners", "triangle_edges", "edges", "face_planes")
 #: Compute shader (1)'s results (projected.glsl), one set per use.
 PROJECTED_TEXELS = ("projected_clip", "projected_extra", "projected_rel")
 #: The shaders' storage-buffer bindings of a mesh's buffers (the tessellated lists are also
@@ -152,62 +154,49 @@ def closed_outward(mesh: Mesh) -> bool:
     return bool(volume > 0.0)
 
 
-def _round_up(n: int, k: int) -> int:
-    return -(-n // k) * k
-
-
 #: A draw command is 20 bytes (DrawElementsIndirect; a DrawArraysIndirect and the estimate
 #: fill as much), and moderngl's ``render_indirect(first=k)`` starts at byte 20 k.
 _COMMAND_BYTES = 20
 
 
+class MeshArrays:
+    """Every mesh's arrays that the shaders gather from, each mesh's a region: vertices
+    (positions, normals), triangles (corners, edges opposite them, face planes) and edges
+    (their vertices and faces), so that a dispatch reaches every mesh of a batch. The indices
+    stored in them (corners, edges, faces) are each mesh's own; ``u_mesh_*_base``
+    (mesh_bases.glsl) say where a mesh starts."""
+
+    def __init__(self, ctx: moderngl.Context):
+        self.vertices = TexelPool(ctx, {"positions": ("f4", 4), "normals": ("f4", 4)}, "meshes")
+        self.triangles = TexelPool(
+            ctx,
+            {"corners": ("u4", 4), "triangle_edges": ("u4", 4), "face_planes": ("f4", 4)},
+            "meshes",
+        )
+        self.edges = TexelPool(ctx, {"edges": ("u4", 4)}, "meshes")
+
+    @property
+    def texels(self) -> dict[str, TexelArray]:
+        return {**self.vertices.arrays, **self.triangles.arrays, **self.edges.arrays}
+
+    def release(self) -> None:
+        for pool in (self.vertices, self.triangles, self.edges):
+            pool.release()
+
+
 class WorkArrays:
-    """The work buffers of ``capacity`` objects that use one mesh, each object's a region:
-    compute shader (1)'s projected vertices, compute shader (2)'s edge factors, factors, draw
-    split and draw commands. One dispatch of a stage writes every object of a batch
-    (compute_pass.py), at the bases its record gives (:meth:`GPUMesh.work_uniforms`); a draw
-    binds its object's ranges of the storage buffers.
+    """Every object's work buffers, each object's a region: compute shader (1)'s projected
+    vertices, compute shader (2)'s edge factors, factors, draw split and draw commands. One
+    dispatch of a stage writes every object of a batch (compute_pass.py), at the bases its
+    record gives (:meth:`GPUMesh.work_uniforms`); a draw binds its object's ranges of the
+    storage buffers. Each frame writes them anew, so they are not kept when they grow.
 
     Parameters
     ----------
-    n, n_edges, m : int
-        The mesh's vertices, edges and triangles.
-    capacity : int
-        Objects.
     alignment : int
         GL_SHADER_STORAGE_BUFFER_OFFSET_ALIGNMENT (bytes): each object's storage-buffer
         regions start at a multiple of it.
     """
-
-    def __init__(
-        self, ctx: moderngl.Context, n: int, n_edges: int, m: int, capacity: int, alignment: int
-    ):
-        self.capacity = capacity
-        #: triangles per object in the per-triangle buffers (its uint regions aligned)
-        self.triangle_stride = _round_up(max(1, m), max(16, alignment // 4))
-        #: bytes per object in the command buffers (a whole number of commands, aligned)
-        self.command_stride = math.lcm(_COMMAND_BYTES, max(4, alignment))
-        self.texels = {
-            name: TexelArray(ctx, capacity * max(1, n), 4, name=f"projected vertices ({name})")
-            for name in PROJECTED_TEXELS
-        }
-        self.texels["edge_factors"] = TexelArray(
-            ctx, capacity * max(1, n_edges), 2, name="edge factors"
-        )
-        t = capacity * self.triangle_stride
-        sizes = {
-            "factors": 16 * t,
-            "plain_list": 4 * t,
-            "tess_list": 4 * t,
-            "wrap_list": 4 * t,
-            "tess_factors": 16 * t,
-            "wrap_factors": 16 * t,
-            "plain_elements": 12 * t,
-            "plain_draw": capacity * self.command_stride,
-            "tess_draw": capacity * self.command_stride,
-            "wrap_draw": capacity * self.command_stride,
-        }
-        self.buffers = {name: ctx.buffer(reserve=size) for name, size in sizes.items()}
 
     #: bytes per triangle of each per-triangle buffer
     TRIANGLE_BYTES = {
@@ -220,11 +209,38 @@ class WorkArrays:
         "plain_elements": 12,
     }
 
+    def __init__(self, ctx: moderngl.Context, alignment: int):
+        projected = {name: ("f4", 4) for name in PROJECTED_TEXELS}
+        self.vertices = TexelPool(ctx, projected, "projected vertices", keep=False)
+        self.edges = TexelPool(ctx, {"edge_factors": ("f4", 2)}, "edge factors", keep=False)
+        #: triangles: a region starts at a multiple of this many (its uint range aligned)
+        self.triangle_align = max(16, alignment // 4)
+        self.triangles = BufferPool(ctx, self.TRIANGLE_BYTES, 4096, self.triangle_align, keep=False)
+        #: bytes of an object's commands (a whole number of commands, aligned)
+        self.command_stride = math.lcm(_COMMAND_BYTES, max(4, alignment))
+        self.commands = BufferPool(
+            ctx,
+            dict.fromkeys(("plain_draw", "tess_draw", "wrap_draw"), self.command_stride),
+            64,
+            keep=False,
+        )
+
+    @property
+    def texels(self) -> dict[str, TexelArray]:
+        return {**self.vertices.arrays, **self.edges.arrays}
+
+    @property
+    def buffers(self) -> dict[str, moderngl.Buffer]:
+        return {**self.triangles.buffers, **self.commands.buffers}
+
+    @property
+    def generation(self) -> int:
+        """Changes when the element buffer is made anew (the split draws' vertex arrays)."""
+        return self.triangles.generation
+
     def release(self) -> None:
-        for texels in self.texels.values():
-            texels.release()
-        for buffer in self.buffers.values():
-            buffer.release()
+        for pool in (self.vertices, self.edges, self.triangles, self.commands):
+            pool.release()
 
 
 class GPUMesh:
@@ -239,11 +255,11 @@ class GPUMesh:
         self,
         ctx: moderngl.Context,
         mesh: Mesh | None,
-        uses: MeshUses,
-        index: int = 0,
+        arrays: MeshArrays,
+        work: WorkArrays,
         shared: GPUMesh | None = None,
     ):
-        self.ctx, self.owner, self.index = ctx, uses, index
+        self.ctx, self.arrays, self.work = ctx, arrays, work
         source = mesh if shared is None else shared
         n, m = source.n_vertices, source.n_triangles
         self.n_vertices, self.n_triangles = n, m
@@ -278,64 +294,78 @@ class GPUMesh:
                 else np.full((self.n_edges, 2), NO_FACE, dtype=np.uint32)
             )
             pad = np.zeros((n, 1), "f4")
-            texels = {
-                "positions": (n, 4, "f4", np.hstack([pos, pad + 1.0])),
-                "normals": (n, 4, "f4", np.hstack([nrm, pad])),
-                "corners": (m, 4, "u4", np.hstack([tri, np.zeros((m, 1), "u4")])),
-                "triangle_edges": (m, 4, "u4", np.hstack([triangle_edges, np.zeros((m, 1), "u4")])),
-                "edges": (self.n_edges, 4, "u4", np.hstack([edges, faces])),
-                "face_planes": (len(planes), 4, "f4", planes),
+            planes = planes if len(planes) == m else np.zeros((m, 4))
+            self.mesh_bases = {
+                "u_mesh_vertex_base": arrays.vertices.allocate(n),
+                "u_mesh_triangle_base": arrays.triangles.allocate(m),
+                "u_mesh_edge_base": arrays.edges.allocate(self.n_edges),
             }
-            self.vertex_texels = {
-                name: TexelArray(ctx, k, c, dtype, data, name=f"mesh {name}")
-                for name, (k, c, dtype, data) in texels.items()
-            }
+            v, t, e = self.mesh_bases.values()
+            if n:
+                arrays.vertices.write("positions", v, np.hstack([pos, pad + 1.0]))
+                arrays.vertices.write("normals", v, np.hstack([nrm, pad]))
+            if m:
+                arrays.triangles.write("corners", t, np.hstack([tri, np.zeros((m, 1), "u4")]))
+                te = np.hstack([triangle_edges, np.zeros((m, 1), "u4")])
+                arrays.triangles.write("triangle_edges", t, te)
+                arrays.triangles.write("face_planes", t, planes)
+            if self.n_edges:
+                arrays.edges.write("edges", e, np.hstack([edges, faces]))
         else:
-            for name in _VERTEX_BUFFERS:
+            for name in (*_VERTEX_BUFFERS, "mesh_bases"):
                 setattr(self, name, getattr(shared, name))
-            self.vertex_texels = shared.vertex_texels
+        # this object's regions of the work arrays
+        self.work_starts = (
+            work.vertices.allocate(n),
+            work.edges.allocate(self.n_edges),
+            work.triangles.allocate(m),
+            work.commands.allocate(1),
+        )
         self.batch_tessellated = "llvmpipe" in str(ctx.info.get("GL_RENDERER", "")).lower()
         # Attribute-less vertex arrays, one per (specialised) program: the vertex stages fetch
         # the corners from the storage buffers.
         self._vaos: dict[tuple, moderngl.VertexArray] = {}
-
-    @property
-    def work(self) -> WorkArrays:
-        """The mesh's work buffers (shared by its uses)."""
-        return self.owner.work
+        self._vaos_of = work.generation
 
     @property
     def texels(self) -> dict[str, TexelArray]:
-        """The mesh's texel arrays and the work arrays (by TEXEL_UNITS name)."""
-        return {**self.vertex_texels, **self.work.texels}
+        """The mesh arrays and the work arrays (by TEXEL_UNITS name)."""
+        return {**self.arrays.texels, **self.work.texels}
 
     def work_uniforms(self) -> dict[str, int]:
-        """Where this object's regions of the work arrays start: its first vertex, edge and
-        triangle, and its commands' first uint (projected.glsl, tessellation_factors)."""
-        work = self.work
+        """Where this object's mesh starts in the mesh arrays and its regions of the work
+        arrays (mesh_bases.glsl, projected.glsl, tessellation_factors.comp.glsl): its first
+        vertex, edge and triangle, and its commands' first uint."""
+        vertex, edge, triangle, command = self.work_starts
         return {
-            "u_vertex_base": self.index * max(1, self.n_vertices),
-            "u_edge_base": self.index * max(1, self.n_edges),
-            "u_triangle_base": self.index * work.triangle_stride,
-            "u_command_base": self.index * work.command_stride // 4,
+            **self.mesh_bases,
+            "u_vertex_base": vertex,
+            "u_edge_base": edge,
+            "u_triangle_base": triangle,
+            "u_command_base": command * self.work.command_stride // 4,
         }
 
     def _range(self, name: str) -> tuple[int, int]:
         """(offset, size) in bytes of this object's region of buffer ``name``."""
-        work = self.work
+        _, _, triangle, command = self.work_starts
         if name in WorkArrays.TRIANGLE_BYTES:
-            size = WorkArrays.TRIANGLE_BYTES[name] * work.triangle_stride
-        else:
-            size = work.command_stride
-        return self.index * size, size
+            unit = WorkArrays.TRIANGLE_BYTES[name]
+            size = (
+                -(-max(1, self.n_triangles) // self.work.triangle_align) * self.work.triangle_align
+            )
+            return triangle * unit, size * unit
+        return command * self.work.command_stride, self.work.command_stride
 
     def _first_command(self) -> int:
-        return self.index * self.work.command_stride // _COMMAND_BYTES
+        return self.work_starts[3] * self.work.command_stride // _COMMAND_BYTES
 
     def vao(self, program: moderngl.Program, index: str | None) -> moderngl.VertexArray:
         """The vertex array of ``program``, indexed by the split's elements (``"split"``, the
         plain path), by the mesh's own triangles (``"mesh"``, the direct path) or not at all
         (``None``, the patches)."""
+        if self._vaos_of != self.work.generation:  # the element buffer was made anew
+            self.forget_vaos()
+            self._vaos_of = self.work.generation
         key = (id(program), index)
         vao = self._vaos.get(key)
         if vao is None:
@@ -396,7 +426,7 @@ class GPUMesh:
     def read_projected(self) -> np.ndarray:
         """Compute shader (1)'s results for this object, ``(n, 12)`` float32: clip, extra,
         rel per vertex (projected.glsl; reads the GPU)."""
-        start, n = self.index * max(1, self.n_vertices), self.n_vertices
+        start, n = self.work_starts[0], self.n_vertices
         return np.hstack(
             [self.work.texels[name].read()[start : start + n] for name in PROJECTED_TEXELS]
         )
@@ -414,7 +444,7 @@ class GPUMesh:
     def reset_draws(self) -> None:
         """Zero this object's indirect commands' counts (compute shader (2) fills them); the
         first indices count from the start of the shared element buffer."""
-        m, base = self.n_triangles, self.index * self.work.triangle_stride
+        m, base = self.n_triangles, self.work_starts[2]
         buffers = self.work.buffers
         commands = np.array([0, 1, 3 * base, 0, 0, 0, 1, 3 * (base + m), 0, 0], dtype="u4")
         buffers["plain_draw"].write(commands.tobytes(), offset=self._range("plain_draw")[0])
@@ -490,64 +520,47 @@ class GPUMesh:
 
     def release(self) -> None:
         self.forget_vaos()
+        work = self.work
+        for pool, start in zip(
+            (work.vertices, work.edges, work.triangles, work.commands),
+            self.work_starts,
+            strict=True,
+        ):
+            pool.free(start)
         if self.owns_vertices:
             self.vbo.release()
             self.ibo.release()
-            for name in _VERTEX_TEXELS:
-                self.vertex_texels[name].release()
+            arrays = self.arrays
+            for pool, start in zip(
+                (arrays.vertices, arrays.triangles, arrays.edges),
+                self.mesh_bases.values(),
+                strict=True,
+            ):
+                pool.free(start)
 
 
 class MeshUses:
     """The GPU buffers of one mesh for each object of a frame that uses it: use ``k`` is the
-    k-th object's (made when first needed); all share use 0's vertex and index buffers and
-    one :class:`WorkArrays`, made anew with room for more when more objects use the mesh
-    (the renderer reserves a frame's uses before it asks for them)."""
+    k-th object's (made when first needed), with its own regions of the work arrays; all
+    share use 0's vertex and index buffers and its region of the mesh arrays."""
 
-    def __init__(self, ctx: moderngl.Context, mesh: Mesh):
-        self.ctx = ctx  # not the mesh: the cache holds it weakly
-        self.uses: list[GPUMesh] = []
-        self.work: WorkArrays | None = None
-        self._alignment = _storage_alignment(ctx)
-        self.uses.append(GPUMesh(ctx, mesh, self))
-        self._grow(1)
-
-    def _grow(self, capacity: int) -> None:
-        first = self.uses[0]
-        if self.work is not None:
-            self.work.release()
-            for gm in self.uses:
-                gm.forget_vaos()
-        self.work = WorkArrays(
-            self.ctx,
-            first.n_vertices,
-            first.n_edges,
-            first.n_triangles,
-            capacity,
-            self._alignment,
-        )
-
-    def reserve(self, n: int) -> None:
-        """Room in the work arrays for ``n`` uses (made anew, empty, when they have less)."""
-        if n > self.work.capacity:
-            self._grow(n)
+    def __init__(self, ctx: moderngl.Context, mesh: Mesh, arrays: MeshArrays, work: WorkArrays):
+        self.ctx, self.arrays, self.work = ctx, arrays, work  # not the mesh: held weakly
+        self.uses = [GPUMesh(ctx, mesh, arrays, work)]
 
     def use(self, k: int) -> GPUMesh:
-        self.reserve(k + 1)
         while len(self.uses) <= k:
-            self.uses.append(GPUMesh(self.ctx, None, self, len(self.uses), shared=self.uses[0]))
+            self.uses.append(GPUMesh(self.ctx, None, self.arrays, self.work, shared=self.uses[0]))
         return self.uses[k]
 
     def release(self) -> None:
         for gm in reversed(self.uses):  # use 0 owns the shared buffers: last
             gm.release()
         self.uses.clear()
-        if self.work is not None:
-            self.work.release()
-            self.work = None
 
 
-def _storage_alignment(ctx: moderngl.Context) -> int:
+def storage_alignment(gl: GLExtras) -> int:
     """GL_SHADER_STORAGE_BUFFER_OFFSET_ALIGNMENT (bytes; 256, the largest drivers ask, unless
     the driver reports a power of two)."""
-    value = GLExtras(ctx).get_integer(GL_SHADER_STORAGE_BUFFER_OFFSET_ALIGNMENT)
+    value = gl.get_integer(GL_SHADER_STORAGE_BUFFER_OFFSET_ALIGNMENT)
     return value if 0 < value <= 4096 and value & (value - 1) == 0 else 256

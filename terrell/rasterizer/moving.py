@@ -93,9 +93,9 @@ class MovingObjects:
         #: by scene object (weakly: released once the program drops the object)
         self._states: ResourceCache[_History] = ResourceCache(_History.release)
         #: every object's retarded-time history: a vec2 per vertex (binding 5)
-        self.histories = BufferPool(ctx, 8, capacity=4096)
+        self.histories = BufferPool(ctx, {"history": 8}, capacity=4096)
         #: every tabulated object's motion table (texture unit TEXEL_UNITS["motion_table"])
-        self.tables = TexelPool(ctx, 4, "motion tables")
+        self.tables = TexelPool(ctx, {"motion_table": ("f4", 4)}, "motion tables")
         #: by object: (motion, spin, classify_motion's kinds, spin bounded below c for all t)
         self._kinds: ResourceCache[tuple] = ResourceCache(lambda _: None)
 
@@ -316,7 +316,7 @@ class MovingObjects:
             if state.table_start is not None:
                 self.tables.free(state.table_start)
             state.table_start, state.table_length = self.tables.allocate(len(data)), len(data)
-        self.tables.write(state.table_start, data)
+        self.tables.write("motion_table", state.table_start, data)
         state.uploaded = table.data
         state.uploaded_base = base
 
@@ -507,9 +507,9 @@ class MovingObjects:
         """Bind the objects' retarded-time histories (binding 5), the frame's counters (6) and
         the motion tables (texture unit ``TEXEL_UNITS["motion_table"]``) for the compute
         stages and the draws (each object's record or uniforms say where its regions are)."""
-        self.histories.buffer.bind_to_storage_buffer(5)
+        self.histories.buffers["history"].bind_to_storage_buffer(5)
         self.counters.bind_to_storage_buffer(6)
-        self.tables.array.use("motion_table")
+        self.tables.arrays["motion_table"].use("motion_table")
 
     def read_counters(self, slots: int) -> np.ndarray:
         """The frame's counters, ``(slots, 4)`` uint32 (one read, after every dispatch)."""

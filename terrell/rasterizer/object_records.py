@@ -1,10 +1,14 @@
 """Per-object uniforms of the compute stages as records in a uniform buffer.
 
 Compute shaders (1) and (2) run once per stage for a whole batch of objects (the objects of a
-frame that share a mesh and a specialisation: :mod:`~terrell.rasterizer.compute_pass`); the
-dispatch's ``y`` work groups index the objects. Each object's uniforms (its placement, motion,
-retarded-time settings, culling caps, and the camera's, which every record repeats) are a
-record of a ``std140`` uniform block, read by ``object_records[gl_WorkGroupID.y]``.
+frame that share a specialisation: :mod:`~terrell.rasterizer.compute_pass`). The dispatch's
+work groups are the objects' one after another: object k's start at its record's
+``u_first_group``, and ``OBJECT_INVOCATION`` (which a shader's ``main`` takes as its index)
+finds the work group's object by bisection over the records and gives the invocation's index
+within the object. Each object's uniforms (its placement, motion, retarded-time settings,
+culling caps, where its regions of the shared arrays start, and the camera's, which every
+record repeats) are a record of a ``std140`` uniform block, read by
+``object_records[g_object]``.
 
 The shaders keep declaring ordinary uniforms (``uniform vec3 u_offset;``), which the draws set
 as usual. For a compute stage, :func:`with_object_records` rewrites every such declaration of a
@@ -15,7 +19,9 @@ the values the renderer would have set into the records' bytes, by the ``std140`
 
 from __future__ import annotations
 
+import functools
 import re
+import struct
 from collections.abc import Mapping
 from dataclasses import dataclass
 
@@ -94,30 +100,55 @@ class RecordField:
             return size
         return max(1, self.length) * columns * self.stride()
 
-    def pack_into(self, record: np.ndarray, value) -> None:
-        """Write ``value`` (as :func:`~terrell.rasterizer.programs.set_uniform` takes it: a
-        number, a tuple, or an array's or a matrix's bytes) into ``record`` (uint8)."""
+    def format(self) -> str:
+        """The field's ``struct`` format: each element's (or column's) values, then the
+        padding to the next (std140)."""
+        columns, column = self._columns()
+        dtype, components, _, size = _TYPES[column]
+        code = _CODES[dtype] * components
+        if not self.length and self.glsl_type not in _MATRICES:
+            return code
+        pad = self.stride() - size
+        return (code + "x" * pad) * (max(1, self.length) * columns)
+
+    @functools.cached_property
+    def _shape(self) -> tuple[int, bool, tuple]:
+        """(values, float or integer, zeros) of :meth:`values`."""
         columns, column = self._columns()
         dtype, components, _, _ = _TYPES[column]
-        if isinstance(value, bytes | bytearray | memoryview):
-            # bytes are float32 (or int32) data, tightly packed, as the uniform API takes them
-            src = "f4" if dtype == "f8" else dtype
-            data = np.frombuffer(bytes(value), dtype=src).astype(dtype)
+        count = max(1, self.length) * columns * components
+        floating = dtype in ("f4", "f8")
+        return count, floating, (0.0 if floating else 0,) * count
+
+    def values(self, value) -> tuple:
+        """``value`` (as :func:`~terrell.rasterizer.programs.set_uniform` takes it: a number, a
+        tuple, or an array's or a matrix's float32 or int32 bytes; None: zeros) as the flat
+        tuple :meth:`format` packs."""
+        count, floating, zeros = self._shape
+        if value is None:
+            return zeros
+        kind = type(value)
+        if count == 1 and isinstance(value, int | float):  # most: a number
+            return (value,) if floating or kind is not float else (int(value),)
+        if kind is tuple and len(value) == count and floating:
+            return value  # a vector of Python floats
+        if isinstance(value, int | float):
+            flat = (value,)
+        elif kind is bytes:
+            flat = _unpacked(value, "f" if floating else "i")
         else:
-            data = np.asarray(value, dtype=dtype).reshape(-1)
-        count = max(1, self.length) * columns
-        data = data[: count * components]  # a shorter array: its leading elements
-        elements = data.reshape(-1, components) if len(data) else data.reshape(0, components)
-        if not self.length and self.glsl_type not in _MATRICES:
-            if len(elements):
-                raw = elements[0].astype(dtype).tobytes()
-                record[self.offset : self.offset + len(raw)] = np.frombuffer(raw, np.uint8)
-            return
-        stride = self.stride()
-        for k, element in enumerate(elements):
-            raw = element.astype(dtype).tobytes()
-            start = self.offset + k * stride
-            record[start : start + len(raw)] = np.frombuffer(raw, np.uint8)
+            flat = tuple(np.asarray(value).reshape(-1).tolist())
+        flat = flat[:count] + zeros[: max(0, count - len(flat))]
+        return flat if floating else tuple(int(v) for v in flat)
+
+
+_CODES = {"f4": "f", "f8": "d", "i4": "i", "u4": "I"}
+
+
+@functools.lru_cache(maxsize=256)
+def _unpacked(data: bytes, code: str) -> tuple:
+    """An array's or matrix's bytes as its values (kept: most are the same every frame)."""
+    return struct.unpack(f"<{len(data) // 4}{code}", data)
 
 
 @dataclass(frozen=True)
@@ -128,18 +159,59 @@ class RecordLayout:
     fields: tuple[RecordField, ...]
     stride: int
     capacity: int  # records in the block (a batch of more objects takes several dispatches)
+    header: int = 16  # bytes before the records: their count
+
+    @property
+    def size(self) -> int:
+        """Bytes of the whole block (a buffer bound to it holds at least as many)."""
+        return self.header + self.capacity * self.stride
+
+    @functools.cached_property
+    def _by_offset(self) -> tuple[RecordField, ...]:
+        return tuple(sorted(self.fields, key=lambda f: f.offset))
+
+    @functools.cached_property
+    def _format(self) -> struct.Struct:
+        parts, at = ["<"], 0
+        for f in sorted(self.fields, key=lambda f: f.offset):
+            parts.append("x" * (f.offset - at) + f.format())
+            at = f.offset + f.size()
+        parts.append("x" * (self.stride - at))
+        return struct.Struct("".join(parts))
 
     def pack(self, records: list[Mapping[str, object]]) -> bytes:
         """The block's bytes for these objects (each a mapping of uniform names to values,
         as the uniforms would be set: :func:`~terrell.rasterizer.programs.set_uniform`); a
         field whose uniform is not given is zero."""
-        out = np.zeros((len(records), self.stride), dtype=np.uint8)
-        for row, values in zip(out, records, strict=True):
-            for f in self.fields:
-                value = values.get(f.name)
-                if value is not None:
-                    f.pack_into(row, value)
-        return out.tobytes()
+        if len(records) > self.capacity:
+            raise ValueError(f"{len(records)} records in a block of {self.capacity}")
+        fmt, fields = self._format, self._by_offset
+        out = bytearray(self.header + len(records) * self.stride)
+        struct.pack_into("<I", out, 0, len(records))
+        for k, values in enumerate(records):
+            flat = [v for f in fields for v in f.values(values.get(f.name))]
+            fmt.pack_into(out, self.header + k * self.stride, *flat)
+        return bytes(out)
+
+
+# The work group's object: the last record whose first work group is at most this one (the
+# records are in the order of their work groups); then the invocation's index in the object.
+_FIND_OBJECT = """uint g_object = 0u;
+uint object_invocation() {
+    uint lo = 0u, hi = record_count;
+    while (hi - lo > 1u) {
+        uint mid = (lo + hi) / 2u;
+        if (object_records[mid].u_first_group <= gl_WorkGroupID.x) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    g_object = lo;
+    return (gl_WorkGroupID.x - object_records[lo].u_first_group) * LOCAL_SIZE
+        + gl_LocalInvocationIndex;
+}
+#define OBJECT_INVOCATION object_invocation()"""
 
 
 def expand_includes(source: str, load) -> str:
@@ -156,24 +228,29 @@ def _is_plain(glsl_type: str) -> bool:
     return glsl_type in _TYPES or glsl_type in _MATRICES
 
 
-def with_object_records(source: str, max_block_bytes: int) -> tuple[str, RecordLayout]:
+def with_object_records(
+    source: str, max_block_bytes: int, local_size: int = 64
+) -> tuple[str, RecordLayout]:
     """A compute shader's source (includes expanded) with its plain uniforms read from the
     record of the work group's object, and that record's layout.
 
     Every declaration ``uniform T name;`` (or ``uniform T name[N];``) of a non-opaque type
-    becomes ``#define name (object_records[gl_WorkGroupID.y].field)``, in place, so that a
-    declaration in a branch the preprocessor drops defines nothing; the record has a field for
-    each (a name declared with two types, in exclusive branches, gets one field per type). The
-    block declaration goes after the ``#version`` line.
+    becomes ``#define name (object_records[g_object].field)``, in place, so that a declaration
+    in a branch the preprocessor drops defines nothing; the record has a field for each (a
+    name declared with two types, in exclusive branches, gets one field per type) and
+    ``u_first_group``. The block, ``g_object`` and ``OBJECT_INVOCATION`` go after the
+    ``#version`` line.
 
     Parameters
     ----------
     source : str
     max_block_bytes : int
         GL_MAX_UNIFORM_BLOCK_SIZE: the block holds as many records as fit.
+    local_size : int
+        The shader's ``local_size_x`` (its work groups are one-dimensional).
     """
-    declared: dict[tuple[str, str, int], str] = {}  # (name, type, length) -> field name
-    names: dict[str, int] = {}
+    declared: dict[tuple[str, str, int], str] = {("u_first_group", "uint", 0): "u_first_group"}
+    names: dict[str, int] = {"u_first_group": 1}
     for match in _DECLARATION.finditer(source):
         glsl_type, name, length = match.group(1), match.group(2), int(match.group(3) or 0)
         if not _is_plain(glsl_type) or (name, glsl_type, length) in declared:
@@ -189,14 +266,15 @@ def with_object_records(source: str, max_block_bytes: int) -> tuple[str, RecordL
     # the array stride of a structure: its size rounded up to its alignment (at least 16)
     align = max([16, *(f.alignment() for f in fields)])
     stride = _round_up(max(offset, 1), align)
-    capacity = max(1, min(max_block_bytes, 65536) // stride)
+    header = align  # the block's record count, then the array (aligned as its structure)
+    capacity = max(1, (min(max_block_bytes, 65536) - header) // stride)
 
     def replace(match: re.Match) -> str:
         glsl_type, name, length = match.group(1), match.group(2), int(match.group(3) or 0)
         if not _is_plain(glsl_type):
             return match.group(0)
         field_name = declared[(name, glsl_type, length)]
-        return f"#define {name} (object_records[gl_WorkGroupID.y].{field_name})"
+        return f"#define {name} (object_records[g_object].{field_name})"
 
     body = _DECLARATION.sub(replace, source)
     members = "".join(
@@ -205,7 +283,8 @@ def with_object_records(source: str, max_block_bytes: int) -> tuple[str, RecordL
     block = (
         f"struct ObjectRecord {{\n{members}}};\n"
         f"layout(std140, binding = {RECORDS_BINDING}) uniform ObjectRecords {{\n"
-        f"    ObjectRecord object_records[{capacity}];\n}};"
+        f"    uint record_count;\n    ObjectRecord object_records[{capacity}];\n}};\n"
+        + _FIND_OBJECT.replace("LOCAL_SIZE", f"{int(local_size)}u")
     )
     first, _, rest = body.partition("\n")
     if not first.startswith("#version"):
@@ -216,4 +295,4 @@ def with_object_records(source: str, max_block_bytes: int) -> tuple[str, RecordL
         RecordField(name, f.glsl_type, f.length, f.offset)
         for ((name, _, _), _), f in zip(declared.items(), fields, strict=True)
     )
-    return f"{first}\n{block}\n{rest}", RecordLayout(by_uniform, stride, capacity)
+    return f"{first}\n{block}\n{rest}", RecordLayout(by_uniform, stride, capacity, header)

@@ -32,7 +32,6 @@ from __future__ import annotations
 import dataclasses
 import math
 import numbers
-from collections import Counter
 
 import moderngl
 import numpy as np
@@ -75,7 +74,7 @@ from .effects import render_view
 from .frame_guard import restores_on_failure, warn_unseen
 from .frame_plan import ObjectPlan
 from .frame_profile import NO_PROFILE
-from .gpu_mesh import GPUMesh, MeshUses
+from .gpu_mesh import GPUMesh, MeshArrays, MeshUses, WorkArrays, storage_alignment
 from .lut import (
     LUT_2D_UNIT,
     SpectralLUT,
@@ -182,6 +181,10 @@ class Renderer:
         self.albedo = AlbedoResources(self.ctx)  # vertex colours and textures (albedo.py)
         self.lut2d.sync()
         #: the meshes' GPU buffers, released once the program drops the Mesh (weak keys)
+        #: every mesh's gathered arrays and every object's work buffers, regions of shared
+        #: arrays (gpu_mesh.py), so that a compute stage is one dispatch for a batch
+        self.mesh_arrays = MeshArrays(self.ctx)
+        self.work_arrays = WorkArrays(self.ctx, storage_alignment(self.gl))
         self._meshes: ResourceCache[MeshUses] = ResourceCache(self._release_mesh)
         self._targets = RenderTargets(self.ctx, self.gl)
         self._plain: PlainPipeline | None = None
@@ -193,13 +196,13 @@ class Renderer:
 
     # -- resources -------------------------------------------------------------------------
 
-    def _gpu_mesh(self, mesh: Mesh, use: int = 0, uses_in_frame: int = 1) -> GPUMesh:
-        """The buffers of ``mesh`` for its ``use``-th object in a frame of ``uses_in_frame``
-        objects that use it (gpu_mesh.py)."""
+    def _gpu_mesh(self, mesh: Mesh, use: int = 0) -> GPUMesh:
+        """The buffers of ``mesh`` for its ``use``-th object in a frame (gpu_mesh.py)."""
         uses = self._meshes.get(mesh)
         if uses is None:
-            uses = self._meshes.put(mesh, MeshUses(self.ctx, mesh))
-        uses.reserve(uses_in_frame)
+            uses = self._meshes.put(
+                mesh, MeshUses(self.ctx, mesh, self.mesh_arrays, self.work_arrays)
+            )
         return uses.use(use)
 
     def _release_mesh(self, uses: MeshUses) -> None:
@@ -238,6 +241,8 @@ class Renderer:
 
     def _release_resources(self) -> None:
         self.forget_meshes()
+        self.mesh_arrays.release()
+        self.work_arrays.release()
         self._targets.release()
         self.lut.release()
         self.lut2d.release()
@@ -335,13 +340,12 @@ class Renderer:
         of the frame, before any dispatch). ``force``: the compute stages also for the
         direct path and culled objects (:meth:`project` reads their results)."""
         uses: dict[int, int] = {}  # by mesh: objects so far (each gets its own work buffers)
-        in_frame = Counter(id(obj.mesh) for obj in scene.objects)
         plans = []
         slots = 0
         for index, obj in enumerate(scene.objects):
             k = uses.get(id(obj.mesh), 0)
             uses[id(obj.mesh)] = k + 1
-            plan = ObjectPlan(index, obj, self._gpu_mesh(obj.mesh, k, in_frame[id(obj.mesh)]))
+            plan = ObjectPlan(index, obj, self._gpu_mesh(obj.mesh, k))
             with self.profile.object(obj.name):
                 try:
                     plan.uniforms = self._object_uniforms(scene, obj, plan.gpu, cam, advance)

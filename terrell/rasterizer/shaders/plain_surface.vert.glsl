@@ -12,6 +12,7 @@
 #include "shading.glsl"
 
 #include "projected.glsl"
+#include "mesh_bases.glsl"
 layout(binding = 9) uniform sampler2D u_normals;  // a texel array (texel_arrays.glsl)
 
 out vec3 v_q;
@@ -68,7 +69,7 @@ void main() {
     }
     Projected p = projected_at(vertex);
     v_q = p.rel.xyz;
-    v_normal = shading_normal(FETCH(u_normals, vertex).xyz);
+    v_normal = shading_normal(FETCH(u_normals, u_mesh_vertex_base + vertex).xyz);
     v_delay = p.extra.y;
     v_valid = p.extra.w;
     v_triangle = -1;

@@ -5,6 +5,7 @@
 #include "relativity.glsl"
 #include "object.glsl"
 #include "motion.glsl"
+#include "mesh_bases.glsl"
 
 layout(local_size_x = 64) in;
 
@@ -29,11 +30,11 @@ uniform float u_extrapolation;  // (t^ - t^_last) / (t^_last - t^_before_last)
 uniform int u_history_shift;    // 1: this is a new frame; 0: the same frame again
 
 void main() {
-    uint i = gl_GlobalInvocationID.x;
+    uint i = OBJECT_INVOCATION;  // this object's vertex (object_records.py)
     if (i >= u_count) {
         return;
     }
-    vec3 P = FETCH(u_positions, i).xyz;
+    vec3 P = FETCH(u_positions, u_mesh_vertex_base + i).xyz;
     vec3 r;
     float d = 0.0;
     int iterations = 0;

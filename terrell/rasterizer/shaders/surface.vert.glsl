@@ -5,6 +5,7 @@
 // index travels with the corner). Projection happens after tessellation, in the object frame.
 #include "texel_arrays.glsl"
 #include "projected.glsl"
+#include "mesh_bases.glsl"
 // texel arrays (texel_arrays.glsl): vertices, their normals, each triangle's corners
 layout(binding = 8) uniform sampler2D u_positions;
 layout(binding = 9) uniform sampler2D u_normals;
@@ -23,9 +24,9 @@ out vec3 vc_uv;
 
 void main() {
     uint triangle = tess_list[gl_VertexID / 3];
-    uint vertex = FETCH(u_corners, triangle)[gl_VertexID % 3];
-    vc_position = FETCH(u_positions, vertex).xyz;
-    vc_normal = FETCH(u_normals, vertex).xyz;
+    uint vertex = FETCH(u_corners, u_mesh_triangle_base + triangle)[gl_VertexID % 3];
+    vc_position = FETCH(u_positions, u_mesh_vertex_base + vertex).xyz;
+    vc_normal = FETCH(u_normals, u_mesh_vertex_base + vertex).xyz;
     vc_delay = FETCH(u_projected_extra, u_vertex_base + vertex).y;
     vc_triangle = int(triangle);
 #ifdef ALBEDO_BASIS

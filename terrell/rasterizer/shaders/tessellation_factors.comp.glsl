@@ -9,6 +9,7 @@
 #include "relativity.glsl"
 #include "object.glsl"
 #include "motion.glsl"
+#include "mesh_bases.glsl"
 
 layout(local_size_x = 64) in;
 
@@ -96,7 +97,7 @@ uniform vec4 u_camera_object;  // the camera's place in that frame (object axes)
 // the object stands still, light goes in straight lines, and every point of the face sends
 // its light to the camera into the body (seen from behind, hidden; docs/conventions.md).
 bool face_turned_away(uint t) {
-    vec4 plane = FETCH(u_face_planes, t);
+    vec4 plane = FETCH(u_face_planes, u_mesh_triangle_base + t);
     return dot(plane.xyz, u_camera_object.xyz) - plane.w < -u_camera_object.w;
 }
 
@@ -233,7 +234,8 @@ vec2 edge_result(uint a, uint b) {
     float spread = distance(dir_a, dir_b);
     bool may_reach_behind = dot(k, dir_a) + spread > cap;
     bool may_reach_front = -dot(k, dir_a) + spread > -cap;
-    vec3 P_mid = 0.5 * (FETCH(u_positions, a).xyz + FETCH(u_positions, b).xyz);
+    vec3 P_mid = 0.5 * (FETCH(u_positions, u_mesh_vertex_base + a).xyz
+                        + FETCH(u_positions, u_mesh_vertex_base + b).xyz);
     vec3 rel_mid = midpoint_offset(P_mid, pa.extra.y, pb.extra.y);
     vec3 Qm = camera_frame(rel_mid).xyz;
     vec4 m = clip_from_camera_frame(Qm);
@@ -259,9 +261,9 @@ vec2 edge_result(uint a, uint b) {
 }
 
 void main() {
-    uint i = gl_GlobalInvocationID.x;
+    uint i = OBJECT_INVOCATION;  // this object's edge (object_records.py)
     if (i < u_count) {
-        uvec4 edge = FETCH(u_edges, i);  // (a, b, face 0, face 1)
+        uvec4 edge = FETCH(u_edges, u_mesh_edge_base + i);  // (a, b, face 0, face 1)
         if (u_cull_faces != 0 && edge.z != NO_FACE && face_turned_away(edge.z)
             && face_turned_away(edge.w)) {
             STORE(u_out_edge_factors, u_edge_base + i, vec4(1.0, 0.0, 0.0, 0.0));  // no triangle on it is
@@ -424,7 +426,7 @@ shared uint s_base[4];
 shared uint s_primitives;
 
 void main() {
-    uint t = gl_GlobalInvocationID.x;
+    uint t = OBJECT_INVOCATION;  // this object's triangle (object_records.py)
     if (gl_LocalInvocationIndex < 4u) {
         s_count[gl_LocalInvocationIndex] = 0u;
     }
@@ -442,7 +444,7 @@ void main() {
         bool wraps = false;
         vec3 rel[3];
         vec4 clip[3];
-        corners = FETCH(u_corners, t).xyz;
+        corners = FETCH(u_corners, u_mesh_triangle_base + t).xyz;
         if (u_cull_faces != 0 && face_turned_away(t)) {
             f = vec4(0.0);
         } else {
@@ -450,7 +452,7 @@ void main() {
                 rel[i] = FETCH(u_projected_rel, u_vertex_base + corners[i]).xyz;
                 clip[i] = FETCH(u_projected_clip, u_vertex_base + corners[i]);
             }
-            f = triangle_factors(FETCH(u_triangle_edges, t).xyz, rel, wraps);
+            f = triangle_factors(FETCH(u_triangle_edges, u_mesh_triangle_base + t).xyz, rel, wraps);
         }
         factors[u_triangle_base + t] = f;
         if (f.x != 0.0 || f.y != 0.0 || f.z != 0.0) {
