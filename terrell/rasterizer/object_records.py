@@ -197,6 +197,7 @@ class RecordLayout:
 # The work group's object: the last record whose first work group is at most this one (the
 # records are in the order of their work groups); then the invocation's index in the object.
 _FIND_OBJECT = """uint g_object = 0u;
+ObjectRecord g_record;
 uint object_invocation() {
     uint lo = 0u, hi = record_count;
     while (hi - lo > 1u) {
@@ -208,6 +209,7 @@ uint object_invocation() {
         }
     }
     g_object = lo;
+    g_record = object_records[lo];
     return (gl_WorkGroupID.x - object_records[lo].u_first_group) * LOCAL_SIZE
         + gl_LocalInvocationIndex;
 }
@@ -274,7 +276,7 @@ def with_object_records(
         if not _is_plain(glsl_type):
             return match.group(0)
         field_name = declared[(name, glsl_type, length)]
-        return f"#define {name} (object_records[g_object].{field_name})"
+        return f"#define {name} (g_record.{field_name})"
 
     body = _DECLARATION.sub(replace, source)
     members = "".join(
