@@ -7,8 +7,8 @@ work groups are the objects' one after another: object k's start at its record's
 finds the work group's object by bisection over the records and gives the invocation's index
 within the object. Each object's uniforms (its placement, motion, retarded-time settings,
 culling caps, where its regions of the shared arrays start, and the camera's, which every
-record repeats) are a record of a ``std140`` uniform block, read by
-``object_records[g_object]``.
+record repeats) are a record of a ``std140`` uniform block, which an invocation copies once,
+from ``object_records[g_object]`` to ``g_record``.
 
 The shaders keep declaring ordinary uniforms (``uniform vec3 u_offset;``), which the draws set
 as usual. For a compute stage, :func:`with_object_records` rewrites every such declaration of a
@@ -237,11 +237,11 @@ def with_object_records(
     record of the work group's object, and that record's layout.
 
     Every declaration ``uniform T name;`` (or ``uniform T name[N];``) of a non-opaque type
-    becomes ``#define name (object_records[g_object].field)``, in place, so that a declaration
+    becomes ``#define name (g_record.field)``, in place, so that a declaration
     in a branch the preprocessor drops defines nothing; the record has a field for each (a
     name declared with two types, in exclusive branches, gets one field per type) and
-    ``u_first_group``. The block, ``g_object`` and ``OBJECT_INVOCATION`` go after the
-    ``#version`` line.
+    ``u_first_group``. The block, ``g_object``, ``g_record`` and ``OBJECT_INVOCATION`` (which
+    fills them) go after the ``#version`` line.
 
     Parameters
     ----------
