@@ -407,6 +407,23 @@ def test_a_kept_motion_table_gives_the_samples_a_new_one_would(motion, camera_sp
     assert kept >= 20
 
 
+def test_the_same_frame_again_keeps_its_motion_table(gl):
+    # Rendering the frame's t̂ and camera again reuses the frame's motion table as it is
+    # (no window search), and the retarded times and factors come out the same.
+    car, camera = fig14_car_on_orbit(Material())
+    scene = Scene(camera=camera, objects=[car], image=ImageSettings(width=160, height=90))
+    gl.forget_history()
+    first = gl.project(scene, time=0.5)[0]  # (no history: both solves start from t̂)
+    table = gl.moving._states.get(car).motion_table
+    again = gl.project(scene, time=0.5)[0]
+    assert gl.moving._states.get(car).motion_table is table
+    for name in ("delay", "clip", "factors"):
+        np.testing.assert_array_equal(first[name], again[name], err_msg=name)
+    gl.project(scene, time=0.6)
+    assert gl.moving._states.get(car).motion_table is not table  # moved on: followed
+    gl.forget_history()
+
+
 # -- the spin speed check ---------------------------------------------------------------------
 
 

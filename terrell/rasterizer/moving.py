@@ -75,7 +75,7 @@ class _History:
     uploaded: object = None  # the MotionTable.data in ``table``
     uploaded_base: int | None = None  # its sample row 0 is relative to (None: absolute)
     table_base: int | None = None  # this frame's base sample for the float32 path
-    table_of: tuple | None = None  # (motion, spin, radius) of ``motion_table``
+    table_of: tuple | None = None  # (motion, spin, radius, (t̂, f)) of ``motion_table``
 
     def release(self) -> None:
         self.owner.histories.free(self.history_start)
@@ -199,11 +199,15 @@ class MovingObjects:
                 kept = state.table_of
                 same = kept is not None and kept[0] is motion and kept[1] is spin
                 previous = state.motion_table if same and kept[2] == radius else None
-                table = MotionTable.for_frame(previous, motion, spin, radius, f, t_hat)
+                frame = (float(t_hat), f.tobytes())
+                if previous is not None and kept[3] == frame:
+                    table = previous  # the same frame again (a paused viewer, a re-render)
+                else:
+                    table = MotionTable.for_frame(previous, motion, spin, radius, f, t_hat)
             except UnresolvedMotion as exc:
                 raise ObjectSceneError(obj, exc.field, str(exc)) from None
             state.motion_table = table
-            state.table_of = (motion, spin, radius)  # compared by identity
+            state.table_of = (motion, spin, radius, frame)  # compared by identity; the frame
             origin = np.asarray(motion.position(t_hat), dtype=np.float64) - f
             u.update(
                 u_offset=tuple(origin),
