@@ -41,9 +41,9 @@ uniform vec3 u_twice;
 #else
 uniform dvec3 u_twice;
 #endif
+uniform uint u_count;
 void main() {
-    uint invocation = OBJECT_INVOCATION;  // finds the work group's object: g_object
-    uint k = g_object * 64u + invocation;
+    uint k = gl_WorkGroupID.y * 64u + OBJECT_INVOCATION;
     values[k++] = u_f;
     values[k++] = u_i;
     values[k++] = u_u;
@@ -93,20 +93,18 @@ def _probe_values(k: int) -> tuple[dict, list[float]]:
 
 def test_records_are_read_as_the_uniforms_they_replace(gl):
     """Three objects' records, packed by the std140 rules, read back by a dispatch with a
-    work group per object (each finds its record by its first work group): every value in its
-    place, float64 ones exact."""
-    source, layout = with_object_records(_PROBE, 65536, local_size=1)
+    work group per object: every value in its place, float64 ones exact."""
+    source, layout = with_object_records(_PROBE, 65536)
     assert "uniform float u_f" not in source and "#ifdef NOT_DEFINED" in source
     objects = [_probe_values(k) for k in range(3)]
     with gl.ctx:
         program = gl.ctx.compute_shader(source)
         out = gl.ctx.buffer(reserve=3 * 64 * 8)
         records = gl.ctx.buffer(reserve=layout.size)
-        packed = [{**values, "u_first_group": k} for k, (values, _) in enumerate(objects)]
-        records.write(layout.pack(packed))
+        records.write(layout.pack([values for values, _ in objects]))
         records.bind_to_uniform_block(RECORDS_BINDING)
         out.bind_to_storage_buffer(1)
-        program.run(group_x=3)  # a work group per object
+        program.run(group_x=1, group_y=3)  # a work group per object
         got = np.frombuffer(out.read(), "f8").reshape(3, 64)
         for obj in (program, out, records):
             obj.release()
@@ -119,56 +117,45 @@ def test_record_layout_follows_std140():
     vec4 columns, the stride a multiple of the largest alignment."""
     _, layout = with_object_records(_PROBE, 65536)
     offsets = {f.name: f.offset for f in layout.fields}
-    assert offsets["u_first_group"] == 0
-    assert offsets["u_f"] == 4 and offsets["u_i"] == 8 and offsets["u_u"] == 12
+    assert offsets["u_f"] == 0 and offsets["u_i"] == 4 and offsets["u_u"] == 8
     assert offsets["u_v2"] == 16 and offsets["u_v3"] == 32 and offsets["u_v4"] == 48
     assert offsets["u_d"] == 64 and offsets["u_d3"] == 96
     assert offsets["u_m"] == 128 and offsets["u_caps"] == 176  # 128 + 3 x 16
     assert offsets["u_pos"] == 240 and offsets["u_iv"] == 288  # 176 + 4 x 16; 240 + 3 x 16
-    assert layout.stride % 32 == 0 and layout.header == 32
-    assert layout.capacity == (65536 - 32) // layout.stride
+    assert layout.stride % 32 == 0 and layout.capacity == 65536 // layout.stride
     twice = [f for f in layout.fields if f.name == "u_twice"]
     assert [f.glsl_type for f in twice] == ["vec3", "dvec3"]
 
 
 def test_a_batch_beyond_the_block_takes_more_dispatches(gl):
-    """More objects than the block holds, or more work groups than a dispatch may have: one
-    dispatch per blockful or per limit, each object's record once, in order, its work groups
-    counted from its dispatch's first."""
+    """More objects than the block holds, or objects of very different sizes: one dispatch
+    per blockful or per size class (a row of work groups per object, the widest first), each
+    object's record once with its own count."""
     stride = with_object_records(_PROBE, 65536)[1].stride
-    _, layout = with_object_records(_PROBE, 32 + 2 * stride)
+    _, layout = with_object_records(_PROBE, 2 * stride)
     assert layout.capacity == 2
     runs = []
-    program = SimpleNamespace(run=lambda group_x: runs.append(group_x))
+    program = SimpleNamespace(run=lambda group_x, group_y: runs.append((group_x, group_y)))
     plans = [SimpleNamespace(uniforms={"u_i": k}) for k in range(5)]
     fields = {f.name: f for f in layout.fields}
 
     def records(compute) -> list[tuple[int, int]]:
         out = []
-        for buffer in compute._records[: len(runs)]:
-            raw = np.frombuffer(buffer.read(), np.uint8)
-            n = int(np.frombuffer(raw[:4], "u4")[0])
-            rows = raw[layout.header :].reshape(-1, layout.stride)[:n]
+        for buffer, (_, n) in zip(compute._records, runs, strict=False):
+            rows = np.frombuffer(buffer.read(), np.uint8).reshape(-1, layout.stride)[:n]
             for r in rows:
-                pair = (fields["u_i"].offset, fields["u_first_group"].offset)
+                pair = (fields["u_i"].offset, fields["u_count"].offset)
                 out.append(tuple(int(np.frombuffer(r[o:][:4], "i4")[0]) for o in pair))
         return out
 
     with gl.ctx:
         compute = ComputePass(gl.ctx, None)
-        compute._dispatch((program, layout), plans, {"u_f": 1.0}, [64, 128, 64, 64, 1])
-        by_block = records(compute)
-        runs_block = list(runs)
-        runs.clear()
-        compute._next_records = 0
-        compute.max_groups = 3
-        compute._dispatch((program, layout), plans, {"u_f": 1.0}, [64, 128, 64, 200, 1])
-        by_limit = records(compute)
+        compute._dispatch((program, layout), plans, {"u_f": 1.0}, [640, 600, 700, 64, 20000])
+        got = records(compute)
         compute.release()
-    assert runs_block == [3, 2, 1]  # work groups: 1 + 2, 1 + 1, 1
-    assert by_block == [(0, 0), (1, 1), (2, 0), (3, 1), (4, 0)]
-    assert runs == [3, 1, 4, 1]  # 1 + 2; 1 (1 + 4 > 3); 4 (over the limit, alone); 1
-    assert by_limit == [(0, 0), (1, 1), (2, 0), (3, 0), (4, 0)]
+    # 20000 (313 groups) alone; 700, 640 (11, 10 groups); 600, then 64 (10, 1 groups: 9 idle)
+    assert runs == [(313, 1), (11, 2), (10, 2)]
+    assert got == [(4, 20000), (2, 700), (0, 640), (1, 600), (3, 64)]
 
 
 @settings(max_examples=60, deadline=None)

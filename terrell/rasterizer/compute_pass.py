@@ -7,8 +7,8 @@ factor, view culling and the draw split. Each stage runs for every object of the
 before the next stage starts, so that the GPU synchronises once per stage, where a later
 stage reads what an earlier one wrote (a memory barrier), not once per object; nothing is
 read back here. The objects that share a specialisation are one batch: a stage is one
-dispatch for all of them, their work groups one after another, each object's uniforms a
-record (object_records.py).
+dispatch for all of them (objects of very different sizes: one per size class), a row of
+work groups per object, each object's uniforms a record (object_records.py).
 """
 
 from __future__ import annotations
@@ -28,6 +28,11 @@ __all__ = ["ComputePass", "MODE_CODE", "batches"]
 MODE_CODE = {"off": 0, "adaptive": 1, "outline": 2}
 
 
+#: Idle work groups a row may have whatever its object's size (each ends at once: on llvmpipe
+#: a few microseconds).
+_IDLE = 64
+
+
 def _groups(count: int) -> int:
     return max(1, -(-count // WORKGROUP))
 
@@ -43,9 +48,6 @@ class ComputePass:
     def __init__(self, ctx: moderngl.Context, programs: ShaderVariants):
         self.ctx, self.programs = ctx, programs
         self._records: list[moderngl.Buffer] = []  # per dispatch of a frame (_records_buffer)
-        counts = ctx.info.get("GL_MAX_COMPUTE_WORK_GROUP_COUNT", (65535,))
-        #: work groups one dispatch may have in x
-        self.max_groups = int(counts[0] if isinstance(counts, tuple | list) else counts)
         self._next_records = 0
         self._profile = NO_PROFILE
 
@@ -133,26 +135,30 @@ class ComputePass:
         self, shader: tuple, group: list[ObjectPlan], frame: dict, counts: list[int]
     ) -> None:
         """Dispatches of ``shader`` (program, record layout) for the objects of ``group``,
-        ``counts[k]`` invocations for object k, their work groups one after another: one
-        dispatch, or one per blockful of records or per GL_MAX_COMPUTE_WORK_GROUP_COUNT of
-        work groups."""
+        ``counts[k]`` invocations for object k: a row of work groups per object (``y``), as
+        many in ``x`` as the largest object of the dispatch needs; an object's beyond its
+        count end at once. The objects go largest first, and one goes to a new dispatch
+        when the records block is full or its row would have more idle work groups than
+        busy ones (and more than ``_IDLE``)."""
         program, layout = shader
+        order = sorted(range(len(group)), key=lambda k: -counts[k])
         k = 0
-        while k < len(group):
-            records, first = [], 0
-            while k < len(group) and len(records) < layout.capacity:
-                groups = _groups(counts[k])
-                if records and first + groups > self.max_groups:
-                    break
-                p = group[k]
-                records.append(
-                    {**frame, **p.uniforms, "u_count": counts[k], "u_first_group": first}
-                )
-                first, k = first + groups, k + 1
+        while k < len(order):
+            chunk = [order[k]]
+            widest = _groups(counts[order[k]])
+            k += 1
+            while (
+                k < len(order)
+                and len(chunk) < layout.capacity
+                and widest - _groups(counts[order[k]]) <= max(_groups(counts[order[k]]), _IDLE)
+            ):
+                chunk.append(order[k])
+                k += 1
+            records = [{**frame, **group[j].uniforms, "u_count": counts[j]} for j in chunk]
             self._records_buffer(layout.size, layout.pack(records)).bind_to_uniform_block(
                 RECORDS_BINDING
             )
-            program.run(group_x=first)
+            program.run(group_x=widest, group_y=len(chunk))
             self._profile.dispatch()
 
     def _records_buffer(self, size: int, records: bytes) -> moderngl.Buffer:

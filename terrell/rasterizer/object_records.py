@@ -1,14 +1,14 @@
 """Per-object uniforms of the compute stages as records in a uniform buffer.
 
 Compute shaders (1) and (2) run once per stage for a whole batch of objects (the objects of a
-frame that share a specialisation: :mod:`~terrell.rasterizer.compute_pass`). The dispatch's
-work groups are the objects' one after another: object k's start at its record's
-``u_first_group``, and ``OBJECT_INVOCATION`` (which a shader's ``main`` takes as its index)
-finds the work group's object by bisection over the records and gives the invocation's index
-within the object. Each object's uniforms (its placement, motion, retarded-time settings,
-culling caps, where its regions of the shared arrays start, and the camera's, which every
-record repeats) are a record of a ``std140`` uniform block, which an invocation copies once,
-from ``object_records[g_object]`` to ``g_record``.
+frame that share a specialisation: :mod:`~terrell.rasterizer.compute_pass`). The
+dispatch's ``y`` work groups are the objects, its ``x`` work groups an object's vertices,
+edges or triangles (``OBJECT_INVOCATION``, which a shader's ``main`` takes as its index).
+Each object's uniforms (its placement, motion, retarded-time settings, culling caps, where
+its regions of the shared arrays start, and the camera's, which every record repeats) are a
+record of a ``std140`` uniform block, read as ``object_records[gl_WorkGroupID.y]``: an index
+the same for a whole work group, which llvmpipe loads once for its SIMD lanes (an index it
+computes, by a search over the records, made its compute stages a quarter slower).
 
 The shaders keep declaring ordinary uniforms (``uniform vec3 u_offset;``), which the draws set
 as usual. For a compute stage, :func:`with_object_records` rewrites every such declaration of a
@@ -159,12 +159,11 @@ class RecordLayout:
     fields: tuple[RecordField, ...]
     stride: int
     capacity: int  # records in the block (a batch of more objects takes several dispatches)
-    header: int = 16  # bytes before the records: their count
 
     @property
     def size(self) -> int:
         """Bytes of the whole block (a buffer bound to it holds at least as many)."""
-        return self.header + self.capacity * self.stride
+        return self.capacity * self.stride
 
     @functools.cached_property
     def _by_offset(self) -> tuple[RecordField, ...]:
@@ -186,34 +185,11 @@ class RecordLayout:
         if len(records) > self.capacity:
             raise ValueError(f"{len(records)} records in a block of {self.capacity}")
         fmt, fields = self._format, self._by_offset
-        out = bytearray(self.header + len(records) * self.stride)
-        struct.pack_into("<I", out, 0, len(records))
+        out = bytearray(len(records) * self.stride)
         for k, values in enumerate(records):
             flat = [v for f in fields for v in f.values(values.get(f.name))]
-            fmt.pack_into(out, self.header + k * self.stride, *flat)
+            fmt.pack_into(out, k * self.stride, *flat)
         return bytes(out)
-
-
-# The work group's object: the last record whose first work group is at most this one (the
-# records are in the order of their work groups); then the invocation's index in the object.
-_FIND_OBJECT = """uint g_object = 0u;
-ObjectRecord g_record;
-uint object_invocation() {
-    uint lo = 0u, hi = record_count;
-    while (hi - lo > 1u) {
-        uint mid = (lo + hi) / 2u;
-        if (object_records[mid].u_first_group <= gl_WorkGroupID.x) {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    g_object = lo;
-    g_record = object_records[lo];
-    return (gl_WorkGroupID.x - object_records[lo].u_first_group) * LOCAL_SIZE
-        + gl_LocalInvocationIndex;
-}
-#define OBJECT_INVOCATION object_invocation()"""
 
 
 def expand_includes(source: str, load) -> str:
@@ -230,29 +206,24 @@ def _is_plain(glsl_type: str) -> bool:
     return glsl_type in _TYPES or glsl_type in _MATRICES
 
 
-def with_object_records(
-    source: str, max_block_bytes: int, local_size: int = 64
-) -> tuple[str, RecordLayout]:
+def with_object_records(source: str, max_block_bytes: int) -> tuple[str, RecordLayout]:
     """A compute shader's source (includes expanded) with its plain uniforms read from the
     record of the work group's object, and that record's layout.
 
     Every declaration ``uniform T name;`` (or ``uniform T name[N];``) of a non-opaque type
-    becomes ``#define name (g_record.field)``, in place, so that a declaration
-    in a branch the preprocessor drops defines nothing; the record has a field for each (a
-    name declared with two types, in exclusive branches, gets one field per type) and
-    ``u_first_group``. The block, ``g_object``, ``g_record`` and ``OBJECT_INVOCATION`` (which
-    fills them) go after the ``#version`` line.
+    becomes ``#define name (object_records[gl_WorkGroupID.y].field)``, in place, so that a
+    declaration in a branch the preprocessor drops defines nothing; the record has a field
+    for each (a name declared with two types, in exclusive branches, gets one field per
+    type). The block and ``OBJECT_INVOCATION`` go after the ``#version`` line.
 
     Parameters
     ----------
     source : str
     max_block_bytes : int
         GL_MAX_UNIFORM_BLOCK_SIZE: the block holds as many records as fit.
-    local_size : int
-        The shader's ``local_size_x`` (its work groups are one-dimensional).
     """
-    declared: dict[tuple[str, str, int], str] = {("u_first_group", "uint", 0): "u_first_group"}
-    names: dict[str, int] = {"u_first_group": 1}
+    declared: dict[tuple[str, str, int], str] = {}  # (name, type, length) -> field name
+    names: dict[str, int] = {}
     for match in _DECLARATION.finditer(source):
         glsl_type, name, length = match.group(1), match.group(2), int(match.group(3) or 0)
         if not _is_plain(glsl_type) or (name, glsl_type, length) in declared:
@@ -268,15 +239,14 @@ def with_object_records(
     # the array stride of a structure: its size rounded up to its alignment (at least 16)
     align = max([16, *(f.alignment() for f in fields)])
     stride = _round_up(max(offset, 1), align)
-    header = align  # the block's record count, then the array (aligned as its structure)
-    capacity = max(1, (min(max_block_bytes, 65536) - header) // stride)
+    capacity = max(1, min(max_block_bytes, 65536) // stride)
 
     def replace(match: re.Match) -> str:
         glsl_type, name, length = match.group(1), match.group(2), int(match.group(3) or 0)
         if not _is_plain(glsl_type):
             return match.group(0)
         field_name = declared[(name, glsl_type, length)]
-        return f"#define {name} (g_record.{field_name})"
+        return f"#define {name} (object_records[gl_WorkGroupID.y].{field_name})"
 
     body = _DECLARATION.sub(replace, source)
     members = "".join(
@@ -285,8 +255,8 @@ def with_object_records(
     block = (
         f"struct ObjectRecord {{\n{members}}};\n"
         f"layout(std140, binding = {RECORDS_BINDING}) uniform ObjectRecords {{\n"
-        f"    uint record_count;\n    ObjectRecord object_records[{capacity}];\n}};\n"
-        + _FIND_OBJECT.replace("LOCAL_SIZE", f"{int(local_size)}u")
+        f"    ObjectRecord object_records[{capacity}];\n}};\n"
+        "#define OBJECT_INVOCATION gl_GlobalInvocationID.x"
     )
     first, _, rest = body.partition("\n")
     if not first.startswith("#version"):
@@ -297,4 +267,4 @@ def with_object_records(
         RecordField(name, f.glsl_type, f.length, f.offset)
         for ((name, _, _), _), f in zip(declared.items(), fields, strict=True)
     )
-    return f"{first}\n{block}\n{rest}", RecordLayout(by_uniform, stride, capacity, header)
+    return f"{first}\n{block}\n{rest}", RecordLayout(by_uniform, stride, capacity)
