@@ -1,20 +1,23 @@
 """Two commits of terrell timed against each other, frame by frame, on the same rows.
 
     .venv/bin/python benchmarks/ab_commits.py REV_A REV_B [--rows cube:0.99:adaptive,...]
-        [--frames 6] [--size 1280x720] [--ids] [--cpu]
+        [--frames 6] [--size 1280x720] [--ids] [--cpu] [--stages]
 
 Each revision is exported (``git archive``) to a temporary folder and imported by a worker
-process of its own; the two workers render alternately, one frame each in turn, so a slow
-stretch of the machine falls on both (llvmpipe's timings wander by ±20 % from minute to
-minute). Reported: the least of ``--frames`` frames per row and revision, after one warm-up
-frame, in ms (``ctx.finish()`` inside the timing), and whether the last two images are equal
-byte for byte (where the compute path's draw order, which comes from atomics, decides depth
-ties, as on the grid's crossing strips, "no" can also mean that).
+process of its own; the two workers render alternately, one frame each in turn, which one goes
+first changing from round to round, so a slow stretch of the machine falls on both (llvmpipe's
+timings wander by ±20 % from minute to minute; on the shared host the worker second in a round
+was the slower one for the big train). Reported: the least of ``--frames`` frames per row and
+revision, after one warm-up frame, in ms (``ctx.finish()`` inside the timing), and whether the
+last two images are equal byte for byte (where the compute path's draw order, which comes from
+atomics, decides depth ties, as on the grid's crossing strips, "no" can also mean that).
 
 A row is ``name:beta:mode`` (:func:`terrell.bench.table1_scene`),
 ``t2:name:motion:shading`` (:func:`terrell.bench.table2_scene`) or the path of a scene file;
 ``--ids`` renders with the identification pass; ``--cpu`` adds the least CPU time per object of
-the frames (the frame profile's, where the revision has one). The "interleaved A/B" numbers in
+the frames (the frame profile's, where the revision has one); ``--stages`` renders with a
+synchronising frame profile (``ctx.finish()`` around each stage, which the frame times then
+include) and adds a table of each stage's least time. The "interleaved A/B" numbers in
 CHANGELOG.md ("Speed") come from this script.
 """
 
@@ -43,10 +46,11 @@ settings = bench.BenchSettings(size=(w, h))
 renderer = Renderer()
 scenes = {}
 profile = None
-if sys.argv[4] == "1":  # --cpu: the CPU time per object (a revision without it reports none)
+if sys.argv[4] == "1" or sys.argv[5] == "1":  # --cpu, --stages (a revision without: none)
     try:
         from terrell.rasterizer.frame_profile import FrameProfile
-        profile = renderer.profile = FrameProfile(renderer.ctx, synchronise=False)
+        profile = FrameProfile(renderer.ctx, synchronise=sys.argv[5] == "1")
+        renderer.profile = profile
     except ImportError:
         pass
 
@@ -69,12 +73,13 @@ for line in sys.stdin:
     renderer.ctx.finish()
     ms = 1e3 * (time.perf_counter() - start)
     digest = hashlib.sha1(result.image.tobytes()).hexdigest()
-    cpu = None
-    if profile is not None and profile.frames and profile.frames[-1]["object_cpu_ms"]:
+    cpu, stages = None, {}
+    if profile is not None and profile.frames:
         per_object = profile.frames[-1]["object_cpu_ms"].values()
-        cpu = sum(per_object) / len(per_object)
+        cpu = sum(per_object) / len(per_object) if per_object else None
+        stages = profile.frames[-1]["stage_ms"]
         profile.frames.clear()
-    print(json.dumps({"ms": ms, "image": digest, "cpu": cpu}), flush=True)
+    print(json.dumps({"ms": ms, "image": digest, "cpu": cpu, "stages": stages}), flush=True)
 """
 
 
@@ -100,6 +105,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument(
         "--cpu", action="store_true", help="also the CPU ms per object (least of the frames)"
     )
+    ap.add_argument(
+        "--stages", action="store_true", help="also each stage's ms (a synchronising profile)"
+    )
     args = ap.parse_args(argv)
     rows = [r.strip() for r in args.rows.split(",") if r.strip()]
     with tempfile.TemporaryDirectory() as tmp:
@@ -116,6 +124,7 @@ def main(argv: list[str] | None = None) -> int:
                         args.size,
                         str(int(args.ids)),
                         str(int(args.cpu)),
+                        str(int(args.stages)),
                     ],
                     stdin=subprocess.PIPE,
                     stdout=subprocess.PIPE,
@@ -138,24 +147,37 @@ def main(argv: list[str] | None = None) -> int:
         cpu_head = f" CPU ms / object, {a} | {b} |" if args.cpu else ""
         print(f"| row | {a} | {b} | same image |{cpu_head}")
         print("|---|---:|---:|---|" + ("---:|---:|" if args.cpu else ""))
+        stage_rows = []
         try:
             for row in rows:
                 times: list[list[float]] = [[], []]
                 cpus: list[list[float]] = [[], []]
+                stages: list[dict[str, float]] = [{}, {}]
                 last = [None, None]
                 for k in range(args.frames + 1):
-                    for i, worker in enumerate(workers):
-                        out = frame(worker, row)
+                    for i in (0, 1) if k % 2 == 0 else (1, 0):
+                        out = frame(workers[i], row)
                         last[i] = out["image"]
                         if k:
                             times[i].append(out["ms"])
                             if out.get("cpu") is not None:
                                 cpus[i].append(out["cpu"])
+                            for name, ms in (out.get("stages") or {}).items():
+                                stages[i][name] = min(ms, stages[i].get(name, ms))
+                stage_rows.append((row, stages))
                 same = "yes" if last[0] == last[1] else "no"
                 line = f"| {row} | {min(times[0]):.1f} | {min(times[1]):.1f} | {same} |"
                 if args.cpu:
                     line += "".join(f" {min(c):.2f} |" if c else " – |" for c in cpus)
                 print(line, flush=True)
+            if args.stages:
+                print()
+                print("least ms of each stage (synchronised profile)\n")
+                print(f"| row | stage | {a} | {b} |")
+                print("|---|---|---:|---:|")
+                for row, (sa, sb) in stage_rows:
+                    for name in [n for n in sa if n in sb]:
+                        print(f"| {row} | {name} | {sa[name]:.1f} | {sb[name]:.1f} |")
         finally:
             for worker in workers:
                 worker.stdin.close()

@@ -39,7 +39,7 @@ def _groups(count: int) -> int:
 
 def all_at_rest(motion: dict) -> bool:
     """The object and the camera are both at rest (the motion constants of a plan)."""
-    return motion["u_motion_kind"] == 0 and "u_beta" in motion
+    return motion.get("u_motion_kind") == 0 and "u_beta" in motion
 
 
 class ComputePass:
