@@ -4,7 +4,7 @@ A script that builds its scene anew every frame (a new ``Mesh``, new ``SceneObje
 them moving) must keep the process flat: the renderer releases the GPU buffers of meshes and
 the retarded-time state of objects the program no longer holds. This prints, every
 ``frames / 10`` frames, the process's resident memory (VmRSS), the meshes and moving-object
-states the renderer holds on the GPU, and those buffers' bytes.
+states the renderer holds on the GPU, and the bytes of the shared arrays' regions they use.
 
     .venv/bin/python benchmarks/soak.py --frames 10000 --size 32x24
 """
@@ -31,15 +31,29 @@ def rss_mb() -> float:
 
 
 def gpu_held(renderer: Renderer) -> tuple[int, int, int]:
-    """(meshes, moving-object states, bytes of the meshes' buffers) the renderer holds."""
-    meshes = list(renderer._meshes.values())
-    nbytes = sum(
-        b.size
-        for gm in meshes
-        for b in vars(gm).values()
-        if hasattr(b, "size") and hasattr(b, "glo")
+    """(meshes, moving-object states, bytes of the shared arrays' regions in use: the meshes'
+    arrays, the objects' work buffers, histories and motion tables) the renderer holds."""
+
+    def in_use(pool) -> int:
+        if hasattr(pool, "unit_bytes"):  # a BufferPool: bytes per unit of each buffer
+            per_unit = sum(pool.unit_bytes.values())
+        else:  # a TexelPool: 4-byte components per element of each array
+            per_unit = sum(4 * components for _, components in pool.specs.values())
+        return pool.regions.used * per_unit
+
+    arrays, work, moving = renderer.mesh_arrays, renderer.work_arrays, renderer.moving
+    pools = (
+        arrays.vertices,
+        arrays.triangles,
+        arrays.edges,
+        work.vertices,
+        work.edges,
+        work.triangles,
+        work.commands,
+        moving.histories,
+        moving.tables,
     )
-    return len(meshes), len(renderer.moving._states), nbytes
+    return len(renderer._meshes), len(moving._states), sum(in_use(p) for p in pools)
 
 
 def frame_scene(i: int, sphere: SceneObject, image: ImageSettings) -> Scene:
