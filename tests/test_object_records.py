@@ -310,3 +310,27 @@ def test_a_batch_draws_each_object_from_its_own_regions(gl, tessellation):
         mine = ids.object_ids == k
         assert mine.sum() > 50
         np.testing.assert_array_equal(image[mine], alone.image[mine])
+
+
+def test_a_forgotten_mesh_frees_its_regions(gl):
+    """Rendering a new mesh takes regions of the shared mesh and work arrays (and, moving,
+    of the histories); forgetting the mesh and the object gives them all back."""
+    pools = (
+        gl.mesh_arrays.vertices,
+        gl.mesh_arrays.triangles,
+        gl.mesh_arrays.edges,
+        gl.work_arrays.vertices,
+        gl.work_arrays.edges,
+        gl.work_arrays.triangles,
+        gl.work_arrays.commands,
+        gl.moving.histories,
+    )
+    before = [p.regions.used for p in pools]
+    cars = _cars(2, mixed=True)
+    cars = [dataclasses.replace(c, mesh=c.mesh.scaled(1.5)) for c in cars]  # meshes of its own
+    gl.project(_scene(cars), time=1.0, size=(80, 45))
+    assert all(p.regions.used > b for p, b in zip(pools, before, strict=True))
+    for car in cars:
+        gl.forget_mesh(car.mesh)
+    gl.forget_history()
+    assert [p.regions.used for p in pools] == before
