@@ -4,6 +4,7 @@ the objects' regions live in, and a batch's results against each object dispatch
 from __future__ import annotations
 
 import dataclasses
+import gc
 from types import SimpleNamespace
 
 import numpy as np
@@ -325,6 +326,10 @@ def test_a_forgotten_mesh_frees_its_regions(gl):
         gl.work_arrays.commands,
         gl.moving.histories,
     )
+    gc.collect()  # what earlier tests left to the collector is released first
+    with gl.ctx:
+        gl._meshes.collect()
+        gl.moving._states.collect()
     before = [p.regions.used for p in pools]
     cars = _cars(2, mixed=True)
     cars = [dataclasses.replace(c, mesh=c.mesh.scaled(1.5)) for c in cars]  # meshes of its own
