@@ -244,12 +244,10 @@ class WorkArrays:
 
 
 class GPUMesh:
-    """Vertex and index buffers of one mesh, and one object's part of its work buffers.
-
-    Objects that share a mesh each get their own region of the mesh's :class:`WorkArrays`
-    (:class:`MeshUses`; use ``index``) and share the first use's vertex and index buffers
-    (``shared``), so that every object's compute stages can run before any draw.
-    """
+    """One object's use of a mesh: the mesh's vertex and index buffers and its region of the
+    :class:`MeshArrays` (the first use's, ``shared`` by the others), and the object's own
+    regions of the :class:`WorkArrays`, so that every object's compute stages can run
+    before any draw (:class:`MeshUses`)."""
 
     def __init__(
         self,

@@ -8,7 +8,7 @@ Each object's uniforms (its placement, motion, retarded-time settings, culling c
 its regions of the shared arrays start, and the camera's, which every record repeats) are a
 record of a ``std140`` uniform block, read as ``object_records[gl_WorkGroupID.y]``: an index
 the same for a whole work group, which llvmpipe loads once for its SIMD lanes (an index the
-shader computes, by a search over the records, made its compute stages up to 70 % slower).
+shader computes is not known to be the same across the work group: each use is a gather).
 
 The shaders keep declaring ordinary uniforms (``uniform vec3 u_offset;``), which the draws set
 as usual. For a compute stage, :func:`with_object_records` rewrites every such declaration of a

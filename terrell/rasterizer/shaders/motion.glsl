@@ -53,7 +53,7 @@ mat3 quaternion_rotation(vec4 q) {  // q = (w, x, y, z)
 }
 
 // Kind 2's motion table: the objects' tables share one texel array (rasterizer/moving.py,
-// TablePool), this object's from element u_table_first on.
+// MovingObjects.tables), this object's from element u_table_first on.
 uniform int u_table_first;
 #define TABLE(i) FETCH(u_motion_table, u_table_first + (i))
 

@@ -6,7 +6,7 @@ struct Projected {
     vec4 extra;  // (eta, delay t^ - t, iterations, converged)
     vec4 rel;    // (h(t) - f(t^), 0): the emission point relative to the camera event
 };
-// An object's vertices start at element u_vertex_base: the objects of a mesh share the arrays
+// An object's vertices start at element u_vertex_base: all objects share the arrays
 // (rasterizer/gpu_mesh.py, WorkArrays).
 uniform uint u_vertex_base;
 #ifndef PROJECTED_WRITER

@@ -62,7 +62,7 @@ layout(std430, binding = 13) writeonly buffer WrapList { uint wrap_list[]; };
 layout(std430, binding = 14) writeonly buffer WrapFactors { vec4 wrap_factors[]; };
 layout(std430, binding = 15) buffer WrapDraw { uint wrap_draw[]; };
 #endif
-// This object's part of the arrays its mesh's objects share (rasterizer/gpu_mesh.py,
+// This object's part of the arrays all objects share (rasterizer/gpu_mesh.py,
 // WorkArrays): its first edge, its first triangle, its draw commands' first uint.
 uniform uint u_edge_base;
 uniform uint u_triangle_base;
