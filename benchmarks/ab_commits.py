@@ -6,8 +6,8 @@
 Each revision is exported (``git archive``) to a temporary folder and imported by a worker
 process of its own; the two workers render alternately, one frame each in turn, which one goes
 first changing from round to round, so a slow stretch of the machine falls on both (llvmpipe's
-timings wander by ±20 % from minute to minute; on the shared host the worker second in a round
-was the slower one for the big train). Reported: the least of ``--frames`` frames per row and
+timings wander by ±20 % from minute to minute, and the worker second in a round can be the
+slower one). Reported: the least of ``--frames`` frames per row and
 revision, after one warm-up frame, in ms (``ctx.finish()`` inside the timing), and whether the
 last two images are equal byte for byte (where the compute path's draw order, which comes from
 atomics, decides depth ties, as on the grid's crossing strips, "no" can also mean that).
